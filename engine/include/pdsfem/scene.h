@@ -1,0 +1,115 @@
+// A scene: everything one impact simulation needs, in SI units. Every field has a default (the
+// study's Table 1 values where it gives one); a JSON scene overrides only what differs. The parser
+// rejects unknown keys and bad values with the JSON pointer of the field, the rule and the value.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <optional>
+#include <string>
+
+#include <nlohmann/json_fwd.hpp>
+
+#include "pdsfem/status.h"
+
+namespace pdsfem {
+
+struct GlassParams {
+  double young_modulus = 71.9e9;   // Pa
+  double poisson_ratio = 0.23;     // 1
+  double density = 2495.0;         // kg/m^3
+  double fracture_energy = 7.8125; // J/m^2, G_c per unit area of a broken dual boundary
+};
+
+struct PlateParams {
+  std::array<double, 3> size = {150e-6, 150e-6, 60e-6};  // m: X (along the edge), Y (depth), Z
+};
+
+struct ImpactorParams {
+  double diameter = 25e-6;       // m
+  double density = 7874.0;       // kg/m^3 (steel)
+  double velocity = 100.0;       // m/s, into the plate (-y)
+  double edge_distance = 5e-6;   // m, d: impact point to the chipping wall z = Z
+  double restitution = 0.0;      // e_ipt of the sphere-particle momentum exchange
+};
+
+struct MeshParams {
+  double fine_spacing = 0.6e-6;    // m, (volume per node)^(1/3) near the impact point
+  double coarse_spacing = 9.6e-6;  // m, the same far from it
+  double fine_radius = 15e-6;      // m, radius around the impact point kept at fine spacing
+  double grading = 0.3;            // spacing growth per unit distance past fine_radius (m/m)
+  std::uint64_t seed = 1;          // jitter of the point set
+  double jitter = 0.15;            // jitter amplitude as a fraction of the local lattice cell
+  double max_nodes = 30e6;         // refuse scenes whose estimated node count is larger
+};
+
+enum class ContactModel { kPaper, kFrictionless };
+
+struct ContactParams {
+  ContactModel model = ContactModel::kPaper;
+  double glass_restitution = 0.0;  // e_gls across broken boundaries
+};
+
+struct FractureParams {
+  bool enabled = true;
+  int full_scan_interval = 50;  // steps between scans of every intact boundary
+};
+
+enum class Scheme { kLeapfrog, kForestRuth, kPefrl, kBilateral };
+
+struct TimeParams {
+  Scheme scheme = Scheme::kLeapfrog;
+  std::optional<double> dt;           // s; empty: safety * stable limit
+  double safety = 0.9;                // fraction of the stable dt used when dt is empty
+  bool allow_unstable_dt = false;     // explicit override to study instability
+  double end_time = 100e-9;           // s
+  double quiet_time = 10e-9;          // s without breaks after separation that ends a run
+};
+
+struct OutputParams {
+  double checkpoint_interval = 300.0;  // wall seconds between checkpoints (0: none)
+  int keep_checkpoints = 3;
+  double force_window = 1e-9;          // s, moving-average window of the reported contact force
+  double sample_interval = 0.25e-9;    // s of simulated time between observer samples
+  bool pictures = true;
+};
+
+struct Scene {
+  std::string name = "scene";
+  GlassParams glass;
+  PlateParams plate;
+  ImpactorParams impactor;
+  MeshParams mesh;
+  ContactParams contact;
+  FractureParams fracture;
+  TimeParams time;
+  OutputParams output;
+};
+
+// The study's values; identical to a value-initialised Scene.
+Scene default_scene();
+
+// Parses and validates a scene. Errors carry the JSON pointer of the first bad field.
+Result<Scene> scene_from_json(const nlohmann::json& doc);
+Result<Scene> scene_from_text(const std::string& text);
+Result<Scene> scene_from_file(const std::string& path);
+
+// Every field, keys sorted: the scene as run, and the input of the job key.
+nlohmann::json scene_to_json(const Scene& scene);
+std::string canonical_scene_text(const Scene& scene);
+
+// Validation rules that need more than one field (impact point inside the plate, node budget).
+Status validate_scene(const Scene& scene);
+
+const char* scheme_name(Scheme scheme);
+const char* contact_model_name(ContactModel model);
+
+// Derived quantities every layer uses.
+struct ImpactGeometry {
+  double radius;                        // m
+  double mass;                          // kg
+  std::array<double, 3> impact_point;   // m, (X/2, Y, Z - d) on the top face
+};
+ImpactGeometry impact_geometry(const Scene& scene);
+
+}  // namespace pdsfem

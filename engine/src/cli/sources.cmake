@@ -1,0 +1,3 @@
+# Engine commands of the pdsfem command line.
+target_sources(pdsfem PRIVATE
+  src/cli/validate_command.cpp)

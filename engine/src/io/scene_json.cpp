@@ -1,0 +1,204 @@
+// Scene <-> JSON. Reading starts from the defaults and overrides only the keys present; writing
+// emits every field so the canonical text names the scene completely (it keys the daemon's jobs).
+#include <cmath>
+#include <fstream>
+#include <limits>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+
+#include "io/json_reader.h"
+#include "pdsfem/mesh.h"
+#include "pdsfem/scene.h"
+
+namespace pdsfem {
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+void read_glass(io::JsonReader& r, GlassParams& g) {
+  r.number("young_modulus", g.young_modulus, 0, 1e13, true);
+  r.number("poisson_ratio", g.poisson_ratio, -0.99, 0.49);
+  r.number("density", g.density, 0, 1e5, true);
+  r.number("fracture_energy", g.fracture_energy, 0, 1e6, true);
+}
+
+void read_impactor(io::JsonReader& r, ImpactorParams& p) {
+  r.number("diameter", p.diameter, 0, 1, true);
+  r.number("density", p.density, 0, 1e5, true);
+  r.number("velocity", p.velocity, 0, 1e4, true);
+  r.number("edge_distance", p.edge_distance, 0, 1, true);
+  r.number("restitution", p.restitution, 0, 1);
+}
+
+void read_mesh(io::JsonReader& r, MeshParams& m) {
+  r.number("fine_spacing", m.fine_spacing, 0, 1, true);
+  r.number("coarse_spacing", m.coarse_spacing, 0, 1, true);
+  r.number("fine_radius", m.fine_radius, 0, 1);
+  r.number("grading", m.grading, 0, 10, true);
+  std::int64_t seed = static_cast<std::int64_t>(m.seed);
+  r.integer("seed", seed, 0, std::numeric_limits<std::int64_t>::max());
+  m.seed = static_cast<std::uint64_t>(seed);
+  r.number("jitter", m.jitter, 0, 0.3);
+  r.number("max_nodes", m.max_nodes, 1, 2e9);
+}
+
+void read_contact(io::JsonReader& r, ContactParams& c) {
+  r.choice("model", "\"paper\", \"frictionless\"", [&](const std::string& s) {
+    if (s == "paper") c.model = ContactModel::kPaper;
+    else if (s == "frictionless") c.model = ContactModel::kFrictionless;
+    else return false;
+    return true;
+  });
+  r.number("glass_restitution", c.glass_restitution, 0, 1);
+}
+
+void read_time(io::JsonReader& r, TimeParams& t) {
+  r.choice("scheme", "\"leapfrog\", \"forest_ruth\", \"pefrl\", \"bilateral\"", [&](const std::string& s) {
+    for (Scheme k : {Scheme::kLeapfrog, Scheme::kForestRuth, Scheme::kPefrl, Scheme::kBilateral}) {
+      if (s == scheme_name(k)) {
+        t.scheme = k;
+        return true;
+      }
+    }
+    return false;
+  });
+  r.optional_number("dt", t.dt, 0, 1e-3);
+  r.number("safety", t.safety, 0, 1, true);
+  r.boolean("allow_unstable_dt", t.allow_unstable_dt);
+  r.number("end_time", t.end_time, 0, 1e-2, true);
+  r.number("quiet_time", t.quiet_time, 0, 1e-2);
+}
+
+void read_output(io::JsonReader& r, OutputParams& o) {
+  r.number("checkpoint_interval", o.checkpoint_interval, 0, 1e7);
+  r.integer("keep_checkpoints", o.keep_checkpoints, 1, 100);
+  r.number("force_window", o.force_window, 0, 1e-3);
+  r.number("sample_interval", o.sample_interval, 0, 1e-3, true);
+  r.boolean("pictures", o.pictures);
+}
+
+void read_scene(io::JsonReader& r, Scene& s) {
+  r.string("name", s.name, 200);
+  r.object("glass", [&](io::JsonReader& c) { read_glass(c, s.glass); });
+  r.object("plate", [&](io::JsonReader& c) { c.number_array("size", s.plate.size.data(), 3, 0, 1, true); });
+  r.object("impactor", [&](io::JsonReader& c) { read_impactor(c, s.impactor); });
+  r.object("mesh", [&](io::JsonReader& c) { read_mesh(c, s.mesh); });
+  r.object("contact", [&](io::JsonReader& c) { read_contact(c, s.contact); });
+  r.object("fracture", [&](io::JsonReader& c) {
+    c.boolean("enabled", s.fracture.enabled);
+    c.integer("full_scan_interval", s.fracture.full_scan_interval, 1, 1000000);
+  });
+  r.object("time", [&](io::JsonReader& c) { read_time(c, s.time); });
+  r.object("output", [&](io::JsonReader& c) { read_output(c, s.output); });
+}
+
+std::string fmt(double v) {
+  std::ostringstream os;
+  os.precision(6);
+  os << v;
+  return os.str();
+}
+
+}  // namespace
+
+Scene default_scene() { return Scene{}; }
+
+const char* scheme_name(Scheme scheme) {
+  switch (scheme) {
+    case Scheme::kLeapfrog: return "leapfrog";
+    case Scheme::kForestRuth: return "forest_ruth";
+    case Scheme::kPefrl: return "pefrl";
+    case Scheme::kBilateral: return "bilateral";
+  }
+  return "?";
+}
+
+const char* contact_model_name(ContactModel model) {
+  return model == ContactModel::kPaper ? "paper" : "frictionless";
+}
+
+ImpactGeometry impact_geometry(const Scene& s) {
+  double r = 0.5 * s.impactor.diameter;
+  return {r, s.impactor.density * 4.0 / 3.0 * M_PI * r * r * r,
+          {0.5 * s.plate.size[0], s.plate.size[1], s.plate.size[2] - s.impactor.edge_distance}};
+}
+
+Status validate_scene(const Scene& s) {
+  const auto& box = s.plate.size;
+  if (!(s.impactor.edge_distance < box[2])) {
+    return Status::invalid("/impactor/edge_distance", "impact point must lie on the plate: edge_distance " +
+                                                          fmt(s.impactor.edge_distance) + " must be < plate.size[2] = " +
+                                                          fmt(box[2]));
+  }
+  double min_side = std::min({box[0], box[1], box[2]});
+  if (!(s.mesh.fine_spacing * 4 <= min_side)) {
+    return Status::invalid("/mesh/fine_spacing", "must be at most a quarter of the smallest plate side (" +
+                                                     fmt(min_side) + " m), got " + fmt(s.mesh.fine_spacing));
+  }
+  if (!(s.mesh.coarse_spacing >= s.mesh.fine_spacing)) {
+    return Status::invalid("/mesh/coarse_spacing", "must be >= mesh.fine_spacing (" + fmt(s.mesh.fine_spacing) +
+                                                       "), got " + fmt(s.mesh.coarse_spacing));
+  }
+  double nodes = estimate_node_count(s);
+  if (!(nodes <= s.mesh.max_nodes)) {
+    return Status::invalid("/mesh/fine_spacing", "the mesh would have about " + fmt(nodes) +
+                                                     " nodes, more than mesh.max_nodes = " + fmt(s.mesh.max_nodes) +
+                                                     "; coarsen the mesh or raise mesh.max_nodes");
+  }
+  return Status::ok();
+}
+
+Result<Scene> scene_from_json(const nlohmann::json& doc) {
+  Scene scene = default_scene();
+  io::JsonReader reader(doc, "");
+  if (!reader.failed()) read_scene(reader, scene);
+  Status status = reader.finish();
+  if (!status.is_ok()) return status;
+  status = validate_scene(scene);
+  if (!status.is_ok()) return status;
+  return scene;
+}
+
+Result<Scene> scene_from_text(const std::string& text) {
+  nlohmann::json doc = nlohmann::json::parse(text, nullptr, /*allow_exceptions=*/false);
+  if (doc.is_discarded()) return Status::invalid("/", "not valid JSON");
+  return scene_from_json(doc);
+}
+
+Result<Scene> scene_from_file(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return Status::io("cannot read scene file " + path);
+  std::ostringstream text;
+  text << in.rdbuf();
+  return scene_from_text(text.str());
+}
+
+nlohmann::json scene_to_json(const Scene& s) {
+  using nlohmann::json;
+  json dt = s.time.dt ? json(*s.time.dt) : json(nullptr);
+  return json{
+      {"name", s.name},
+      {"glass", {{"young_modulus", s.glass.young_modulus}, {"poisson_ratio", s.glass.poisson_ratio},
+                 {"density", s.glass.density}, {"fracture_energy", s.glass.fracture_energy}}},
+      {"plate", {{"size", s.plate.size}}},
+      {"impactor", {{"diameter", s.impactor.diameter}, {"density", s.impactor.density},
+                    {"velocity", s.impactor.velocity}, {"edge_distance", s.impactor.edge_distance},
+                    {"restitution", s.impactor.restitution}}},
+      {"mesh", {{"fine_spacing", s.mesh.fine_spacing}, {"coarse_spacing", s.mesh.coarse_spacing},
+                {"fine_radius", s.mesh.fine_radius}, {"grading", s.mesh.grading}, {"seed", s.mesh.seed},
+                {"jitter", s.mesh.jitter}, {"max_nodes", s.mesh.max_nodes}}},
+      {"contact", {{"model", contact_model_name(s.contact.model)}, {"glass_restitution", s.contact.glass_restitution}}},
+      {"fracture", {{"enabled", s.fracture.enabled}, {"full_scan_interval", s.fracture.full_scan_interval}}},
+      {"time", {{"scheme", scheme_name(s.time.scheme)}, {"dt", dt}, {"safety", s.time.safety},
+                {"allow_unstable_dt", s.time.allow_unstable_dt}, {"end_time", s.time.end_time},
+                {"quiet_time", s.time.quiet_time}}},
+      {"output", {{"checkpoint_interval", s.output.checkpoint_interval}, {"keep_checkpoints", s.output.keep_checkpoints},
+                  {"force_window", s.output.force_window}, {"sample_interval", s.output.sample_interval},
+                  {"pictures", s.output.pictures}}},
+  };
+}
+
+std::string canonical_scene_text(const Scene& scene) { return scene_to_json(scene).dump(); }
+
+}  // namespace pdsfem

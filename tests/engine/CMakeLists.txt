@@ -1,0 +1,5 @@
+foreach(layer io mesh model physics integrate simulation analysis cli)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${layer}/CMakeLists.txt)
+    add_subdirectory(${layer})
+  endif()
+endforeach()
