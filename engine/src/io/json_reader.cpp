@@ -16,8 +16,40 @@ std::string escape_pointer_token(const std::string& token) {
   return out;
 }
 
+namespace {
+// Writes at most about `budget` characters of `value`, descending at most `depth` levels, so a
+// 10 MB array costs nothing and 100000 nested arrays cannot overflow the stack (nlohmann's dump()
+// recurses once per level and crashed `pdsfem validate` on deeply nested input).
+void describe_into(const nlohmann::json& value, int depth, std::size_t budget, std::string& out) {
+  if (out.size() > budget) return;
+  if (!value.is_structured()) {
+    out += value.dump();
+    return;
+  }
+  bool is_object = value.is_object();
+  out += is_object ? '{' : '[';
+  if (depth <= 0) {
+    if (!value.empty()) out += "...";
+  } else {
+    bool first = true;
+    for (auto it = value.begin(); it != value.end(); ++it) {
+      if (out.size() > budget) {
+        out += ",...";
+        break;
+      }
+      if (!first) out += ',';
+      first = false;
+      if (is_object) out += nlohmann::json(it.key()).dump() + ':';
+      describe_into(*it, depth - 1, budget, out);
+    }
+  }
+  out += is_object ? '}' : ']';
+}
+}  // namespace
+
 std::string describe_value(const nlohmann::json& value) {
-  std::string text = value.dump();
+  std::string text;
+  describe_into(value, 8, 64, text);
   if (text.size() > 60) text = text.substr(0, 57) + "...";
   return text;
 }
@@ -81,6 +113,17 @@ void JsonReader::integer(const char* key, std::int64_t& out, std::int64_t min, s
   const nlohmann::json* v = find(key);
   if (!v) return;
   std::string rule = "must be an integer in [" + std::to_string(min) + ", " + std::to_string(max) + "]";
+  if (v->is_number_float()) {
+    // JSON (and JSON Schema's "integer") does not tell 50 from 50.0 or 5e1: accept an integral
+    // float in range, as the schema does.
+    double x = v->get<double>();
+    if (!std::isfinite(x) || x != std::floor(x) || x < static_cast<double>(min) ||
+        x > static_cast<double>(max) || x >= 9223372036854775808.0) {
+      return fail(key, rule + ", got " + describe_value(*v));
+    }
+    out = static_cast<std::int64_t>(x);
+    return;
+  }
   if (!v->is_number_integer()) return fail(key, rule + ", got " + describe_value(*v));
   if (v->is_number_unsigned() && v->get<std::uint64_t>() > static_cast<std::uint64_t>(max)) {
     return fail(key, rule + ", got " + describe_value(*v));
@@ -108,7 +151,10 @@ void JsonReader::string(const char* key, std::string& out, std::size_t max_lengt
   if (!v) return;
   if (!v->is_string()) return fail(key, "must be a string, got " + describe_value(*v));
   const auto& s = v->get_ref<const std::string&>();
-  if (s.empty() || s.size() > max_length) {
+  // Length in Unicode code points (JSON Schema's maxLength), not UTF-8 bytes.
+  std::size_t code_points = 0;
+  for (unsigned char c : s) code_points += (c & 0xC0) != 0x80;
+  if (s.empty() || code_points > max_length) {
     return fail(key, "must be a non-empty string of at most " + std::to_string(max_length) + " characters");
   }
   out = s;
