@@ -140,7 +140,13 @@ Status validate_scene(const Scene& s) {
     return Status::invalid("/mesh/coarse_spacing", "must be >= mesh.fine_spacing (" + fmt(s.mesh.fine_spacing) +
                                                        "), got " + fmt(s.mesh.coarse_spacing));
   }
-  double nodes = estimate_node_count(s);
+  // The spacing lies in [fine, coarse], so the count lies in [V / coarse^3, V / fine^3]. Decide from
+  // those bounds when they suffice: estimate_node_count refines up to 8^12 boxes and took minutes on
+  // absurd scenes (fine_spacing 1e-9 in a 1 m plate), so `pdsfem validate` hung on them.
+  double volume = box[0] * box[1] * box[2];
+  double fewest = volume / (s.mesh.coarse_spacing * s.mesh.coarse_spacing * s.mesh.coarse_spacing);
+  double most = volume / (s.mesh.fine_spacing * s.mesh.fine_spacing * s.mesh.fine_spacing);
+  double nodes = most <= s.mesh.max_nodes ? most : fewest > s.mesh.max_nodes ? fewest : estimate_node_count(s);
   if (!(nodes <= s.mesh.max_nodes)) {
     return Status::invalid("/mesh/fine_spacing", "the mesh would have about " + fmt(nodes) +
                                                      " nodes, more than mesh.max_nodes = " + fmt(s.mesh.max_nodes) +
