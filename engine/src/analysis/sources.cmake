@@ -1,1 +1,2 @@
-# Sources of the analysis layer.
+target_sources(pdsfem_engine PRIVATE
+  src/analysis/hertz.cpp)

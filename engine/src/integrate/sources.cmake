@@ -1,1 +1,4 @@
-# Sources of the integrate layer.
+target_sources(pdsfem_engine PRIVATE
+  src/integrate/scheme.cpp
+  src/integrate/stable_dt.cpp
+  src/integrate/stepper.cpp)

@@ -1,1 +1,3 @@
-# Sources of the physics layer.
+target_sources(pdsfem_engine PRIVATE
+  src/physics/elastic_force.cpp
+  src/physics/sphere_contact.cpp)

@@ -1,1 +1,4 @@
-# Sources of the simulation layer.
+target_sources(pdsfem_engine PRIVATE
+  src/simulation/simulation.cpp
+  src/simulation/result_document.cpp
+  src/simulation/run_loop.cpp)

@@ -1,0 +1,67 @@
+// Assembles the model from a mesh: schedule order, gradients, lumped masses, the study's boundary
+// conditions and the dual facets.
+#include <cmath>
+
+#include "model/barycentric_dual.h"
+#include "model/block_schedule.h"
+#include "model/model.h"
+
+namespace pdsfem::model {
+namespace {
+
+// The study's supports: x = 0 and x = X fixed in x, the bottom y = 0 fixed in y, the far wall
+// z = 0 fixed in z; the impacted top y = Y and the chipping wall z = Z are free.
+void apply_supports(Model& m) {
+  const double tol[3] = {1e-9 * m.box[0], 1e-9 * m.box[1], 1e-9 * m.box[2]};
+  for (std::int64_t n = 0; n < m.nodes; ++n) {
+    const double* p = &m.position[3 * n];
+    if (std::abs(p[0]) <= tol[0] || std::abs(p[0] - m.box[0]) <= tol[0]) m.inverse_mass_dof[3 * n + 0] = 0;
+    if (std::abs(p[1]) <= tol[1]) m.inverse_mass_dof[3 * n + 1] = 0;
+    if (std::abs(p[2]) <= tol[2]) m.inverse_mass_dof[3 * n + 2] = 0;
+  }
+}
+
+}  // namespace
+
+double Model::total_mass() const {
+  double sum = 0;
+  for (double m : mass) sum += m;
+  return sum;
+}
+
+Model build_model(const Scene& scene, const Mesh& mesh) {
+  Model m;
+  m.material = material_of(scene.glass);
+  m.box = mesh.box;
+  m.nodes = mesh.node_count();
+  m.position.resize(3 * m.nodes);
+  for (std::int64_t n = 0; n < m.nodes; ++n) {
+    m.position[3 * n] = mesh.x[n];
+    m.position[3 * n + 1] = mesh.y[n];
+    m.position[3 * n + 2] = mesh.z[n];
+  }
+  m.tets = mesh.tets;
+  std::vector<std::int64_t> order;
+  m.schedule = schedule_tets(m.tets, m.nodes, order);
+
+  const std::int64_t tet_count = static_cast<std::int64_t>(m.tets.size());
+  m.grad.resize(tet_count);
+  m.mass.assign(m.nodes, 0.0);
+  for (std::int64_t t = 0; t < tet_count; ++t) {
+    std::array<std::array<double, 3>, 4> p;
+    for (int k = 0; k < 4; ++k)
+      for (int i = 0; i < 3; ++i) p[k][i] = m.position[3 * m.tets[t][k] + i];
+    m.grad[t] = tet_gradient(p);
+  }
+  // Mass in a fixed order (tets in schedule order) so the bits do not depend on threads.
+  for (std::int64_t t = 0; t < tet_count; ++t)
+    for (int k = 0; k < 4; ++k) m.mass[m.tets[t][k]] += m.material.density * m.grad[t].volume / 4.0;
+  m.inverse_mass_dof.resize(3 * m.nodes);
+  for (std::int64_t n = 0; n < m.nodes; ++n)
+    for (int i = 0; i < 3; ++i) m.inverse_mass_dof[3 * n + i] = 1.0 / m.mass[n];
+  apply_supports(m);
+  build_dual(m);
+  return m;
+}
+
+}  // namespace pdsfem::model

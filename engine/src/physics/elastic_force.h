@@ -1,0 +1,24 @@
+// Internal elastic forces f = -dW/du of the (possibly broken) particle model, and its strain energy.
+// Arrays are packed xyz, 3 * nodes long. Deterministic for any thread count (block schedule).
+#pragma once
+
+#include <vector>
+
+#include "model/model.h"
+
+namespace pdsfem::physics {
+
+// Overwrites f with the elastic forces of displacement u. Call inside or outside a parallel
+// region; it opens its own when called outside.
+void elastic_forces(const model::Model& m, const double* u, double* f);
+
+// Strain energy 1/2 sum_t V_t sigma_t : eps_t (J), summed in schedule order.
+double strain_energy(const model::Model& m, const double* u);
+
+// Strain energy of one tet (J).
+double tet_strain_energy(const model::Model& m, std::int64_t tet, const double* u);
+
+// Strain (Voigt: xx, yy, zz, yz, xz, xy with engineering shears) of one tet.
+void tet_strain(const model::Model& m, std::int64_t tet, const double* u, double eps[6]);
+
+}  // namespace pdsfem::physics

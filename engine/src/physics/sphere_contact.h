@@ -1,0 +1,50 @@
+// Rigid sphere against the glass particles by momentum exchange with restitution (pdsfem-notes.md
+// section 3, the study's Eqs. 12-13 with the sign of Eq. 12 corrected). Only candidates near the
+// sphere are tested; the candidate list is a proven superset of the particles that can touch the
+// sphere until it expires, so when it is rebuilt does not change any result.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "model/model.h"
+#include "pdsfem/scene.h"
+
+namespace pdsfem::physics {
+
+struct Sphere {
+  double radius, mass;
+  double position[3], velocity[3];
+};
+
+struct ContactOutcome {
+  int contacts = 0;          // exchanges this call
+  double energy_loss = 0;    // J, kinetic energy removed by the exchanges (>= 0 up to round-off)
+};
+
+class SphereContact {
+ public:
+  SphereContact(const model::Model& m, ContactModel kind, double restitution);
+
+  // Exchanges momentum between the sphere and every approaching particle inside it, in node order.
+  ContactOutcome apply(const double* u, double* v, Sphere& sphere, double dt);
+
+  std::int64_t candidate_count() const { return static_cast<std::int64_t>(candidates_.size()); }
+
+ private:
+  void rebuild(const double* u, const double* v, const Sphere& sphere, double dt);
+  void exchange(std::int64_t node, const double normal[3], double* v, Sphere& sphere, ContactOutcome& out) const;
+
+  const model::Model& m_;
+  ContactModel kind_;
+  double restitution_;
+  // Uniform grid of reference positions: nodes of cell c are cell_nodes_[cell_begin_[c] .. c+1).
+  double cell_size_;
+  int cells_[3];
+  std::vector<std::int64_t> cell_begin_;
+  std::vector<std::int32_t> cell_nodes_;
+  std::vector<std::int32_t> candidates_;
+  std::int64_t steps_left_ = 0;  // the candidate list is valid for this many more calls
+};
+
+}  // namespace pdsfem::physics

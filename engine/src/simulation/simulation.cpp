@@ -1,0 +1,190 @@
+// The simulation: set-up (mesh, model, stable dt, initial state) and the time step as one short
+// sequence of named, timed stages. Breaks and collisions happen at one fixed point of the step,
+// after the scheme's last drift and kick.
+#include <omp.h>
+
+#include <cmath>
+#include <cstring>
+
+#include "integrate/stable_dt.h"
+#include "integrate/stepper.h"
+#include "physics/elastic_force.h"
+#include "physics/ordered_sum.h"
+#include "simulation/simulation_impl.h"
+
+namespace pdsfem {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double seconds_since(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+// Chooses dt: the scene's, if it respects the scheme's limit (or the override allows it), or
+// safety times the limit.
+Status choose_dt(Simulation::Impl& s) {
+  integrate::ElementFrequency freq = integrate::element_frequency(s.model);
+  s.omega_max = freq.omega_max;
+  s.omega_regular = freq.omega_regular;
+  s.dt_limit = s.scheme->stability_limit / freq.omega_max;
+  if (!s.scene.time.dt) {
+    s.dt = s.scene.time.safety * s.dt_limit;
+    return Status::ok();
+  }
+  s.dt = *s.scene.time.dt;
+  if (s.dt > s.dt_limit) {
+    if (!s.scene.time.allow_unstable_dt) {
+      char msg[256];
+      std::snprintf(msg, sizeof msg,
+                    "dt = %.6g s exceeds the stability limit %.6g s of scheme %s on this mesh (omega_max = %.6g rad/s, "
+                    "limit omega*dt < %.4f); set time.allow_unstable_dt to run it anyway",
+                    s.dt, s.dt_limit, s.scheme->name, s.omega_max, s.scheme->stability_limit);
+      return Status::invalid("/time/dt", msg);
+    }
+    s.dt_override = true;
+  }
+  return Status::ok();
+}
+
+}  // namespace
+
+Simulation::Simulation(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+Simulation::~Simulation() = default;
+
+Result<std::unique_ptr<Simulation>> Simulation::create(const Scene& scene, const SimulationOptions& options) {
+  Status valid = validate_scene(scene);
+  if (!valid) return valid;
+  auto impl = std::make_unique<Impl>();
+  impl->scene = scene;
+  impl->options = options;
+  if (options.threads > 0) omp_set_num_threads(options.threads);
+  impl->threads = omp_get_max_threads();
+  const auto t0 = Clock::now();
+  Result<Mesh> mesh = build_mesh(scene, &impl->mesh_stats);
+  if (!mesh) return mesh.status();
+  impl->mesh = std::move(mesh).value();
+  impl->model = model::build_model(scene, impl->mesh);
+  impl->scheme = &integrate::scheme_table(scene.time.scheme);
+  impl->impact = impact_geometry(scene);
+  Status dt = choose_dt(*impl);
+  if (!dt) return dt;
+  impl->contact = std::make_unique<physics::SphereContact>(impl->model, scene.contact.model, scene.impactor.restitution);
+  impl->initialise_state();
+  impl->setup_seconds = seconds_since(t0);
+  return std::unique_ptr<Simulation>(new Simulation(std::move(impl)));
+}
+
+void Simulation::Impl::initialise_state() {
+  const std::int64_t n3 = 3 * model.nodes;
+  state = sim::State{};
+  state.u.assign(n3, 0.0);
+  state.v.assign(n3, 0.0);
+  state.f.assign(n3, 0.0);
+  state.broken.assign(model.edges.size(), 0);
+  // The sphere starts touching the top face at the impact point, moving into the plate (-y).
+  state.sphere.position = {impact.impact_point[0], impact.impact_point[1] + impact.radius, impact.impact_point[2]};
+  state.sphere.velocity = {0, -scene.impactor.velocity, 0};
+  state.initial_energy = 0.5 * impact.mass * scene.impactor.velocity * scene.impactor.velocity;
+  sample_energy();
+  state.next_sample_time = scene.output.sample_interval;
+}
+
+physics::Sphere Simulation::Impl::sphere() const {
+  physics::Sphere s{impact.radius, impact.mass, {}, {}};
+  for (int i = 0; i < 3; ++i) s.position[i] = state.sphere.position[i], s.velocity[i] = state.sphere.velocity[i];
+  return s;
+}
+
+void Simulation::Impl::set_sphere(const physics::Sphere& s) {
+  for (int i = 0; i < 3; ++i) state.sphere.position[i] = s.position[i], state.sphere.velocity[i] = s.velocity[i];
+}
+
+void Simulation::Impl::compute_forces() {
+  const auto t0 = Clock::now();
+  physics::elastic_forces(model, state.u.data(), state.f.data());
+  state.forces_valid = true;
+  seconds.forces += seconds_since(t0);
+}
+
+void Simulation::Impl::integrate_stage() {
+  integrate::advance(*scheme, dt, model, {state.u.data(), state.v.data(), state.f.data(), &state.forces_valid},
+                     [this] { compute_forces(); }, &seconds.integrate);
+  // The sphere moves freely between contact exchanges.
+  for (int i = 0; i < 3; ++i) state.sphere.position[i] += dt * state.sphere.velocity[i];
+  state.step += 1;
+  state.time = static_cast<double>(state.step) * dt;
+}
+
+void Simulation::Impl::contact_stage() {
+  const auto t0 = Clock::now();
+  physics::Sphere s = sphere();
+  const double vy_before = s.velocity[1];
+  physics::ContactOutcome out = contact->apply(state.u.data(), state.v.data(), s, dt);
+  set_sphere(s);
+  state.contact_loss += out.energy_loss;
+  // Force on the glass along the impact direction: the sphere's momentum change per step.
+  state.force_history.push_back(impact.mass * (s.velocity[1] - vy_before) / dt);
+  if (out.contacts > 0) {
+    if (state.first_contact_time < 0) state.first_contact_time = state.time;
+    state.last_contact_time = state.time;
+    state.separation_time = -1;
+  } else if (state.first_contact_time >= 0 && state.separation_time < 0 && s.velocity[1] > 0) {
+    state.separation_time = state.time;
+  }
+  seconds.contact += seconds_since(t0);
+}
+
+void Simulation::Impl::sample_energy() {
+  const double* v = state.v.data();
+  const double* mass = model.mass.data();
+  double kinetic = physics::ordered_sum(model.nodes, [&](std::int64_t n) {
+    const double* vn = v + 3 * n;
+    return 0.5 * mass[n] * (vn[0] * vn[0] + vn[1] * vn[1] + vn[2] * vn[2]);
+  });
+  const auto& V = state.sphere.velocity;
+  double sphere_kinetic = 0.5 * impact.mass * (V[0] * V[0] + V[1] * V[1] + V[2] * V[2]);
+  double strain = physics::strain_energy(model, state.u.data());
+  state.energy_history.push_back(
+      {state.time, kinetic, sphere_kinetic, strain, state.fracture_energy, state.contact_loss});
+}
+
+void Simulation::Impl::observe_stage() {
+  const auto t0 = Clock::now();
+  if (state.time + 0.5 * dt >= state.next_sample_time) {
+    sample_energy();
+    state.next_sample_time += scene.output.sample_interval;
+  }
+  seconds.observe += seconds_since(t0);
+}
+
+bool Simulation::Impl::finished() {
+  if (state.time >= scene.time.end_time * (1 - 1e-12)) {
+    stop_reason = "end_time";
+    return true;
+  }
+  if (state.separation_time >= 0) {
+    double quiet_since = std::max(state.separation_time, state.last_break_time);
+    if (state.time - quiet_since >= scene.time.quiet_time) {
+      stop_reason = "quiet";
+      return true;
+    }
+  }
+  return false;
+}
+
+void Simulation::step() {
+  Impl& s = *impl_;
+  s.integrate_stage();
+  s.contact_stage();
+  s.observe_stage();
+}
+
+void Simulation::request_stop() { impl_->stop_requested.store(true); }
+
+double Simulation::time() const { return impl_->state.time; }
+double Simulation::dt() const { return impl_->dt; }
+std::int64_t Simulation::steps() const { return impl_->state.step; }
+const Scene& Simulation::scene() const { return impl_->scene; }
+
+}  // namespace pdsfem

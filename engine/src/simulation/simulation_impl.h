@@ -1,0 +1,51 @@
+// The simulation's private parts, shared by its stage files and the checkpoint code.
+#pragma once
+
+#include <atomic>
+#include <chrono>
+#include <memory>
+#include <optional>
+#include <string>
+
+#include "integrate/scheme.h"
+#include "model/model.h"
+#include "pdsfem/simulation.h"
+#include "physics/sphere_contact.h"
+#include "simulation/state.h"
+
+namespace pdsfem {
+
+struct StageSeconds {
+  double forces = 0, integrate = 0, contact = 0, fracture = 0, observe = 0, output = 0;
+};
+
+struct Simulation::Impl {
+  Scene scene;
+  SimulationOptions options;
+  Mesh mesh;
+  MeshStats mesh_stats;
+  model::Model model;
+  const integrate::SchemeTable* scheme = nullptr;
+  double dt = 0, dt_limit = 0, omega_max = 0, omega_regular = 0;
+  bool dt_override = false;  // a dt above the stability limit was allowed explicitly
+  ImpactGeometry impact;
+  std::unique_ptr<physics::SphereContact> contact;
+  sim::State state;
+  StageSeconds seconds;
+  double setup_seconds = 0, run_seconds = 0;
+  std::string stop_reason;
+  std::atomic<bool> stop_requested{false};
+  int threads = 1;
+
+  void initialise_state();
+  void compute_forces();
+  void integrate_stage();
+  void contact_stage();
+  void observe_stage();
+  bool finished();
+  void sample_energy();
+  physics::Sphere sphere() const;
+  void set_sphere(const physics::Sphere& s);
+};
+
+}  // namespace pdsfem

@@ -1,0 +1,46 @@
+// Everything the next step depends on: the checkpoint writes exactly this (plus the scene) and a
+// resumed run continues from it bit for bit. Derived data (the model, contact candidates) is
+// rebuilt from the scene and this state.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <vector>
+
+namespace pdsfem::sim {
+
+struct SphereState {
+  std::array<double, 3> position;  // m, centre
+  std::array<double, 3> velocity;  // m/s
+};
+
+struct EnergySample {
+  double time, kinetic_glass, kinetic_sphere, strain, fracture, contact_loss;
+};
+
+struct State {
+  std::vector<double> u, v, f;  // displacement (m), velocity (m/s), force (N): packed xyz
+  bool forces_valid = false;    // f holds the elastic forces of u (with the current breaks)
+  SphereState sphere;
+  std::int64_t step = 0;
+  double time = 0;  // s
+
+  std::vector<std::uint8_t> broken;  // per dual boundary (model edge)
+  std::int64_t broken_count = 0;
+  double broken_area = 0;            // m^2
+  double last_break_time = -1;       // s, -1: none yet
+
+  // Energy accounts (J) that the dynamics does not hold in u and v.
+  double initial_energy = 0;
+  double fracture_energy = 0;
+  double contact_loss = 0;
+
+  // Contact record: raw force on the glass along the impact direction per step (N).
+  std::vector<double> force_history;
+  double first_contact_time = -1, last_contact_time = -1;
+  double separation_time = -1;  // s, when the sphere last left the glass moving away; -1 in contact
+  std::vector<EnergySample> energy_history;
+  double next_sample_time = 0;
+};
+
+}  // namespace pdsfem::sim
