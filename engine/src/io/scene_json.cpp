@@ -148,7 +148,7 @@ Status validate_scene(const Scene& s) {
   double most = volume / (s.mesh.fine_spacing * s.mesh.fine_spacing * s.mesh.fine_spacing);
   double nodes = most <= s.mesh.max_nodes ? most : fewest > s.mesh.max_nodes ? fewest : estimate_node_count(s);
   if (!(nodes <= s.mesh.max_nodes)) {
-    return Status::invalid("/mesh/fine_spacing", "the mesh would have about " + fmt(nodes) +
+    return Status::invalid("/mesh/fine_spacing", std::string(nodes == fewest ? "the mesh would have at least " : "the mesh would have about ") + fmt(nodes) +
                                                      " nodes, more than mesh.max_nodes = " + fmt(s.mesh.max_nodes) +
                                                      "; coarsen the mesh or raise mesh.max_nodes");
   }
