@@ -1,0 +1,12 @@
+# The scene parser, its JSON Schema and `pdsfem validate` against the shared corpus in corpus/scene.
+pdsfem_add_test(test_io test_scene_json.cpp)
+
+# The schema's verdict equals `pdsfem validate`'s on every good/bad document; parser_only_bad
+# documents are schema-valid but refused (cross-field rules).
+add_test(NAME scene_schema_agrees_with_parser
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_scene_schema.py $<TARGET_FILE:pdsfem> ${PROJECT_SOURCE_DIR})
+# `pdsfem validate` exits 2 with a pointer on every bad input (corpus and hostile files), 1 on a
+# missing file, and never crashes.
+add_test(NAME validate_cli_bad_input
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_validate_cli.py $<TARGET_FILE:pdsfem> ${PROJECT_SOURCE_DIR})
+set_tests_properties(scene_schema_agrees_with_parser validate_cli_bad_input PROPERTIES TIMEOUT 600)
