@@ -16,14 +16,27 @@ double target_spacing(const Scene& scene, const std::array<double, 3>& p) {
 
 namespace {
 
-// Integral of h(x)^-3 over a box, refined where h varies across the box.
+double spacing_at_distance(const Scene& scene, double r) {
+  double h = scene.mesh.fine_spacing + scene.mesh.grading * std::max(0.0, r - scene.mesh.fine_radius);
+  return std::min(h, scene.mesh.coarse_spacing);
+}
+
+// Integral of h(x)^-3 over a box, refined only where h varies across the box by more than 10%
+// (h depends on the distance to the impact point, whose range over a box is cheap to bound).
 double count_in_box(const Scene& scene, std::array<double, 3> lo, std::array<double, 3> hi, int depth) {
-  std::array<double, 3> mid = {0.5 * (lo[0] + hi[0]), 0.5 * (lo[1] + hi[1]), 0.5 * (lo[2] + hi[2])};
-  double h = target_spacing(scene, mid);
-  double diag = std::sqrt((hi[0] - lo[0]) * (hi[0] - lo[0]) + (hi[1] - lo[1]) * (hi[1] - lo[1]) +
-                          (hi[2] - lo[2]) * (hi[2] - lo[2]));
-  // h is Lipschitz with constant `grading`, so its variation over the box is at most grading * diag.
-  if (depth >= 12 || scene.mesh.grading * diag < 0.1 * h) {
+  const auto c = impact_geometry(scene).impact_point;
+  double near2 = 0, far2 = 0;
+  std::array<double, 3> mid;
+  for (int d = 0; d < 3; ++d) {
+    mid[d] = 0.5 * (lo[d] + hi[d]);
+    double gap = std::max({lo[d] - c[d], 0.0, c[d] - hi[d]});
+    double reach = std::max(std::abs(c[d] - lo[d]), std::abs(hi[d] - c[d]));
+    near2 += gap * gap, far2 += reach * reach;
+  }
+  const double h_near = spacing_at_distance(scene, std::sqrt(near2));
+  const double h_far = spacing_at_distance(scene, std::sqrt(far2));
+  if (depth >= 14 || h_far - h_near <= 0.1 * h_near) {
+    double h = target_spacing(scene, mid);
     return (hi[0] - lo[0]) * (hi[1] - lo[1]) * (hi[2] - lo[2]) / (h * h * h);
   }
   double sum = 0;

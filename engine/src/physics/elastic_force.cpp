@@ -73,7 +73,8 @@ void sweep(const model::Model& m, const double* u, double* f) {
 }  // namespace
 
 void elastic_forces(const model::Model& m, const double* u, double* f) {
-  if (omp_in_parallel()) {
+  // Small models run on one thread: a parallel region costs more than their sweep.
+  if (omp_in_parallel() || m.nodes < 10000) {
     sweep(m, u, f);
   } else {
 #pragma omp parallel

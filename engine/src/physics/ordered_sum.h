@@ -13,7 +13,7 @@ double ordered_sum(std::int64_t n, const Term& term) {
   constexpr std::int64_t kChunk = 4096;
   const std::int64_t chunks = (n + kChunk - 1) / kChunk;
   std::vector<double> partial(chunks, 0.0);
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (chunks > 4)
   for (std::int64_t c = 0; c < chunks; ++c) {
     double s = 0;
     const std::int64_t end = std::min(n, (c + 1) * kChunk);

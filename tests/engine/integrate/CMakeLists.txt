@@ -1,0 +1,1 @@
+pdsfem_add_test(test_integrate test_schemes.cpp)
