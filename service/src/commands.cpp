@@ -1,12 +1,24 @@
-// Dispatch of the service commands. Each command lives in its own file.
+// Dispatch of the service commands by name. Each command lives in its own file and parses its own
+// options; argv[0] is "pdsfem COMMAND".
 #include "pdsfem_service/commands.h"
+
+#include <cstring>
+
+#include "service_commands.h"
 
 namespace pdsfem::service {
 
 int run_command(const std::string& name, int argc, char** argv) {
-  (void)name;
-  (void)argc;
-  (void)argv;
+  struct Entry {
+    const char* name;
+    int (*run)(int, char**);
+  };
+  static const Entry kCommands[] = {
+      {"validate-campaign", validate_campaign_command},
+  };
+  for (const Entry& entry : kCommands) {
+    if (name == entry.name) return entry.run(argc, argv);
+  }
   return -1;
 }
 

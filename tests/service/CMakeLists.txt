@@ -1,1 +1,18 @@
-# Service tests (filled in with the daemon).
+# Service tests: campaign expansion, the SQLite store, result filters and the executor as gtest
+# binaries; the schema agreement and the daemon end to end (real daemon, real HTTP client on
+# loopback) as Python scripts run by /usr/bin/python3.
+set(PDSFEM_SERVICE_PY /usr/bin/python3)
+
+add_test(NAME service.campaign_schema_agreement
+         COMMAND ${PDSFEM_SERVICE_PY} ${CMAKE_CURRENT_SOURCE_DIR}/campaign_schema_agreement_test.py
+                 $<TARGET_FILE:pdsfem> ${PROJECT_SOURCE_DIR})
+set_tests_properties(service.campaign_schema_agreement PROPERTIES TIMEOUT 120)
+
+# pdsfem_service_test(NAME sources...): a gtest binary that sees the service's private headers.
+function(pdsfem_service_test name)
+  pdsfem_add_test(${name} ${ARGN})
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/service/src)
+  target_link_libraries(${name} PRIVATE pdsfem_service)
+endfunction()
+
+pdsfem_service_test(test_campaign_expansion campaign_expansion_test.cpp)

@@ -1,0 +1,9 @@
+// The service's commands, one file each; commands.cpp dispatches to them by name. Each returns
+// the process exit status (0 success, 2 bad input, 1 other failures).
+#pragma once
+
+namespace pdsfem::service {
+
+int validate_campaign_command(int argc, char** argv);
+
+}  // namespace pdsfem::service

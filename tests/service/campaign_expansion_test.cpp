@@ -1,0 +1,96 @@
+// Campaign expansion: grids, cases, exclusions, duplicates, the job limit, and errors reported at
+// the campaign field that supplied the bad value.
+#include <gtest/gtest.h>
+
+#include <nlohmann/json.hpp>
+
+#include "campaign_expansion.h"
+#include "job_key.h"
+#include "pdsfem/version.h"
+
+namespace pdsfem::service {
+namespace {
+
+using nlohmann::json;
+
+json small_base() {
+  return json::parse(R"({"plate":{"size":[4e-5,3e-5,2e-5]},"mesh":{"fine_spacing":2e-6,"coarse_spacing":4e-6}})");
+}
+
+json campaign(json groups) { return json{{"name", "t"}, {"base", small_base()}, {"groups", std::move(groups)}}; }
+
+TEST(CampaignExpansion, GridIsTheFullProductFirstKeySlowestMinusExclusions) {
+  json doc = campaign(json::parse(R"([{"overrides":{"impactor.diameter":1e-5},
+      "grid":{"impactor.edge_distance":[2e-6,5e-6],"impactor.velocity":[100,200,300]},
+      "exclude":[{"impactor.edge_distance":2e-6,"impactor.velocity":300}]}])"));
+  Result<ExpandedCampaign> c = expand_campaign(doc);
+  ASSERT_TRUE(c) << c.status().to_string();
+  ASSERT_EQ(c->jobs.size(), 5u);
+  EXPECT_DOUBLE_EQ(c->jobs[0].scene.impactor.edge_distance, 2e-6);
+  EXPECT_DOUBLE_EQ(c->jobs[1].scene.impactor.velocity, 200);
+  EXPECT_DOUBLE_EQ(c->jobs[2].scene.impactor.edge_distance, 5e-6);
+  EXPECT_DOUBLE_EQ(c->jobs[2].scene.impactor.velocity, 100);
+  for (const ExpandedJob& job : c->jobs) {
+    EXPECT_DOUBLE_EQ(job.scene.impactor.diameter, 1e-5);
+    EXPECT_EQ(job.parameters["impactor.diameter"], 1e-5);
+  }
+}
+
+TEST(CampaignExpansion, IdenticalPointsShareOneJobKeyedByCanonicalSceneAndEngineVersion) {
+  json doc = campaign(json::parse(R"([{"cases":[{"impactor.velocity":100},{"impactor.velocity":100.0}]},
+      {"grid":{"impactor.velocity":[100, 200]}}])"));
+  Result<ExpandedCampaign> c = expand_campaign(doc);
+  ASSERT_TRUE(c) << c.status().to_string();
+  EXPECT_EQ(c->points, 4u);
+  ASSERT_EQ(c->jobs.size(), 2u);
+  EXPECT_EQ(c->jobs[0].key, sha256_hex(c->jobs[0].canonical + "\n" + engine_version()));
+  EXPECT_EQ(c->jobs[0].key.size(), 64u);
+  EXPECT_NE(c->jobs[0].key, c->jobs[1].key);
+}
+
+TEST(CampaignExpansion, BadGridValueIsReportedAtItsCampaignPointer) {
+  json doc = campaign(json::parse(R"([{"cases":[{}]},{"grid":{"impactor.velocity":[100,200,300,-4]}}])"));
+  Result<ExpandedCampaign> c = expand_campaign(doc);
+  ASSERT_FALSE(c);
+  EXPECT_EQ(c.status().field(), "/groups/1/grid/impactor.velocity/3");
+  EXPECT_EQ(c.status().exit_code(), 2);
+}
+
+TEST(CampaignExpansion, ElementOfOverriddenArrayAndBaseErrorsMapToTheirSources) {
+  json doc = campaign(json::parse(R"([{"overrides":{"plate.size":[4e-5,"x",2e-5]},"cases":[{}]}])"));
+  EXPECT_EQ(expand_campaign(doc).status().field(), "/groups/0/overrides/plate.size/1");
+  json base_bad = campaign(json::parse(R"([{"cases":[{}]}])"));
+  base_bad["base"]["glass"] = {{"density", -1}};
+  EXPECT_EQ(expand_campaign(base_bad).status().field(), "/base/glass/density");
+}
+
+TEST(CampaignExpansion, CrossFieldSceneRuleNamesTheGridValueThatBrokeIt) {
+  json doc = campaign(json::parse(R"([{"grid":{"impactor.edge_distance":[5e-6,3e-5]}}])"));
+  EXPECT_EQ(expand_campaign(doc).status().field(), "/groups/0/grid/impactor.edge_distance/1");
+}
+
+TEST(CampaignExpansion, GridLargerThanTheLimitIsRefusedBeforeExpansion) {
+  json values = json::array();
+  for (int i = 1; i <= 1000; ++i) values.push_back(i);
+  json doc = campaign(json::array({json{{"grid", {{"impactor.velocity", values}, {"mesh.seed", values},
+                                                    {"glass.density", values}}}}}));
+  Result<ExpandedCampaign> c = expand_campaign(doc, CampaignLimits{});
+  ASSERT_FALSE(c);
+  EXPECT_EQ(c.status().field(), "/groups/0");
+  EXPECT_NE(c.status().message().find("10000"), std::string::npos);
+}
+
+TEST(CampaignExpansion, StructuralErrorsCarryTheirPointer) {
+  EXPECT_EQ(expand_campaign(json::parse(R"({"name":"x","groups":[{"cases":[{}],"grid":{}}]})")).status().field(),
+            "/groups/0");
+  EXPECT_EQ(expand_campaign(json::parse(R"({"name":"x","groups":[{"cases":[{"impactor..v":1}]}]})")).status().field(),
+            "/groups/0/cases/0/impactor..v");
+  EXPECT_EQ(expand_campaign(json::parse(R"({"name":"x","extra":1,"groups":[{"cases":[{}]}]})")).status().field(),
+            "/extra");
+  EXPECT_EQ(expand_campaign(json::parse(R"({"name":"x","groups":[{"grid":{"impactor.velocity":[1]},
+      "exclude":[{"impactor.diameter":1}]}]})")).status().field(),
+            "/groups/0/exclude/0/impactor.diameter");
+}
+
+}  // namespace
+}  // namespace pdsfem::service
