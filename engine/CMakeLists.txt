@@ -9,6 +9,7 @@ target_include_directories(pdsfem_engine
 target_link_libraries(pdsfem_engine
   PUBLIC nlohmann_json::nlohmann_json
   PRIVATE pdsfem_warnings pdsfem_fp Eigen3::Eigen OpenMP::OpenMP_CXX)
+target_link_libraries(pdsfem_engine PRIVATE CGAL::CGAL)  # used only by src/mesh/delaunay.cpp
 target_compile_definitions(pdsfem_engine PRIVATE PDSFEM_VERSION="${PROJECT_VERSION}")
 
 target_sources(pdsfem_engine PRIVATE src/version.cpp)

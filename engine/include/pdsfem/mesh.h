@@ -19,10 +19,21 @@ struct MeshQuality {
   double min_volume = 0;          // m^3
   std::int64_t slivers = 0;       // tets with radius ratio below kSliverRadiusRatio
   double min_edge = 0, max_edge = 0;  // m
+  // Worst tet's sqrt(sum of face areas^2) / volume (a per-tet frequency estimate, omega ~ c times it)
+  // over that of the regular tet with the same mean edge: how much that tet alone cuts the stable
+  // time step against a well-shaped tet of its size. 1 for the regular tet.
+  double max_frequency_factor = 0;
+  // The mesh's largest frequency estimate over the largest a mesh of regular tets with the same mean
+  // edges would have: the factor by which tet shapes cut this mesh's stable step (<= the above).
+  double dt_ratio = 0;
 };
 
 // Tets whose radius ratio falls below this count as slivers in the quality report.
 inline constexpr double kSliverRadiusRatio = 0.1;
+
+// build_mesh refuses a mesh whose max_frequency_factor exceeds this: such a tet would cut the stable
+// step by more than this factor. Chosen from measurements (see quality.cpp and the mesh tests).
+inline constexpr double kMaxFrequencyFactor = 4.0;
 
 struct Mesh {
   // Node coordinates in the reference configuration, m. Node ids follow a space-filling curve.
@@ -41,6 +52,13 @@ struct MeshStats {
   std::int64_t nodes = 0, tets = 0;
   MeshQuality quality;
   double seconds_points = 0, seconds_delaunay = 0, seconds_renumber = 0;
+  double seconds_quality = 0;
+  double estimated_nodes = 0;             // estimate_node_count of the scene, for comparison
+  int octree_levels = 0;                  // refinement levels below the root grid
+  std::int64_t flat_hull_tets_removed = 0;  // near-zero-volume tets with a face on the box, removed
+  std::int64_t frozen_nodes = 0;    // nodes at 2:1 level transitions, kept on the lattice (no jitter)
+  std::int64_t repaired_nodes = 0;  // nodes of sliver-like tets moved back to the lattice
+  int repair_rounds = 0;            // rounds of that repair that found bad tets
 };
 
 // Node spacing h(x) of the scene: fine within fine_radius of the impact point, growing by

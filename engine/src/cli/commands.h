@@ -5,5 +5,6 @@
 namespace pdsfem::cli {
 
 int validate_command(int argc, char** argv);
+int mesh_command(int argc, char** argv);
 
 }  // namespace pdsfem::cli

@@ -35,6 +35,7 @@ int main(int argc, char** argv) {
   int sub_argc = argc - 1;
   char** sub_argv = argv + 1;
   if (command == "validate") return pdsfem::cli::validate_command(sub_argc, sub_argv);
+  if (command == "mesh") return pdsfem::cli::mesh_command(sub_argc, sub_argv);
   if (command == "--version") {
     std::printf("pdsfem %s\n", pdsfem::engine_version());
     return 0;

@@ -1,3 +1,4 @@
 # Engine commands of the pdsfem command line.
 target_sources(pdsfem PRIVATE
-  src/cli/validate_command.cpp)
+  src/cli/validate_command.cpp
+  src/cli/mesh_command.cpp)

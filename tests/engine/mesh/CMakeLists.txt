@@ -1,0 +1,4 @@
+pdsfem_add_test(test_mesh
+  test_build_mesh.cpp
+  test_mesh_quality.cpp
+  test_mesh_command.cpp)
