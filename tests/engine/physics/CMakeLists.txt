@@ -1,0 +1,1 @@
+pdsfem_add_test(test_physics test_elastic_waves.cpp)
