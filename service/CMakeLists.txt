@@ -6,6 +6,9 @@ target_sources(pdsfem_service PRIVATE
   src/commands.cpp
   src/campaign_expansion.cpp
   src/job_key.cpp
+  src/result_filter.cpp
+  src/sqlite_store.cpp
+  src/store_queries.cpp
   src/sqlite_db.cpp
   src/validate_campaign_command.cpp)
 target_link_libraries(pdsfem_service PUBLIC pdsfem_engine

@@ -16,3 +16,4 @@ function(pdsfem_service_test name)
 endfunction()
 
 pdsfem_service_test(test_campaign_expansion campaign_expansion_test.cpp)
+pdsfem_service_test(test_sqlite_store sqlite_store_test.cpp)

@@ -1,0 +1,403 @@
+// The store's schema, migrations and state transitions (see sqlite_store.h). The read-only views
+// for the HTTP API are in store_queries.cpp. Every transition is one IMMEDIATE transaction, so a
+// crash leaves either the old state or the new one, never half of a submission.
+#include "sqlite_store.h"
+
+#include <chrono>
+
+namespace pdsfem::service {
+namespace {
+
+using nlohmann::json;
+
+// Migration i brings the database from user_version i to i + 1. Append; never edit one.
+const char* const kMigrations[] = {
+    R"sql(
+CREATE TABLE campaigns(
+  id INTEGER PRIMARY KEY,
+  name TEXT NOT NULL,
+  document TEXT NOT NULL,
+  created_at REAL NOT NULL,
+  idempotency_key TEXT UNIQUE,
+  request_hash TEXT);
+CREATE TABLE jobs(
+  id INTEGER PRIMARY KEY,
+  key TEXT NOT NULL UNIQUE,
+  scene TEXT NOT NULL,
+  parameters TEXT NOT NULL,
+  state TEXT NOT NULL,
+  impactor_diameter REAL, impactor_velocity REAL, impactor_edge_distance REAL, impactor_density REAL,
+  mesh_fine_spacing REAL, mesh_coarse_spacing REAL, plate_x REAL, plate_y REAL, plate_z REAL,
+  failures INTEGER NOT NULL DEFAULT 0,
+  max_attempts INTEGER NOT NULL,
+  reason TEXT,
+  progress REAL NOT NULL DEFAULT 0,
+  simulated_time REAL, end_time REAL, step INTEGER, steps_per_second REAL, eta_seconds REAL,
+  created_at REAL NOT NULL,
+  updated_at REAL NOT NULL);
+CREATE INDEX jobs_state ON jobs(state, id);
+CREATE INDEX jobs_impactor_diameter ON jobs(impactor_diameter);
+CREATE INDEX jobs_impactor_velocity ON jobs(impactor_velocity);
+CREATE INDEX jobs_impactor_edge_distance ON jobs(impactor_edge_distance);
+CREATE TABLE campaign_jobs(
+  campaign_id INTEGER NOT NULL REFERENCES campaigns(id),
+  job_id INTEGER NOT NULL REFERENCES jobs(id),
+  position INTEGER NOT NULL,
+  PRIMARY KEY(campaign_id, job_id));
+CREATE INDEX campaign_jobs_job ON campaign_jobs(job_id);
+CREATE TABLE attempts(
+  id INTEGER PRIMARY KEY,
+  job_id INTEGER NOT NULL REFERENCES jobs(id),
+  number INTEGER NOT NULL,
+  state TEXT NOT NULL,
+  mode TEXT,
+  folder TEXT,
+  pid INTEGER, pid_start TEXT,
+  started_at REAL NOT NULL, ended_at REAL,
+  exit_status INTEGER,
+  reason TEXT,
+  last_checkpoint TEXT,
+  UNIQUE(job_id, number));
+CREATE TABLE leases(
+  attempt_id INTEGER PRIMARY KEY REFERENCES attempts(id),
+  owner TEXT NOT NULL,
+  expires_at REAL NOT NULL);
+CREATE TABLE results(
+  job_id INTEGER PRIMARY KEY REFERENCES jobs(id),
+  attempt_id INTEGER NOT NULL REFERENCES attempts(id),
+  json TEXT NOT NULL,
+  peak_force REAL, hertz_peak_force REAL, contact_time REAL, broken_facets INTEGER, crack_area REAL,
+  morphology TEXT, wall_time REAL, nodes INTEGER, steps INTEGER, state_hash TEXT,
+  recorded_at REAL NOT NULL);
+)sql",
+};
+
+SqlValue number_or_null(const json& doc, const char* key) {
+  if (doc.contains(key) && doc[key].is_number()) return doc[key].get<double>();
+  return std::monostate{};
+}
+
+SqlValue integer_or_null(const json& doc, const char* key) {
+  if (doc.contains(key) && doc[key].is_number()) return static_cast<std::int64_t>(doc[key].get<double>());
+  return std::monostate{};
+}
+
+SqlValue text_or_null(const json& doc, const char* key) {
+  if (doc.contains(key) && doc[key].is_string()) return doc[key].get<std::string>();
+  return std::monostate{};
+}
+
+SqlValue optional_value(const std::optional<double>& v) {
+  if (v) return *v;
+  return std::monostate{};
+}
+
+}  // namespace
+
+double now_seconds() {
+  return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
+}
+
+Result<std::unique_ptr<JobStore>> JobStore::open(const std::string& path) {
+  Result<Database> db = Database::open(path);
+  if (!db) return db.status();
+  // WAL lets readers proceed during a write; FULL syncs the WAL at every commit, so an accepted
+  // submission is on disk before the client hears of it.
+  Status s = db->exec("PRAGMA journal_mode=WAL; PRAGMA synchronous=FULL; PRAGMA foreign_keys=ON;");
+  if (!s) return s;
+  std::unique_ptr<JobStore> store(new JobStore(std::move(db.value())));
+  if (!(s = store->migrate())) return s;
+  return store;
+}
+
+Status JobStore::migrate() {
+  Result<Statement> version = db_.prepare("PRAGMA user_version");
+  if (!version || !version->step()) return Status::io("cannot read the database's user_version");
+  std::int64_t current = version->integer(0);
+  constexpr std::int64_t kLatest = sizeof(kMigrations) / sizeof(kMigrations[0]);
+  if (current > kLatest) {
+    return Status::io("the database has schema version " + std::to_string(current) + ", newer than this build's " +
+                      std::to_string(kLatest));
+  }
+  for (std::int64_t v = current; v < kLatest; ++v) {
+    Transaction tx(db_);
+    Status s = tx.begin_status();
+    if (s) s = db_.exec(kMigrations[v]);
+    if (s) s = db_.exec("PRAGMA user_version = " + std::to_string(v + 1));
+    if (s) s = tx.commit();
+    if (!s) return Status::io("migration " + std::to_string(v + 1) + ": " + s.message());
+  }
+  return Status::ok();
+}
+
+Result<std::int64_t> JobStore::insert_or_reuse_job(const ExpandedJob& job, int max_attempts, bool& is_new) {
+  const Scene& s = job.scene;
+  double t = now_seconds();
+  Status st = db_.exec(
+      "INSERT OR IGNORE INTO jobs(key, scene, parameters, state, impactor_diameter, impactor_velocity,"
+      " impactor_edge_distance, impactor_density, mesh_fine_spacing, mesh_coarse_spacing, plate_x, plate_y, plate_z,"
+      " max_attempts, created_at, updated_at) VALUES(?,?,?,'QUEUED',?,?,?,?,?,?,?,?,?,?,?,?)",
+      {job.key, job.canonical, job.parameters.dump(), s.impactor.diameter, s.impactor.velocity,
+       s.impactor.edge_distance, s.impactor.density, s.mesh.fine_spacing, s.mesh.coarse_spacing, s.plate.size[0],
+       s.plate.size[1], s.plate.size[2], std::int64_t{max_attempts}, t, t});
+  if (!st) return st;
+  is_new = db_.changes() > 0;
+  // A job that ended without a result (canceled or failed) runs again when submitted again.
+  if (!is_new) {
+    st = db_.exec("UPDATE jobs SET state='QUEUED', failures=0, reason=NULL, progress=0, max_attempts=?, updated_at=?"
+                  " WHERE key=? AND state IN ('CANCELED','EXECUTOR_ERROR','SYSTEM_ERROR')",
+                  {std::int64_t{max_attempts}, t, job.key});
+    if (!st) return st;
+    is_new = db_.changes() > 0;
+  }
+  Result<Statement> id = db_.prepare("SELECT id FROM jobs WHERE key=?");
+  if (!id) return id.status();
+  id->bind(1, job.key);
+  if (!id->step()) return Status::io("job vanished after insert");
+  return id->integer(0);
+}
+
+Result<SubmitOutcome> JobStore::submit(const SubmitRequest& request, const std::vector<ExpandedJob>& jobs) {
+  std::lock_guard lock(mutex_);
+  Transaction tx(db_);
+  if (!tx.begin_status()) return tx.begin_status();
+  SubmitOutcome out;
+  if (!request.idempotency_key.empty()) {
+    Result<Statement> q = db_.prepare("SELECT id, request_hash FROM campaigns WHERE idempotency_key=?");
+    if (!q) return q.status();
+    q->bind(1, request.idempotency_key);
+    if (q->step()) {
+      out.campaign_id = q->integer(0);
+      out.conflict = q->text(1) != request.request_hash;
+      return out;
+    }
+  }
+  SqlValue key = request.idempotency_key.empty() ? SqlValue{} : SqlValue{request.idempotency_key};
+  Status s = db_.exec("INSERT INTO campaigns(name, document, created_at, idempotency_key, request_hash) VALUES(?,?,?,?,?)",
+                      {request.name, request.document, now_seconds(), key, request.request_hash});
+  if (!s) return s;
+  out.campaign_id = db_.last_insert_id();
+  out.created = true;
+  for (std::size_t i = 0; i < jobs.size(); ++i) {
+    bool is_new = false;
+    Result<std::int64_t> job_id = insert_or_reuse_job(jobs[i], request.max_attempts, is_new);
+    if (!job_id) return job_id.status();
+    (is_new ? out.jobs_new : out.jobs_reused) += 1;
+    s = db_.exec("INSERT OR IGNORE INTO campaign_jobs(campaign_id, job_id, position) VALUES(?,?,?)",
+                 {out.campaign_id, job_id.value(), static_cast<std::int64_t>(i)});
+    if (!s) return s;
+  }
+  if (!(s = tx.commit())) return s;
+  return out;
+}
+
+Result<std::optional<Claim>> JobStore::claim_next(const std::string& owner, double lease_seconds) {
+  std::lock_guard lock(mutex_);
+  Transaction tx(db_);
+  if (!tx.begin_status()) return tx.begin_status();
+  Result<Statement> q = db_.prepare("SELECT id, key, scene FROM jobs WHERE state='QUEUED' ORDER BY id LIMIT 1");
+  if (!q) return q.status();
+  if (!q->step()) return q->status().is_ok() ? Result<std::optional<Claim>>(std::optional<Claim>{}) : q->status();
+  Claim c;
+  c.job_id = q->integer(0);
+  c.key = q->text(1);
+  c.scene = q->text(2);
+  Result<Statement> n = db_.prepare("SELECT coalesce(max(number), 0) + 1 FROM attempts WHERE job_id=?");
+  if (!n) return n.status();
+  n->bind(1, c.job_id);
+  n->step();
+  c.attempt_number = static_cast<int>(n->integer(0));
+  double t = now_seconds();
+  Status s = db_.exec("UPDATE jobs SET state='INITIALIZING', updated_at=? WHERE id=?", {t, c.job_id});
+  if (s) s = db_.exec("INSERT INTO attempts(job_id, number, state, started_at) VALUES(?,?,'INITIALIZING',?)",
+                      {c.job_id, std::int64_t{c.attempt_number}, t});
+  if (s) c.attempt_id = db_.last_insert_id();
+  if (s) s = db_.exec("INSERT INTO leases(attempt_id, owner, expires_at) VALUES(?,?,?)", {c.attempt_id, owner, t + lease_seconds});
+  if (s) s = tx.commit();
+  if (!s) return s;
+  return std::optional<Claim>(c);
+}
+
+Status JobStore::mark_running(std::int64_t attempt_id, std::int64_t pid, const std::string& pid_start,
+                              const std::string& folder, const std::string& mode) {
+  std::lock_guard lock(mutex_);
+  Transaction tx(db_);
+  Status s = tx.begin_status();
+  if (s) s = db_.exec("UPDATE attempts SET state='RUNNING', pid=?, pid_start=?, folder=?, mode=? WHERE id=?",
+                      {pid, pid_start, folder, mode, attempt_id});
+  // A cancel that arrived while the attempt was initializing keeps its CANCELING state.
+  if (s) s = db_.exec("UPDATE jobs SET state='RUNNING', updated_at=? WHERE id=(SELECT job_id FROM attempts WHERE id=?)"
+                      " AND state='INITIALIZING'", {now_seconds(), attempt_id});
+  if (s) s = tx.commit();
+  return s;
+}
+
+Status JobStore::update_progress(std::int64_t job_id, const Progress& p) {
+  std::lock_guard lock(mutex_);
+  SqlValue step = p.step ? SqlValue{*p.step} : SqlValue{};
+  return db_.exec("UPDATE jobs SET progress=?, simulated_time=?, end_time=?, step=?, steps_per_second=?,"
+                  " eta_seconds=?, updated_at=? WHERE id=?",
+                  {p.fraction, optional_value(p.simulated_time), optional_value(p.end_time), step,
+                   optional_value(p.steps_per_second), optional_value(p.eta_seconds), now_seconds(), job_id});
+}
+
+Status JobStore::record_checkpoint(std::int64_t attempt_id, const std::string& path) {
+  std::lock_guard lock(mutex_);
+  return db_.exec("UPDATE attempts SET last_checkpoint=? WHERE id=?", {path, attempt_id});
+}
+
+Status JobStore::heartbeat(const std::string& owner, double lease_seconds) {
+  std::lock_guard lock(mutex_);
+  return db_.exec("UPDATE leases SET expires_at=? WHERE owner=?", {now_seconds() + lease_seconds, owner});
+}
+
+Result<bool> JobStore::record_result(std::int64_t job_id, std::int64_t attempt_id, const json& r) {
+  std::lock_guard lock(mutex_);
+  Transaction tx(db_);
+  if (!tx.begin_status()) return tx.begin_status();
+  SqlValue morphology = std::monostate{};
+  if (r.contains("morphology") && r["morphology"].is_object()) morphology = text_or_null(r["morphology"], "class");
+  double t = now_seconds();
+  Status s = db_.exec(
+      "INSERT OR IGNORE INTO results(job_id, attempt_id, json, peak_force, hertz_peak_force, contact_time,"
+      " broken_facets, crack_area, morphology, wall_time, nodes, steps, state_hash, recorded_at)"
+      " VALUES(?,?,?,?,?,?,?,?,?,?,?,?,?,?)",
+      {job_id, attempt_id, r.dump(), number_or_null(r, "peak_force"), number_or_null(r, "hertz_peak_force"),
+       number_or_null(r, "contact_time"), integer_or_null(r, "broken_facets"), number_or_null(r, "crack_area"),
+       morphology, number_or_null(r, "wall_time"), integer_or_null(r, "nodes"), integer_or_null(r, "steps"),
+       text_or_null(r, "state_hash"), t});
+  if (!s) return s;
+  bool inserted = db_.changes() > 0;
+  if (s) s = db_.exec("UPDATE attempts SET state='SUCCEEDED', ended_at=?, exit_status=0 WHERE id=?", {t, attempt_id});
+  if (s) s = db_.exec("DELETE FROM leases WHERE attempt_id=?", {attempt_id});
+  if (s) s = db_.exec("UPDATE jobs SET state='COMPLETE', progress=1, reason=NULL, eta_seconds=0, updated_at=? WHERE id=?",
+                      {t, job_id});
+  if (s) s = tx.commit();
+  if (!s) return s;
+  return inserted;
+}
+
+Status JobStore::end_attempt(std::int64_t job_id, std::int64_t attempt_id, AttemptEnd end, int exit_status,
+                             const std::string& reason) {
+  std::lock_guard lock(mutex_);
+  Transaction tx(db_);
+  Status s = tx.begin_status();
+  const char* attempt_state = end == AttemptEnd::kCanceled      ? "CANCELED"
+                              : end == AttemptEnd::kInterrupted ? "INTERRUPTED"
+                                                                : "FAILED";
+  double t = now_seconds();
+  if (s) s = db_.exec("UPDATE attempts SET state=?, ended_at=?, exit_status=?, reason=? WHERE id=?",
+                      {std::string(attempt_state), t, std::int64_t{exit_status}, reason, attempt_id});
+  if (s) s = db_.exec("DELETE FROM leases WHERE attempt_id=?", {attempt_id});
+  if (s && end == AttemptEnd::kFailed) {
+    // Retried while attempts remain; the last failure's reason stays on the job.
+    s = db_.exec("UPDATE jobs SET failures=failures+1, reason=?, updated_at=?,"
+                 " state=CASE WHEN state='CANCELING' THEN 'CANCELED' WHEN failures+1 >= max_attempts"
+                 " THEN 'EXECUTOR_ERROR' ELSE 'QUEUED' END WHERE id=?",
+                 {reason, t, job_id});
+  } else if (s) {
+    std::string state = end == AttemptEnd::kCanceled      ? "CANCELED"
+                        : end == AttemptEnd::kInterrupted ? "QUEUED"
+                        : end == AttemptEnd::kBadInput    ? "EXECUTOR_ERROR"
+                                                          : "SYSTEM_ERROR";
+    s = db_.exec("UPDATE jobs SET state=CASE WHEN state='CANCELING' THEN 'CANCELED' ELSE ? END, reason=?,"
+                 " updated_at=? WHERE id=?",
+                 {state, end == AttemptEnd::kInterrupted ? SqlValue{} : SqlValue{reason}, t, job_id});
+  }
+  if (s) s = tx.commit();
+  return s;
+}
+
+Result<std::vector<std::int64_t>> JobStore::canceling_attempts() {
+  std::lock_guard lock(mutex_);
+  Result<Statement> q = db_.prepare(
+      "SELECT a.id FROM attempts a JOIN jobs j ON j.id=a.job_id WHERE j.state='CANCELING'"
+      " AND a.state IN ('INITIALIZING','RUNNING')");
+  if (!q) return q.status();
+  std::vector<std::int64_t> ids;
+  while (q->step()) ids.push_back(q->integer(0));
+  if (!q->status()) return q->status();
+  return ids;
+}
+
+Result<std::vector<StaleAttempt>> JobStore::stale_attempts(const std::string& owner) {
+  std::lock_guard lock(mutex_);
+  Result<Statement> q = db_.prepare(
+      "SELECT a.id, coalesce(a.pid, 0), coalesce(a.pid_start, '') FROM leases l JOIN attempts a ON a.id=l.attempt_id"
+      " WHERE l.owner != ? OR l.expires_at < ?");
+  if (!q) return q.status();
+  q->bind(1, owner).bind(2, now_seconds());
+  std::vector<StaleAttempt> out;
+  while (q->step()) out.push_back({q->integer(0), q->integer(1), q->text(2)});
+  if (!q->status()) return q->status();
+  return out;
+}
+
+Result<int> JobStore::requeue_stale(const std::string& owner) {
+  std::lock_guard lock(mutex_);
+  Transaction tx(db_);
+  Status s = tx.begin_status();
+  double t = now_seconds();
+  const std::string stale = "SELECT attempt_id FROM leases WHERE owner != ? OR expires_at < ?";
+  // The daemon's death is not the run's fault: the job goes back to the queue without counting a
+  // failure and its next attempt resumes from the lost attempt's newest checkpoint.
+  if (s) s = db_.exec("UPDATE jobs SET state=CASE WHEN state='CANCELING' THEN 'CANCELED' ELSE 'QUEUED' END, updated_at=?"
+                      " WHERE id IN (SELECT job_id FROM attempts WHERE id IN (" + stale + "))",
+                      {t, owner, t});
+  int count = s ? db_.changes() : 0;
+  if (s) s = db_.exec("UPDATE attempts SET state='LOST', ended_at=?, reason='the daemon running it stopped'"
+                      " WHERE id IN (" + stale + ")", {t, owner, t});
+  if (s) s = db_.exec("DELETE FROM leases WHERE owner != ? OR expires_at < ?", {owner, t});
+  if (s) s = tx.commit();
+  if (!s) return s;
+  return count;
+}
+
+Result<std::vector<std::string>> JobStore::attempt_folders(std::int64_t job_id) {
+  std::lock_guard lock(mutex_);
+  Result<Statement> q = db_.prepare("SELECT folder FROM attempts WHERE job_id=? AND folder IS NOT NULL ORDER BY number DESC");
+  if (!q) return q.status();
+  q->bind(1, job_id);
+  std::vector<std::string> out;
+  while (q->step()) out.push_back(q->text(0));
+  if (!q->status()) return q->status();
+  return out;
+}
+
+Result<CancelOutcome> JobStore::cancel_job(std::int64_t job_id) {
+  std::lock_guard lock(mutex_);
+  Transaction tx(db_);
+  Status s = tx.begin_status();
+  double t = now_seconds();
+  if (s) s = db_.exec("UPDATE jobs SET updated_at=?, state=CASE state WHEN 'QUEUED' THEN 'CANCELED'"
+                      " WHEN 'INITIALIZING' THEN 'CANCELING' WHEN 'RUNNING' THEN 'CANCELING' ELSE state END WHERE id=?",
+                      {t, job_id});
+  Result<Statement> q = db_.prepare("SELECT state FROM jobs WHERE id=?");
+  if (!q) return q.status();
+  q->bind(1, job_id);
+  CancelOutcome out;
+  if (q->step()) {
+    out.found = true;
+    out.state = q->text(0);
+  }
+  if (s) s = tx.commit();
+  if (!s) return s;
+  return out;
+}
+
+Result<std::optional<json>> JobStore::cancel_campaign(std::int64_t campaign_id) {
+  {
+    std::lock_guard lock(mutex_);
+    Transaction tx(db_);
+    Status s = tx.begin_status();
+    if (s) s = db_.exec("UPDATE jobs SET updated_at=?, state=CASE state WHEN 'QUEUED' THEN 'CANCELED'"
+                        " WHEN 'INITIALIZING' THEN 'CANCELING' WHEN 'RUNNING' THEN 'CANCELING' ELSE state END"
+                        " WHERE id IN (SELECT job_id FROM campaign_jobs WHERE campaign_id=?)",
+                        {now_seconds(), campaign_id});
+    if (s) s = tx.commit();
+    if (!s) return s;
+  }
+  return campaign(campaign_id);
+}
+
+}  // namespace pdsfem::service
