@@ -1,1 +1,4 @@
 # Benchmarks: built with the tests, never run by ctest.
+add_executable(bench_mesh bench_mesh.cpp)
+target_include_directories(bench_mesh PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+target_link_libraries(bench_mesh PRIVATE pdsfem_engine pdsfem_warnings pdsfem_fp)

@@ -232,18 +232,35 @@ bool moves_along(const Octree& tree, const LatticePoint& p, const Index3& u, int
   return !p.frozen && u[d] != 0 && u[d] != n;
 }
 
+// A point of the unit ball in the free axes (a disc on a box face, a segment on a box edge), drawn
+// by rejection from the point's own hash stream: the jitter's length is at most 1, whatever the
+// direction. A cube sample would reach sqrt(3) along its diagonals, and in a BCC lattice the flips
+// to sliver-like tets start near 0.1 of the cell edge (measured), so the ball keeps more points good.
+std::array<double, 3> unit_ball_sample(std::uint64_t h, const std::array<bool, 3>& free) {
+  for (int attempt = 0; attempt < 32; ++attempt) {
+    std::array<double, 3> v = {0, 0, 0};
+    double r2 = 0;
+    for (int d = 0; d < 3; ++d) {
+      h = mix(h);
+      if (free[d]) v[d] = unit_interval(h);
+      r2 += v[d] * v[d];
+    }
+    if (r2 <= 1) return v;
+  }
+  return {0, 0, 0};  // 32 misses in a row: probability below 1e-10 even in 3-D
+}
+
 // Exact faces: lattice coordinates map to x = side * u / n, the box's ends to exactly 0 and side.
 void place(const Octree& tree, const LatticePoint& p, const Scene& scene, double* lattice, double* out) {
   Index3 u = unpack(p.key);
-  const std::uint64_t base = mix(p.key ^ mix(scene.mesh.seed));
+  std::array<bool, 3> free;
   for (int d = 0; d < 3; ++d) {
     const std::int64_t n = tree.roots[d] << (tree.max_level + 1);
     lattice[d] = u[d] == n ? tree.box[d] : tree.box[d] * static_cast<double>(u[d]) / static_cast<double>(n);
-    out[d] = lattice[d];
-    if (moves_along(tree, p, u, d)) {
-      out[d] += scene.mesh.jitter * tree.edge(d, p.level) * unit_interval(mix(base + static_cast<std::uint64_t>(d) + 1));
-    }
+    free[d] = moves_along(tree, p, u, d);
   }
+  std::array<double, 3> j = unit_ball_sample(mix(p.key ^ mix(scene.mesh.seed)), free);
+  for (int d = 0; d < 3; ++d) out[d] = lattice[d] + scene.mesh.jitter * tree.edge(d, p.level) * j[d];
 }
 
 }  // namespace

@@ -136,10 +136,12 @@ bool has_face_on_box(const Mesh& mesh, const std::array<std::int32_t, 4>& t) {
 
 std::int64_t remove_flat_hull_tets(Mesh& mesh) {
   const double regular_volume_per_edge3 = 1 / (6 * std::sqrt(2.0));
+  // The cheap face test first: it rules out all but the hull tets.
   auto flat_on_hull = [&](const std::array<std::int32_t, 4>& t) {
+    if (!has_face_on_box(mesh, t)) return false;
     TetShape s = tet_shape(mesh, t);
     double l = s.mean_edge;
-    return s.volume < kFlatVolumeFraction * regular_volume_per_edge3 * l * l * l && has_face_on_box(mesh, t);
+    return s.volume < kFlatVolumeFraction * regular_volume_per_edge3 * l * l * l;
   };
   auto kept = std::remove_if(mesh.tets.begin(), mesh.tets.end(), flat_on_hull);
   std::int64_t removed = mesh.tets.end() - kept;

@@ -136,8 +136,8 @@ TEST(BuildMesh, NodeCountIsNearTheEstimate) {
 }
 
 // Bounds measured on this scene (seeds 1..8, 38130 nodes), with a margin: the worst of them gave
-// min dihedral 17.8 deg, max dihedral 150.1 deg, min radius ratio 0.334, max frequency factor 2.50
-// (the repair threshold), dt_ratio 1.93.
+// min dihedral 19.4 deg, max dihedral 149.4 deg, min radius ratio 0.364, max frequency factor 2.48
+// (below the repair threshold 2.5), dt_ratio 1.91; 380-490 nodes repaired, 6983 frozen.
 constexpr double kMeasuredMinDihedralDeg = 15;
 constexpr double kMeasuredMaxDihedralDeg = 155;
 constexpr double kMeasuredMinRadiusRatio = 0.3;
