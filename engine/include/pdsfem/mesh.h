@@ -32,7 +32,10 @@ struct MeshQuality {
 inline constexpr double kSliverRadiusRatio = 0.1;
 
 // build_mesh refuses a mesh whose max_frequency_factor exceeds this: such a tet would cut the stable
-// step by more than this factor. Chosen from measurements (see quality.cpp and the mesh tests).
+// step by more than this factor. Chosen from measurements: the unjittered graded lattice gives 1.75,
+// the jittered one 10-1700 before the sliver repair (which sends nodes of tets above 2.5 back to the
+// lattice) and 1.8-2.5 after it (test scene, seeds 1-8, and the 100k / 1M benchmark scenes); 4
+// leaves room for other scenes while still refusing any true sliver.
 inline constexpr double kMaxFrequencyFactor = 4.0;
 
 struct Mesh {
