@@ -30,7 +30,7 @@ struct ImpactorParams {
   double density = 7874.0;       // kg/m^3 (steel)
   double velocity = 100.0;       // m/s, into the plate (-y)
   double edge_distance = 5e-6;   // m, d: impact point to the chipping wall z = Z
-  double restitution = 0.0;      // e_ipt of the sphere-particle momentum exchange
+  double restitution = 1.0;      // e_ipt of the sphere-particle momentum exchange (Hertz-matched)
 };
 
 struct MeshParams {
@@ -47,7 +47,7 @@ enum class ContactModel { kPaper, kFrictionless };
 
 struct ContactParams {
   ContactModel model = ContactModel::kPaper;
-  double glass_restitution = 0.0;  // e_gls across broken boundaries
+  double glass_restitution = 1.0;  // e_gls across broken boundaries
 };
 
 struct FractureParams {
@@ -70,7 +70,7 @@ struct OutputParams {
   double checkpoint_interval = 300.0;  // wall seconds between checkpoints (0: none)
   int keep_checkpoints = 3;
   double force_window = 1e-9;          // s, moving-average window of the reported contact force
-  double sample_interval = 0.25e-9;    // s of simulated time between observer samples
+  double sample_interval = 0.5e-9;     // s of simulated time between observer samples
   bool pictures = true;
 };
 

@@ -34,6 +34,7 @@ int main(int argc, char** argv) {
   // Each command sees argv[0] = "pdsfem COMMAND" and its own arguments.
   int sub_argc = argc - 1;
   char** sub_argv = argv + 1;
+  if (command == "run") return pdsfem::cli::run_command(sub_argc, sub_argv);
   if (command == "validate") return pdsfem::cli::validate_command(sub_argc, sub_argv);
   if (command == "mesh") return pdsfem::cli::mesh_command(sub_argc, sub_argv);
   if (command == "--version") {

@@ -1,0 +1,97 @@
+// Whole runs: a fracture-free sphere impact against Hertz theory, determinism across thread
+// counts, the refusal of an unstable dt, and the stopping rules.
+#include <gtest/gtest.h>
+#include <omp.h>
+
+#include <cmath>
+
+#include "pdsfem/simulation.h"
+
+namespace pdsfem {
+namespace {
+
+// The 25 um sphere at 100 m/s far from every edge of a 120 x 80 x 120 um plate: a half-space for
+// the 41 ns of contact except for waves reflected from the supports.
+Scene hertz_scene(double fine_spacing) {
+  Scene s;
+  s.name = "hertz";
+  s.plate.size = {120e-6, 80e-6, 120e-6};
+  s.impactor.edge_distance = 60e-6;
+  s.mesh.fine_spacing = fine_spacing;
+  s.mesh.coarse_spacing = 10e-6;
+  s.mesh.fine_radius = 6e-6;
+  s.mesh.grading = 0.3;
+  s.fracture.enabled = false;
+  s.time.end_time = 60e-9;
+  return s;
+}
+
+nlohmann::json run(const Scene& scene, int threads = 0) {
+  SimulationOptions options;
+  options.threads = threads;
+  auto sim = Simulation::create(scene, options);
+  EXPECT_TRUE(sim.is_ok()) << sim.status().to_string();
+  if (!sim) return {};
+  Status st = (*sim)->run();
+  EXPECT_TRUE(st.is_ok()) << st.to_string();
+  return (*sim)->result();
+}
+
+// Hertz (the study's Eq. 16) is the quasi-static limit; a dynamic impact also radiates waves,
+// so the converged peak force lies a little below it. The test asserts the 5% bound at every
+// resolution and that successive refinements change the answer less and less (convergence).
+TEST(HertzImpact, PeakForceAndContactTimeAgreeWithHertzAndConverge) {
+  std::vector<double> peak, time;
+  std::printf("fine_spacing_um nodes steps F/F_hertz t_c/t_c_hertz energy_error\n");
+  for (double h : {2.0e-6, 1.4e-6, 1.0e-6}) {
+    nlohmann::json r = run(hertz_scene(h));
+    double f = r["peak_force"].get<double>() / r["hertz_peak_force"].get<double>();
+    double t = r["contact_time"].get<double>() / r["hertz_contact_time"].get<double>();
+    std::printf("%.2f %lld %lld %.4f %.4f %.2e\n", h * 1e6, r["nodes"].get<long long>(), r["steps"].get<long long>(), f, t,
+                r["energy"]["relative_error"].get<double>());
+    EXPECT_NEAR(f, 1.0, 0.05) << "h = " << h;
+    EXPECT_NEAR(t, 1.0, 0.05) << "h = " << h;
+    EXPECT_NEAR(r["hertz_peak_force"].get<double>(), 0.582, 0.001);  // the study's quoted value
+    peak.push_back(f);
+    time.push_back(t);
+  }
+  EXPECT_LT(std::abs(peak[2] - peak[1]), std::abs(peak[1] - peak[0]));
+}
+
+TEST(Determinism, SameStateHashForOneAndTwoThreadsAndForRepeatedRuns) {
+  Scene s = hertz_scene(2.0e-6);
+  s.time.end_time = 10e-9;
+  std::string one = run(s, 1)["state_hash"];
+  std::string two = run(s, 2)["state_hash"];
+  std::string again = run(s, 2)["state_hash"];
+  EXPECT_EQ(one, two);
+  EXPECT_EQ(two, again);
+  s.mesh.seed = 2;
+  EXPECT_NE(run(s, 2)["state_hash"], two);
+}
+
+TEST(StableDt, ADtAboveTheSchemeLimitIsRefusedWithTheLimit) {
+  Scene s = hertz_scene(2.0e-6);
+  s.time.dt = 1e-9;
+  auto sim = Simulation::create(s, {});
+  ASSERT_FALSE(sim.is_ok());
+  EXPECT_EQ(sim.status().field(), "/time/dt");
+  EXPECT_NE(sim.status().message().find("stability limit"), std::string::npos) << sim.status().message();
+  s.time.allow_unstable_dt = true;
+  auto forced = Simulation::create(s, {});
+  ASSERT_TRUE(forced.is_ok());
+  EXPECT_TRUE((*forced)->result()["dt_override"].get<bool>());
+}
+
+TEST(Stopping, RunEndsWhenQuietAfterTheSphereLeaves) {
+  Scene s = hertz_scene(2.0e-6);
+  s.time.end_time = 500e-9;
+  s.time.quiet_time = 5e-9;
+  nlohmann::json r = run(s);
+  EXPECT_EQ(r["stop_reason"], "quiet");
+  EXPECT_LT(r["simulated_time"].get<double>(), 100e-9);
+  EXPECT_GT(r["rebound_velocity"].get<double>(), 0);
+}
+
+}  // namespace
+}  // namespace pdsfem
