@@ -38,7 +38,7 @@ inline void stress_of(const model::Material& mat, const double h[9], double s[9]
   s[8] += mat.lambda * tr;
 }
 
-inline void tet_forces(const model::Model& m, std::int64_t t, const double* u, double* f) {
+__attribute__((always_inline)) inline void tet_forces(const model::Model& m, std::int64_t t, const double* u, double* f) {
   const auto& tet = m.tets[t];
   const auto& g = m.grad[t];
   double h[9], s[9];
@@ -58,6 +58,63 @@ inline void tet_forces(const model::Model& m, std::int64_t t, const double* u, d
   for (int i = 0; i < 3; ++i) fn0[i] += f0[i];
 }
 
+// Four tets at a time in vector lanes (GCC vector extensions: AVX2 where the CPU has it, pairs
+// of SSE2 otherwise). Each lane does exactly the scalar tet_forces arithmetic, and the lanes'
+// forces are scattered one tet after another in tet order, so the bits equal the scalar sweep's.
+#pragma GCC diagnostic ignored "-Wpsabi"  // Lanes never cross a call: every user is always_inline
+typedef double Lanes __attribute__((vector_size(32)));
+
+__attribute__((always_inline)) inline Lanes lanes(double a, double b, double c, double d) { return Lanes{a, b, c, d}; }
+
+__attribute__((always_inline)) inline void tet_forces_x4(const model::Model& m, std::int64_t t, const double* u, double* f) {
+  const std::array<std::int32_t, 4>* tet = &m.tets[t];
+  const model::TetGradient* g = &m.grad[t];
+  Lanes h[9];
+  for (int i = 0; i < 9; ++i) h[i] = Lanes{0, 0, 0, 0};
+  Lanes u0[3];
+  for (int i = 0; i < 3; ++i)
+    u0[i] = lanes(u[3 * tet[0][0] + i], u[3 * tet[1][0] + i], u[3 * tet[2][0] + i], u[3 * tet[3][0] + i]);
+  Lanes ga[3][3];
+  for (int a = 0; a < 3; ++a) {
+    Lanes du[3];
+    for (int i = 0; i < 3; ++i)
+      du[i] = lanes(u[3 * tet[0][a + 1] + i], u[3 * tet[1][a + 1] + i], u[3 * tet[2][a + 1] + i],
+                    u[3 * tet[3][a + 1] + i]) - u0[i];
+    for (int j = 0; j < 3; ++j) ga[a][j] = lanes(g[0].g[3 * a + j], g[1].g[3 * a + j], g[2].g[3 * a + j], g[3].g[3 * a + j]);
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j) h[3 * i + j] += du[i] * ga[a][j];
+  }
+  const Lanes tr = h[0] + h[4] + h[8];
+  Lanes sg[9];
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) sg[3 * i + j] = m.material.mu * (h[3 * i + j] + h[3 * j + i]);
+  sg[0] += m.material.lambda * tr;
+  sg[4] += m.material.lambda * tr;
+  sg[8] += m.material.lambda * tr;
+  const Lanes volume = lanes(g[0].volume, g[1].volume, g[2].volume, g[3].volume);
+  Lanes fa[3][3], f0[3] = {{0, 0, 0, 0}, {0, 0, 0, 0}, {0, 0, 0, 0}};
+  for (int a = 0; a < 3; ++a)
+    for (int i = 0; i < 3; ++i) {
+      fa[a][i] = -volume * (sg[3 * i] * ga[a][0] + sg[3 * i + 1] * ga[a][1] + sg[3 * i + 2] * ga[a][2]);
+      f0[i] -= fa[a][i];
+    }
+  for (int k = 0; k < 4; ++k) {
+    for (int a = 0; a < 3; ++a) {
+      double* out = f + 3 * tet[k][a + 1];
+      for (int i = 0; i < 3; ++i) out[i] += fa[a][i][k];
+    }
+    double* out0 = f + 3 * tet[k][0];
+    for (int i = 0; i < 3; ++i) out0[i] += f0[i][k];
+  }
+}
+
+__attribute__((target_clones("avx2", "default"))) void sweep_block(const model::Model& m, std::int64_t begin,
+                                                                   std::int64_t end, const double* u, double* f) {
+  std::int64_t t = begin;
+  for (; t + 4 <= end; t += 4) tet_forces_x4(m, t, u, f);
+  for (; t < end; ++t) tet_forces(m, t, u, f);
+}
+
 void sweep(const model::Model& m, const double* u, double* f) {
   const std::int64_t n3 = 3 * m.nodes;
 #pragma omp for schedule(static)
@@ -65,12 +122,18 @@ void sweep(const model::Model& m, const double* u, double* f) {
   for (const auto& begins : m.schedule.level_block_begin) {
     const std::int64_t blocks = static_cast<std::int64_t>(begins.size()) - 1;
 #pragma omp for schedule(dynamic, 1)
-    for (std::int64_t b = 0; b < blocks; ++b)
-      for (std::int64_t t = begins[b]; t < begins[b + 1]; ++t) tet_forces(m, t, u, f);
+    for (std::int64_t b = 0; b < blocks; ++b) sweep_block(m, begins[b], begins[b + 1], u, f);
   }
 }
 
 }  // namespace
+
+void elastic_forces_scalar(const model::Model& m, const double* u, double* f) {
+  for (std::int64_t i = 0; i < 3 * m.nodes; ++i) f[i] = 0;
+  for (const auto& begins : m.schedule.level_block_begin)
+    for (std::size_t b = 0; b + 1 < begins.size(); ++b)
+      for (std::int64_t t = begins[b]; t < begins[b + 1]; ++t) tet_forces(m, t, u, f);
+}
 
 void elastic_forces(const model::Model& m, const double* u, double* f) {
   // Small models run on one thread: a parallel region costs more than their sweep.

@@ -12,6 +12,10 @@ namespace pdsfem::physics {
 // region; it opens its own when called outside.
 void elastic_forces(const model::Model& m, const double* u, double* f);
 
+// The same forces one tet at a time on one thread: the reference that the vectorised, threaded
+// sweep must match bit for bit.
+void elastic_forces_scalar(const model::Model& m, const double* u, double* f);
+
 // Strain energy 1/2 sum_t V_t sigma_t : eps_t (J), summed in schedule order.
 double strain_energy(const model::Model& m, const double* u);
 

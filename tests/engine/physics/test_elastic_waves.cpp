@@ -94,6 +94,10 @@ TEST(ElasticForces, SameBitsOnOneAndTwoThreads) {
   physics::elastic_forces(m, u.data(), f2.data());
   omp_set_num_threads(saved);
   EXPECT_EQ(std::memcmp(f1.data(), f2.data(), f1.size() * sizeof(double)), 0);
+  // The vector lanes do the scalar arithmetic exactly.
+  std::vector<double> reference(3 * m.nodes);
+  physics::elastic_forces_scalar(m, u.data(), reference.data());
+  EXPECT_EQ(std::memcmp(f1.data(), reference.data(), f1.size() * sizeof(double)), 0);
 }
 
 }  // namespace
