@@ -15,6 +15,11 @@ int run_command(const std::string& name, int argc, char** argv) {
   };
   static const Entry kCommands[] = {
       {"validate-campaign", validate_campaign_command},
+      {"serve", serve_command},
+      {"submit", submit_command},
+      {"status", status_command},
+      {"results", results_command},
+      {"cancel", cancel_command},
   };
   for (const Entry& entry : kCommands) {
     if (name == entry.name) return entry.run(argc, argv);

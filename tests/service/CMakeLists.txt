@@ -17,3 +17,12 @@ endfunction()
 
 pdsfem_service_test(test_campaign_expansion campaign_expansion_test.cpp)
 pdsfem_service_test(test_sqlite_store sqlite_store_test.cpp)
+
+# The test fixture that imitates `pdsfem run` for the executor's crash and cancel tests.
+add_executable(fake_engine fake_engine.cpp)
+target_link_libraries(fake_engine PRIVATE pdsfem_warnings nlohmann_json::nlohmann_json)
+
+add_test(NAME service.daemon_e2e
+         COMMAND ${PDSFEM_SERVICE_PY} ${CMAKE_CURRENT_SOURCE_DIR}/daemon_e2e_test.py
+                 $<TARGET_FILE:pdsfem> $<TARGET_FILE:fake_engine> ${PROJECT_SOURCE_DIR})
+set_tests_properties(service.daemon_e2e PROPERTIES TIMEOUT 300)

@@ -1,0 +1,266 @@
+openapi: 3.1.0
+info:
+  title: PDS-FEM job daemon
+  version: "1"
+  description: |
+    `pdsfem serve`: campaigns of impact simulations, a SQLite queue, local engine runs, results.
+    JSON in and out. Errors are `{"error": {"code", "message", "field"}}`; `field` is a JSON
+    pointer into the submitted campaign or the name of the offending parameter or header.
+    The daemon binds 127.0.0.1 by default; bound elsewhere it requires `Authorization: Bearer
+    <token>` on every path but /health. Limits: 4 MiB bodies (413), JSON depth 32 (400), 10000
+    points per campaign counted before exclusions (422), 1000 items per page.
+servers:
+  - url: http://127.0.0.1:8737
+components:
+  securitySchemes:
+    bearer: {type: http, scheme: bearer}
+  parameters:
+    Id: {name: id, in: path, required: true, schema: {type: integer, minimum: 1}}
+    Filter:
+      name: filter
+      in: query
+      description: |
+        Comma-separated terms FIELD OP VALUE, ANDed; OP one of = != < <= > >=. Fields:
+        impactor.diameter, impactor.velocity, impactor.edge_distance, impactor.density,
+        mesh.fine_spacing, mesh.coarse_spacing, plate.size.x, plate.size.y, plate.size.z, job.id,
+        job.state, job.key, campaign, result.peak_force, result.hertz_peak_force,
+        result.contact_time, result.broken_facets, result.crack_area, result.morphology,
+        result.wall_time, result.nodes, result.steps, result.state_hash. Values are bound as SQL
+        parameters. Example: `impactor.velocity>=300,impactor.diameter=2.5e-05,result.peak_force<2`.
+      schema: {type: string, maxLength: 4096}
+    State:
+      name: state
+      in: query
+      schema: {$ref: "#/components/schemas/JobState"}
+    Campaign:
+      name: campaign
+      in: query
+      schema: {type: integer, minimum: 1}
+  responses:
+    Error:
+      description: The request was refused; the body says why.
+      content:
+        application/json:
+          schema: {$ref: "#/components/schemas/Error"}
+  schemas:
+    Error:
+      type: object
+      required: [error]
+      properties:
+        error:
+          type: object
+          required: [code, message, field]
+          properties:
+            code: {type: string, examples: [malformed_json, too_deep, invalid_campaign, body_too_large, bad_filter, bad_parameter, not_found, idempotency_conflict, unauthorized, storage, internal]}
+            message: {type: string}
+            field: {type: [string, "null"]}
+    JobState:
+      type: string
+      enum: [QUEUED, INITIALIZING, RUNNING, COMPLETE, EXECUTOR_ERROR, SYSTEM_ERROR, CANCELING, CANCELED]
+    Campaign:
+      type: object
+      required: [id, name, created_at, jobs, counts, progress, finished]
+      properties:
+        id: {type: integer}
+        name: {type: string}
+        created_at: {type: number, description: "s since the epoch"}
+        jobs: {type: integer}
+        counts:
+          type: object
+          description: Jobs per state (every state present).
+          additionalProperties: {type: integer}
+        progress: {type: number, minimum: 0, maximum: 1, description: "mean job fraction; finished jobs count 1"}
+        finished: {type: boolean, description: "every job is COMPLETE, EXECUTOR_ERROR, SYSTEM_ERROR or CANCELED"}
+    Progress:
+      type: object
+      properties:
+        fraction: {type: number}
+        simulated_time: {type: [number, "null"], description: s}
+        end_time: {type: [number, "null"], description: s}
+        step: {type: [integer, "null"]}
+        steps_per_second: {type: [number, "null"]}
+        eta_seconds: {type: [number, "null"], description: "wall s"}
+    Job:
+      type: object
+      required: [id, key, state, parameters, progress]
+      properties:
+        id: {type: integer}
+        key: {type: string, description: "SHA-256 hex of the canonical scene, a newline and the engine version"}
+        state: {$ref: "#/components/schemas/JobState"}
+        parameters: {type: object, description: "the dotted scene keys this point set"}
+        progress: {$ref: "#/components/schemas/Progress"}
+        failures: {type: integer}
+        max_attempts: {type: integer}
+        reason: {type: [string, "null"], description: "why the last attempt failed"}
+        created_at: {type: number}
+        updated_at: {type: number}
+    Attempt:
+      type: object
+      properties:
+        number: {type: integer}
+        state: {type: string, enum: [INITIALIZING, RUNNING, SUCCEEDED, FAILED, CANCELED, INTERRUPTED, LOST]}
+        mode: {type: [string, "null"], enum: [fresh, resume, null]}
+        started_at: {type: number}
+        ended_at: {type: [number, "null"]}
+        exit_status: {type: [integer, "null"], description: "negative: killed by that signal"}
+        reason: {type: [string, "null"]}
+        last_checkpoint: {type: [string, "null"]}
+    JobDetail:
+      allOf:
+        - $ref: "#/components/schemas/Job"
+        - type: object
+          properties:
+            scene: {$ref: "scene.schema.json"}
+            result: {type: [object, "null"], description: "the run's result.json as recorded"}
+            attempts: {type: array, items: {$ref: "#/components/schemas/Attempt"}}
+            campaigns: {type: array, items: {type: integer}}
+            artifacts:
+              type: array
+              items: {type: object, properties: {name: {type: string}, size: {type: integer}}}
+    SubmitReply:
+      type: object
+      properties:
+        campaign: {$ref: "#/components/schemas/Campaign"}
+        jobs_new: {type: integer, description: "jobs created, or requeued after a cancel or failure"}
+        jobs_reused: {type: integer, description: "points that already had a job (same key): not run again"}
+        replayed: {type: boolean}
+    ResultRow:
+      type: object
+      properties:
+        job_id: {type: integer}
+        key: {type: string}
+        parameters: {type: object}
+        impactor.diameter: {type: number}
+        impactor.edge_distance: {type: number}
+        impactor.velocity: {type: number}
+        mesh.fine_spacing: {type: number}
+        result: {type: object}
+security:
+  - {}
+  - bearer: []
+paths:
+  /health:
+    get:
+      summary: Liveness; open without a token.
+      responses:
+        "200": {description: ok, content: {application/json: {schema: {type: object, properties: {status: {const: ok}, engine_version: {type: string}, uptime_seconds: {type: number}, running: {type: integer}}}}}}
+  /metrics:
+    get:
+      summary: Prometheus text exposition (jobs by state, attempts by outcome, HTTP responses by code).
+      responses:
+        "200": {description: metrics, content: {text/plain: {schema: {type: string}}}}
+  /api/v1/campaigns:
+    post:
+      summary: Submit a campaign (schemas/campaign.schema.json).
+      parameters:
+        - name: Idempotency-Key
+          in: header
+          description: A replay with the same key and body returns the first campaign (200); the same key with another body is 409.
+          schema: {type: string, maxLength: 200}
+      requestBody:
+        required: true
+        content:
+          application/json:
+            schema: {$ref: "campaign.schema.json"}
+      responses:
+        "201": {description: created, content: {application/json: {schema: {$ref: "#/components/schemas/SubmitReply"}}}}
+        "200": {description: an Idempotency-Key replay, content: {application/json: {schema: {$ref: "#/components/schemas/SubmitReply"}}}}
+        "400": {$ref: "#/components/responses/Error"}
+        "409": {$ref: "#/components/responses/Error"}
+        "413": {$ref: "#/components/responses/Error"}
+        "422": {$ref: "#/components/responses/Error"}
+    get:
+      summary: Campaigns, newest first.
+      parameters:
+        - {name: limit, in: query, schema: {type: integer, minimum: 1, maximum: 1000, default: 100}}
+        - {name: offset, in: query, schema: {type: integer, minimum: 0, default: 0}}
+      responses:
+        "200":
+          description: a page
+          content:
+            application/json:
+              schema: {type: object, properties: {campaigns: {type: array, items: {$ref: "#/components/schemas/Campaign"}}, next_offset: {type: [integer, "null"]}}}
+  /api/v1/campaigns/{id}:
+    get:
+      parameters: [{$ref: "#/components/parameters/Id"}]
+      responses:
+        "200": {description: the campaign, content: {application/json: {schema: {$ref: "#/components/schemas/Campaign"}}}}
+        "404": {$ref: "#/components/responses/Error"}
+  /api/v1/campaigns/{id}/cancel:
+    post:
+      summary: Cancel every unfinished job of the campaign (idempotent; a job shared with another campaign is canceled there too).
+      parameters: [{$ref: "#/components/parameters/Id"}]
+      responses:
+        "200": {description: the campaign after the request, content: {application/json: {schema: {$ref: "#/components/schemas/Campaign"}}}}
+        "404": {$ref: "#/components/responses/Error"}
+  /api/v1/jobs:
+    get:
+      summary: Jobs in id order, keyset pagination.
+      parameters:
+        - $ref: "#/components/parameters/Filter"
+        - $ref: "#/components/parameters/State"
+        - $ref: "#/components/parameters/Campaign"
+        - {name: limit, in: query, schema: {type: integer, minimum: 1, maximum: 1000, default: 100}}
+        - {name: after, in: query, description: "ids greater than this", schema: {type: integer, minimum: 0, default: 0}}
+      responses:
+        "200":
+          description: a page
+          content:
+            application/json:
+              schema: {type: object, properties: {jobs: {type: array, items: {$ref: "#/components/schemas/Job"}}, next_after: {type: [integer, "null"]}}}
+        "400": {$ref: "#/components/responses/Error"}
+  /api/v1/jobs/{id}:
+    get:
+      parameters: [{$ref: "#/components/parameters/Id"}]
+      responses:
+        "200": {description: the job, content: {application/json: {schema: {$ref: "#/components/schemas/JobDetail"}}}}
+        "404": {$ref: "#/components/responses/Error"}
+  /api/v1/jobs/{id}/cancel:
+    post:
+      summary: QUEUED becomes CANCELED; INITIALIZING or RUNNING becomes CANCELING (SIGTERM, SIGKILL after the grace period) then CANCELED; other states stay.
+      parameters: [{$ref: "#/components/parameters/Id"}]
+      responses:
+        "200": {description: the state after the request, content: {application/json: {schema: {type: object, properties: {id: {type: integer}, state: {$ref: "#/components/schemas/JobState"}}}}}}
+        "404": {$ref: "#/components/responses/Error"}
+  /api/v1/jobs/{id}/artifacts:
+    get:
+      summary: Files of the attempt that produced the result (else the newest attempt), listed by the server.
+      parameters: [{$ref: "#/components/parameters/Id"}]
+      responses:
+        "200":
+          description: the list
+          content:
+            application/json:
+              schema:
+                type: object
+                properties:
+                  job: {type: integer}
+                  artifacts: {type: array, items: {type: object, properties: {name: {type: string}, size: {type: integer}, content_type: {type: string}, url: {type: string}}}}
+        "404": {$ref: "#/components/responses/Error"}
+  /api/v1/jobs/{id}/artifacts/{name}:
+    get:
+      summary: One listed artifact; `name` must equal a listed name exactly (result.json, force.csv, cracks.xdmf, pictures/*.png, ...).
+      parameters:
+        - $ref: "#/components/parameters/Id"
+        - {name: name, in: path, required: true, schema: {type: string}}
+      responses:
+        "200": {description: the file}
+        "404": {$ref: "#/components/responses/Error"}
+  /api/v1/results:
+    get:
+      summary: Completed jobs' parameters and results.
+      parameters:
+        - $ref: "#/components/parameters/Filter"
+        - $ref: "#/components/parameters/State"
+        - $ref: "#/components/parameters/Campaign"
+        - {name: format, in: query, schema: {type: string, enum: [json, csv], default: json}}
+        - {name: limit, in: query, schema: {type: integer, minimum: 1, maximum: 100000, default: 10000}}
+      responses:
+        "200":
+          description: the rows
+          content:
+            application/json:
+              schema: {type: object, properties: {results: {type: array, items: {$ref: "#/components/schemas/ResultRow"}}, count: {type: integer}}}
+            text/csv:
+              schema: {type: string, description: "job_id,key,impactor.diameter,impactor.edge_distance,impactor.velocity,mesh.fine_spacing,result.nodes,result.steps,result.peak_force,result.hertz_peak_force,result.contact_time,result.broken_facets,result.crack_area,result.morphology.class,result.wall_time,result.state_hash"}
+        "400": {$ref: "#/components/responses/Error"}

@@ -1,0 +1,36 @@
+// Bearer token loading and comparison (see bearer_token.h).
+#include "bearer_token.h"
+
+#include <openssl/crypto.h>
+
+#include <cstdlib>
+#include <fstream>
+#include <sstream>
+
+#include "job_key.h"
+
+namespace pdsfem::service {
+
+Result<std::string> load_token(const std::string& file) {
+  std::string token;
+  if (!file.empty()) {
+    std::ifstream in(file);
+    if (!in) return Status::io("cannot read the token file " + file);
+    std::stringstream text;
+    text << in.rdbuf();
+    token = text.str();
+  } else if (const char* env = std::getenv("PDSFEM_TOKEN")) {
+    token = env;
+  }
+  while (!token.empty() && (token.back() == '\n' || token.back() == '\r' || token.back() == ' ')) token.pop_back();
+  return token;
+}
+
+bool bearer_matches(const std::string& header, const std::string& token) {
+  const std::string prefix = "Bearer ";
+  std::string given = header.compare(0, prefix.size(), prefix) == 0 ? header.substr(prefix.size()) : std::string();
+  std::string a = sha256_hex(given), b = sha256_hex(token);
+  return !token.empty() && CRYPTO_memcmp(a.data(), b.data(), a.size()) == 0;
+}
+
+}  // namespace pdsfem::service

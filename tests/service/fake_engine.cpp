@@ -1,0 +1,112 @@
+// A test fixture that imitates the `pdsfem run` contract for executor and daemon tests while the
+// real engine cannot run in a test's time budget: `fake_engine run SCENE --out DIR ...` and
+// `fake_engine run --resume DIR ...`, JSON progress lines on stdout, a checkpoint file every two
+// steps, DIR/result.json at the end, exit 3 after a checkpoint on SIGTERM, exit 2 on a resume
+// without a checkpoint. Its behaviour comes from the scene's name: "fail" exits 1, "slow" takes
+// 0.5 s a step instead of 0.05 s. It holds an exclusive lock on the job folder (DIR/..) while it
+// runs and exits 99 if another run of the same job holds it, so tests can prove no job runs twice
+// at once.
+#include <fcntl.h>
+#include <signal.h>
+#include <sys/file.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <csignal>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <thread>
+
+#include <nlohmann/json.hpp>
+
+namespace {
+
+namespace fs = std::filesystem;
+volatile std::sig_atomic_t g_stop = 0;
+
+void on_term(int) { g_stop = 1; }
+
+int newest_checkpoint(const fs::path& dir) {
+  int best = -1;
+  std::error_code ec;
+  for (const auto& e : fs::directory_iterator(dir, ec)) {
+    std::string name = e.path().filename().string();
+    if (name.rfind("checkpoint-", 0) == 0) best = std::max(best, std::stoi(name.substr(11)));
+  }
+  return best;
+}
+
+void write_checkpoint(const fs::path& dir, int step) {
+  std::ofstream(dir / ("checkpoint-" + std::to_string(step))) << step << "\n";
+  std::printf("{\"event\":\"checkpoint\",\"step\":%d,\"path\":\"%s\"}\n", step,
+              (dir / ("checkpoint-" + std::to_string(step))).c_str());
+  std::fflush(stdout);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::signal(SIGTERM, on_term);
+  std::signal(SIGINT, on_term);
+  std::string scene_path, out, resume;
+  for (int i = 2; i < argc; ++i) {
+    std::string a = argv[i];
+    if (a == "--out" && i + 1 < argc) out = argv[++i];
+    else if (a == "--resume" && i + 1 < argc) resume = argv[++i];
+    else if ((a == "--threads" || a == "--progress") && i + 1 < argc) ++i;
+    else scene_path = a;
+  }
+  fs::path dir = resume.empty() ? fs::path(out) : fs::path(resume);
+  if (!resume.empty()) scene_path = (dir / "scene.json").string();
+  std::ifstream in(scene_path);
+  std::stringstream text;
+  text << in.rdbuf();
+  nlohmann::json scene = nlohmann::json::parse(text.str(), nullptr, false);
+  if (!scene.is_object()) {
+    std::fprintf(stderr, "fake_engine: cannot read scene %s\n", scene_path.c_str());
+    return 2;
+  }
+  int lock = ::open((dir.parent_path() / "run.lock").c_str(), O_RDWR | O_CREAT, 0644);
+  if (::flock(lock, LOCK_EX | LOCK_NB) != 0) {
+    std::ofstream(dir.parent_path() / "overlap", std::ios::app) << ::getpid() << "\n";
+    return 99;
+  }
+  int start = 0;
+  if (!resume.empty()) {
+    start = newest_checkpoint(dir);
+    if (start < 0) {
+      std::fprintf(stderr, "fake_engine: no checkpoint in %s\n", dir.c_str());
+      return 2;
+    }
+  }
+  std::string name = scene.value("name", "");
+  if (name.find("fail") != std::string::npos) {
+    std::fprintf(stderr, "fake_engine: failing as asked by the scene name\n");
+    return 1;
+  }
+  const int steps = 10;
+  auto pause = std::chrono::milliseconds(name.find("slow") != std::string::npos ? 500 : 50);
+  for (int step = start; step < steps; ++step) {
+    if (g_stop) {
+      write_checkpoint(dir, step);
+      return 3;
+    }
+    std::this_thread::sleep_for(pause);
+    if ((step + 1) % 2 == 0) write_checkpoint(dir, step + 1);
+    std::printf("{\"event\":\"progress\",\"fraction\":%g,\"step\":%d,\"simulated_time\":%g,\"end_time\":1e-8,"
+                "\"steps_per_second\":20,\"eta_seconds\":%g}\n",
+                (step + 1) / double(steps), step + 1, (step + 1) * 1e-9, (steps - step - 1) * 0.05);
+    std::fflush(stdout);
+  }
+  double v = scene["impactor"].value("velocity", 0.0);
+  nlohmann::json result = {{"scene", scene},        {"engine_version", "fake"},  {"steps", steps},
+                           {"peak_force", v * 0.01}, {"state_hash", std::to_string(std::hash<std::string>{}(text.str()))},
+                           {"resumed_from", start},  {"morphology", {{"class", "fake"}}}, {"wall_time", 0.5}};
+  std::ofstream(dir / "result.json") << result.dump(2) << "\n";
+  std::printf("{\"event\":\"done\",\"stop_reason\":\"end_time\"}\n");
+  return 0;
+}
