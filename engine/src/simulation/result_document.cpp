@@ -10,6 +10,10 @@
 namespace pdsfem {
 namespace {
 
+// Crack front: the farthest broken boundary from the impact point, sampled every 0.25 ns; its
+// speed over 2 ns windows (a boundary is about one spacing long, so shorter windows are noise).
+constexpr double kCrackFrontSample = 0.25e-9, kCrackFrontWindow = 2e-9;
+
 class Fnv64 {
  public:
   void add(const void* data, std::size_t bytes) {
@@ -67,7 +71,9 @@ nlohmann::json Simulation::result() const {
   for (double f : force) peak = std::max(peak, f);
   for (double f : s.state.force_history) peak_raw = std::max(peak_raw, f);
   const sim::EnergySample e = s.state.energy_history.empty() ? sim::EnergySample{} : s.state.energy_history.back();
-  const double total = e.kinetic_glass + e.kinetic_sphere + e.strain + e.fracture + e.contact_loss;
+  const double total = e.kinetic_glass + e.kinetic_sphere + e.strain + e.fracture + e.contact_loss + s.state.break_loss;
+  const physics::CrackFront front = physics::crack_front(s.model, s.state.break_step, s.state.break_edge, s.dt,
+                                                         s.impact.impact_point, kCrackFrontSample, kCrackFrontWindow);
   const double contact_time = s.state.first_contact_time < 0 ? 0 : s.state.last_contact_time - s.state.first_contact_time + s.dt;
   const double node_steps = static_cast<double>(s.model.nodes) * static_cast<double>(s.state.step);
   json quality = {{"min_dihedral_deg", s.mesh_stats.quality.min_dihedral_deg},
@@ -98,10 +104,14 @@ nlohmann::json Simulation::result() const {
       {"rebound_velocity", s.state.sphere.velocity[1]},
       {"broken_facets", s.state.broken_count},
       {"crack_area", s.state.broken_area},
+      {"crack_front",
+       {{"max_distance", front.distance.empty() ? 0.0 : front.distance.back()},
+        {"max_speed", front.max_speed}, {"speed_window", front.window}, {"sample_interval", kCrackFrontSample},
+        {"time", front.time}, {"distance", front.distance}}},
       {"energy",
        {{"initial", s.state.initial_energy}, {"kinetic", e.kinetic_glass + e.kinetic_sphere},
         {"kinetic_glass", e.kinetic_glass}, {"kinetic_sphere", e.kinetic_sphere}, {"strain", e.strain},
-        {"fracture", e.fracture}, {"contact_loss", e.contact_loss}, {"total", total},
+        {"fracture", e.fracture}, {"contact_loss", e.contact_loss}, {"break_loss", s.state.break_loss}, {"total", total},
         {"relative_error", s.state.initial_energy > 0 ? std::abs(total - s.state.initial_energy) / s.state.initial_energy : 0}}},
       {"wall_time", s.setup_seconds + s.run_seconds},
       {"setup_time", s.setup_seconds},

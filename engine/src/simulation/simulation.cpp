@@ -70,6 +70,10 @@ Result<std::unique_ptr<Simulation>> Simulation::create(const Scene& scene, const
   Status dt = choose_dt(*impl);
   if (!dt) return dt;
   impl->contact = std::make_unique<physics::SphereContact>(impl->model, scene.contact.model, scene.impactor.restitution);
+  if (scene.fracture.enabled)
+    impl->fracture = std::make_unique<physics::Fracture>(
+        impl->model, physics::FractureSettings{scene.glass.fracture_energy, scene.fracture.full_scan_interval,
+                                               scene.contact.model, scene.contact.glass_restitution});
   impl->initialise_state();
   impl->setup_seconds = seconds_since(t0);
   return std::unique_ptr<Simulation>(new Simulation(std::move(impl)));
@@ -135,6 +139,24 @@ void Simulation::Impl::contact_stage() {
   seconds.contact += seconds_since(t0);
 }
 
+// Breaks (Griffith) and crack-face collisions at the step's fixed point, after the sphere contact.
+void Simulation::Impl::fracture_stage() {
+  const auto t0 = Clock::now();
+  physics::BreakOutcome b = fracture->break_boundaries(state.u.data(), state.broken, state.step, state.break_edge);
+  state.break_step.resize(state.break_edge.size(), state.step);
+  if (b.breaks > 0) {
+    state.broken_count += b.breaks;
+    state.broken_area += b.area;
+    state.fracture_energy += b.surface_energy;
+    state.break_loss += b.break_loss;
+    state.last_break_time = state.time;
+    state.forces_valid = false;  // the gradients changed
+  }
+  physics::CollisionOutcome c = fracture->collide(state.u.data(), state.v.data());
+  state.contact_loss += c.energy_loss;
+  seconds.fracture += seconds_since(t0);
+}
+
 void Simulation::Impl::sample_energy() {
   const double* v = state.v.data();
   const double* mass = model.mass.data();
@@ -177,6 +199,7 @@ void Simulation::step() {
   Impl& s = *impl_;
   s.integrate_stage();
   s.contact_stage();
+  if (s.fracture) s.fracture_stage();
   s.observe_stage();
 }
 

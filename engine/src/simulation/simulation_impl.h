@@ -10,6 +10,7 @@
 #include "integrate/scheme.h"
 #include "model/model.h"
 #include "pdsfem/simulation.h"
+#include "physics/fracture.h"
 #include "physics/sphere_contact.h"
 #include "simulation/state.h"
 
@@ -30,6 +31,7 @@ struct Simulation::Impl {
   bool dt_override = false;  // a dt above the stability limit was allowed explicitly
   ImpactGeometry impact;
   std::unique_ptr<physics::SphereContact> contact;
+  std::unique_ptr<physics::Fracture> fracture;  // null when scene.fracture.enabled is false
   sim::State state;
   StageSeconds seconds;
   double setup_seconds = 0, run_seconds = 0;
@@ -41,6 +43,7 @@ struct Simulation::Impl {
   void compute_forces();
   void integrate_stage();
   void contact_stage();
+  void fracture_stage();
   void observe_stage();
   bool finished();
   void sample_energy();

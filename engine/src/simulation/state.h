@@ -25,15 +25,23 @@ struct State {
   std::int64_t step = 0;
   double time = 0;  // s
 
+  // Fracture. `broken` alone determines the model's gradients: a resume rebuilds the model and calls
+  // physics::Fracture::restore(broken) (physics/griffith.h apply_broken_set), whose result does not
+  // depend on the order of the breaks, so no order needs replaying. break_step/break_edge are the
+  // log of the breaks in the order applied (for the crack-front speed and outputs): save them too,
+  // since the result reads them, but nothing in the dynamics depends on them.
   std::vector<std::uint8_t> broken;  // per dual boundary (model edge)
   std::int64_t broken_count = 0;
   double broken_area = 0;            // m^2
   double last_break_time = -1;       // s, -1: none yet
+  std::vector<std::int64_t> break_step;  // step of each break, in break order
+  std::vector<std::int32_t> break_edge;  // edge id of each break, same order
 
   // Energy accounts (J) that the dynamics does not hold in u and v.
   double initial_energy = 0;
-  double fracture_energy = 0;
-  double contact_loss = 0;
+  double fracture_energy = 0;  // G_c times broken area
+  double contact_loss = 0;     // sphere and crack-face collisions
+  double break_loss = 0;       // strain energy released by breaks beyond G_c A (physics/fracture.h)
 
   // Contact record: raw force on the glass along the impact direction per step (N).
   std::vector<double> force_history;

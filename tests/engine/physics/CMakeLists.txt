@@ -1,1 +1,2 @@
 pdsfem_add_test(test_physics test_elastic_waves.cpp)
+pdsfem_add_test(test_fracture test_fracture.cpp test_griffith_plate.cpp)

@@ -1,0 +1,154 @@
+// Frozen-displacement energy release of dual boundaries and the gradient update of a break. The
+// per-facet term is shared by the single-boundary gather and the whole-mesh sweep so both give the
+// same bits.
+#include "physics/griffith.h"
+
+#include <cmath>
+
+#include <omp.h>
+
+namespace pdsfem::physics {
+namespace {
+
+struct TetStress {
+  double s[9];  // stress, row-major, Pa
+};
+
+TetStress tet_stress(const model::Model& m, std::int64_t t, const double* u) {
+  const auto& tet = m.tets[t];
+  const auto& g = m.grad[t];
+  const double* u0 = u + 3 * tet[0];
+  double h[9] = {0, 0, 0, 0, 0, 0, 0, 0, 0};
+  for (int a = 0; a < 3; ++a) {
+    const double* ua = u + 3 * tet[a + 1];
+    const double du[3] = {ua[0] - u0[0], ua[1] - u0[1], ua[2] - u0[2]};
+    const double* ga = g.g + 3 * a;
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j) h[3 * i + j] += du[i] * ga[j];
+  }
+  const double lambda = m.material.lambda, mu = m.material.mu;
+  const double tr = h[0] + h[4] + h[8];
+  TetStress out;
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) out.s[3 * i + j] = mu * (h[3 * i + j] + h[3 * j + i]);
+  for (int i = 0; i < 3; ++i) out.s[4 * i] += lambda * tr;
+  return out;
+}
+
+// The release and opening of local edge e of tet t, given the tet's stress.
+inline BoundaryRelease facet_release(const model::Model& m, std::int64_t t, int e, const TetStress& st,
+                                     const double* u) {
+  const auto& tet = m.tets[t];
+  const double* ua = u + 3 * tet[model::kTetEdges[e][0]];
+  const double* ub = u + 3 * tet[model::kTetEdges[e][1]];
+  const double w[3] = {ub[0] - ua[0], ub[1] - ua[1], ub[2] - ua[2]};
+  const auto& s = m.facet_vector[6 * t + e];
+  const double* sg = st.s;
+  double wss = 0;
+  for (int i = 0; i < 3; ++i) wss += w[i] * (sg[3 * i] * s[0] + sg[3 * i + 1] * s[1] + sg[3 * i + 2] * s[2]);
+  const double ws = w[0] * s[0] + w[1] * s[1] + w[2] * s[2];
+  const double ww = w[0] * w[0] + w[1] * w[1] + w[2] * w[2];
+  const double ss = s[0] * s[0] + s[1] * s[1] + s[2] * s[2];
+  // e:C:e = lambda (w.s)^2 + mu (|w|^2 |s|^2 + (w.s)^2) for e = sym(w (x) s).
+  const double ece = m.material.lambda * ws * ws + m.material.mu * (ww * ss + ws * ws);
+  return {wss - ece / (2 * m.grad[t].volume), ws};
+}
+
+void sweep_releases(const model::Model& m, const double* u, double* released, double* opening) {
+  const std::int64_t edges = static_cast<std::int64_t>(m.edges.size());
+#pragma omp for schedule(static)
+  for (std::int64_t i = 0; i < edges; ++i) released[i] = 0, opening[i] = 0;
+  // Blocks of one level share no node, hence no edge: no two threads touch one edge at once, and
+  // each edge sees its tets in increasing order (levels run in order, a level's tets of one edge
+  // lie in one block).
+  for (const auto& begins : m.schedule.level_block_begin) {
+    const std::int64_t blocks = static_cast<std::int64_t>(begins.size()) - 1;
+#pragma omp for schedule(dynamic, 1)
+    for (std::int64_t b = 0; b < blocks; ++b)
+      for (std::int64_t t = begins[b]; t < begins[b + 1]; ++t) {
+        const TetStress st = tet_stress(m, t, u);
+        for (int e = 0; e < 6; ++e) {
+          const BoundaryRelease r = facet_release(m, t, e, st, u);
+          const std::int32_t id = m.tet_edge[6 * t + e];
+          released[id] += r.released;
+          opening[id] += r.opening;
+        }
+      }
+  }
+}
+
+}  // namespace
+
+BoundaryRelease boundary_release(const model::Model& m, const double* u, std::int32_t edge) {
+  BoundaryRelease sum;
+  for (std::int64_t k = m.edge_facet_begin[edge]; k < m.edge_facet_begin[edge + 1]; ++k) {
+    const std::int64_t slot = m.edge_facets[k];
+    const std::int64_t t = slot / 6;
+    const BoundaryRelease r = facet_release(m, t, static_cast<int>(slot % 6), tet_stress(m, t, u), u);
+    sum.released += r.released;
+    sum.opening += r.opening;
+  }
+  return sum;
+}
+
+void all_boundary_releases(const model::Model& m, const double* u, std::vector<double>& released,
+                           std::vector<double>& opening) {
+  released.resize(m.edges.size());
+  opening.resize(m.edges.size());
+  if (omp_in_parallel() || m.nodes < 10000) {
+    sweep_releases(m, u, released.data(), opening.data());
+  } else {
+#pragma omp parallel
+    sweep_releases(m, u, released.data(), opening.data());
+  }
+}
+
+std::array<double, 3> boundary_normal(const model::Model& m, std::int32_t edge) {
+  double sum[3] = {0, 0, 0};
+  const std::int32_t a = m.edges[edge][0];
+  for (std::int64_t k = m.edge_facet_begin[edge]; k < m.edge_facet_begin[edge + 1]; ++k) {
+    const std::int64_t slot = m.edge_facets[k];
+    const std::int64_t t = slot / 6;
+    const int e = static_cast<int>(slot % 6);
+    // The facet vector points from the local edge's first node to its second; flip it when the
+    // first is b.
+    const double sign = m.tets[t][model::kTetEdges[e][0]] == a ? 1.0 : -1.0;
+    for (int i = 0; i < 3; ++i) sum[i] += sign * m.facet_vector[slot][i];
+  }
+  const double len = std::sqrt(sum[0] * sum[0] + sum[1] * sum[1] + sum[2] * sum[2]);
+  return {sum[0] / len, sum[1] / len, sum[2] / len};
+}
+
+void set_broken_tet_gradient(model::Model& m, const std::vector<std::uint8_t>& broken, std::int64_t t) {
+  bool any = false;
+  for (int e = 0; e < 6; ++e) any = any || broken[m.tet_edge[6 * t + e]];
+  if (!any) {
+    // Back to the corners' gradient, as build_model made it (keeps the volume's bits too).
+    std::array<std::array<double, 3>, 4> p;
+    for (int k = 0; k < 4; ++k)
+      for (int i = 0; i < 3; ++i) p[k][i] = m.position[3 * m.tets[t][k] + i];
+    m.grad[t] = model::tet_gradient(p);
+    return;
+  }
+  double sum[4][3] = {};  // sum over intact edges (a, c) of s_ac, oriented from a
+  for (int e = 0; e < 6; ++e) {
+    if (broken[m.tet_edge[6 * t + e]]) continue;
+    const int a = model::kTetEdges[e][0], c = model::kTetEdges[e][1];
+    const auto& s = m.facet_vector[6 * t + e];
+    for (int i = 0; i < 3; ++i) sum[a][i] += s[i], sum[c][i] -= s[i];
+  }
+  const double inv_v = 1.0 / m.grad[t].volume;
+  for (int a = 1; a < 4; ++a)
+    for (int i = 0; i < 3; ++i) m.grad[t].g[3 * (a - 1) + i] = -inv_v * sum[a][i];
+}
+
+void apply_broken_set(model::Model& m, const std::vector<std::uint8_t>& broken) {
+  const std::int64_t tets = static_cast<std::int64_t>(m.tets.size());
+  for (std::int64_t t = 0; t < tets; ++t) {
+    bool any = false;
+    for (int e = 0; e < 6; ++e) any = any || broken[m.tet_edge[6 * t + e]];
+    if (any) set_broken_tet_gradient(m, broken, t);
+  }
+}
+
+}  // namespace pdsfem::physics

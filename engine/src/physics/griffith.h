@@ -1,0 +1,48 @@
+// The Griffith energy criterion on dual boundaries (pdsfem-notes.md section 2): the strain energy a
+// boundary releases when it breaks with the displacements frozen, and the gradient update of a break.
+//
+// Sign conventions. Boundary (a, b) is the model edge with a < b; [u] = u_b - u_a; S = sum over the
+// tets around the edge of the facet area vectors, oriented from a to b; n = S / |S|. Breaking the
+// boundary changes, in every tet t around it, grad N_a by +s_t / V_t and grad N_b by -s_t / V_t, so
+// the tet's displacement gradient loses [u] (x) s_t / V_t and its strain energy drops by
+//   dW_t = [u].sigma_t.s_t - e_t:C:e_t / (2 V_t),  e_t = sym([u] (x) s_t)
+// exactly (sigma_t the stress before the break). Both terms are unchanged when a and b swap, so a
+// tet's local edge orientation does not matter. The opening [u].S is the compression test: a
+// boundary whose particles do not move apart along its normal ([u].S <= 0) never breaks, which
+// also means every broken boundary is born open (gap > 0) for the crack-face collisions.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "model/model.h"
+
+namespace pdsfem::physics {
+
+struct BoundaryRelease {
+  double released = 0;  // J, strain energy released by breaking the boundary at frozen u
+  double opening = 0;   // m^3, [u].S: positive when the two particles move apart
+};
+
+// Release of one boundary: the tets around the edge, in the model's CSR order (increasing tet).
+BoundaryRelease boundary_release(const model::Model& m, const double* u, std::int32_t edge);
+
+// Release of every boundary (intact or not) into released[edge] and opening[edge]: one sweep over
+// the tets in the block schedule, accumulating each edge's tets in increasing tet order, so the
+// values equal boundary_release's bit for bit and do not depend on the thread count.
+void all_boundary_releases(const model::Model& m, const double* u, std::vector<double>& released,
+                           std::vector<double>& opening);
+
+// Unit normal n = S / |S| of a boundary (reference configuration), oriented from a to b.
+std::array<double, 3> boundary_normal(const model::Model& m, std::int32_t edge);
+
+// Sets grad[tet] from the facet vectors and the broken flags alone: grad N_a = -(1/V) sum over the
+// intact edges (a, c) of the tet of s_ac. The result depends on the broken set, not on the order of
+// the breaks, so a resumed run rebuilds the same bits. A tet with no broken edge keeps the gradient
+// of its corners (build_model's), which this formula reproduces to round-off.
+void set_broken_tet_gradient(model::Model& m, const std::vector<std::uint8_t>& broken, std::int64_t tet);
+
+// Applies a whole broken set to a freshly built model (resume): every tet around a broken edge.
+void apply_broken_set(model::Model& m, const std::vector<std::uint8_t>& broken);
+
+}  // namespace pdsfem::physics

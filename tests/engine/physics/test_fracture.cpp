@@ -1,0 +1,284 @@
+// Breaking dual boundaries: the released energy formula against the energy difference, rigid
+// motions after breaks, a box cut in two, compression, the break order's independence of threads,
+// and crack-face collisions.
+#include <gtest/gtest.h>
+#include <omp.h>
+
+#include <cmath>
+
+#include "engine/box_model.h"
+#include "integrate/scheme.h"
+#include "integrate/stable_dt.h"
+#include "integrate/stepper.h"
+#include "physics/elastic_force.h"
+#include "physics/fracture.h"
+#include "physics/griffith.h"
+
+namespace pdsfem {
+namespace {
+
+constexpr double kCell = 1e-6;
+
+// A smooth, non-affine displacement field of about 1e-3 strain, the same for every call.
+std::vector<double> wavy_field(const model::Model& m) {
+  std::vector<double> u(3 * m.nodes);
+  for (std::int64_t n = 0; n < m.nodes; ++n) {
+    const double x = m.position[3 * n] / m.box[0], y = m.position[3 * n + 1] / m.box[1], z = m.position[3 * n + 2] / m.box[2];
+    u[3 * n] = 1e-3 * kCell * (3 * x + std::sin(5 * y + 1) + 2 * x * z);
+    u[3 * n + 1] = 1e-3 * kCell * (2 * y * y + std::cos(4 * x - 2 * z));
+    u[3 * n + 2] = 1e-3 * kCell * (std::sin(3 * x * y) - z);
+  }
+  return u;
+}
+
+double energy_around(const model::Model& m, std::int32_t edge, const double* u) {
+  double w = 0;
+  for (std::int64_t k = m.edge_facet_begin[edge]; k < m.edge_facet_begin[edge + 1]; ++k)
+    w += physics::tet_strain_energy(m, m.edge_facets[k] / 6, u);
+  return w;
+}
+
+void break_edge(model::Model& m, std::vector<std::uint8_t>& broken, std::int32_t edge) {
+  broken[edge] = 1;
+  for (std::int64_t k = m.edge_facet_begin[edge]; k < m.edge_facet_begin[edge + 1]; ++k)
+    physics::set_broken_tet_gradient(m, broken, m.edge_facets[k] / 6);
+}
+
+// Edges crossing the plane y = y_cut (between two node layers).
+std::vector<std::int32_t> edges_crossing(const model::Model& m, double y_cut) {
+  std::vector<std::int32_t> out;
+  for (std::int32_t e = 0; e < static_cast<std::int32_t>(m.edges.size()); ++e) {
+    double ya = m.position[3 * m.edges[e][0] + 1], yb = m.position[3 * m.edges[e][1] + 1];
+    if ((ya - y_cut) * (yb - y_cut) < 0) out.push_back(e);
+  }
+  return out;
+}
+
+TEST(Griffith, BrokenBoundaryReleasesExactlyTheFrozenStrainEnergy) {
+  model::Model m = testing::box_model({6 * kCell, 5 * kCell, 4 * kCell}, {6, 5, 4});
+  std::vector<double> u = wavy_field(m);
+  std::vector<std::uint8_t> broken(m.edges.size(), 0);
+  std::vector<double> released, opening;
+  physics::all_boundary_releases(m, u.data(), released, opening);
+  // Break a chain of boundaries, some sharing tets with earlier breaks, so the formula is also
+  // checked on gradients that earlier breaks have changed.
+  int checked = 0;
+  double worst = 0;
+  for (std::int32_t e = 0; e < static_cast<std::int32_t>(m.edges.size()); e += 7) {
+    const physics::BoundaryRelease predicted = physics::boundary_release(m, u.data(), e);
+    if (checked < 5) {  // the sweep agrees with the gather bit for bit (before any break)
+      EXPECT_EQ(predicted.released, released[e]);
+      EXPECT_EQ(predicted.opening, opening[e]);
+    }
+    const double before = energy_around(m, e, u.data());
+    const double total_before = physics::strain_energy(m, u.data());
+    break_edge(m, broken, e);
+    const double after = energy_around(m, e, u.data());
+    const double total_after = physics::strain_energy(m, u.data());
+    const double err = std::abs((before - after) - predicted.released) / std::abs(predicted.released);
+    worst = std::max(worst, err);
+    EXPECT_LT(err, 1e-10) << "edge " << e << " predicted " << predicted.released << " J, actual " << before - after;
+    EXPECT_NEAR(total_before - total_after, predicted.released, 1e-8 * total_before);
+    ++checked;
+  }
+  std::printf("%d breaks: worst relative error of the released energy %.2e\n", checked, worst);
+  EXPECT_GT(checked, 50);
+}
+
+TEST(Griffith, TranslationsGiveZeroStrainAfterBreaks) {
+  model::Model m = testing::box_model({5 * kCell, 5 * kCell, 5 * kCell}, {5, 5, 5});
+  std::vector<std::uint8_t> broken(m.edges.size(), 0);
+  for (std::int32_t e = 0; e < static_cast<std::int32_t>(m.edges.size()); e += 3) break_edge(m, broken, e);
+  std::vector<double> u(3 * m.nodes), f(3 * m.nodes);
+  for (std::int64_t n = 0; n < m.nodes; ++n) u[3 * n] = 0.3 * kCell, u[3 * n + 1] = -0.2 * kCell, u[3 * n + 2] = 0.1 * kCell;
+  double worst = 0;
+  for (std::int64_t t = 0; t < static_cast<std::int64_t>(m.tets.size()); ++t) {
+    double eps[6];
+    physics::tet_strain(m, t, u.data(), eps);
+    for (double x : eps) worst = std::max(worst, std::abs(x));
+  }
+  EXPECT_LT(worst, 1e-14);  // strain of a 0.3-cell translation: round-off only
+  physics::elastic_forces(m, u.data(), f.data());
+  double fmax = 0;
+  for (double x : f) fmax = std::max(fmax, std::abs(x));
+  // Force scale of a unit strain on one cell: E h^2 = 7e-2 N.
+  EXPECT_LT(fmax, 1e-12 * 7e-2);
+  // The broken tets' gradients still sum to zero (node 0's is implied by it) and differ from
+  // the intact ones, so the breaks did act.
+  int changed = 0;
+  model::Model intact = testing::box_model({5 * kCell, 5 * kCell, 5 * kCell}, {5, 5, 5});
+  for (std::size_t t = 0; t < m.grad.size(); ++t)
+    for (int i = 0; i < 9; ++i) changed += m.grad[t].g[i] != intact.grad[t].g[i];
+  EXPECT_GT(changed, 1000);
+}
+
+// Runs `steps` leapfrog steps on the model with every dof free; calls `between` after each.
+template <typename Between>
+void run_free(model::Model& m, std::vector<double>& u, std::vector<double>& v, int steps, double& max_force,
+              const Between& between) {
+  const auto& scheme = integrate::scheme_table(Scheme::kLeapfrog);
+  const double dt = 0.5 * scheme.stability_limit / integrate::element_frequency(m).omega_max;
+  std::vector<double> f(3 * m.nodes);
+  bool valid = false;
+  max_force = 0;
+  for (int s = 0; s < steps; ++s) {
+    integrate::advance(scheme, dt, m, {u.data(), v.data(), f.data(), &valid},
+                       [&] { physics::elastic_forces(m, u.data(), f.data()); });
+    for (double x : f) max_force = std::max(max_force, std::abs(x));
+    between(dt);
+  }
+}
+
+TEST(Griffith, BoxCutAlongAPlaneSeparatesIntoTwoFreeBodies) {
+  const std::array<double, 3> box = {6 * kCell, 6 * kCell, 4 * kCell};
+  for (bool cut : {true, false}) {
+    model::Model m = testing::box_model(box, {6, 6, 4});
+    testing::set_rollers(m, {});
+    std::vector<std::uint8_t> broken(m.edges.size(), 0);
+    if (cut)
+      for (std::int32_t e : edges_crossing(m, 0.5 * box[1] + 0.5 * kCell)) break_edge(m, broken, e);
+    // The halves move apart and slide past each other: opposite velocities, 1 m/s.
+    std::vector<double> u(3 * m.nodes, 0.0), v(3 * m.nodes, 0.0);
+    for (std::int64_t n = 0; n < m.nodes; ++n) {
+      const double side = m.position[3 * n + 1] > 0.5 * box[1] + 0.5 * kCell ? 1.0 : -1.0;
+      v[3 * n] = side * 0.6, v[3 * n + 1] = side * 0.8;
+    }
+    const std::vector<double> v0 = v;
+    double max_force = 0;
+    run_free(m, u, v, 200, max_force, [](double) {});
+    double dv = 0;
+    for (std::size_t i = 0; i < v.size(); ++i) dv = std::max(dv, std::abs(v[i] - v0[i]));
+    std::printf("%s: max |f| %.3e N, max |dv| %.3e m/s, top half moved %.3e m\n", cut ? "cut" : "intact", max_force, dv,
+                u[3 * (m.nodes - 1) + 1]);
+    if (cut) {
+      EXPECT_LT(max_force, 1e-16);  // no force between the halves (1 m/s over the run moves them ~1e-9 m)
+      EXPECT_LT(dv, 1e-12);
+      EXPECT_GT(u[3 * (m.nodes - 1) + 1], 0);
+    } else {
+      EXPECT_GT(max_force, 1e-9);  // the intact box resists: the test can tell them apart
+      EXPECT_GT(dv, 1e-3);
+    }
+  }
+}
+
+TEST(Griffith, CompressionNeverBreaksAndTensionDoes) {
+  model::Model m = testing::box_model({6 * kCell, 6 * kCell, 6 * kCell}, {6, 6, 6});
+  for (double sign : {-1.0, 1.0}) {
+    std::vector<double> u(3 * m.nodes);
+    // Hydrostatic strain of 1e-3, and a tiny G_c so that any boundary allowed to break does.
+    for (std::int64_t n = 0; n < m.nodes; ++n)
+      for (int i = 0; i < 3; ++i) u[3 * n + i] = sign * 1e-3 * m.position[3 * n + i];
+    model::Model copy = m;
+    physics::Fracture fracture(copy, {1e-9, 1, ContactModel::kPaper, 1.0});
+    std::vector<std::uint8_t> broken(copy.edges.size(), 0);
+    std::vector<std::int32_t> order;
+    physics::BreakOutcome out = fracture.break_boundaries(u.data(), broken, 1, order);
+    if (sign < 0) {
+      EXPECT_EQ(out.breaks, 0) << "a boundary in compression broke";
+    } else {
+      EXPECT_GT(out.breaks, 0);
+    }
+  }
+}
+
+// Same breaks in the same order for 1 and 2 threads, on a model big enough to run in parallel.
+TEST(Griffith, BreakOrderIsTheSameForOneAndTwoThreads) {
+  std::vector<std::vector<std::int32_t>> orders;
+  for (int threads : {1, 2}) {
+    omp_set_num_threads(threads);
+    model::Model m = testing::box_model({24 * kCell, 24 * kCell, 24 * kCell}, {24, 24, 24});
+    std::vector<double> u = wavy_field(m);
+    for (double& x : u) x *= 40;  // about 4% strain: many boundaries pass
+    physics::Fracture fracture(m, {7.8125, 1, ContactModel::kPaper, 1.0});
+    std::vector<std::uint8_t> broken(m.edges.size(), 0);
+    std::vector<std::int32_t> order;
+    physics::BreakOutcome first = fracture.break_boundaries(u.data(), broken, 1, order);
+    physics::Fracture front_only(m, {7.8125, 0, ContactModel::kPaper, 1.0});
+    front_only.restore(broken);
+    physics::BreakOutcome second = front_only.break_boundaries(u.data(), broken, 2, order);
+    std::printf("%d threads: %lld breaks in the full scan, %lld more from the front of %lld\n", threads,
+                static_cast<long long>(first.breaks), static_cast<long long>(second.breaks),
+                static_cast<long long>(front_only.front_size()));
+    EXPECT_GT(first.breaks, 10);
+    orders.push_back(order);
+  }
+  omp_set_num_threads(2);
+  EXPECT_EQ(orders[0], orders[1]);
+}
+
+TEST(CrackFaces, BrokenFacesDoNotPassThroughEachOtherUnderCompression) {
+  const std::array<double, 3> box = {6 * kCell, 6 * kCell, 4 * kCell};
+  const double y_cut = 0.5 * box[1] + 0.5 * kCell;
+  for (bool collide : {true, false}) {
+    model::Model m = testing::box_model(box, {6, 6, 4});
+    testing::set_rollers(m, {});
+    std::vector<std::uint8_t> broken(m.edges.size(), 0);
+    for (std::int32_t e : edges_crossing(m, y_cut)) break_edge(m, broken, e);
+    physics::Fracture fracture(m, {7.8125, 0, ContactModel::kPaper, 1.0});
+    fracture.restore(broken);
+    // The halves are driven into each other at 2 m/s relative speed.
+    std::vector<double> u(3 * m.nodes, 0.0), v(3 * m.nodes, 0.0);
+    for (std::int64_t n = 0; n < m.nodes; ++n) v[3 * n + 1] = m.position[3 * n + 1] > y_cut ? -1.0 : 1.0;
+    double kinetic0 = 0;
+    for (std::int64_t n = 0; n < m.nodes; ++n) kinetic0 += 0.5 * m.mass[n] * v[3 * n + 1] * v[3 * n + 1];
+    double min_gap = 0, loss = 0, max_force = 0, step_dt = 0;
+    std::int64_t collisions = 0;
+    run_free(m, u, v, 400, max_force, [&](double dt) {
+      step_dt = dt;
+      if (collide) {
+        physics::CollisionOutcome c = fracture.collide(u.data(), v.data());
+        collisions += c.collisions;
+        loss += c.energy_loss;
+      }
+      for (std::int32_t e : edges_crossing(m, y_cut)) {
+        const auto n = physics::boundary_normal(m, e);
+        double gap = 0;
+        for (int i = 0; i < 3; ++i) gap += (u[3 * m.edges[e][1] + i] - u[3 * m.edges[e][0] + i]) * n[i];
+        min_gap = std::min(min_gap, gap);
+      }
+    });
+    double top_momentum = 0, top_mass = 0;
+    for (std::int64_t n = 0; n < m.nodes; ++n)
+      if (m.position[3 * n + 1] > y_cut) top_momentum += m.mass[n] * v[3 * n + 1], top_mass += m.mass[n];
+    const double top_vy = top_momentum / top_mass;
+    std::printf("%s: min gap %.3e m (2 m/s x dt = %.3e m), %lld exchanges, loss %.2e J of %.2e J, top half's mean vy %.3f m/s\n",
+                collide ? "collisions" : "no collisions", min_gap, 2 * step_dt, static_cast<long long>(collisions), loss,
+                kinetic0, top_vy);
+    if (collide) {
+      // The gap can close by at most one step of approach before the exchange reverses it.
+      EXPECT_GT(min_gap, -2.0 * 2 * step_dt);
+      EXPECT_GT(top_vy, 0.5);  // the top half bounced back up
+      EXPECT_LT(std::abs(loss), 1e-12 * kinetic0);  // e_gls = 1: elastic
+    } else {
+      EXPECT_LT(min_gap, -100 * 2 * step_dt);  // without them the halves pass through
+    }
+  }
+}
+
+TEST(CrackFaces, ZeroRestitutionStopsTheApproachAndBooksTheLoss) {
+  model::Model m = testing::box_model({2 * kCell, 2 * kCell, 2 * kCell}, {2, 2, 2});
+  testing::set_rollers(m, {});
+  std::vector<std::uint8_t> broken(m.edges.size(), 0);
+  const std::int32_t e = static_cast<std::int32_t>(m.edges.size() / 2);
+  break_edge(m, broken, e);
+  physics::Fracture fracture(m, {7.8125, 0, ContactModel::kPaper, 0.0});
+  fracture.restore(broken);
+  std::vector<double> u(3 * m.nodes, 0.0), v(3 * m.nodes, 0.0);
+  const auto n = physics::boundary_normal(m, e);
+  const std::int64_t a = m.edges[e][0], b = m.edges[e][1];
+  for (int i = 0; i < 3; ++i) v[3 * a + i] = 2 * n[i], v[3 * b + i] = -n[i];
+  const double before = 0.5 * (m.mass[a] * 4 + m.mass[b] * 1);
+  physics::CollisionOutcome c = fracture.collide(u.data(), v.data());
+  ASSERT_EQ(c.collisions, 1);
+  double rel = 0, momentum = 0;
+  for (int i = 0; i < 3; ++i) rel += (v[3 * b + i] - v[3 * a + i]) * n[i];
+  for (int i = 0; i < 3; ++i) momentum += (m.mass[a] * v[3 * a + i] + m.mass[b] * v[3 * b + i]) * n[i];
+  EXPECT_NEAR(rel, 0, 1e-14);
+  EXPECT_NEAR(momentum, 2 * m.mass[a] - m.mass[b], 1e-12 * (m.mass[a] + m.mass[b]));
+  // Perfectly plastic: the loss is the relative kinetic energy 1/2 mu v_rel^2.
+  const double mu = m.mass[a] * m.mass[b] / (m.mass[a] + m.mass[b]);
+  EXPECT_NEAR(c.energy_loss, 0.5 * mu * 9, 1e-10 * before);
+}
+
+}  // namespace
+}  // namespace pdsfem
