@@ -38,6 +38,8 @@ struct SimulationOptions {
   double progress_interval = 0.5;  // wall seconds between progress callbacks
   std::function<void(const Progress&)> on_progress;
   std::function<void(const nlohmann::json&)> on_event;  // checkpoint written, run done, ...
+  // Also checkpoint every this many steps (0: only on the scene's wall-clock interval); for tests.
+  std::int64_t checkpoint_every_steps = 0;
 };
 
 class Simulation {
@@ -51,8 +53,17 @@ class Simulation {
   void step();
   // Steps until the run ends (end time or quiet), then writes the outputs when out_dir is set.
   Status run();
-  // Requests a clean stop at the next step boundary (signal-safe).
+  // Requests a clean stop at the next step boundary (signal-safe). run() then writes a checkpoint
+  // (when out_dir is set) and returns kInterrupted.
   void request_stop();
+
+  // Writes DIR/ckpt-<step>.h5 crash-safely (io/checkpoint_format.md), keeps the newest
+  // output.keep_checkpoints and reports {"event":"checkpoint","step","path"} once it is durable.
+  Status write_checkpoint(const std::string& dir);
+  // Continues the run in `dir` (which becomes options.out_dir) from its newest checkpoint that
+  // verifies; each one skipped is reported as {"event":"checkpoint_skipped","path","reason"}. No
+  // checkpoint at all: kInvalidInput; none usable: kCorrupt, listing why.
+  static Result<std::unique_ptr<Simulation>> resume(const std::string& dir, const SimulationOptions& options);
 
   // The result document (DESIGN.md "Interfaces"); complete after run().
   nlohmann::json result() const;

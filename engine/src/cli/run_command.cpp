@@ -36,26 +36,42 @@ int run_command(int argc, char** argv) {
   app.add_option("--resume", resume_dir, "continue the run in this folder from its newest valid checkpoint");
   app.add_option("--threads", threads, "OpenMP threads (0: default)")->check(CLI::Range(0, 1024));
   app.add_option("--progress", progress, "bar, json or none")->check(CLI::IsMember({"bar", "json", "none"}));
+  std::int64_t checkpoint_every_steps = 0;
+  app.add_option("--checkpoint-every-steps", checkpoint_every_steps, "also checkpoint every N steps (tests)")
+      ->check(CLI::NonNegativeNumber)
+      ->group("");
   CLI11_PARSE(app, argc, argv);
-  if (!resume_dir.empty()) {
-    return report(Status::invalid("--resume", "this build cannot resume yet: checkpoints are not written"));
-  }
-  if (scene_path.empty() || out_dir.empty()) return report(Status::invalid("SCENE", "give SCENE.json and --out DIR"));
+  if (!resume_dir.empty() && (!scene_path.empty() || !out_dir.empty()))
+    return report(Status::invalid("--resume", "--resume DIR takes neither SCENE nor --out: the run folder holds both"));
+  if (resume_dir.empty() && (scene_path.empty() || out_dir.empty()))
+    return report(Status::invalid("SCENE", "give SCENE.json and --out DIR, or --resume DIR"));
 
-  Result<Scene> scene = scene_from_file(scene_path);
-  if (!scene) return report(scene.status());
   ProgressPrinter printer(progress == "json" ? ProgressMode::kJson : progress == "bar" ? ProgressMode::kBar : ProgressMode::kNone);
   SimulationOptions options;
   options.threads = threads;
-  options.out_dir = out_dir;
+  options.out_dir = resume_dir.empty() ? out_dir : resume_dir;
+  options.checkpoint_every_steps = checkpoint_every_steps;
   options.on_progress = [&](const Progress& p) { printer.progress(p); };
-  options.on_event = [&](const nlohmann::json& e) { printer.event(e); };
-  Status st = io::make_directories(out_dir);
-  if (st) st = io::write_file_atomically(out_dir + "/scene.json", scene_to_json(*scene).dump(2) + "\n");
-  if (!st) return report(st);
-
-  auto sim = Simulation::create(*scene, options);
+  options.on_event = [&](const nlohmann::json& e) {
+    printer.event(e);
+    // People see what resume skipped even without --progress json.
+    if (progress != "json" && e.value("event", "") == "checkpoint_skipped")
+      std::fprintf(stderr, "skipped %s: %s\n", e.value("path", "").c_str(), e.value("reason", "").c_str());
+  };
+  Result<std::unique_ptr<Simulation>> sim = Status::internal("no simulation");
+  if (!resume_dir.empty()) {
+    sim = Simulation::resume(resume_dir, options);
+  } else {
+    Result<Scene> scene = scene_from_file(scene_path);
+    if (!scene) return report(scene.status());
+    Status st = io::make_directories(out_dir);
+    if (st) st = io::write_file_atomically(out_dir + "/scene.json", scene_to_json(*scene).dump(2) + "\n");
+    if (!st) return report(st);
+    sim = Simulation::create(*scene, options);
+  }
   if (!sim) return report(sim.status());
+  out_dir = options.out_dir;
+  Status st;
   g_running = sim->get();
   std::signal(SIGTERM, on_stop_signal);
   std::signal(SIGINT, on_stop_signal);

@@ -57,14 +57,25 @@ Status write_histories(const Simulation::Impl& s, const std::string& dir) {
 Status Simulation::run() {
   Impl& s = *impl_;
   const auto start = Clock::now();
-  auto last_report = start;
+  auto last_report = start, last_checkpoint = start;
   while (!s.finished()) {
     if (s.stop_requested.load()) {
       s.run_seconds += std::chrono::duration<double>(Clock::now() - start).count();
-      return Status(ErrorCode::kInterrupted, "stopped on request at step " + std::to_string(s.state.step));
+      std::string where = "stopped on request at step " + std::to_string(s.state.step);
+      if (s.options.out_dir.empty()) return Status(ErrorCode::kInterrupted, where);
+      Status st = s.checkpoint();
+      if (!st) return Status(st.code(), where + ", but the checkpoint failed: " + st.message());
+      return Status(ErrorCode::kInterrupted, where + "; checkpoint " + s.last_checkpoint_path +
+                                                 "; continue with: pdsfem run --resume " + s.options.out_dir);
     }
     step();
     const auto now = Clock::now();
+    // Checkpoints read the state only; the wall clock decides when, never what.
+    if (s.checkpoint_due(std::chrono::duration<double>(now - last_checkpoint).count())) {
+      Status st = s.checkpoint();
+      if (!st) return st;
+      last_checkpoint = Clock::now();
+    }
     if (s.options.on_progress && std::chrono::duration<double>(now - last_report).count() >= s.options.progress_interval) {
       s.options.on_progress(progress_of(s, std::chrono::duration<double>(now - start).count()));
       last_report = now;

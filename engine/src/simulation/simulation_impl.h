@@ -38,6 +38,10 @@ struct Simulation::Impl {
   std::string stop_reason;
   std::atomic<bool> stop_requested{false};
   int threads = 1;
+  // Checkpoint bookkeeping (simulation/checkpointing.cpp), never part of the state.
+  std::int64_t last_checkpoint_step = -1;
+  std::string last_checkpoint_path;
+  std::optional<std::array<std::uint32_t, 4>> mesh_crc;  // of x, y, z, tets; computed once
 
   void initialise_state();
   void compute_forces();
@@ -47,6 +51,10 @@ struct Simulation::Impl {
   void observe_stage();
   bool finished();
   void sample_energy();
+  // After a step: the scene's wall-clock interval (or options.checkpoint_every_steps) has passed.
+  bool checkpoint_due(double wall_seconds_since_last) const;
+  // Writes a checkpoint of the current step into options.out_dir (none if that step has one).
+  Status checkpoint();
   physics::Sphere sphere() const;
   void set_sphere(const physics::Sphere& s);
 };
