@@ -85,10 +85,18 @@ void Fracture::collect_front_candidates(const double* u, const std::vector<std::
   front_.resize(kept);
   const std::int64_t n = static_cast<std::int64_t>(front_.size());
   std::vector<double> r(n);
+  // A gather costs one tet stress per tet around each candidate (about 5), a sweep one per tet:
+  // past a fifth of the tets' worth of candidates the sweep is cheaper. Same bits either way.
+  if (5 * n > static_cast<std::int64_t>(m_.tets.size())) {
+    all_boundary_releases(m_, u, scan_released_, scan_opening_);
+    for (std::int64_t i = 0; i < n; ++i)
+      r[i] = scan_opening_[front_[i]] > 0 ? ratio(scan_released_[front_[i]], front_[i]) : -1;
+  } else {
 #pragma omp parallel for schedule(dynamic, 256) if (n > kParallelCandidates)
-  for (std::int64_t i = 0; i < n; ++i) {
-    const BoundaryRelease rel = boundary_release(m_, u, front_[i]);
-    r[i] = rel.opening > 0 ? ratio(rel.released, front_[i]) : -1;
+    for (std::int64_t i = 0; i < n; ++i) {
+      const BoundaryRelease rel = boundary_release(m_, u, front_[i]);
+      r[i] = rel.opening > 0 ? ratio(rel.released, front_[i]) : -1;
+    }
   }
   for (std::int64_t i = 0; i < n; ++i)
     if (r[i] >= 1) out.push_back({r[i], front_[i]});

@@ -1,1 +1,2 @@
 pdsfem_add_test(test_simulation test_simulation.cpp)
+pdsfem_add_test(test_fracture_runs test_fracture_runs.cpp)

@@ -1,0 +1,97 @@
+// Whole runs with fracture: an impact that cracks the glass closes its energy ledger, its crack
+// front never outruns the Rayleigh wave, and it gives the same bits on 1 and 2 threads.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdlib>
+
+#include "pdsfem/simulation.h"
+
+namespace pdsfem {
+namespace {
+
+// The 25 um sphere at 300 m/s, 5 um from the chipping wall of a small plate, graded mesh of
+// 1 um spacing around the impact point.
+Scene cracking_scene() {
+  Scene s;
+  s.name = "cracking";
+  s.plate.size = {40e-6, 30e-6, 30e-6};
+  s.impactor.velocity = 300;
+  s.impactor.edge_distance = 5e-6;
+  s.mesh.fine_spacing = 1.0e-6;
+  s.mesh.coarse_spacing = 6e-6;
+  s.mesh.fine_radius = 8e-6;
+  s.mesh.grading = 0.3;
+  s.time.end_time = 20e-9;
+  if (const char* t = std::getenv("PDSFEM_FRACTURE_END_TIME")) s.time.end_time = std::atof(t);
+  if (const char* v = std::getenv("PDSFEM_FRACTURE_VELOCITY")) s.impactor.velocity = std::atof(v);
+  return s;
+}
+
+nlohmann::json run(const Scene& scene, int threads = 0) {
+  SimulationOptions options;
+  options.threads = threads;
+  auto sim = Simulation::create(scene, options);
+  EXPECT_TRUE(sim.is_ok()) << sim.status().to_string();
+  if (!sim) return {};
+  Status st = (*sim)->run();
+  EXPECT_TRUE(st.is_ok()) << st.to_string();
+  return (*sim)->result();
+}
+
+void print_summary(const nlohmann::json& r) {
+  const auto& e = r["energy"];
+  std::printf("nodes %lld steps %lld broken %lld crack_area %.3e m^2 wall %.1f s\n", r["nodes"].get<long long>(),
+              r["steps"].get<long long>(), r["broken_facets"].get<long long>(), r["crack_area"].get<double>(),
+              r["wall_time"].get<double>());
+  std::printf("energy: initial %.4e kinetic %.4e strain %.4e fracture %.4e contact_loss %.4e break_loss %.4e error %.2e\n",
+              e["initial"].get<double>(), e["kinetic"].get<double>(), e["strain"].get<double>(), e["fracture"].get<double>(),
+              e["contact_loss"].get<double>(), e["break_loss"].get<double>(), e["relative_error"].get<double>());
+  const auto& s = r["stage_seconds"];
+  std::printf("stages: forces %.2f integrate %.2f contact %.2f fracture %.2f observe %.2f s\n", s["forces"].get<double>(),
+              s["integrate"].get<double>(), s["contact"].get<double>(), s["fracture"].get<double>(), s["observe"].get<double>());
+  std::printf("crack front: max distance %.2f um, max speed %.0f m/s over %.1f ns\n",
+              r["crack_front"]["max_distance"].get<double>() * 1e6, r["crack_front"]["max_speed"].get<double>(),
+              r["crack_front"]["speed_window"].get<double>() * 1e9);
+}
+
+// The ledger: kinetic (glass, sphere) + strain + fracture (G_c A) + contact losses + break loss
+// (the frozen-displacement release beyond G_c A, booked at each break) against the sphere's
+// initial kinetic energy.
+TEST(FractureRuns, EnergyLedgerClosesWithinOnePercentInAnImpactThatFractures) {
+  nlohmann::json r = run(cracking_scene());
+  print_summary(r);
+  const auto& e = r["energy"];
+  EXPECT_GT(r["broken_facets"].get<long long>(), 1000);
+  EXPECT_GT(e["fracture"].get<double>(), 0.01 * e["initial"].get<double>());
+  EXPECT_NEAR(e["fracture"].get<double>(), 7.8125 * r["crack_area"].get<double>(), 1e-9 * e["fracture"].get<double>());
+  EXPECT_LT(e["relative_error"].get<double>(), 0.01);
+  std::printf("break loss %.1f%% of the initial energy\n", 100 * e["break_loss"].get<double>() / e["initial"].get<double>());
+}
+
+// The crack front (the farthest broken boundary from the impact point) over 2 ns windows. At
+// 100 m/s the cracks grow from the contact; at 300 m/s the stress waves break boundaries ahead of
+// any crack (fragmentation), so the farthest break moves at about the P-wave speed: that run is
+// printed, not asserted (docs/fracture.md).
+TEST(FractureRuns, CrackFrontNeverRunsFasterThanTheRayleighWave) {
+  Scene s = cracking_scene();
+  s.impactor.velocity = 100;
+  nlohmann::json r = run(s);
+  print_summary(r);
+  const double c_r = 3150;
+  EXPECT_GT(r["broken_facets"].get<long long>(), 100);
+  EXPECT_GT(r["crack_front"]["max_distance"].get<double>(), 10e-6);
+  EXPECT_LT(r["crack_front"]["max_speed"].get<double>(), c_r);
+}
+
+TEST(FractureRuns, SameStateHashForOneAndTwoThreadsWithFracture) {
+  Scene s = cracking_scene();
+  s.time.end_time = 6e-9;
+  nlohmann::json one = run(s, 1), two = run(s, 2);
+  EXPECT_GT(two["broken_facets"].get<long long>(), 100);
+  EXPECT_EQ(one["broken_facets"], two["broken_facets"]);
+  EXPECT_EQ(one["state_hash"], two["state_hash"]);
+}
+
+}  // namespace
+}  // namespace pdsfem
