@@ -43,7 +43,7 @@ def main():
                     "groups": [{"grid": {"impactor.velocity": list(range(100, 2100, 100))}}]}
         cid = d.submit(campaign)["campaign"]["id"]
         paths = [f"/api/v1/campaigns/{cid}", "/api/v1/campaigns", f"/api/v1/jobs?campaign={cid}&limit=50",
-                 "/api/v1/jobs/1", "/api/v1/results?filter=impactor.velocity>=500", "/metrics", "/health"]
+                 "/api/v1/jobs/1", "/api/v1/results?filter=impactor.velocity%3E%3D500", "/metrics", "/health"]
         deadline = time.time() + a.seconds
 
         def client(i):

@@ -12,6 +12,7 @@ import os
 import shutil
 import signal
 import sqlite3
+import subprocess
 import sys
 import tempfile
 import time
@@ -116,6 +117,31 @@ class DaemonTest(unittest.TestCase):
         db = sqlite3.connect(os.path.join(self.data, "pdsfem.sqlite"))
         self.assertEqual(db.execute("SELECT count(*) FROM results").fetchone()[0], 3)
         self.assert_no_overlap()
+
+    def test_kill9_of_the_daemon_running_the_real_engine_gives_the_uninterrupted_state_hash(self):
+        with open(os.path.join(SOURCE, "campaigns", "smoke.json")) as f:
+            campaign = json.load(f)
+        campaign["base"]["output"] = {"checkpoint_interval": 0.2, "pictures": False}
+        campaign["base"]["time"]["quiet_time"] = 1e-2  # run to end_time: long enough to be killed mid-run
+        d = self.daemon(engine="real", jobs=2)
+        cid = d.submit(campaign)["campaign"]["id"]
+        d.wait_until(lambda: pids_of(self.data), what="a real run")
+        d.kill9()
+        d2 = self.daemon(engine="real", jobs=2)
+        c = d2.wait_campaign(cid, timeout=120)
+        self.assertEqual(c["counts"]["COMPLETE"], 3, d2.jobs(cid))
+        for job in d2.jobs(cid):
+            full = d2.get(f"/api/v1/jobs/{job['id']}").json()
+            self.assertEqual([a["state"] for a in full["attempts"]].count("SUCCEEDED"), 1)
+            scene = os.path.join(self.tmp, f"scene-{job['id']}.json")
+            with open(scene, "w") as f:
+                json.dump(full["scene"], f)
+            out = os.path.join(self.tmp, f"direct-{job['id']}")
+            run = subprocess.run([BINARY, "run", scene, "--out", out, "--progress", "none"], capture_output=True,
+                                 timeout=120)
+            self.assertEqual(run.returncode, 0, run.stderr)
+            with open(os.path.join(out, "result.json")) as f:
+                self.assertEqual(full["result"]["state_hash"], json.load(f)["state_hash"])
 
     def test_kill9_of_a_run_is_retried_from_its_checkpoint(self):
         d = self.daemon(jobs=1)
