@@ -3,6 +3,9 @@ add_executable(bench_mesh bench_mesh.cpp)
 target_include_directories(bench_mesh PRIVATE ${PROJECT_SOURCE_DIR}/tests)
 target_link_libraries(bench_mesh PRIVATE pdsfem_engine pdsfem_warnings pdsfem_fp)
 
+add_executable(bench_fracture bench_fracture.cpp)
+target_link_libraries(bench_fracture PRIVATE pdsfem_engine pdsfem_warnings pdsfem_fp)
+
 add_executable(bench_step bench_step.cpp)
 target_include_directories(bench_step PRIVATE ${PROJECT_SOURCE_DIR}/engine/src)
 target_link_libraries(bench_step PRIVATE pdsfem_engine pdsfem_warnings pdsfem_fp OpenMP::OpenMP_CXX nlohmann_json::nlohmann_json)
