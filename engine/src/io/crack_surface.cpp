@@ -1,0 +1,113 @@
+// Writes the crack surface (see the header for the layout). The HDF5 file is built in memory (the
+// core driver without a backing store) and its image written with write_file_atomically, so a
+// reader never sees a half-written cracks.h5; the XDMF text goes the same way, after it.
+#include "io/crack_surface.h"
+
+#include <hdf5.h>
+
+#include <sstream>
+
+#include "io/atomic_file.h"
+
+namespace pdsfem::io {
+namespace {
+
+// Closes an HDF5 id at scope exit.
+class Handle {
+ public:
+  Handle(hid_t id, herr_t (*close)(hid_t)) : id_(id), close_(close) {}
+  ~Handle() {
+    if (id_ >= 0) close_(id_);
+  }
+  Handle(const Handle&) = delete;
+  Handle& operator=(const Handle&) = delete;
+  hid_t get() const { return id_; }
+  bool ok() const { return id_ >= 0; }
+
+ private:
+  hid_t id_;
+  herr_t (*close_)(hid_t);
+};
+
+bool write_dataset(hid_t file, const char* name, hid_t type, const void* data, hsize_t rows, hsize_t cols) {
+  const hsize_t dims[2] = {rows, cols};
+  Handle space(H5Screate_simple(cols == 0 ? 1 : 2, dims, nullptr), H5Sclose);
+  if (!space.ok()) return false;
+  Handle set(H5Dcreate2(file, name, type, space.get(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Dclose);
+  if (!set.ok()) return false;
+  if (rows == 0) return true;
+  return H5Dwrite(set.get(), type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data) >= 0;
+}
+
+bool write_attribute(hid_t file, const char* name, hid_t type, const void* data, hsize_t count) {
+  Handle space(count == 1 ? H5Screate(H5S_SCALAR) : H5Screate_simple(1, &count, nullptr), H5Sclose);
+  if (!space.ok()) return false;
+  Handle attr(H5Acreate2(file, name, type, space.get(), H5P_DEFAULT, H5P_DEFAULT), H5Aclose);
+  return attr.ok() && H5Awrite(attr.get(), type, data) >= 0;
+}
+
+bool fill_file(hid_t file, const CrackSurface& s) {
+  const hsize_t points = s.points.size() / 3, tris = s.triangles.size();
+  const int version = kCrackSurfaceFormatVersion;
+  return write_dataset(file, "/points", H5T_NATIVE_DOUBLE, s.points.data(), points, 3) &&
+         write_dataset(file, "/triangles", H5T_NATIVE_INT64, s.triangles.data(), tris, 3) &&
+         write_dataset(file, "/depth", H5T_NATIVE_DOUBLE, s.depth.data(), tris, 0) &&
+         write_dataset(file, "/edge", H5T_NATIVE_INT64, s.edge.data(), tris, 0) &&
+         write_attribute(file, "format_version", H5T_NATIVE_INT, &version, 1) &&
+         write_attribute(file, "box", H5T_NATIVE_DOUBLE, s.box.data(), 3) &&
+         write_attribute(file, "impact_point", H5T_NATIVE_DOUBLE, s.impact_point.data(), 3) &&
+         write_attribute(file, "sphere_radius", H5T_NATIVE_DOUBLE, &s.sphere_radius, 1) &&
+         write_attribute(file, "edge_distance", H5T_NATIVE_DOUBLE, &s.edge_distance, 1) &&
+         write_attribute(file, "broken_boundaries", H5T_NATIVE_INT64, &s.broken_boundaries, 1) &&
+         write_attribute(file, "broken_area", H5T_NATIVE_DOUBLE, &s.broken_area, 1);
+}
+
+// The HDF5 file's bytes, built in memory.
+Result<std::string> hdf5_image(const CrackSurface& s) {
+  Handle fapl(H5Pcreate(H5P_FILE_ACCESS), H5Pclose);
+  if (!fapl.ok() || H5Pset_fapl_core(fapl.get(), 1 << 20, 0) < 0) return Status::internal("HDF5: cannot set up an in-memory file");
+  Handle file(H5Fcreate("cracks.h5", H5F_ACC_TRUNC, H5P_DEFAULT, fapl.get()), H5Fclose);
+  if (!file.ok() || !fill_file(file.get(), s)) return Status::internal("HDF5: cannot write the crack surface datasets");
+  if (H5Fflush(file.get(), H5F_SCOPE_GLOBAL) < 0) return Status::internal("HDF5: cannot flush the crack surface");
+  const ssize_t size = H5Fget_file_image(file.get(), nullptr, 0);
+  if (size <= 0) return Status::internal("HDF5: cannot size the crack surface image");
+  std::string bytes(static_cast<std::size_t>(size), '\0');
+  if (H5Fget_file_image(file.get(), bytes.data(), bytes.size()) != size) return Status::internal("HDF5: cannot copy the crack surface image");
+  return bytes;
+}
+
+std::string xdmf_text(const CrackSurface& s) {
+  const std::size_t points = s.points.size() / 3, tris = s.triangles.size();
+  std::ostringstream x;
+  x << "<?xml version=\"1.0\" ?>\n<Xdmf Version=\"3.0\">\n  <Domain>\n"
+    << "    <Grid Name=\"cracks\" GridType=\"Uniform\">\n"
+    << "      <Topology TopologyType=\"Triangle\" NumberOfElements=\"" << tris << "\">\n"
+    << "        <DataItem Dimensions=\"" << tris << " 3\" NumberType=\"Int\" Precision=\"8\" Format=\"HDF\">cracks.h5:/triangles</DataItem>\n"
+    << "      </Topology>\n"
+    << "      <Geometry GeometryType=\"XYZ\">\n"
+    << "        <DataItem Dimensions=\"" << points << " 3\" NumberType=\"Float\" Precision=\"8\" Format=\"HDF\">cracks.h5:/points</DataItem>\n"
+    << "      </Geometry>\n"
+    << "      <Attribute Name=\"depth\" AttributeType=\"Scalar\" Center=\"Cell\">\n"
+    << "        <DataItem Dimensions=\"" << tris << "\" NumberType=\"Float\" Precision=\"8\" Format=\"HDF\">cracks.h5:/depth</DataItem>\n"
+    << "      </Attribute>\n"
+    << "      <Attribute Name=\"edge\" AttributeType=\"Scalar\" Center=\"Cell\">\n"
+    << "        <DataItem Dimensions=\"" << tris << "\" NumberType=\"Int\" Precision=\"8\" Format=\"HDF\">cracks.h5:/edge</DataItem>\n"
+    << "      </Attribute>\n"
+    << "    </Grid>\n  </Domain>\n</Xdmf>\n";
+  return x.str();
+}
+
+}  // namespace
+
+Status write_crack_surface(const std::string& dir, const CrackSurface& surface) {
+  if (surface.points.size() % 3 != 0 || surface.depth.size() != surface.triangles.size() ||
+      surface.edge.size() != surface.triangles.size())
+    return Status::internal("crack surface arrays disagree in length");
+  Result<std::string> image = hdf5_image(surface);
+  if (!image) return image.status();
+  Status st = write_file_atomically(dir + "/cracks.h5", *image);
+  if (!st) return st;
+  return write_file_atomically(dir + "/cracks.xdmf", xdmf_text(surface));
+}
+
+}  // namespace pdsfem::io

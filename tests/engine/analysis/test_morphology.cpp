@@ -1,0 +1,205 @@
+// The morphology rules on synthetic crack sets with known answers (docs/morphology.md): a ring, a
+// cone, nested cones, radial cracks, a penny, a detached chip; and the edge cases of no cracks and
+// of every boundary broken.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+
+#include "analysis/morphology.h"
+#include "synthetic_cracks.h"
+
+namespace pdsfem {
+namespace {
+
+using testing::break_chip;
+using testing::break_cone;
+using testing::break_crossing;
+using testing::break_radial;
+using testing::Plate;
+using testing::Polar;
+using testing::synthetic_plate;
+
+constexpr double um = 1e-6;
+
+analysis::Morphology analyse(const Plate& p) { return analysis::analyse_morphology(p.model, p.broken, p.frame); }
+
+TEST(Morphology, NoBrokenBoundaryIsClassNoneWithOneBody) {
+  Plate p = synthetic_plate(20 * um);
+  const analysis::Morphology m = analyse(p);
+  EXPECT_EQ(m.crack_class, "none");
+  EXPECT_EQ(m.broken_boundaries, 0);
+  EXPECT_EQ(m.fragments, 0);
+  EXPECT_FALSE(m.chip.exists || m.ring.exists || m.cone.exists || m.radial || m.side || m.penny || m.multiple_cones);
+  EXPECT_NEAR(m.main_body_volume, 41 * 20 * 41 * um * um * um, 1e-6 * m.main_body_volume);
+  const nlohmann::json j = analysis::morphology_to_json(m);
+  EXPECT_EQ(j["class"], "none");
+  EXPECT_EQ(j["fragments"]["count"], 0);
+}
+
+TEST(Morphology, ShallowRingIsClassRingWithItsRadiusAndClosed) {
+  Plate p = synthetic_plate(20 * um);
+  break_crossing(p, [](const Polar& q) { return q.r - 6; }, [](const Polar& q) { return q.depth <= 1.0; });
+  const analysis::Morphology m = analyse(p);
+  EXPECT_EQ(m.crack_class, "ring");
+  EXPECT_TRUE(m.ring.exists);
+  EXPECT_NEAR(m.ring.radius, 6 * um, 0.5 * um);
+  EXPECT_TRUE(m.ring.closed);
+  EXPECT_FALSE(m.ring.cut_by_wall);
+  EXPECT_TRUE(m.surface_only);
+  EXPECT_FALSE(m.cone.exists || m.radial || m.penny || m.chip.exists || m.side);
+  EXPECT_NEAR(m.spacing, 1 * um, 0.01 * um);
+}
+
+TEST(Morphology, RingCutByTheChippingWallIsAnOpenArc) {
+  Plate p = synthetic_plate(3 * um);
+  break_crossing(p, [](const Polar& q) { return q.r - 6; }, [](const Polar& q) { return q.depth <= 1.0; });
+  const analysis::Morphology m = analyse(p);
+  EXPECT_EQ(m.crack_class, "ring");
+  EXPECT_TRUE(m.ring.cut_by_wall);
+  // Inside the plate the circle spans 180 + 2 asin(d / r) = 240 degrees.
+  EXPECT_NEAR(m.ring.available_arc_deg, 240, 20);
+  EXPECT_LT(m.ring.arc_deg, 300);
+  EXPECT_TRUE(m.side);  // the ring meets the chipping wall
+}
+
+TEST(Morphology, ConeCrackGivesItsFlankAngleDepthAndSurfaceRing) {
+  Plate p = synthetic_plate(20 * um);
+  break_cone(p, 5, 30, 8);
+  const analysis::Morphology m = analyse(p);
+  EXPECT_EQ(m.crack_class, "cone");
+  ASSERT_TRUE(m.cone.exists);
+  EXPECT_EQ(m.cone.count, 1);
+  EXPECT_FALSE(m.multiple_cones);
+  EXPECT_NEAR(m.cone.angle_deg, 30, 5);
+  EXPECT_NEAR(m.cone.depth, 8 * um, 1.0 * um);
+  EXPECT_NEAR(m.cone.surface_radius, 5 * um, 1.0 * um);
+  EXPECT_TRUE(m.ring.exists);
+  EXPECT_NEAR(m.ring.radius, 5 * um, 1.0 * um);
+  EXPECT_FALSE(m.surface_only || m.penny || m.radial || m.chip.exists);
+}
+
+TEST(Morphology, SteepConeAt60DegreesIsMeasured) {
+  Plate p = synthetic_plate(20 * um);
+  break_cone(p, 4, 60, 10);
+  const analysis::Morphology m = analyse(p);
+  EXPECT_EQ(m.crack_class, "cone");
+  EXPECT_NEAR(m.cone.angle_deg, 60, 6);
+}
+
+TEST(Morphology, TwoNestedConesSetMultipleCones) {
+  Plate p = synthetic_plate(20 * um);
+  break_cone(p, 3, 35, 5);
+  break_cone(p, 12, 35, 5);
+  const analysis::Morphology m = analyse(p);
+  EXPECT_EQ(m.crack_class, "cone");
+  EXPECT_EQ(m.cone.count, 2);
+  EXPECT_TRUE(m.multiple_cones);
+  EXPECT_NEAR(m.cone.angle_deg, 35, 6);
+}
+
+TEST(Morphology, RadialCracksFromTheRingAreCountedByAzimuth) {
+  Plate p = synthetic_plate(20 * um);
+  break_crossing(p, [](const Polar& q) { return q.r - 4; }, [](const Polar& q) { return q.depth <= 1.0; });
+  for (double theta : {10.0, 130.0, 250.0}) break_radial(p, theta, 4, 15, 2);
+  const analysis::Morphology m = analyse(p);
+  EXPECT_EQ(m.crack_class, "ring");
+  EXPECT_TRUE(m.radial);
+  ASSERT_EQ(m.radials.count, 3);
+  std::vector<double> az = m.radials.azimuth_deg;
+  for (double& a : az) a = std::fmod(a + 360, 360);
+  std::sort(az.begin(), az.end());
+  EXPECT_NEAR(az[0], 10, 5);
+  EXPECT_NEAR(az[1], 130, 5);
+  EXPECT_NEAR(az[2], 250, 5);
+}
+
+TEST(Morphology, PlanarPennyThroughTheLoadAxisIsFound) {
+  Plate p = synthetic_plate(20 * um);
+  // The plane x = X/2 (between two node layers) inside a disc of radius 5 um centred 8 um deep.
+  break_crossing(p, [](const Polar& q) { return q.dx; }, [](const Polar& q) { return std::hypot(q.depth - 8, q.dz) <= 5; });
+  const analysis::Morphology m = analyse(p);
+  EXPECT_TRUE(m.penny);
+  EXPECT_NEAR(std::fmod(m.penny_crack.normal_azimuth_deg + 360, 180), 0, 5);  // normal along x
+  EXPECT_NEAR(m.penny_crack.depth_top, 3 * um, 1 * um);
+  EXPECT_NEAR(m.penny_crack.depth_bottom, 13 * um, 1 * um);
+  EXPECT_NEAR(m.penny_crack.width, 10 * um, 1.5 * um);
+  EXPECT_EQ(m.crack_class, "surface");  // no ring, cone or chip: see docs/morphology.md
+  EXPECT_FALSE(m.surface_only || m.cone.exists || m.ring.exists || m.radial);
+}
+
+TEST(Morphology, DetachedChipAtTheWallGivesItsScarWidthAndHeight) {
+  Plate p = synthetic_plate(4 * um);
+  const std::vector<bool> inside = break_chip(p, 6, 4, 5);
+  const analysis::Morphology m = analyse(p);
+  EXPECT_EQ(m.crack_class, "chip");
+  ASSERT_TRUE(m.chip.exists);
+  EXPECT_EQ(m.fragments, 1);
+  EXPECT_EQ(m.chip.pieces, 1);
+  // The scar's outline lies between the last chip particle and the first one outside: within one
+  // spacing of the ellipse's axes, 2a = 12 um wide and b = 4 um high.
+  EXPECT_NEAR(m.chip.width, 12 * um, 1 * um);
+  EXPECT_NEAR(m.chip.height, 4 * um, 1 * um);
+  EXPECT_NEAR(m.chip_width_over_d, 3, 0.25);
+  EXPECT_NEAR(m.chip_height_over_d, 1, 0.25);
+  // Volume: the particles' cells, about a quarter of the ellipsoid (4/3 pi abc / 4).
+  EXPECT_NEAR(m.chip.volume / (std::numbers::pi * 6 * 4 * 5 / 3 * um * um * um), 1, 0.3);
+  EXPECT_TRUE(m.side);
+  const nlohmann::json j = analysis::morphology_to_json(m);
+  EXPECT_EQ(j["chip"]["exists"], true);
+  EXPECT_NEAR(j["chip"]["W_over_d"].get<double>(), 3, 0.25);
+  EXPECT_EQ(j["fragments"]["count"], 1);
+  EXPECT_EQ(j["fragments"]["largest"][0]["touches_chipping_wall"], true);
+}
+
+TEST(Morphology, DetachedPieceAwayFromTheWallIsAFragmentNotAChip) {
+  Plate p = synthetic_plate(20 * um);
+  // A block of 4 x 4 x 4 particles in the middle of the plate, cut free on all sides.
+  std::vector<bool> inside(static_cast<std::size_t>(p.model.nodes));
+  for (std::int64_t n = 0; n < p.model.nodes; ++n) {
+    const double* x = &p.model.position[3 * n];
+    inside[n] = x[0] > 9.5e-6 && x[0] < 13.5e-6 && x[1] > 4.5e-6 && x[1] < 8.5e-6 && x[2] > 9.5e-6 && x[2] < 13.5e-6;
+  }
+  for (std::size_t e = 0; e < p.model.edges.size(); ++e)
+    if (inside[p.model.edges[e][0]] != inside[p.model.edges[e][1]]) p.broken[e] = 1;
+  const analysis::Morphology m = analyse(p);
+  EXPECT_EQ(m.fragments, 1);
+  EXPECT_FALSE(m.chip.exists);
+  ASSERT_EQ(m.largest_fragments.size(), 1u);
+  EXPECT_EQ(m.largest_fragments[0].nodes, 64);
+  EXPECT_NEAR(m.largest_fragments[0].volume, 64 * um * um * um, 1e-3 * um * um * um);  // 4^3 interior cells
+}
+
+TEST(Morphology, EveryBoundaryBrokenGivesAShatteredResultWithoutCrashing) {
+  Plate p = synthetic_plate(4 * um);
+  std::fill(p.broken.begin(), p.broken.end(), 1);
+  const analysis::Morphology m = analyse(p);
+  EXPECT_TRUE(m.shattered);
+  EXPECT_EQ(m.fragments, p.model.nodes - 1);  // every particle on its own
+  EXPECT_FALSE(m.chip.exists);                 // single particles are debris, not a chip
+  EXPECT_EQ(m.broken_boundaries, static_cast<std::int64_t>(p.model.edges.size()));
+  double area = 0;
+  for (double a : p.model.edge_area) area += a;
+  EXPECT_NEAR(m.broken_area, area, 1e-9 * area);
+  const std::string cls = m.crack_class;
+  EXPECT_TRUE(cls == "surface" || cls == "ring" || cls == "cone") << cls;
+  EXPECT_NO_THROW((void)analysis::morphology_to_json(m).dump());
+}
+
+TEST(Fragments, LabelsAreDeterministicAndTheMainBodyIsTheLargest) {
+  Plate p = synthetic_plate(4 * um);
+  break_chip(p, 6, 4, 5);
+  const analysis::Fragments a = analysis::find_fragments(p.model, p.broken);
+  const analysis::Fragments b = analysis::find_fragments(p.model, p.broken);
+  EXPECT_EQ(a.component, b.component);
+  ASSERT_EQ(a.list.size(), 2u);
+  EXPECT_GT(a.list[0].volume, a.list[1].volume);
+  EXPECT_EQ(a.list[0].first_node, 0);
+  double total = 0;
+  for (const auto& f : a.list) total += f.volume;
+  EXPECT_NEAR(total, 41 * 20 * 41 * um * um * um, 1e-6 * total);
+}
+
+}  // namespace
+}  // namespace pdsfem
