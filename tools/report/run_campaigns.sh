@@ -1,0 +1,22 @@
+#!/bin/sh
+# Runs the report's campaigns through the daemon, one job at a time, and prints each campaign's
+# wall time. Usage: tools/report/run_campaigns.sh DATA_DIR PORT CAMPAIGN.json ...
+# The daemon is started on 127.0.0.1:PORT with DATA_DIR (kept, so results accumulate and a rerun
+# reuses finished jobs), and stopped with SIGTERM at the end.
+set -e
+cd "$(dirname "$0")/../.."
+BIN=${PDSFEM:-build-report/bin/pdsfem}
+DATA=$1; PORT=$2; shift 2
+mkdir -p "$DATA"
+"$BIN" serve --data "$DATA" --port "$PORT" --jobs 1 --threads-per-job 1 >>"$DATA/serve.log" 2>&1 &
+SERVE=$!
+trap 'kill -TERM $SERVE 2>/dev/null; wait $SERVE 2>/dev/null || true' EXIT
+for i in 1 2 3 4 5 6 7 8 9 10; do
+  "$BIN" status --server "http://127.0.0.1:$PORT" >/dev/null 2>&1 && break
+  sleep 1
+done
+for c in "$@"; do
+  t0=$(date +%s)
+  "$BIN" submit "$c" --wait --server "http://127.0.0.1:$PORT" | tail -3
+  echo "campaign $c: $(( $(date +%s) - t0 )) s wall"
+done
