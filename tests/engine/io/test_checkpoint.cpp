@@ -39,6 +39,7 @@ Scene small_scene() {
   s.fracture.enabled = true;
   s.time.end_time = 20e-9;
   s.output.checkpoint_interval = 0;  // the tests checkpoint by step (--checkpoint-every-steps)
+  s.output.pictures = false;         // rendering is tested in tests/engine/analysis
   s.output.keep_checkpoints = 3;
   return s;
 }
@@ -143,6 +144,7 @@ std::vector<json> events(const Child& c, const std::string& name) {
 // The result without the fields that measure the machine rather than the run.
 json comparable(json r) {
   for (const char* k : {"wall_time", "setup_time", "threads", "node_steps_per_second", "stage_seconds"}) r.erase(k);
+  if (r.contains("pictures")) r["pictures"].erase("seconds");
   return r;
 }
 
