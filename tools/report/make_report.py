@@ -317,30 +317,53 @@ def section_speed(db, out):
         wall = [j["result"]["wall_time"] for j in jobs]
         ferr = [abs(j["result"]["peak_force"] / j["result"]["hertz_peak_force"] - 1) for j in jobs]
         eerr = [abs(get(j["result"], "energy.relative_error")) for j in jobs]
+        # The converged answer lies a little below Hertz (waves carry energy away), so also measure each
+        # run against the finest one (smallest fine spacing, then smallest dt).
+        ref = min(jobs, key=lambda j: (get(j["scene"], "mesh.fine_spacing"), j["result"]["dt"]))
+        fref = ref["result"]["peak_force"]
+        cerr = [abs(j["result"]["peak_force"] / fref - 1) for j in jobs]
         default = [i for i, j in enumerate(jobs) if get(j["scene"], "time.scheme") == "leapfrog"
                    and abs(get(j["scene"], "time.safety") - 0.9) < 1e-9]
         fronts = {}
         for name, err, title in (("hertz_force_pareto.png", ferr, "|F_peak / F_Hertz - 1|"),
+                                 ("hertz_converged_pareto.png", cerr, "|F_peak / F_peak,finest - 1|"),
                                  ("hertz_energy_pareto.png", eerr, "|energy relative error|")):
             fig, ax = plt.subplots(figsize=(6, 4))
-            fronts[name] = scatter_pareto(ax, list(zip(wall, err)), labels, default)
+            pts = list(zip(wall, err))
+            if name == "hertz_converged_pareto.png":  # the reference itself has zero change: leave it out
+                keep = [i for i in range(len(jobs)) if jobs[i] is not ref]
+                sub = scatter_pareto(ax, [pts[i] for i in keep], [labels[i] for i in keep],
+                                     [keep.index(i) for i in default if i in keep])
+                fronts[name] = [keep[i] for i in sub]
+            else:
+                fronts[name] = scatter_pareto(ax, pts, labels, default)
             ax.set_ylabel(title)
             ax.set_title("Hertz impact (fracture off): %s vs wall time" % title, fontsize=8)
             md += "![%s](%s)\n\n" % (title, savefig(fig, out, name))
         md += ("Labels: hN = fine spacing in um, LF/FR/PE/BL = leapfrog / Forest-Ruth / PEFRL / bilateral, sN = safety. "
                "Wall time on this 2-core machine shared with other work, 1 thread per run, so times carry noise of tens "
                "of per cent.\n\n")
-        md += md_table(["run", "nodes", "steps", "dt (ps)", "wall (s)", "F/F_Hertz", "t_c/t_c,Hertz", "energy rel. error",
-                        "Pareto (force)", "Pareto (energy)"],
+        md += ("Hertz (Eq. 16) is the quasi-static bound: the converged dynamic peak lies below it (waves carry energy "
+               "away), so |F/F_Hertz - 1| rewards coarse runs whose discretisation error happens to cancel that deficit; "
+               "the change against the finest run is the meaningful accuracy measure. ")
+        md += ("Reference for the convergence measure: %s (%d nodes, F/F_Hertz = %.4f). Wall time is the run's own "
+               "wall_time (mesh, model, steps and output).\n\n" % (run_label(ref, keys), ref["result"]["nodes"],
+                                                                    fref / ref["result"]["hertz_peak_force"]))
+        md += md_table(["run", "nodes", "steps", "dt (ps)", "wall (s)", "F/F_Hertz", "F/F_finest", "t_c/t_c,Hertz",
+                        "energy rel. error", "front: Hertz", "front: finest", "front: energy"],
                        [[labels[i], j["result"]["nodes"], j["result"]["steps"], g(j["result"]["dt"] * 1e12, "%.4f"),
-                         g(wall[i], "%.1f"), g(j["result"]["peak_force"] / j["result"]["hertz_peak_force"], "%.4f"),
+                         g(wall[i], "%.2f"), g(j["result"]["peak_force"] / j["result"]["hertz_peak_force"], "%.4f"),
+                         g(j["result"]["peak_force"] / fref, "%.4f"),
                          g(j["result"]["contact_time"] / j["result"]["hertz_contact_time"], "%.3f")
                          if j["result"].get("hertz_contact_time") else "–",
                          g(eerr[i], "%.2e"), "**yes**" if i in fronts["hertz_force_pareto.png"] else "",
+                         "**yes**" if i in fronts["hertz_converged_pareto.png"] else "",
                          "**yes**" if i in fronts["hertz_energy_pareto.png"] else ""] for i, j in enumerate(jobs)])
-        md += ("\nOn the force-error front: %s. On the energy-error front: %s. The project's default is leapfrog at "
-               "safety 0.9 (starred).\n\n" % (", ".join(labels[i] for i in fronts["hertz_force_pareto.png"]),
-                                               ", ".join(labels[i] for i in fronts["hertz_energy_pareto.png"])))
+        md += ("\nPareto fronts (no other run is both faster and more accurate): against Hertz: %s; against the finest "
+               "run: %s; energy error: %s. The project's default is leapfrog at safety 0.9 (starred in the charts).\n\n"
+               % (", ".join(labels[i] for i in fronts["hertz_force_pareto.png"]),
+                  ", ".join(labels[i] for i in fronts["hertz_converged_pareto.png"]),
+                  ", ".join(labels[i] for i in fronts["hertz_energy_pareto.png"])))
     md += "### One cracking impact\n\n"
     camp = db.campaign("crack-accuracy")
     jobs = done(camp)
@@ -537,6 +560,24 @@ def section_table2(db, out, paper):
                                         min(walls), max(walls), sum(walls), len(jobs)))
         for note in paper.get("observed_morphology", []):
             md += "The study's observation (quoted): _%s_\n\n" % note
+        # The study's phi 25 um, d = 1.0 um row in the analysis' classes (docs/morphology.md "Class" gives this
+        # mapping of the study's words): the study's, not computed here.
+        study = {100: ("surface or ring", {"surface", "ring"}), 200: ("cone (+ side)", {"cone"}),
+                 300: ("chip", {"chip"}), 400: ("chip + radial", {"chip"}), 500: ("chip + radial", {"chip"})}
+        rows, agree = [], 0
+        for vv, (words, ok) in sorted(study.items()):
+            j = cells.get((25, 1.0, vv))
+            if j is None:
+                continue
+            ours = morph_class(j["result"])
+            flags = morph_flags(j["result"])
+            hit = ours in ok and (vv < 400 or "radial" in flags)
+            agree += hit
+            rows.append(["%d" % vv, words, ours + (" (" + flags + ")" if flags else ""), "yes" if hit else "**no**"])
+        if rows:
+            md += ("Comparison with the study for phi 25 um, d = 1.0 um (the study's words mapped to the analysis' classes "
+                   "as docs/morphology.md states): %d of %d cells agree.\n\n" % (agree, len(rows)))
+            md += md_table(["V0 (m/s)", "the study's morphology", "this run", "agree"], rows) + "\n"
     camp = db.campaign("graded-vs-uniform")
     md += "### Graded versus uniform at the same fine spacing\n\n" + campaign_note("graded-vs-uniform", camp) + "\n"
     jobs = done(camp)

@@ -11,6 +11,7 @@ mkdir -p "$DATA"
 "$BIN" serve --data "$DATA" --port "$PORT" --jobs 1 --threads-per-job 1 >>"$DATA/serve.log" 2>&1 &
 SERVE=$!
 trap 'kill -TERM $SERVE 2>/dev/null; wait $SERVE 2>/dev/null || true' EXIT
+trap 'exit 1' INT TERM
 for i in 1 2 3 4 5 6 7 8 9 10; do
   "$BIN" status --server "http://127.0.0.1:$PORT" >/dev/null 2>&1 && break
   sleep 1
