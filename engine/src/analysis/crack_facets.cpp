@@ -13,7 +13,9 @@ namespace {
 
 using Vec3 = std::array<double, 3>;
 
-Vec3 node(const model::Model& m, std::int32_t n) { return {m.position[3 * n], m.position[3 * n + 1], m.position[3 * n + 2]}; }
+Vec3 node(const model::Model& m, std::int32_t n) {
+  return {m.position[3 * n], m.position[3 * n + 1], m.position[3 * n + 2]};
+}
 
 Vec3 mean(std::initializer_list<Vec3> points) {
   Vec3 r = {0, 0, 0};
@@ -91,7 +93,8 @@ std::vector<CrackFacet> crack_facets(const model::Model& m, const std::vector<st
   return out;
 }
 
-io::CrackSurface crack_surface(const model::Model& m, const std::vector<std::uint8_t>& broken, const ImpactFrame& frame) {
+io::CrackSurface crack_surface(const model::Model& m, const std::vector<std::uint8_t>& broken,
+                               const ImpactFrame& frame) {
   io::CrackSurface s;
   s.box = m.box;
   s.impact_point = frame.point;

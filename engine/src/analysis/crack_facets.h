@@ -25,9 +25,9 @@ ImpactFrame impact_frame(const Scene& scene);
 
 struct CrackFacet {
   std::int32_t edge = 0;
-  double area = 0;                      // m^2
-  std::array<double, 3> centroid{};     // m, area-weighted over its triangles
-  std::array<double, 3> normal{};       // unit, from edges[edge][0] towards edges[edge][1]
+  double area = 0;                   // m^2
+  std::array<double, 3> centroid{};  // m, area-weighted over its triangles
+  std::array<double, 3> normal{};    // unit, from edges[edge][0] towards edges[edge][1]
 };
 
 // One entry per broken boundary, in edge id order.

@@ -116,7 +116,8 @@ Chip find_chip(const model::Model& model, const std::vector<std::uint8_t>& broke
     const std::int32_t a = model.edges[e][0], b = model.edges[e][1];
     if (!broken[e] || (c[a] == chip.fragment) == (c[b] == chip.fragment)) continue;
     if (!on_wall(model, a) || !on_wall(model, b)) continue;
-    add(0.5 * (model.position[3 * a] + model.position[3 * b]), 0.5 * (model.position[3 * a + 1] + model.position[3 * b + 1]));
+    add(0.5 * (model.position[3 * a] + model.position[3 * b]),
+        0.5 * (model.position[3 * a + 1] + model.position[3 * b + 1]));
     for (std::int64_t s = model.edge_facet_begin[e]; s < model.edge_facet_begin[e + 1]; ++s) {
       const auto& tet = model.tets[model.edge_facets[s] / 6];
       for (int k = 0; k < 4; ++k) {

@@ -12,11 +12,11 @@
 namespace pdsfem::analysis {
 
 struct Fragment {
-  std::int64_t nodes = 0;           // particles
-  std::int64_t first_node = 0;      // smallest node id (a stable name of the fragment)
-  double volume = 0;                // m^3, sum of the particles' cell volumes (V/4 per tet corner)
-  double mass = 0;                  // kg
-  std::array<double, 3> lo{}, hi{}; // m, bounding box of the particles' reference positions
+  std::int64_t nodes = 0;              // particles
+  std::int64_t first_node = 0;         // smallest node id (a stable name of the fragment)
+  double volume = 0;                   // m^3, sum of the particles' cell volumes (V/4 per tet corner)
+  double mass = 0;                     // kg
+  std::array<double, 3> lo{}, hi{};    // m, bounding box of the particles' reference positions
   bool touches_chipping_wall = false;  // holds a particle on z = Z
 };
 
@@ -35,8 +35,8 @@ Fragments find_fragments(const model::Model& model, const std::vector<std::uint8
 // the wall z = Z.
 struct Chip {
   bool exists = false;
-  int fragment = -1;          // index into Fragments::list
-  std::int64_t pieces = 0;    // detached fragments of at least min_nodes particles touching the wall
+  int fragment = -1;        // index into Fragments::list
+  std::int64_t pieces = 0;  // detached fragments of at least min_nodes particles touching the wall
   double volume = 0, mass = 0;
   double width = 0, height = 0;  // m (W, H)
   std::array<double, 3> lo{}, hi{};

@@ -5,7 +5,6 @@
 #include "analysis/morphology.h"
 
 #include <Eigen/Dense>
-
 #include <algorithm>
 #include <cmath>
 #include <numbers>
@@ -24,8 +23,8 @@ struct Element {
   bool surface = false;  // both nodes on the top face y = Y
   bool wall = false;     // both nodes on the chipping wall z = Z
   double r = 0, theta = 0, depth = 0;
-  Vec3 normal{};         // local crack normal (unit)
-  double tangential = 0; // |normal . theta-hat|: 1 for a plane through the load axis
+  Vec3 normal{};          // local crack normal (unit)
+  double tangential = 0;  // |normal . theta-hat|: 1 for a plane through the load axis
 };
 
 bool on_face(const model::Model& m, std::int32_t n, int axis) {
@@ -74,8 +73,9 @@ void fit_local_normals(std::vector<Element>& el, const std::array<double, 3>& bo
       for (std::int64_t iy = cell_of(c, 1) - 1; iy <= cell_of(c, 1) + 1; ++iy)
         for (std::int64_t iz = cell_of(c, 2) - 1; iz <= cell_of(c, 2) + 1; ++iz) {
           if (ix < 0 || iy < 0 || iz < 0 || iy >= ny || iz >= nz) continue;
-          auto range = std::equal_range(sorted.begin(), sorted.end(), std::pair<std::int64_t, std::int32_t>{key(ix, iy, iz), -1},
-                                        [](const auto& a, const auto& b) { return a.first < b.first; });
+          auto range =
+              std::equal_range(sorted.begin(), sorted.end(), std::pair<std::int64_t, std::int32_t>{key(ix, iy, iz), -1},
+                               [](const auto& a, const auto& b) { return a.first < b.first; });
           for (auto it = range.first; it != range.second; ++it) {
             const Element& o = el[it->second];
             const Eigen::Vector3d p(o.facet.centroid[0] - c[0], o.facet.centroid[1] - c[1], o.facet.centroid[2] - c[2]);
@@ -127,7 +127,8 @@ ArcCoverage arc_coverage(const std::vector<const Element*>& els, double r, doubl
                          const ImpactFrame& f, const std::array<double, 3>& box) {
   std::vector<char> covered(static_cast<std::size_t>(bins), 0);
   for (const Element* e : els)
-    if (std::abs(e->r - r) <= half_band) covered[static_cast<std::size_t>(std::floor((e->theta + kPi) / (2 * kPi) * bins)) % bins] = 1;
+    if (std::abs(e->r - r) <= half_band)
+      covered[static_cast<std::size_t>(std::floor((e->theta + kPi) / (2 * kPi) * bins)) % bins] = 1;
   ArcCoverage a;
   for (int j = 0; j < bins; ++j) {
     const double th = -kPi + (j + 0.5) * 2 * kPi / bins;
@@ -147,7 +148,9 @@ RingCrack find_ring(const std::vector<Element>& el, const ImpactFrame& f, const 
   RingCrack ring;
   if (surface.empty() || h <= 0) return ring;
   auto half_band = [&](double r) { return 0.5 * std::max(t.ring_band_h * h, t.ring_band_fraction * r); };
-  auto bins = [&](double r) { return std::clamp(static_cast<int>(std::lround(2 * kPi * r / (t.ring_bin_arc_h * h))), 8, 36); };
+  auto bins = [&](double r) {
+    return std::clamp(static_cast<int>(std::lround(2 * kPi * r / (t.ring_bin_arc_h * h))), 8, 36);
+  };
   const double r_max = std::max(t.ring_max_radius_contact * f.contact_radius, t.ring_max_radius_h * h);
   double best_r = 0, best_arc = -1;
   for (double r = h; r <= r_max; r += 0.5 * h) {
@@ -169,8 +172,8 @@ RingCrack find_ring(const std::vector<Element>& el, const ImpactFrame& f, const 
 
 // Weighted total-least-squares line through (r, depth) points.
 struct LineFit {
-  double r0 = 0, d0 = 0;   // centroid
-  double dr = 1, dd = 0;   // unit direction, dr >= 0
+  double r0 = 0, d0 = 0;  // centroid
+  double dr = 1, dd = 0;  // unit direction, dr >= 0
   double rms = 0;
 };
 
@@ -247,23 +250,24 @@ ConeCrack find_cone(const std::vector<Element>& el, const RingCrack& ring, const
   std::size_t start = 0;
   for (std::size_t i = 1; i <= cand.size(); ++i) {
     if (i < cand.size() && offset(cand[i]) - offset(cand[i - 1]) <= t.cone_cluster_gap_h * h) continue;
-    std::vector<const Element*> cluster(cand.begin() + static_cast<std::ptrdiff_t>(start), cand.begin() + static_cast<std::ptrdiff_t>(i));
+    std::vector<const Element*> cluster(cand.begin() + static_cast<std::ptrdiff_t>(start),
+                                        cand.begin() + static_cast<std::ptrdiff_t>(i));
     if (auto c = cone_of(cluster, h, t)) cones.push_back(*c);
     start = i;
   }
   if (cones.empty()) return {};
   std::stable_sort(cones.begin(), cones.end(), [](const ConeCrack& a, const ConeCrack& b) { return a.area > b.area; });
   ConeCrack main = cones[0];
-  main.count = static_cast<int>(std::count_if(cones.begin(), cones.end(), [&](const ConeCrack& c) {
-    return c.area >= t.cone_min_cluster_share * main.area;
-  }));
+  main.count = static_cast<int>(std::count_if(
+      cones.begin(), cones.end(), [&](const ConeCrack& c) { return c.area >= t.cone_min_cluster_share * main.area; }));
   return main;
 }
 
 RadialCracks find_radials(const std::vector<Element>& el, const RingCrack& ring, const ImpactFrame& f, double h,
                           const MorphologyThresholds& t) {
   const double r_ref = ring.exists ? ring.radius : std::max(f.contact_radius, 2 * h);
-  const double r_out = ring.exists ? ring.radius + 0.5 * std::max(t.ring_band_h * h, t.ring_band_fraction * ring.radius) : r_ref;
+  const double r_out =
+      ring.exists ? ring.radius + 0.5 * std::max(t.ring_band_h * h, t.ring_band_fraction * ring.radius) : r_ref;
   std::vector<const Element*> cand;
   for (const Element& e : el)
     if (e.surface && e.r > r_out) cand.push_back(&e);
@@ -277,17 +281,21 @@ RadialCracks find_radials(const std::vector<Element>& el, const RingCrack& ring,
   for (std::size_t i = 1; i < cand.size(); ++i)
     if (cand[i]->theta - cand[i - 1]->theta > widest) widest = cand[i]->theta - cand[i - 1]->theta, first = i;
   std::rotate(cand.begin(), cand.begin() + static_cast<std::ptrdiff_t>(first), cand.end());
-  auto unwrapped = [&](std::size_t i) { return cand[i]->theta + (i > 0 && cand[i]->theta < cand[0]->theta ? 2 * kPi : 0); };
+  auto unwrapped = [&](std::size_t i) {
+    return cand[i]->theta + (i > 0 && cand[i]->theta < cand[0]->theta ? 2 * kPi : 0);
+  };
   const double min_length = std::max(t.radial_min_length_h * h, t.radial_min_length_ring * r_ref);
   std::size_t start = 0;
   for (std::size_t i = 1; i <= cand.size(); ++i) {
     if (i < cand.size() && unwrapped(i) - unwrapped(i - 1) <= gap) continue;
     double sx = 0, sz = 0;
-    for (std::size_t k = start; k < i; ++k) sx += cand[k]->facet.area * std::cos(cand[k]->theta), sz += cand[k]->facet.area * std::sin(cand[k]->theta);
+    for (std::size_t k = start; k < i; ++k)
+      sx += cand[k]->facet.area * std::cos(cand[k]->theta), sz += cand[k]->facet.area * std::sin(cand[k]->theta);
     const double mean = std::atan2(sz, sx);
     double lo = INFINITY, hi = -INFINITY, wlo = INFINITY, whi = -INFINITY;
     for (std::size_t k = start; k < i; ++k) {
-      const double along = cand[k]->r * std::cos(cand[k]->theta - mean), across = cand[k]->r * std::sin(cand[k]->theta - mean);
+      const double along = cand[k]->r * std::cos(cand[k]->theta - mean),
+                   across = cand[k]->r * std::sin(cand[k]->theta - mean);
       lo = std::min(lo, along), hi = std::max(hi, along), wlo = std::min(wlo, across), whi = std::max(whi, across);
     }
     if (hi - lo >= min_length && whi - wlo <= t.radial_max_width_ratio * (hi - lo)) {
@@ -312,7 +320,8 @@ PennyCrack find_penny(const std::vector<Element>& el, const ImpactFrame& f, doub
     double area = 0;
     for (const Element* e : cand) {
       const double dist = (e->facet.centroid[0] - f.point[0]) * nx + (e->facet.centroid[2] - f.point[2]) * nz;
-      if (std::abs(dist) <= t.penny_plane_distance_h * h && std::abs(e->normal[0] * nx + e->normal[2] * nz) >= t.penny_min_alignment)
+      if (std::abs(dist) <= t.penny_plane_distance_h * h &&
+          std::abs(e->normal[0] * nx + e->normal[2] * nz) >= t.penny_min_alignment)
         area += e->facet.area;
     }
     if (area > best_area) best_area = area, best_deg = deg;
@@ -363,14 +372,15 @@ std::string class_of(const Morphology& m) {
 
 MorphologyThresholds default_morphology_thresholds() { return {}; }
 
-Morphology analyse_morphology(const model::Model& model, const std::vector<std::uint8_t>& broken, const ImpactFrame& frame,
-                              const MorphologyThresholds& t) {
+Morphology analyse_morphology(const model::Model& model, const std::vector<std::uint8_t>& broken,
+                              const ImpactFrame& frame, const MorphologyThresholds& t) {
   Morphology out;
   describe_fragments(model, broken, frame, t, out);
   const std::vector<CrackFacet> facets = crack_facets(model, broken);
   out.broken_boundaries = static_cast<std::int64_t>(facets.size());
   for (const CrackFacet& f : facets) out.broken_area += model.edge_area[f.edge];
-  out.shattered = !model.edges.empty() && static_cast<double>(facets.size()) >= t.shattered_fraction * static_cast<double>(model.edges.size());
+  out.shattered = !model.edges.empty() &&
+                  static_cast<double>(facets.size()) >= t.shattered_fraction * static_cast<double>(model.edges.size());
   if (!facets.empty()) {
     out.spacing = crack_spacing(model, facets);
     const std::vector<Element> el = describe(model, facets, frame, out.spacing, t);
@@ -396,7 +406,11 @@ nlohmann::json morphology_to_json(const Morphology& m) {
   using nlohmann::json;
   json fragments = json::array();
   for (const Fragment& f : m.largest_fragments)
-    fragments.push_back({{"nodes", f.nodes}, {"volume", f.volume}, {"mass", f.mass}, {"bbox_min", f.lo}, {"bbox_max", f.hi},
+    fragments.push_back({{"nodes", f.nodes},
+                         {"volume", f.volume},
+                         {"mass", f.mass},
+                         {"bbox_min", f.lo},
+                         {"bbox_max", f.hi},
                          {"touches_chipping_wall", f.touches_chipping_wall}});
   return json{
       {"class", m.crack_class},
@@ -408,18 +422,38 @@ nlohmann::json morphology_to_json(const Morphology& m) {
       {"spacing", m.spacing},
       {"max_depth", m.max_depth},
       {"chip",
-       {{"exists", m.chip.exists}, {"volume", m.chip.volume}, {"mass", m.chip.mass}, {"W", m.chip.width}, {"H", m.chip.height},
-        {"W_over_d", m.chip_width_over_d}, {"H_over_d", m.chip_height_over_d}, {"pieces", m.chip.pieces}}},
+       {{"exists", m.chip.exists},
+        {"volume", m.chip.volume},
+        {"mass", m.chip.mass},
+        {"W", m.chip.width},
+        {"H", m.chip.height},
+        {"W_over_d", m.chip_width_over_d},
+        {"H_over_d", m.chip_height_over_d},
+        {"pieces", m.chip.pieces}}},
       {"ring",
-       {{"exists", m.ring.exists}, {"radius", m.ring.radius}, {"arc_deg", m.ring.arc_deg},
-        {"available_arc_deg", m.ring.available_arc_deg}, {"closed", m.ring.closed}, {"cut_by_wall", m.ring.cut_by_wall}}},
+       {{"exists", m.ring.exists},
+        {"radius", m.ring.radius},
+        {"arc_deg", m.ring.arc_deg},
+        {"available_arc_deg", m.ring.available_arc_deg},
+        {"closed", m.ring.closed},
+        {"cut_by_wall", m.ring.cut_by_wall}}},
       {"cone",
-       {{"exists", m.cone.exists}, {"count", m.cone.count}, {"depth", m.cone.depth}, {"angle_deg", m.cone.angle_deg},
-        {"surface_radius", m.cone.surface_radius}, {"arc_deg", m.cone.arc_deg}, {"fit_rms", m.cone.fit_rms}, {"area", m.cone.area}}},
+       {{"exists", m.cone.exists},
+        {"count", m.cone.count},
+        {"depth", m.cone.depth},
+        {"angle_deg", m.cone.angle_deg},
+        {"surface_radius", m.cone.surface_radius},
+        {"arc_deg", m.cone.arc_deg},
+        {"fit_rms", m.cone.fit_rms},
+        {"area", m.cone.area}}},
       {"radial", {{"count", m.radials.count}, {"azimuth_deg", m.radials.azimuth_deg}, {"length", m.radials.length}}},
       {"penny",
-       {{"exists", m.penny_crack.exists}, {"normal_azimuth_deg", m.penny_crack.normal_azimuth_deg}, {"area", m.penny_crack.area},
-        {"depth_top", m.penny_crack.depth_top}, {"depth_bottom", m.penny_crack.depth_bottom}, {"width", m.penny_crack.width}}},
+       {{"exists", m.penny_crack.exists},
+        {"normal_azimuth_deg", m.penny_crack.normal_azimuth_deg},
+        {"area", m.penny_crack.area},
+        {"depth_top", m.penny_crack.depth_top},
+        {"depth_bottom", m.penny_crack.depth_bottom},
+        {"width", m.penny_crack.width}}},
       {"side", {{"exists", m.side}, {"area", m.side_area}}},
       {"fragments", {{"count", m.fragments}, {"main_body_volume", m.main_body_volume}, {"largest", fragments}}},
   };

@@ -7,10 +7,9 @@
 #pragma once
 
 #include <cstdint>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 #include "analysis/crack_facets.h"
 #include "analysis/fragments.h"
@@ -20,43 +19,43 @@ namespace pdsfem::analysis {
 
 struct MorphologyThresholds {
   // Fragments.
-  std::int64_t chip_min_nodes = 4;        // smaller detached pieces are debris, not a chip
-  double shattered_fraction = 0.5;        // broken share of all boundaries that flags "shattered"
+  std::int64_t chip_min_nodes = 4;  // smaller detached pieces are debris, not a chip
+  double shattered_fraction = 0.5;  // broken share of all boundaries that flags "shattered"
   // Local crack normals: plane fit of the facet centroids within this radius (h).
   double normal_radius_h = 2.5;
-  double normal_planarity = 0.3;          // smallest/middle eigenvalue at most this, else facet normal
+  double normal_planarity = 0.3;  // smallest/middle eigenvalue at most this, else facet normal
   // Surface layer: a facet lies on the surface when both its nodes do; below it when its centroid
   // is deeper than this (h).
   double surface_layer_h = 1.0;
   // Ring crack: surface facets in a band of radius r around the impact point.
-  double ring_max_radius_contact = 4.0;   // search radii up to this many contact radii ...
-  double ring_max_radius_h = 12.0;        // ... and at least this many h
-  double ring_band_h = 2.0;               // band width: max(band_h h, band_fraction r)
+  double ring_max_radius_contact = 4.0;  // search radii up to this many contact radii ...
+  double ring_max_radius_h = 12.0;       // ... and at least this many h
+  double ring_band_h = 2.0;              // band width: max(band_h h, band_fraction r)
   double ring_band_fraction = 0.25;
-  double ring_bin_arc_h = 2.0;            // angular bins of about this arc length (8 to 36 bins)
-  double ring_min_arc_deg = 90.0;         // a ring covers at least this arc
-  double ring_closed_fraction = 0.85;     // closed: covers this share of the arc inside the plate
+  double ring_bin_arc_h = 2.0;         // angular bins of about this arc length (8 to 36 bins)
+  double ring_min_arc_deg = 90.0;      // a ring covers at least this arc
+  double ring_closed_fraction = 0.85;  // closed: covers this share of the arc inside the plate
   // Cone crack: subsurface facets whose normal lies in the (radial, vertical) plane.
   double axial_plane_min_tangential = 0.7;  // |n . theta| at least this: a plane through the axis
   double cone_inner_radius_fraction = 0.5;  // ignore facets inside this share of the ring radius
   double cone_min_depth_h = 3.0;
-  double cone_min_angle_deg = 5.0;        // angle of the cone's flank to the surface
-  double cone_max_angle_deg = 75.0;       // steeper is a vertical wall, not spreading outward
+  double cone_min_angle_deg = 5.0;   // angle of the cone's flank to the surface
+  double cone_max_angle_deg = 75.0;  // steeper is a vertical wall, not spreading outward
   double cone_min_arc_deg = 60.0;
-  double cone_cluster_gap_h = 1.5;        // separate cones: offsets across the flank differ by this
-  double cone_min_cluster_share = 0.2;    // a second cone holds at least this share of the largest
+  double cone_cluster_gap_h = 1.5;      // separate cones: offsets across the flank differ by this
+  double cone_min_cluster_share = 0.2;  // a second cone holds at least this share of the largest
   // Radial cracks: near-surface facets outside the ring, clustered by azimuth.
   double radial_max_depth_h = 3.0;
   double radial_gap_deg = 10.0;
-  double radial_min_length_h = 3.0;       // radial extent at least max(this h, this share of r_ring)
+  double radial_min_length_h = 3.0;  // radial extent at least max(this h, this share of r_ring)
   double radial_min_length_ring = 0.5;
-  double radial_max_width_ratio = 0.5;    // lateral width at most this share of the radial extent
+  double radial_max_width_ratio = 0.5;  // lateral width at most this share of the radial extent
   // Penny (median) crack: a plane through the load axis.
   double penny_plane_distance_h = 1.0;
-  double penny_min_alignment = 0.7;       // |n . plane normal|
+  double penny_min_alignment = 0.7;  // |n . plane normal|
   double penny_min_area_h2 = 12.0;
   double penny_min_depth_extent_h = 3.0;
-  double penny_axis_distance_h = 1.5;     // the plane's facets come this close to the axis
+  double penny_axis_distance_h = 1.5;  // the plane's facets come this close to the axis
   // Side cracks: boundaries on the chipping wall z = Z.
   std::int64_t side_min_boundaries = 3;
 };
@@ -65,57 +64,57 @@ MorphologyThresholds default_morphology_thresholds();
 
 struct RingCrack {
   bool exists = false;
-  double radius = 0;                  // m, area-weighted mean radius of the band's facets
-  double arc_deg = 0;                 // covered arc
-  double available_arc_deg = 360;     // arc of the circle inside the plate (the wall cuts it when r > d)
+  double radius = 0;               // m, area-weighted mean radius of the band's facets
+  double arc_deg = 0;              // covered arc
+  double available_arc_deg = 360;  // arc of the circle inside the plate (the wall cuts it when r > d)
   bool closed = false;
   bool cut_by_wall = false;
 };
 
 struct ConeCrack {
   bool exists = false;
-  int count = 0;                      // separate cones found (multiple_cones when >= 2)
-  double depth = 0;                   // m, deepest facet of the main cone
-  double angle_deg = 0;               // flank angle to the surface (line fit in the r-depth plane)
-  double surface_radius = 0;          // m, the fit's radius at depth 0
+  int count = 0;              // separate cones found (multiple_cones when >= 2)
+  double depth = 0;           // m, deepest facet of the main cone
+  double angle_deg = 0;       // flank angle to the surface (line fit in the r-depth plane)
+  double surface_radius = 0;  // m, the fit's radius at depth 0
   double arc_deg = 0;
-  double fit_rms = 0;                 // m
-  double area = 0;                    // m^2
+  double fit_rms = 0;  // m
+  double area = 0;     // m^2
 };
 
 struct RadialCracks {
   int count = 0;
-  std::vector<double> azimuth_deg;    // angle from +x towards +z around the impact point
-  std::vector<double> length;         // m, radial extent
+  std::vector<double> azimuth_deg;  // angle from +x towards +z around the impact point
+  std::vector<double> length;       // m, radial extent
 };
 
 struct PennyCrack {
   bool exists = false;
-  double normal_azimuth_deg = 0;      // plane normal, from +x towards +z
-  double area = 0;                    // m^2
+  double normal_azimuth_deg = 0;           // plane normal, from +x towards +z
+  double area = 0;                         // m^2
   double depth_top = 0, depth_bottom = 0;  // m
-  double width = 0;                   // m, horizontal extent in the plane
+  double width = 0;                        // m, horizontal extent in the plane
 };
 
 struct Morphology {
-  std::string crack_class = "none";   // none, surface, ring, cone, chip
+  std::string crack_class = "none";  // none, surface, ring, cone, chip
   bool radial = false, side = false, multiple_cones = false, penny = false;
-  bool surface_only = true;           // every broken boundary within the surface layer
+  bool surface_only = true;  // every broken boundary within the surface layer
   bool shattered = false;
   std::int64_t broken_boundaries = 0;
-  double broken_area = 0;             // m^2
-  double spacing = 0;                 // m, h
-  double max_depth = 0;               // m, deepest facet centroid
+  double broken_area = 0;  // m^2
+  double spacing = 0;      // m, h
+  double max_depth = 0;    // m, deepest facet centroid
   Chip chip;
   double chip_width_over_d = 0, chip_height_over_d = 0;
-  std::int64_t fragments = 0;         // detached from the main body
-  double main_body_volume = 0;        // m^3
+  std::int64_t fragments = 0;               // detached from the main body
+  double main_body_volume = 0;              // m^3
   std::vector<Fragment> largest_fragments;  // the largest detached ones (at most 10)
   RingCrack ring;
   ConeCrack cone;
   RadialCracks radials;
   PennyCrack penny_crack;
-  double side_area = 0;               // m^2 of boundaries on the chipping wall
+  double side_area = 0;  // m^2 of boundaries on the chipping wall
 };
 
 Morphology analyse_morphology(const model::Model& model, const std::vector<std::uint8_t>& broken,

@@ -4,10 +4,9 @@
 // or the script fails, the run still succeeds and result.json["pictures"] says why there are none.
 #pragma once
 
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 #include "model/model.h"
 #include "pdsfem/scene.h"
@@ -16,10 +15,10 @@
 namespace pdsfem::analysis {
 
 struct PicturesOutcome {
-  std::string status;                // "written", "skipped" (not asked for, or no Python/package), "failed"
-  std::string reason;                // empty when written
-  std::vector<std::string> files;    // paths relative to the run folder
-  std::string script;                // the renderer used
+  std::string status;              // "written", "skipped" (not asked for, or no Python/package), "failed"
+  std::string reason;              // empty when written
+  std::vector<std::string> files;  // paths relative to the run folder
+  std::string script;              // the renderer used
   double seconds = 0;
 };
 nlohmann::json pictures_to_json(const PicturesOutcome& p);

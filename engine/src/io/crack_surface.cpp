@@ -65,14 +65,16 @@ bool fill_file(hid_t file, const CrackSurface& s) {
 // The HDF5 file's bytes, built in memory.
 Result<std::string> hdf5_image(const CrackSurface& s) {
   Handle fapl(H5Pcreate(H5P_FILE_ACCESS), H5Pclose);
-  if (!fapl.ok() || H5Pset_fapl_core(fapl.get(), 1 << 20, 0) < 0) return Status::internal("HDF5: cannot set up an in-memory file");
+  if (!fapl.ok() || H5Pset_fapl_core(fapl.get(), 1 << 20, 0) < 0)
+    return Status::internal("HDF5: cannot set up an in-memory file");
   Handle file(H5Fcreate("cracks.h5", H5F_ACC_TRUNC, H5P_DEFAULT, fapl.get()), H5Fclose);
   if (!file.ok() || !fill_file(file.get(), s)) return Status::internal("HDF5: cannot write the crack surface datasets");
   if (H5Fflush(file.get(), H5F_SCOPE_GLOBAL) < 0) return Status::internal("HDF5: cannot flush the crack surface");
   const ssize_t size = H5Fget_file_image(file.get(), nullptr, 0);
   if (size <= 0) return Status::internal("HDF5: cannot size the crack surface image");
   std::string bytes(static_cast<std::size_t>(size), '\0');
-  if (H5Fget_file_image(file.get(), bytes.data(), bytes.size()) != size) return Status::internal("HDF5: cannot copy the crack surface image");
+  if (H5Fget_file_image(file.get(), bytes.data(), bytes.size()) != size)
+    return Status::internal("HDF5: cannot copy the crack surface image");
   return bytes;
 }
 
@@ -82,16 +84,20 @@ std::string xdmf_text(const CrackSurface& s) {
   x << "<?xml version=\"1.0\" ?>\n<Xdmf Version=\"3.0\">\n  <Domain>\n"
     << "    <Grid Name=\"cracks\" GridType=\"Uniform\">\n"
     << "      <Topology TopologyType=\"Triangle\" NumberOfElements=\"" << tris << "\">\n"
-    << "        <DataItem Dimensions=\"" << tris << " 3\" NumberType=\"Int\" Precision=\"8\" Format=\"HDF\">cracks.h5:/triangles</DataItem>\n"
+    << "        <DataItem Dimensions=\"" << tris
+    << " 3\" NumberType=\"Int\" Precision=\"8\" Format=\"HDF\">cracks.h5:/triangles</DataItem>\n"
     << "      </Topology>\n"
     << "      <Geometry GeometryType=\"XYZ\">\n"
-    << "        <DataItem Dimensions=\"" << points << " 3\" NumberType=\"Float\" Precision=\"8\" Format=\"HDF\">cracks.h5:/points</DataItem>\n"
+    << "        <DataItem Dimensions=\"" << points
+    << " 3\" NumberType=\"Float\" Precision=\"8\" Format=\"HDF\">cracks.h5:/points</DataItem>\n"
     << "      </Geometry>\n"
     << "      <Attribute Name=\"depth\" AttributeType=\"Scalar\" Center=\"Cell\">\n"
-    << "        <DataItem Dimensions=\"" << tris << "\" NumberType=\"Float\" Precision=\"8\" Format=\"HDF\">cracks.h5:/depth</DataItem>\n"
+    << "        <DataItem Dimensions=\"" << tris
+    << "\" NumberType=\"Float\" Precision=\"8\" Format=\"HDF\">cracks.h5:/depth</DataItem>\n"
     << "      </Attribute>\n"
     << "      <Attribute Name=\"edge\" AttributeType=\"Scalar\" Center=\"Cell\">\n"
-    << "        <DataItem Dimensions=\"" << tris << "\" NumberType=\"Int\" Precision=\"8\" Format=\"HDF\">cracks.h5:/edge</DataItem>\n"
+    << "        <DataItem Dimensions=\"" << tris
+    << "\" NumberType=\"Int\" Precision=\"8\" Format=\"HDF\">cracks.h5:/edge</DataItem>\n"
     << "      </Attribute>\n"
     << "    </Grid>\n  </Domain>\n</Xdmf>\n";
   return x.str();

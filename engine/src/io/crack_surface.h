@@ -25,10 +25,10 @@ namespace pdsfem::io {
 inline constexpr int kCrackSurfaceFormatVersion = 1;
 
 struct CrackSurface {
-  std::vector<double> points;                      // packed xyz
+  std::vector<double> points;  // packed xyz
   std::vector<std::array<std::int64_t, 3>> triangles;
-  std::vector<double> depth;                       // per triangle
-  std::vector<std::int64_t> edge;                  // per triangle
+  std::vector<double> depth;       // per triangle
+  std::vector<std::int64_t> edge;  // per triangle
   // Run metadata the renderer needs, stored as attributes.
   std::array<double, 3> box{}, impact_point{};
   double sphere_radius = 0, edge_distance = 0;

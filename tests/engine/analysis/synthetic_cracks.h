@@ -58,16 +58,20 @@ inline int break_crossing(Plate& p, const std::function<double(const Polar&)>& l
 // A cone crack: flank r = r0 + depth / tan(angle), from the surface down to max_depth (um, deg).
 inline void break_cone(Plate& p, double r0, double angle_deg, double max_depth) {
   const double cot = 1.0 / std::tan(angle_deg * std::numbers::pi / 180);
-  break_crossing(p, [=](const Polar& q) { return q.r - (r0 + q.depth * cot); }, [=](const Polar& q) { return q.depth <= max_depth; });
+  break_crossing(
+      p, [=](const Polar& q) { return q.r - (r0 + q.depth * cot); },
+      [=](const Polar& q) { return q.depth <= max_depth; });
 }
 
 // A half-plane through the load axis at azimuth theta, from r_in to r_out, down to max_depth.
 inline void break_radial(Plate& p, double theta_deg, double r_in, double r_out, double max_depth) {
   const double th = theta_deg * std::numbers::pi / 180, c = std::cos(th), s = std::sin(th);
-  break_crossing(p, [=](const Polar& q) { return -q.dx * s + q.dz * c; }, [=](const Polar& q) {
-    const double along = q.dx * c + q.dz * s;
-    return along >= r_in && along <= r_out && q.depth <= max_depth;
-  });
+  break_crossing(
+      p, [=](const Polar& q) { return -q.dx * s + q.dz * c; },
+      [=](const Polar& q) {
+        const double along = q.dx * c + q.dz * s;
+        return along >= r_in && along <= r_out && q.depth <= max_depth;
+      });
 }
 
 // A detached chip: the quarter ellipsoid of semi-axes (a along x, b down y, c into z) at the corner

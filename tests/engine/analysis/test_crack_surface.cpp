@@ -1,14 +1,13 @@
 // The crack triangle surface: two triangles per tet around each broken boundary, shared corners,
 // valid indices and depths; and the files on disk, including the empty surface.
 #include <gtest/gtest.h>
-
 #include <unistd.h>
 
 #include <filesystem>
+#include <fstream>
 
 #include "analysis/crack_facets.h"
 #include "analysis/run_artifacts.h"
-#include <fstream>
 #include "io/crack_surface.h"
 #include "synthetic_cracks.h"
 

@@ -40,7 +40,8 @@ TEST(Morphology, NoBrokenBoundaryIsClassNoneWithOneBody) {
 
 TEST(Morphology, ShallowRingIsClassRingWithItsRadiusAndClosed) {
   Plate p = synthetic_plate(20 * um);
-  break_crossing(p, [](const Polar& q) { return q.r - 6; }, [](const Polar& q) { return q.depth <= 1.0; });
+  break_crossing(
+      p, [](const Polar& q) { return q.r - 6; }, [](const Polar& q) { return q.depth <= 1.0; });
   const analysis::Morphology m = analyse(p);
   EXPECT_EQ(m.crack_class, "ring");
   EXPECT_TRUE(m.ring.exists);
@@ -54,7 +55,8 @@ TEST(Morphology, ShallowRingIsClassRingWithItsRadiusAndClosed) {
 
 TEST(Morphology, RingCutByTheChippingWallIsAnOpenArc) {
   Plate p = synthetic_plate(3 * um);
-  break_crossing(p, [](const Polar& q) { return q.r - 6; }, [](const Polar& q) { return q.depth <= 1.0; });
+  break_crossing(
+      p, [](const Polar& q) { return q.r - 6; }, [](const Polar& q) { return q.depth <= 1.0; });
   const analysis::Morphology m = analyse(p);
   EXPECT_EQ(m.crack_class, "ring");
   EXPECT_TRUE(m.ring.cut_by_wall);
@@ -101,7 +103,8 @@ TEST(Morphology, TwoNestedConesSetMultipleCones) {
 
 TEST(Morphology, RadialCracksFromTheRingAreCountedByAzimuth) {
   Plate p = synthetic_plate(20 * um);
-  break_crossing(p, [](const Polar& q) { return q.r - 4; }, [](const Polar& q) { return q.depth <= 1.0; });
+  break_crossing(
+      p, [](const Polar& q) { return q.r - 4; }, [](const Polar& q) { return q.depth <= 1.0; });
   for (double theta : {10.0, 130.0, 250.0}) break_radial(p, theta, 4, 15, 2);
   const analysis::Morphology m = analyse(p);
   EXPECT_EQ(m.crack_class, "ring");
@@ -118,7 +121,8 @@ TEST(Morphology, RadialCracksFromTheRingAreCountedByAzimuth) {
 TEST(Morphology, PlanarPennyThroughTheLoadAxisIsFound) {
   Plate p = synthetic_plate(20 * um);
   // The plane x = X/2 (between two node layers) inside a disc of radius 5 um centred 8 um deep.
-  break_crossing(p, [](const Polar& q) { return q.dx; }, [](const Polar& q) { return std::hypot(q.depth - 8, q.dz) <= 5; });
+  break_crossing(
+      p, [](const Polar& q) { return q.dx; }, [](const Polar& q) { return std::hypot(q.depth - 8, q.dz) <= 5; });
   const analysis::Morphology m = analyse(p);
   EXPECT_TRUE(m.penny);
   EXPECT_NEAR(std::fmod(m.penny_crack.normal_azimuth_deg + 360, 180), 0, 5);  // normal along x
@@ -177,7 +181,7 @@ TEST(Morphology, EveryBoundaryBrokenGivesAShatteredResultWithoutCrashing) {
   const analysis::Morphology m = analyse(p);
   EXPECT_TRUE(m.shattered);
   EXPECT_EQ(m.fragments, p.model.nodes - 1);  // every particle on its own
-  EXPECT_FALSE(m.chip.exists);                 // single particles are debris, not a chip
+  EXPECT_FALSE(m.chip.exists);                // single particles are debris, not a chip
   EXPECT_EQ(m.broken_boundaries, static_cast<std::int64_t>(p.model.edges.size()));
   double area = 0;
   for (double a : p.model.edge_area) area += a;

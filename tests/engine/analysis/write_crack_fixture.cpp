@@ -54,9 +54,10 @@ int main(int argc, char** argv) {
   if (kind == "chip") testing::break_chip(p, 6, 4, 5);
   const io::CrackSurface surface = analysis::crack_surface(p.model, p.broken, p.frame);
   const analysis::Morphology m = analysis::analyse_morphology(p.model, p.broken, p.frame);
-  nlohmann::json result = {{"morphology", analysis::morphology_to_json(m)},
-                           {"peak_force_window", 1e-9},
-                           {"scene", {{"impactor", {{"diameter", 25e-6}, {"velocity", 100.0}, {"edge_distance", p.frame.edge_distance}}}}}};
+  nlohmann::json result = {
+      {"morphology", analysis::morphology_to_json(m)},
+      {"peak_force_window", 1e-9},
+      {"scene", {{"impactor", {{"diameter", 25e-6}, {"velocity", 100.0}, {"edge_distance", p.frame.edge_distance}}}}}};
   Status st = io::make_directories(dir);
   if (st) st = io::write_crack_surface(dir, surface);
   if (st) st = io::write_file_atomically(dir + "/force.csv", force_csv());
@@ -66,8 +67,10 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "write_crack_fixture: %s\n", st.to_string().c_str());
     return 1;
   }
-  std::printf("%s\n", nlohmann::json{{"triangles", surface.triangles.size()}, {"points", surface.points.size() / 3},
-                                     {"broken", surface.broken_boundaries}, {"class", m.crack_class}}
+  std::printf("%s\n", nlohmann::json{{"triangles", surface.triangles.size()},
+                                     {"points", surface.points.size() / 3},
+                                     {"broken", surface.broken_boundaries},
+                                     {"class", m.crack_class}}
                           .dump()
                           .c_str());
   return 0;
