@@ -78,7 +78,7 @@ class Db:
                 folder_abs = folder if os.path.isabs(folder) else os.path.join(self.data_dir, folder)
             jobs.append({"id": jid, "key": key, "state": state, "params": json.loads(params or "{}"),
                          "scene": json.loads(scene or "{}"), "result": json.loads(res) if res else None,
-                         "folder": folder_abs})
+                         "folder": folder_abs, "started_at": t0, "ended_at": t1})
         return {"id": cid, "document": json.loads(row[1]), "created_at": row[2], "jobs": jobs}
 
 
@@ -266,8 +266,8 @@ def section_stability(bench, out, db):
     # Fracture and contact steps.
     camp = db.campaign("crack-accuracy")
     md += "### Fracture and contact: energy injected at dt = safety x limit\n\n"
-    rows = [j for j in done(camp) if get(j["scene"], "time.scheme", "leapfrog") == "leapfrog"
-            and "time.safety" in j["params"]]
+    rows = sorted([j for j in done(camp) if get(j["scene"], "time.scheme", "leapfrog") == "leapfrog"],
+                  key=lambda j: (-get(j["scene"], "mesh.fine_spacing"), get(j["scene"], "time.safety")))
     if not rows:
         md += campaign_note("crack-accuracy", camp) + "\n"
     else:
@@ -275,11 +275,20 @@ def section_stability(bench, out, db):
                "relative error is (initial - kinetic - strain - fracture - contact loss) / initial at the end; a "
                "positive value means the steps added energy.\n\n")
         md += md_table(["fine spacing (um)", "safety", "dt (ps)", "broken boundaries", "energy relative error",
-                        "fracture energy (J)", "contact loss (J)"],
+                        "initial (J)", "fracture (J)", "break loss (J)", "contact loss (J)"],
                        [[g(get(j["scene"], "mesh.fine_spacing") * UM), g(get(j["scene"], "time.safety")),
                          g(j["result"]["dt"] * 1e12, "%.4f"), j["result"].get("broken_facets"),
-                         g(get(j["result"], "energy.relative_error"), "%.2e"), g(get(j["result"], "energy.fracture"), "%.3e"),
+                         g(get(j["result"], "energy.relative_error"), "%.2e"), g(get(j["result"], "energy.initial"), "%.3e"),
+                         g(get(j["result"], "energy.fracture"), "%.3e"), g(get(j["result"], "energy.break_loss"), "%.3e"),
                          g(get(j["result"], "energy.contact_loss"), "%.3e")] for j in rows]) + "\n"
+        hz = done(db.campaign("hertz-accuracy"))
+        lf = [j for j in hz if get(j["scene"], "time.scheme") == "leapfrog"]
+        if lf:
+            md += ("Without fracture (campaign `hertz-accuracy`, leapfrog, contact only), the ledger error ranges from "
+                   "%.1e to %.1e over safety 0.5-1.0 and 3-0.5 um, so the sphere contact adds no measurable energy; "
+                   "compare the cracking runs' errors above.\n\n"
+                   % (min(abs(get(j["result"], "energy.relative_error")) for j in lf),
+                      max(abs(get(j["result"], "energy.relative_error")) for j in lf)))
     return md
 
 
@@ -298,8 +307,9 @@ def scatter_pareto(ax, pts, labels, mark_default=None):
     ax.step(fx, fy, where="post", color="tab:red", lw=1, label="Pareto front")
     ax.plot(fx, fy, "o", ms=6, mfc="none", color="tab:red")
     if mark_default is not None:
-        for i in mark_default:
-            ax.plot(xs[i], ys[i], "*", ms=10, color="tab:green", label="project default (leapfrog, safety 0.9)")
+        for n, i in enumerate(mark_default):
+            ax.plot(xs[i], ys[i], "*", ms=10, color="tab:green",
+                    label="project default (leapfrog, safety 0.9)" if n == 0 else None)
     ax.set_xlabel("wall time (s)")
     ax.grid(alpha=0.3, which="both")
     ax.legend(fontsize=6)
@@ -498,10 +508,18 @@ def section_force_velocity(db, out, paper):
             vel = get(j["scene"], "impactor.velocity")
             qv = quoted.get("%dum" % round(dia), {}).get("%d" % vel)
             r = j["result"]
+            glass = paper["materials"]["soda_lime_glass"]
+            estar = glass["young_modulus"] / (1 - glass["poisson_ratio"] ** 2)
+            a_hertz = (3 * r["hertz_peak_force"] * dia / 2e6 / (4 * estar)) ** (1 / 3)
             rows.append(["%.0f" % dia, "%.0f" % vel, "on" if get(j["scene"], "fracture.enabled") else "off", r["nodes"],
+                         "%.1f / %.1f / %.1f" % (get(j["scene"], "mesh.fine_spacing") * UM, get(j["scene"], "mesh.fine_radius") * UM,
+                                                 a_hertz * UM),
                          g(r["peak_force"], "%.4f"), g(r["hertz_peak_force"], "%.4f"), g(qv, "%.3f") if qv else "–",
                          g(r["peak_force"] / r["hertz_peak_force"], "%.3f"), r.get("broken_facets"), g(r["wall_time"], "%.1f")])
-        md += md_table(["phi (um)", "V0 (m/s)", "fracture", "nodes", "simulated peak (N)", "Hertz Eq. 16 (N, engine)",
+        md += ("Hertz contact radius a = (3 F R / 4 E*)^(1/3) at the Hertz peak is listed beside the mesh's fine spacing "
+               "and fine radius: where a approaches or exceeds the fine radius the contact runs into the graded region "
+               "and the simulated peak falls further below Hertz.\n\n")
+        md += md_table(["phi (um)", "V0 (m/s)", "fracture", "nodes", "fine h / fine radius / a_Hertz (um)", "simulated peak (N)", "Hertz Eq. 16 (N, engine)",
                         "the study's quoted Hertz (N)", "simulated / Hertz", "broken", "wall (s)"], rows) + "\n"
     return md
 
@@ -616,14 +634,19 @@ def section_performance(db, out):
         tot = sum(st.values()) or float("nan")
         wall = sum(j["result"]["wall_time"] for j in jobs)
         ns = sum(j["result"]["nodes"] * j["result"]["steps"] for j in jobs)
-        rows.append([name, len(jobs), g(wall, "%.0f"), g(ns / wall, "%.3e"),
+        t0 = min(j["started_at"] for j in jobs if j["started_at"])
+        t1 = max(j["ended_at"] for j in jobs if j["ended_at"])
+        rows.append([name, len(jobs), g(wall, "%.0f"), g(t1 - t0, "%.0f"), g(ns / wall, "%.3e"),
                      g(100 * st.get("contact", 0) / tot, "%.1f"), g(100 * st.get("fracture", 0) / tot, "%.1f"),
                      g(100 * st.get("forces", 0) / tot, "%.1f"), g(100 * st.get("integrate", 0) / tot, "%.1f"),
                      g(100 * (st.get("mesh", 0)) / tot, "%.1f")])
         allj.append((name, st))
     if not rows:
         return md + "_No campaign results yet._\n\n"
-    md += md_table(["campaign", "runs", "total wall (s)", "node-steps/s (all runs)", "contact %", "fracture %",
+    md += ("Per campaign: the sum of the runs' wall_time, the daemon's elapsed time from the first attempt's start to the "
+           "last one's end (1 job at a time, 1 thread, so it adds process start, result recording and pictures), node-steps "
+           "per second over all runs, and each stage's share of the summed stage_seconds.\n\n")
+    md += md_table(["campaign", "runs", "sum of run wall (s)", "daemon elapsed (s)", "node-steps/s (all runs)", "contact %", "fracture %",
                     "forces %", "integrate %", "mesh %"], rows) + "\n"
     fig, ax = plt.subplots(figsize=(6, 2.8))
     stages = ["mesh", "forces", "integrate", "contact", "fracture", "observe", "output"]
