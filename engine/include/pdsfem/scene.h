@@ -53,6 +53,10 @@ struct ContactParams {
 struct FractureParams {
   bool enabled = true;
   int full_scan_interval = 50;  // steps between scans of every intact boundary
+  // m from the impact point within which a crack may start away from existing cracks; empty:
+  // mesh.fine_radius. Outside it cracks only grow from their fronts. Griffith on a boundary of size
+  // h acts like a flaw of size h, so coarse graded cells would start spurious cracks.
+  std::optional<double> nucleation_radius;
 };
 
 enum class Scheme { kLeapfrog, kForestRuth, kPefrl, kBilateral };

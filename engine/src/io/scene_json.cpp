@@ -88,6 +88,7 @@ void read_scene(io::JsonReader& r, Scene& s) {
   r.object("fracture", [&](io::JsonReader& c) {
     c.boolean("enabled", s.fracture.enabled);
     c.integer("full_scan_interval", s.fracture.full_scan_interval, 1, 1000000);
+    c.optional_number("nucleation_radius", s.fracture.nucleation_radius, 0, 1);
   });
   r.object("time", [&](io::JsonReader& c) { read_time(c, s.time); });
   r.object("output", [&](io::JsonReader& c) { read_output(c, s.output); });
@@ -195,7 +196,8 @@ nlohmann::json scene_to_json(const Scene& s) {
                 {"fine_radius", s.mesh.fine_radius}, {"grading", s.mesh.grading}, {"seed", s.mesh.seed},
                 {"jitter", s.mesh.jitter}, {"max_nodes", s.mesh.max_nodes}}},
       {"contact", {{"model", contact_model_name(s.contact.model)}, {"glass_restitution", s.contact.glass_restitution}}},
-      {"fracture", {{"enabled", s.fracture.enabled}, {"full_scan_interval", s.fracture.full_scan_interval}}},
+      {"fracture", {{"enabled", s.fracture.enabled}, {"full_scan_interval", s.fracture.full_scan_interval},
+                    {"nucleation_radius", s.fracture.nucleation_radius ? json(*s.fracture.nucleation_radius) : json(nullptr)}}},
       {"time", {{"scheme", scheme_name(s.time.scheme)}, {"dt", dt}, {"safety", s.time.safety},
                 {"allow_unstable_dt", s.time.allow_unstable_dt}, {"end_time", s.time.end_time},
                 {"quiet_time", s.time.quiet_time}}},

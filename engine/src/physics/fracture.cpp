@@ -102,11 +102,21 @@ void Fracture::collect_front_candidates(const double* u, const std::vector<std::
     if (r[i] >= 1) out.push_back({r[i], front_[i]});
 }
 
+bool Fracture::may_nucleate(std::int32_t edge) const {
+  double d2 = 0;
+  for (int i = 0; i < 3; ++i) {
+    const double mid = 0.5 * (m_.position[3 * m_.edges[edge][0] + i] + m_.position[3 * m_.edges[edge][1] + i]);
+    d2 += (mid - settings_.impact_point[i]) * (mid - settings_.impact_point[i]);
+  }
+  return d2 <= settings_.nucleation_radius * settings_.nucleation_radius;
+}
+
 void Fracture::collect_full_scan(const double* u, const std::vector<std::uint8_t>& broken, std::vector<Pending>& out) {
   all_boundary_releases(m_, u, scan_released_, scan_opening_);
   const std::int32_t edges = static_cast<std::int32_t>(m_.edges.size());
   for (std::int32_t e = 0; e < edges; ++e) {
     if (broken[e] || scan_opening_[e] <= 0) continue;
+    if (!in_front_[e] && !may_nucleate(e)) continue;
     const double r = ratio(scan_released_[e], e);
     if (r >= 1) out.push_back({r, e});
   }

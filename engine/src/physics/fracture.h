@@ -24,6 +24,7 @@
 
 #include <array>
 #include <cstdint>
+#include <limits>
 #include <vector>
 
 #include "model/model.h"
@@ -36,6 +37,9 @@ struct FractureSettings {
   int full_scan_interval = 50;      // steps; 0 or less: never (only the front)
   ContactModel collision_model = ContactModel::kPaper;
   double restitution = 1.0;         // e_gls
+  // Cracks may start away from existing ones only within this distance (m) of `impact_point`.
+  std::array<double, 3> impact_point = {0, 0, 0};
+  double nucleation_radius = std::numeric_limits<double>::infinity();
 };
 
 struct BreakOutcome {
@@ -78,6 +82,8 @@ class Fracture {
   };
   void collect_front_candidates(const double* u, const std::vector<std::uint8_t>& broken, std::vector<Pending>& out);
   void collect_full_scan(const double* u, const std::vector<std::uint8_t>& broken, std::vector<Pending>& out);
+  // Whether a boundary away from every crack may break: within nucleation_radius of the impact.
+  bool may_nucleate(std::int32_t edge) const;
   void apply_break(std::int32_t edge, std::vector<std::uint8_t>& broken);
   void add_neighbours_to_front(std::int32_t edge, const std::vector<std::uint8_t>& broken);
   double ratio(double released, std::int32_t edge) const;

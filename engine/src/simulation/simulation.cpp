@@ -73,7 +73,9 @@ Result<std::unique_ptr<Simulation>> Simulation::create(const Scene& scene, const
   if (scene.fracture.enabled)
     impl->fracture = std::make_unique<physics::Fracture>(
         impl->model, physics::FractureSettings{scene.glass.fracture_energy, scene.fracture.full_scan_interval,
-                                               scene.contact.model, scene.contact.glass_restitution});
+                                               scene.contact.model, scene.contact.glass_restitution,
+                                               impl->impact.impact_point,
+                                               scene.fracture.nucleation_radius.value_or(scene.mesh.fine_radius)});
   impl->initialise_state();
   impl->setup_seconds = seconds_since(t0);
   return std::unique_ptr<Simulation>(new Simulation(std::move(impl)));

@@ -93,5 +93,17 @@ TEST(FractureRuns, SameStateHashForOneAndTwoThreadsWithFracture) {
   EXPECT_EQ(one["state_hash"], two["state_hash"]);
 }
 
+// Cracks start only within fracture.nucleation_radius of the impact point; elsewhere they only
+// grow from existing fronts. With a radius smaller than any boundary's distance nothing can start.
+TEST(FractureRuns, CracksStartOnlyWithinTheNucleationRadius) {
+  Scene s = cracking_scene();
+  s.time.end_time = 6e-9;
+  s.fracture.nucleation_radius = 1e-9;
+  EXPECT_EQ(run(s)["broken_facets"].get<long long>(), 0);
+  s.fracture.nucleation_radius = 3e-6;
+  nlohmann::json r = run(s);
+  EXPECT_GT(r["broken_facets"].get<long long>(), 0);
+}
+
 }  // namespace
 }  // namespace pdsfem
