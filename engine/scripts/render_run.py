@@ -29,6 +29,8 @@ import sys
 EXIT_OK, EXIT_FAILED, EXIT_USAGE, EXIT_MISSING_PACKAGE = 0, 1, 2, 3
 UM = 1e6  # metres to micrometres
 MICRO = "\u00b5m"
+MAX_TRIANGLES_2D = 600000  # more are drawn as a regular subsample, said on the picture
+MAX_TRIANGLES_3D = 150000
 
 
 HALO = []  # white outline behind labels drawn over cracks; filled once matplotlib is imported
@@ -272,6 +274,12 @@ def render_ortho(cr, result, name, out_path, dpi):
     draw_plate_2d(ax, cr, view)
     tris = cr["triangles"]
     if len(tris):
+        stride = max(1, len(tris) // MAX_TRIANGLES_2D)  # huge crack sets: every stride-th triangle
+        if stride > 1:
+            tris = tris[::stride]
+            cr = {**cr, "triangles": tris, "depth": cr["depth"][::stride]}
+            ax.text(0.99, 0.01, "every %d-th of %d triangles drawn" % (stride, len(tris) * stride),
+                    transform=ax.transAxes, ha="right", va="bottom", fontsize=8, color="0.3")
         colours, top = shaded_colours(cr, view["toward"])
         pts = cr["points"]
         order = np.argsort((pts[tris] @ np.asarray(view["toward"], dtype=float)).mean(axis=1), kind="stable")
@@ -301,7 +309,7 @@ def render_perspective(cr, result, out_path, dpi):
     ax = fig.add_subplot(projection="3d", proj_type="persp")
     tris = cr["triangles"]
     if len(tris):
-        stride = max(1, len(tris) // 200000)  # mplot3d slows down past a few 1e5 faces
+        stride = max(1, len(tris) // MAX_TRIANGLES_3D)  # mplot3d slows down past a few 1e5 faces
         t = tris[::stride]
         colours, top = shaded_colours({**cr, "triangles": t, "depth": cr["depth"][::stride]}, (0.5, 0.6, 0.62))
         polys = cr["points"][t][:, :, [0, 2, 1]]
