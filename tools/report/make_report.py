@@ -560,7 +560,7 @@ def section_table2(db, out, paper):
             md += "**phi %d um** (rows d in um, columns V0 in m/s):\n\n" % dia
             md += md_table(["d \\ V0"] + ["%d" % vv for vv in vs], rows) + "\n"
             thumbs = [(d, vv, cells[(dia, d, vv)]) for d in ds for vv in vs if (dia, d, vv) in cells]
-            fig, axes = plt.subplots(len(ds), len(vs), figsize=(1.3 * len(vs), 1.1 * len(ds)), squeeze=False)
+            fig, axes = plt.subplots(len(ds), len(vs), figsize=(2.0 * len(vs), 1.8 * len(ds)), squeeze=False)
             for ax in axes.flat:
                 ax.axis("off")
             for d, vv, j in thumbs:
