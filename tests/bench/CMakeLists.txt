@@ -13,3 +13,7 @@ target_link_libraries(bench_step PRIVATE pdsfem_engine pdsfem_warnings pdsfem_fp
 add_executable(bench_checkpoint bench_checkpoint.cpp)
 target_include_directories(bench_checkpoint PRIVATE ${PROJECT_SOURCE_DIR}/engine/src)
 target_link_libraries(bench_checkpoint PRIVATE pdsfem_engine pdsfem_warnings pdsfem_fp nlohmann_json::nlohmann_json)
+
+add_executable(bench_stability bench_stability.cpp)
+target_include_directories(bench_stability PRIVATE ${PROJECT_SOURCE_DIR}/engine/src ${PROJECT_SOURCE_DIR}/tests)
+target_link_libraries(bench_stability PRIVATE pdsfem_engine pdsfem_warnings pdsfem_fp OpenMP::OpenMP_CXX nlohmann_json::nlohmann_json)
