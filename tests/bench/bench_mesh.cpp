@@ -12,23 +12,14 @@
 #include <thread>
 #include <vector>
 
+#include "bench/machine.h"
 #include "engine/mesh/mesh_test_scenes.h"
 #include "pdsfem/mesh.h"
 
 namespace {
 
-std::string cpu_model() {
-  std::ifstream in("/proc/cpuinfo");
-  for (std::string line; std::getline(in, line);) {
-    if (line.rfind("model name", 0) == 0) return line.substr(line.find(':') + 2);
-  }
-  return "unknown";
-}
-
-double median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  return v[v.size() / 2];
-}
+using pdsfem::bench::cpu_model;
+using pdsfem::bench::median;
 
 // The test scene with spacings scaled so that estimate_node_count is about `nodes`.
 pdsfem::Scene scene_for(double nodes) {
