@@ -376,7 +376,7 @@ def render_energy(run_dir, result, out_path, dpi):
     accounts = [c for c in table if c.endswith("_J")]  # the documented ones and any added later
     total = [sum(v) for v in zip(*(table[c] for c in accounts))]
     peak = max(max(total), 1e-300)
-    scale, unit = next(((s, u) for s, u in ((1, "J"), (1e-3, "mJ"), (1e-6, "uJ"), (1e-9, "nJ"), (1e-12, "pJ"), (1e-15, "fJ"))
+    scale, unit = next(((s, u) for s, u in ((1, "J"), (1e-3, "mJ"), (1e-6, "\u00b5J"), (1e-9, "nJ"), (1e-12, "pJ"), (1e-15, "fJ"))
                         if peak >= s), (1e-15, "fJ"))
     ns = [x * 1e9 for x in table["time_s"]]
     fig, ax = plt.subplots(figsize=(8, 5))

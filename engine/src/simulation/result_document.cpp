@@ -4,6 +4,7 @@
 #include <cstring>
 
 #include "analysis/hertz.h"
+#include "analysis/morphology.h"
 #include "pdsfem/version.h"
 #include "simulation/simulation_impl.h"
 
@@ -104,6 +105,8 @@ nlohmann::json Simulation::result() const {
       {"rebound_velocity", s.state.sphere.velocity[1]},
       {"broken_facets", s.state.broken_count},
       {"crack_area", s.state.broken_area},
+      {"morphology", analysis::morphology_to_json(
+                         analysis::analyse_morphology(s.model, s.state.broken, analysis::impact_frame(s.scene)))},
       {"crack_front",
        {{"max_distance", front.distance.empty() ? 0.0 : front.distance.back()},
         {"max_speed", front.max_speed}, {"speed_window", front.window}, {"sample_interval", kCrackFrontSample},

@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "analysis/hertz.h"
+#include "analysis/run_artifacts.h"
 #include "io/atomic_file.h"
 #include "simulation/simulation_impl.h"
 
@@ -89,7 +90,8 @@ Status Simulation::run() {
     Status st = io::make_directories(s.options.out_dir);
     if (st) st = write_histories(s, s.options.out_dir);
     s.seconds.output += std::chrono::duration<double>(Clock::now() - t0).count();
-    if (st) st = io::write_file_atomically(s.options.out_dir + "/result.json", result().dump(2) + "\n");
+    // Crack surface files, result.json and the pictures (analysis/run_artifacts.h).
+    if (st) st = analysis::write_run_artifacts(s.options.out_dir, s.model, s.state.broken, s.scene, result());
     if (!st) return st;
   }
   if (s.options.on_event) s.options.on_event({{"event", "done"}, {"stop_reason", s.stop_reason}});
