@@ -19,7 +19,7 @@
 
 namespace pdsfem::io {
 
-inline constexpr int kCheckpointFormatVersion = 1;
+inline constexpr int kCheckpointFormatVersion = 2;  // 2: energy_history gained break_loss
 
 // Identity of the mesh a state belongs to: the mesh is rebuilt from the scene on resume and must
 // come out the same, byte for byte.

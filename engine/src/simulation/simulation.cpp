@@ -170,7 +170,7 @@ void Simulation::Impl::sample_energy() {
   double sphere_kinetic = 0.5 * impact.mass * (V[0] * V[0] + V[1] * V[1] + V[2] * V[2]);
   double strain = physics::strain_energy(model, state.u.data());
   state.energy_history.push_back(
-      {state.time, kinetic, sphere_kinetic, strain, state.fracture_energy, state.contact_loss});
+      {state.time, kinetic, sphere_kinetic, strain, state.fracture_energy, state.contact_loss, state.break_loss});
 }
 
 void Simulation::Impl::observe_stage() {

@@ -15,7 +15,7 @@ struct SphereState {
 };
 
 struct EnergySample {
-  double time, kinetic_glass, kinetic_sphere, strain, fracture, contact_loss;
+  double time, kinetic_glass, kinetic_sphere, strain, fracture, contact_loss, break_loss;
 };
 
 struct State {

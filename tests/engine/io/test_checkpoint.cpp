@@ -194,7 +194,7 @@ sim::State sample_state(std::int64_t nodes, std::int64_t edges) {
   s.initial_energy = 1e-9, s.fracture_energy = 2e-10, s.contact_loss = 3e-11;
   for (int i = 0; i < 123; ++i) s.force_history.push_back(0.01 * i);
   s.first_contact_time = 1e-10, s.last_contact_time = 1.2e-8, s.separation_time = -1;
-  for (int i = 0; i < 5; ++i) s.energy_history.push_back({i * 1e-9, 1.0 * i, 2.0 * i, 3.0 * i, 4.0 * i, 5.0 * i});
+  for (int i = 0; i < 5; ++i) s.energy_history.push_back({i * 1e-9, 1.0 * i, 2.0 * i, 3.0 * i, 4.0 * i, 5.0 * i, 6.0 * i});
   s.next_sample_time = 5.5e-9;
   return s;
 }
