@@ -7,5 +7,6 @@ bash scripts/setup.sh
 build=${PDSFEM_BUILD_DIR:-build}
 cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=Release -DPDSFEM_WERROR=ON >/dev/null
 cmake --build "$build" -j"$(nproc)"
+bash scripts/check-format.sh
 cd "$build"
 ctest --output-on-failure -j"$(nproc)" --timeout 900

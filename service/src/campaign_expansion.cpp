@@ -234,7 +234,8 @@ std::vector<Point> group_point_list(const json& group, const std::string& pointe
   return points;
 }
 
-Result<ExpandedJob> expand_point(const json& base, const Point& overrides, const Point& point, std::size_t group_index) {
+Result<ExpandedJob> expand_point(const json& base, const Point& overrides, const Point& point,
+                                 std::size_t group_index) {
   json scene = base;
   Provenance provenance;
   json parameters = json::object();
@@ -266,9 +267,12 @@ Result<ExpandedJob> expand_point(const json& base, const Point& overrides, const
 std::string pointer_token(const std::string& token) {
   std::string out;
   for (char c : token) {
-    if (c == '~') out += "~0";
-    else if (c == '/') out += "~1";
-    else out += c;
+    if (c == '~')
+      out += "~0";
+    else if (c == '/')
+      out += "~1";
+    else
+      out += c;
   }
   return out;
 }
@@ -299,8 +303,8 @@ Result<ExpandedCampaign> expand_campaign(const json& doc, const CampaignLimits& 
     total += group_points(groups[g], limits.max_jobs);
     if (total > limits.max_jobs) {
       return Status::invalid("/groups/" + std::to_string(g), "the campaign would have more than " +
-                                                                std::to_string(limits.max_jobs) +
-                                                                " jobs (grids count before exclusions)");
+                                                                 std::to_string(limits.max_jobs) +
+                                                                 " jobs (grids count before exclusions)");
     }
   }
   ExpandedCampaign out;

@@ -6,10 +6,9 @@
 #pragma once
 
 #include <cstddef>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 #include "pdsfem/scene.h"
 #include "pdsfem/status.h"
@@ -17,16 +16,16 @@
 namespace pdsfem::service {
 
 struct CampaignLimits {
-  std::size_t max_jobs = 10000;     // points per campaign, counted before exclusions
+  std::size_t max_jobs = 10000;  // points per campaign, counted before exclusions
   std::size_t max_groups = 1000;
 };
 
 struct ExpandedJob {
-  std::string key;             // job_key(canonical, engine_version())
-  std::string canonical;       // canonical_scene_text(scene)
+  std::string key;        // job_key(canonical, engine_version())
+  std::string canonical;  // canonical_scene_text(scene)
   Scene scene;
-  nlohmann::json parameters;   // the dotted keys this point set (group overrides, then the point)
-  std::size_t group = 0;       // index in /groups
+  nlohmann::json parameters;  // the dotted keys this point set (group overrides, then the point)
+  std::size_t group = 0;      // index in /groups
 };
 
 struct ExpandedCampaign {

@@ -2,7 +2,6 @@
 // canceled at once; running ones get SIGTERM (a checkpoint), then SIGKILL after the grace period.
 // Canceling a finished job changes nothing.
 #include <CLI/CLI.hpp>
-
 #include <cstdio>
 
 #include "client_defaults.h"
@@ -27,8 +26,10 @@ int cancel_command(int argc, char** argv) {
   std::string path = std::string(job ? "/api/v1/jobs/" : "/api/v1/campaigns/") + std::to_string(id) + "/cancel";
   Result<Reply> r = client->post(path, "");
   if (!r || r->status != 200) return report_failure(r);
-  if (job) std::printf("job %lld: %s\n", id, r->body.value("state", std::string()).c_str());
-  else std::printf("%s\n", campaign_line(r->body).c_str());
+  if (job)
+    std::printf("job %lld: %s\n", id, r->body.value("state", std::string()).c_str());
+  else
+    std::printf("%s\n", campaign_line(r->body).c_str());
   return 0;
 }
 

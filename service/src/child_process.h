@@ -14,8 +14,8 @@
 namespace pdsfem::service {
 
 struct ChildProcess {
-  pid_t pid = -1;       // also the process group id
-  int stdout_fd = -1;   // read end of the child's stdout, non-blocking
+  pid_t pid = -1;          // also the process group id
+  int stdout_fd = -1;      // read end of the child's stdout, non-blocking
   std::string start_time;  // /proc/PID/stat field 22, to recognise this child after a restart
 };
 

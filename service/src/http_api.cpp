@@ -118,9 +118,8 @@ void HttpApi::install(httplib::Server& server) {
     }
     return httplib::Server::HandlerResponse::Handled;
   }));
-  server.set_exception_handler([](const Request&, Response& res, std::exception_ptr) {
-    send_error(res, 500, "internal", "internal error");
-  });
+  server.set_exception_handler(
+      [](const Request&, Response& res, std::exception_ptr) { send_error(res, 500, "internal", "internal error"); });
   server.set_logger([this](const Request&, const Response& res) { count_response(res.status); });
 
   server.Get("/health", bind(&HttpApi::health));
@@ -146,7 +145,8 @@ void HttpApi::submit_campaign(const Request& req, Response& res) {
   json doc = json::parse(req.body, nullptr, false);
   if (doc.is_discarded()) return send_error(res, 400, "malformed_json", "the body is not valid JSON");
   std::string key = req.get_header_value("Idempotency-Key");
-  if (key.size() > 200) return send_error(res, 400, "bad_header", "Idempotency-Key is longer than 200 characters", "Idempotency-Key");
+  if (key.size() > 200)
+    return send_error(res, 400, "bad_header", "Idempotency-Key is longer than 200 characters", "Idempotency-Key");
   Result<ExpandedCampaign> campaign = expand_campaign(doc, config_.campaign);
   if (!campaign) {
     const Status& e = campaign.status();
@@ -156,15 +156,18 @@ void HttpApi::submit_campaign(const Request& req, Response& res) {
   Result<SubmitOutcome> out = store_.submit(request, campaign->jobs);
   if (!out) return send_store_error(res, out.status());
   if (out->conflict) {
-    return send_error(res, 409, "idempotency_conflict",
-                      "this Idempotency-Key was used for a different campaign (" + std::to_string(out->campaign_id) + ")",
-                      "Idempotency-Key");
+    return send_error(
+        res, 409, "idempotency_conflict",
+        "this Idempotency-Key was used for a different campaign (" + std::to_string(out->campaign_id) + ")",
+        "Idempotency-Key");
   }
   Result<std::optional<json>> summary = store_.campaign(out->campaign_id);
   if (!summary) return send_store_error(res, summary.status());
   send_json(res, out->created ? 201 : 200,
-            {{"campaign", summary->value_or(json(nullptr))}, {"jobs_new", out->jobs_new},
-             {"jobs_reused", out->jobs_reused}, {"replayed", !out->created}});
+            {{"campaign", summary->value_or(json(nullptr))},
+             {"jobs_new", out->jobs_new},
+             {"jobs_reused", out->jobs_reused},
+             {"replayed", !out->created}});
 }
 
 void HttpApi::list_campaigns(const Request& req, Response& res) {
@@ -209,7 +212,8 @@ void HttpApi::get_job(const Request& req, Response& res) {
   Result<std::optional<std::string>> folder = store_.artifact_folder(path_id(req));
   json artifacts = json::array();
   if (folder && folder.value()) {
-    for (const Artifact& a : service::list_artifacts(**folder)) artifacts.push_back({{"name", a.name}, {"size", a.size}});
+    for (const Artifact& a : service::list_artifacts(**folder))
+      artifacts.push_back({{"name", a.name}, {"size", a.size}});
   }
   out["artifacts"] = artifacts;
   send_json(res, 200, out);
@@ -231,7 +235,9 @@ void HttpApi::list_artifacts(const Request& req, Response& res) {
   json list = json::array();
   if (folder.value()) {
     for (const Artifact& a : service::list_artifacts(**folder)) {
-      list.push_back({{"name", a.name}, {"size", a.size}, {"content_type", a.content_type},
+      list.push_back({{"name", a.name},
+                      {"size", a.size},
+                      {"content_type", a.content_type},
                       {"url", "/api/v1/jobs/" + req.matches[1].str() + "/artifacts/" + a.name}});
     }
   }
@@ -251,17 +257,16 @@ void HttpApi::get_artifact(const Request& req, Response& res) {
   }
   auto file = std::make_shared<std::ifstream>(a->path, std::ios::binary);
   if (!*file) return send_error(res, 404, "not_found", "artifact '" + name + "' is gone", "name");
-  res.set_content_provider(
-      static_cast<std::size_t>(a->size), a->content_type.c_str(),
-      [file](std::size_t offset, std::size_t length, httplib::DataSink& sink) {
-        char buffer[64 * 1024];
-        file->seekg(static_cast<std::streamoff>(offset));
-        file->read(buffer, static_cast<std::streamsize>(std::min(length, sizeof buffer)));
-        std::streamsize n = file->gcount();
-        if (n <= 0) return false;
-        sink.write(buffer, static_cast<std::size_t>(n));
-        return true;
-      });
+  res.set_content_provider(static_cast<std::size_t>(a->size), a->content_type.c_str(),
+                           [file](std::size_t offset, std::size_t length, httplib::DataSink& sink) {
+                             char buffer[64 * 1024];
+                             file->seekg(static_cast<std::streamoff>(offset));
+                             file->read(buffer, static_cast<std::streamsize>(std::min(length, sizeof buffer)));
+                             std::streamsize n = file->gcount();
+                             if (n <= 0) return false;
+                             sink.write(buffer, static_cast<std::size_t>(n));
+                             return true;
+                           });
 }
 
 void HttpApi::query_results(const Request& req, Response& res) {
@@ -286,8 +291,11 @@ void HttpApi::query_results(const Request& req, Response& res) {
 void HttpApi::health(const Request&, Response& res) {
   Result<json> counts = store_.state_counts();
   if (!counts) return send_error(res, 503, "unhealthy", counts.status().to_string());
-  send_json(res, 200, {{"status", "ok"}, {"engine_version", engine_version()},
-                       {"uptime_seconds", now_seconds() - started_at_}, {"running", counters_.running.load()}});
+  send_json(res, 200,
+            {{"status", "ok"},
+             {"engine_version", engine_version()},
+             {"uptime_seconds", now_seconds() - started_at_},
+             {"running", counters_.running.load()}});
 }
 
 void HttpApi::count_response(int status) {
@@ -300,10 +308,12 @@ void HttpApi::metrics(const Request&, Response& res) {
   if (!counts) return send_store_error(res, counts.status());
   std::ostringstream out;
   out << "# HELP pdsfem_jobs Jobs by state.\n# TYPE pdsfem_jobs gauge\n";
-  for (const auto& [state, n] : (*counts)["jobs"].items()) out << "pdsfem_jobs{state=\"" << state << "\"} " << n << "\n";
+  for (const auto& [state, n] : (*counts)["jobs"].items())
+    out << "pdsfem_jobs{state=\"" << state << "\"} " << n << "\n";
   out << "# HELP pdsfem_campaigns Campaigns submitted.\n# TYPE pdsfem_campaigns gauge\npdsfem_campaigns "
       << (*counts)["campaigns"] << "\n";
-  out << "# HELP pdsfem_results Results recorded.\n# TYPE pdsfem_results gauge\npdsfem_results " << (*counts)["results"] << "\n";
+  out << "# HELP pdsfem_results Results recorded.\n# TYPE pdsfem_results gauge\npdsfem_results " << (*counts)["results"]
+      << "\n";
   out << "# HELP pdsfem_runs_running Engine runs now running.\n# TYPE pdsfem_runs_running gauge\npdsfem_runs_running "
       << counters_.running.load() << "\n";
   out << "# HELP pdsfem_attempts_total Attempts this daemon started or ended, by outcome.\n"
@@ -313,10 +323,12 @@ void HttpApi::metrics(const Request&, Response& res) {
   out << "pdsfem_attempts_total{outcome=\"succeeded\"} " << counters_.succeeded.load() << "\n";
   out << "pdsfem_attempts_total{outcome=\"failed\"} " << counters_.failed.load() << "\n";
   out << "pdsfem_attempts_total{outcome=\"canceled\"} " << counters_.canceled.load() << "\n";
-  out << "# HELP pdsfem_http_responses_total HTTP responses by status code.\n# TYPE pdsfem_http_responses_total counter\n";
+  out << "# HELP pdsfem_http_responses_total HTTP responses by status code.\n# TYPE pdsfem_http_responses_total "
+         "counter\n";
   {
     std::lock_guard lock(metrics_mutex_);
-    for (const auto& [code, n] : responses_) out << "pdsfem_http_responses_total{code=\"" << code << "\"} " << n << "\n";
+    for (const auto& [code, n] : responses_)
+      out << "pdsfem_http_responses_total{code=\"" << code << "\"} " << n << "\n";
   }
   out << "# HELP pdsfem_uptime_seconds Seconds since the daemon started.\n# TYPE pdsfem_uptime_seconds gauge\n"
       << "pdsfem_uptime_seconds " << now_seconds() - started_at_ << "\n";

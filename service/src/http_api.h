@@ -5,11 +5,11 @@
 // {"error": {"code", "message", "field"}}.
 #pragma once
 
+#include <httplib.h>
+
 #include <map>
 #include <mutex>
 #include <string>
-
-#include <httplib.h>
 
 #include "campaign_expansion.h"
 #include "local_executor.h"
@@ -21,7 +21,7 @@ namespace pdsfem::service {
 struct ApiConfig {
   RequestLimits limits;
   CampaignLimits campaign;
-  std::string token;      // empty: no authentication (loopback only)
+  std::string token;  // empty: no authentication (loopback only)
   int max_attempts = 3;
 };
 

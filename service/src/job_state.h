@@ -10,8 +10,8 @@ namespace pdsfem::service {
 // QUEUED -> INITIALIZING (claimed, folder being prepared) -> RUNNING (child started) ->
 // COMPLETE | EXECUTOR_ERROR (the run failed for good) | SYSTEM_ERROR (the service failed);
 // a cancel moves QUEUED to CANCELED at once and a started job through CANCELING to CANCELED.
-inline constexpr std::array<const char*, 8> kJobStates = {
-    "QUEUED", "INITIALIZING", "RUNNING", "COMPLETE", "EXECUTOR_ERROR", "SYSTEM_ERROR", "CANCELING", "CANCELED"};
+inline constexpr std::array<const char*, 8> kJobStates = {"QUEUED",         "INITIALIZING", "RUNNING",   "COMPLETE",
+                                                          "EXECUTOR_ERROR", "SYSTEM_ERROR", "CANCELING", "CANCELED"};
 
 inline bool is_job_state(const std::string& s) {
   for (const char* state : kJobStates) {

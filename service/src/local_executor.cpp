@@ -110,7 +110,8 @@ void LocalExecutor::claim_and_start() {
 }
 
 std::string LocalExecutor::prepare_folder(const Claim& claim, bool& can_resume, Status& status) {
-  fs::path folder = fs::path(config_.data_dir) / "jobs" / claim.key / ("attempt-" + std::to_string(claim.attempt_number));
+  fs::path folder =
+      fs::path(config_.data_dir) / "jobs" / claim.key / ("attempt-" + std::to_string(claim.attempt_number));
   std::error_code ec;
   fs::remove_all(folder, ec);  // a folder left by an attempt that never reached the database
   fs::create_directories(folder, ec);
@@ -143,7 +144,8 @@ void LocalExecutor::start_attempt(const Claim& claim) {
   if (status) status = launch(run, can_resume);
   if (!status) {
     store_.end_attempt(claim.job_id, claim.attempt_id, AttemptEnd::kSystemError, -1, status.to_string());
-    std::fprintf(stderr, "pdsfem serve: job %lld: %s\n", static_cast<long long>(claim.job_id), status.to_string().c_str());
+    std::fprintf(stderr, "pdsfem serve: job %lld: %s\n", static_cast<long long>(claim.job_id),
+                 status.to_string().c_str());
     return;
   }
   counters_.started++;
@@ -155,8 +157,10 @@ void LocalExecutor::start_attempt(const Claim& claim) {
 Status LocalExecutor::launch(Running& run, bool resume) {
   fs::path folder(run.folder);
   std::vector<std::string> argv = {config_.engine, "run"};
-  if (resume) argv.insert(argv.end(), {"--resume", run.folder});
-  else argv.insert(argv.end(), {(folder / "scene.json").string(), "--out", run.folder});
+  if (resume)
+    argv.insert(argv.end(), {"--resume", run.folder});
+  else
+    argv.insert(argv.end(), {(folder / "scene.json").string(), "--out", run.folder});
   argv.insert(argv.end(), {"--threads", std::to_string(config_.threads_per_job), "--progress", "json"});
   Result<ChildProcess> child = start_child(argv, (folder / "stderr.log").string());
   if (!child) return child.status();
@@ -243,8 +247,10 @@ void LocalExecutor::reap() {
       Running run = std::move(it->second);
       it = running_.erase(it);
       Status s = launch(run, false);
-      if (s) running_.emplace(run.process.pid, std::move(run));
-      else store_.end_attempt(run.claim.job_id, run.claim.attempt_id, AttemptEnd::kSystemError, -1, s.to_string());
+      if (s)
+        running_.emplace(run.process.pid, std::move(run));
+      else
+        store_.end_attempt(run.claim.job_id, run.claim.attempt_id, AttemptEnd::kSystemError, -1, s.to_string());
       continue;
     }
     finish(it->second, status);
@@ -274,9 +280,12 @@ void LocalExecutor::finish(Running& run, int wait_status) {
     why = "exit status 0 but no readable result.json in the attempt folder";
   }
   AttemptEnd end = AttemptEnd::kFailed;
-  if (run.canceling) end = AttemptEnd::kCanceled;
-  else if (stopping_) end = AttemptEnd::kInterrupted;
-  else if (exited && code == 2 && run.mode == "fresh") end = AttemptEnd::kBadInput;
+  if (run.canceling)
+    end = AttemptEnd::kCanceled;
+  else if (stopping_)
+    end = AttemptEnd::kInterrupted;
+  else if (exited && code == 2 && run.mode == "fresh")
+    end = AttemptEnd::kBadInput;
   store_.end_attempt(c.job_id, c.attempt_id, end, code, why);
   (end == AttemptEnd::kCanceled ? counters_.canceled : counters_.failed)++;
 }

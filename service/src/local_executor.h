@@ -21,11 +21,11 @@
 namespace pdsfem::service {
 
 struct ExecutorConfig {
-  std::string engine;             // the pdsfem executable
-  std::string data_dir;           // jobs/ is created under it
-  int jobs = 1;                   // concurrent runs
+  std::string engine;    // the pdsfem executable
+  std::string data_dir;  // jobs/ is created under it
+  int jobs = 1;          // concurrent runs
   int threads_per_job = 1;
-  std::string owner;              // this daemon's lease owner id
+  std::string owner;  // this daemon's lease owner id
   double lease_seconds = 30;
   double heartbeat_seconds = 2;
   double cancel_grace_seconds = 10;  // SIGTERM, then SIGKILL after this long
@@ -55,8 +55,8 @@ class LocalExecutor {
     ChildProcess process;
     Claim claim;
     std::string folder, mode;
-    std::string buffer;          // an incomplete stdout line
-    double term_sent_at = 0;     // steady seconds; 0: not sent
+    std::string buffer;       // an incomplete stdout line
+    double term_sent_at = 0;  // steady seconds; 0: not sent
     bool canceling = false;
     double last_progress_write = 0;
   };

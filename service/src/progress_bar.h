@@ -1,9 +1,8 @@
 // Text progress bars and campaign summaries for `pdsfem status` and `pdsfem submit --wait`.
 #pragma once
 
-#include <string>
-
 #include <nlohmann/json.hpp>
+#include <string>
 
 namespace pdsfem::service {
 

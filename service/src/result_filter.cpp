@@ -98,8 +98,10 @@ Status parse_term(const std::string& term, Filter& out) {
     if (!v) return v.status();
     std::string sql = field->column;
     std::size_t slot = sql.find("{op}");
-    if (slot == std::string::npos) sql += std::string(" ") + op + " ?";
-    else sql.replace(slot, 4, op);  // `op` comes from kOperators, never from the user
+    if (slot == std::string::npos)
+      sql += std::string(" ") + op + " ?";
+    else
+      sql.replace(slot, 4, op);  // `op` comes from kOperators, never from the user
     add_condition(out, sql, {v.value()});
     return Status::ok();
   }

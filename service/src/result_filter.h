@@ -15,8 +15,8 @@
 namespace pdsfem::service {
 
 struct Filter {
-  std::string where = "1";         // SQL over jobs j LEFT JOIN results r, with ? placeholders
-  std::vector<SqlValue> values;    // bound to the placeholders in order
+  std::string where = "1";       // SQL over jobs j LEFT JOIN results r, with ? placeholders
+  std::vector<SqlValue> values;  // bound to the placeholders in order
 };
 
 // Parses `text`; errors name the term and the rule. `pointer` prefixes error fields.

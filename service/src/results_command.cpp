@@ -2,7 +2,6 @@
 // headline results. Filters use the daemon's grammar (impactor.velocity>=300,result.peak_force<2);
 // several FILTER arguments are ANDed.
 #include <CLI/CLI.hpp>
-
 #include <cstdio>
 
 #include "client_defaults.h"
@@ -15,20 +14,29 @@ namespace {
 
 // An aligned table of the CSV columns that people read first.
 void print_table(const nlohmann::json& rows) {
-  const std::vector<std::string> columns = {"job_id", "impactor.diameter", "impactor.edge_distance", "impactor.velocity",
-                                            "result.peak_force", "result.hertz_peak_force", "result.broken_facets",
-                                            "result.morphology.class", "result.wall_time"};
-  const std::vector<std::string> titles = {"job", "diameter", "edge_dist", "velocity", "peak_F[N]", "hertz_F[N]",
-                                           "broken", "morphology", "wall[s]"};
+  const std::vector<std::string> columns = {"job_id",
+                                            "impactor.diameter",
+                                            "impactor.edge_distance",
+                                            "impactor.velocity",
+                                            "result.peak_force",
+                                            "result.hertz_peak_force",
+                                            "result.broken_facets",
+                                            "result.morphology.class",
+                                            "result.wall_time"};
+  const std::vector<std::string> titles = {"job",        "diameter", "edge_dist",  "velocity", "peak_F[N]",
+                                           "hertz_F[N]", "broken",   "morphology", "wall[s]"};
   for (const std::string& t : titles) std::printf("%-12s", t.c_str());
   std::printf("\n");
   for (const nlohmann::json& row : rows) {
     for (const std::string& c : columns) {
       nlohmann::json v = result_cell(row, c);
       char cell[64];
-      if (v.is_number_float()) std::snprintf(cell, sizeof cell, "%.4g", v.get<double>());
-      else if (v.is_string()) std::snprintf(cell, sizeof cell, "%s", v.get<std::string>().c_str());
-      else std::snprintf(cell, sizeof cell, "%s", v.is_null() ? "-" : v.dump().c_str());
+      if (v.is_number_float())
+        std::snprintf(cell, sizeof cell, "%.4g", v.get<double>());
+      else if (v.is_string())
+        std::snprintf(cell, sizeof cell, "%s", v.get<std::string>().c_str());
+      else
+        std::snprintf(cell, sizeof cell, "%s", v.is_null() ? "-" : v.dump().c_str());
       std::printf("%-12s", cell);
     }
     std::printf("\n");
@@ -58,9 +66,12 @@ int results_command(int argc, char** argv) {
   if (campaign > 0) path += "&campaign=" + std::to_string(campaign);
   Result<Reply> r = client->get(path);
   if (!r || r->status != 200) return report_failure(r);
-  if (csv) std::fputs(r->text.c_str(), stdout);
-  else if (as_json) std::printf("%s\n", r->body.dump(2).c_str());
-  else print_table(r->body["results"]);
+  if (csv)
+    std::fputs(r->text.c_str(), stdout);
+  else if (as_json)
+    std::printf("%s\n", r->body.dump(2).c_str());
+  else
+    print_table(r->body["results"]);
   return 0;
 }
 

@@ -22,9 +22,21 @@ std::string csv_cell(const json& v) {
 }  // namespace
 
 std::vector<std::string> result_columns() {
-  return {"job_id", "key", "impactor.diameter", "impactor.edge_distance", "impactor.velocity", "mesh.fine_spacing",
-          "result.nodes", "result.steps", "result.peak_force", "result.hertz_peak_force", "result.contact_time",
-          "result.broken_facets", "result.crack_area", "result.morphology.class", "result.wall_time",
+  return {"job_id",
+          "key",
+          "impactor.diameter",
+          "impactor.edge_distance",
+          "impactor.velocity",
+          "mesh.fine_spacing",
+          "result.nodes",
+          "result.steps",
+          "result.peak_force",
+          "result.hertz_peak_force",
+          "result.contact_time",
+          "result.broken_facets",
+          "result.crack_area",
+          "result.morphology.class",
+          "result.wall_time",
           "result.state_hash"};
 }
 

@@ -2,10 +2,9 @@
 // headline fields. The same columns serve GET /results?format=csv and `pdsfem results --csv`.
 #pragma once
 
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 namespace pdsfem::service {
 

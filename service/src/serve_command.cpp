@@ -2,12 +2,12 @@
 // folder), open the store, stop any run a dead daemon left and requeue its jobs, then start the
 // executor and the HTTP server. SIGTERM or SIGINT stops it cleanly: the server stops accepting,
 // the runs are asked to checkpoint and stop, and their jobs go back to the queue.
-#include <CLI/CLI.hpp>
 #include <fcntl.h>
 #include <signal.h>
 #include <sys/file.h>
 #include <unistd.h>
 
+#include <CLI/CLI.hpp>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -46,7 +46,8 @@ bool is_loopback(const std::string& address) {
 
 std::string random_owner() {
   std::random_device device;
-  return sha256_hex(std::to_string(device()) + std::to_string(::getpid()) + std::to_string(now_seconds())).substr(0, 16);
+  return sha256_hex(std::to_string(device()) + std::to_string(::getpid()) + std::to_string(now_seconds()))
+      .substr(0, 16);
 }
 
 // An exclusive lock on DATA/daemon.lock for the daemon's life; -1 when another daemon holds it.
@@ -70,7 +71,8 @@ Status recover(JobStore& store, const std::string& owner) {
   }
   Result<int> requeued = store.requeue_stale(owner);
   if (!requeued) return requeued.status();
-  if (requeued.value() > 0) std::fprintf(stderr, "pdsfem serve: requeued %d job(s) of a previous daemon\n", requeued.value());
+  if (requeued.value() > 0)
+    std::fprintf(stderr, "pdsfem serve: requeued %d job(s) of a previous daemon\n", requeued.value());
   return Status::ok();
 }
 
@@ -84,7 +86,8 @@ int serve(const ServeOptions& o) {
   Result<std::string> token = load_token(o.token_file);
   if (!token) return std::fprintf(stderr, "pdsfem serve: %s\n", token.status().message().c_str()), 2;
   if (!is_loopback(o.bind) && token->empty()) {
-    std::fprintf(stderr, "pdsfem serve: binding %s needs a bearer token (--token-file or PDSFEM_TOKEN)\n", o.bind.c_str());
+    std::fprintf(stderr, "pdsfem serve: binding %s needs a bearer token (--token-file or PDSFEM_TOKEN)\n",
+                 o.bind.c_str());
     return 2;
   }
   fs::path data = fs::absolute(o.data);
@@ -106,8 +109,15 @@ int serve(const ServeOptions& o) {
   pthread_sigmask(SIG_BLOCK, &stop_signals, nullptr);
   ::signal(SIGPIPE, SIG_IGN);
 
-  ExecutorConfig ec_config{o.engine.empty() ? self_executable() : o.engine, data.string(), o.jobs, o.threads_per_job,
-                           owner, o.lease_seconds, 2, o.cancel_grace, 0.2};
+  ExecutorConfig ec_config{o.engine.empty() ? self_executable() : o.engine,
+                           data.string(),
+                           o.jobs,
+                           o.threads_per_job,
+                           owner,
+                           o.lease_seconds,
+                           2,
+                           o.cancel_grace,
+                           0.2};
   LocalExecutor executor(**store, ec_config);
   ApiConfig api_config;
   api_config.token = token.value();
@@ -148,10 +158,15 @@ int serve_command(int argc, char** argv) {
   app.add_option("--bind", o.bind, "address to listen on; not loopback needs a token")->capture_default_str();
   app.add_option("--port", o.port, "TCP port")->capture_default_str()->check(CLI::Range(1, 65535));
   app.add_option("--jobs", o.jobs, "runs at once")->capture_default_str()->check(CLI::Range(1, 1024));
-  app.add_option("--threads-per-job", o.threads_per_job, "threads of each run")->capture_default_str()->check(CLI::Range(1, 1024));
-  app.add_option("--max-attempts", o.max_attempts, "attempts before a job fails")->capture_default_str()->check(CLI::Range(1, 100));
+  app.add_option("--threads-per-job", o.threads_per_job, "threads of each run")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 1024));
+  app.add_option("--max-attempts", o.max_attempts, "attempts before a job fails")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 100));
   app.add_option("--token-file", o.token_file, "file holding the bearer token (else PDSFEM_TOKEN)");
-  app.add_option("--lease-seconds", o.lease_seconds, "lease of a running attempt, renewed every 2 s")->capture_default_str();
+  app.add_option("--lease-seconds", o.lease_seconds, "lease of a running attempt, renewed every 2 s")
+      ->capture_default_str();
   app.add_option("--cancel-grace", o.cancel_grace, "seconds between SIGTERM and SIGKILL")->capture_default_str();
   app.add_option("--engine", o.engine, "executable that runs scenes (tests; default: this pdsfem)")->group("");
   CLI11_PARSE(app, argc, argv);

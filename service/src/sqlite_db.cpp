@@ -16,7 +16,8 @@ Status sqlite_error(sqlite3* db, const std::string& what) {
 }  // namespace
 
 Statement::Statement(Statement&& other) noexcept
-    : db_(std::exchange(other.db_, nullptr)), stmt_(std::exchange(other.stmt_, nullptr)),
+    : db_(std::exchange(other.db_, nullptr)),
+      stmt_(std::exchange(other.stmt_, nullptr)),
       status_(std::move(other.status_)) {}
 
 Statement& Statement::operator=(Statement&& other) noexcept {
@@ -35,9 +36,12 @@ Statement::~Statement() {
 
 Statement& Statement::bind(int index, const SqlValue& value) {
   int rc = SQLITE_OK;
-  if (std::holds_alternative<std::monostate>(value)) rc = sqlite3_bind_null(stmt_, index);
-  else if (auto* i = std::get_if<std::int64_t>(&value)) rc = sqlite3_bind_int64(stmt_, index, *i);
-  else if (auto* d = std::get_if<double>(&value)) rc = sqlite3_bind_double(stmt_, index, *d);
+  if (std::holds_alternative<std::monostate>(value))
+    rc = sqlite3_bind_null(stmt_, index);
+  else if (auto* i = std::get_if<std::int64_t>(&value))
+    rc = sqlite3_bind_int64(stmt_, index, *i);
+  else if (auto* d = std::get_if<double>(&value))
+    rc = sqlite3_bind_double(stmt_, index, *d);
   else {
     const std::string& s = std::get<std::string>(value);
     rc = sqlite3_bind_text(stmt_, index, s.data(), static_cast<int>(s.size()), SQLITE_TRANSIENT);
@@ -87,10 +91,14 @@ std::optional<std::int64_t> Statement::optional_integer(int column) const {
 
 SqlValue Statement::value(int column) const {
   switch (sqlite3_column_type(stmt_, column)) {
-    case SQLITE_NULL: return std::monostate{};
-    case SQLITE_INTEGER: return integer(column);
-    case SQLITE_FLOAT: return real(column);
-    default: return text(column);
+    case SQLITE_NULL:
+      return std::monostate{};
+    case SQLITE_INTEGER:
+      return integer(column);
+    case SQLITE_FLOAT:
+      return real(column);
+    default:
+      return text(column);
   }
 }
 

@@ -144,9 +144,10 @@ Result<std::int64_t> JobStore::insert_or_reuse_job(const ExpandedJob& job, int m
   is_new = db_.changes() > 0;
   // A job that ended without a result (canceled or failed) runs again when submitted again.
   if (!is_new) {
-    st = db_.exec("UPDATE jobs SET state='QUEUED', failures=0, reason=NULL, progress=0, max_attempts=?, updated_at=?"
-                  " WHERE key=? AND state IN ('CANCELED','EXECUTOR_ERROR','SYSTEM_ERROR')",
-                  {std::int64_t{max_attempts}, t, job.key});
+    st = db_.exec(
+        "UPDATE jobs SET state='QUEUED', failures=0, reason=NULL, progress=0, max_attempts=?, updated_at=?"
+        " WHERE key=? AND state IN ('CANCELED','EXECUTOR_ERROR','SYSTEM_ERROR')",
+        {std::int64_t{max_attempts}, t, job.key});
     if (!st) return st;
     is_new = db_.changes() > 0;
   }
@@ -173,8 +174,9 @@ Result<SubmitOutcome> JobStore::submit(const SubmitRequest& request, const std::
     }
   }
   SqlValue key = request.idempotency_key.empty() ? SqlValue{} : SqlValue{request.idempotency_key};
-  Status s = db_.exec("INSERT INTO campaigns(name, document, created_at, idempotency_key, request_hash) VALUES(?,?,?,?,?)",
-                      {request.name, request.document, now_seconds(), key, request.request_hash});
+  Status s =
+      db_.exec("INSERT INTO campaigns(name, document, created_at, idempotency_key, request_hash) VALUES(?,?,?,?,?)",
+               {request.name, request.document, now_seconds(), key, request.request_hash});
   if (!s) return s;
   out.campaign_id = db_.last_insert_id();
   out.created = true;
@@ -209,10 +211,13 @@ Result<std::optional<Claim>> JobStore::claim_next(const std::string& owner, doub
   c.attempt_number = static_cast<int>(n->integer(0));
   double t = now_seconds();
   Status s = db_.exec("UPDATE jobs SET state='INITIALIZING', updated_at=? WHERE id=?", {t, c.job_id});
-  if (s) s = db_.exec("INSERT INTO attempts(job_id, number, state, started_at) VALUES(?,?,'INITIALIZING',?)",
-                      {c.job_id, std::int64_t{c.attempt_number}, t});
+  if (s)
+    s = db_.exec("INSERT INTO attempts(job_id, number, state, started_at) VALUES(?,?,'INITIALIZING',?)",
+                 {c.job_id, std::int64_t{c.attempt_number}, t});
   if (s) c.attempt_id = db_.last_insert_id();
-  if (s) s = db_.exec("INSERT INTO leases(attempt_id, owner, expires_at) VALUES(?,?,?)", {c.attempt_id, owner, t + lease_seconds});
+  if (s)
+    s = db_.exec("INSERT INTO leases(attempt_id, owner, expires_at) VALUES(?,?,?)",
+                 {c.attempt_id, owner, t + lease_seconds});
   if (s) s = tx.commit();
   if (!s) return s;
   return std::optional<Claim>(c);
@@ -223,11 +228,15 @@ Status JobStore::mark_running(std::int64_t attempt_id, std::int64_t pid, const s
   std::lock_guard lock(mutex_);
   Transaction tx(db_);
   Status s = tx.begin_status();
-  if (s) s = db_.exec("UPDATE attempts SET state='RUNNING', pid=?, pid_start=?, folder=?, mode=? WHERE id=?",
-                      {pid, pid_start, folder, mode, attempt_id});
+  if (s)
+    s = db_.exec("UPDATE attempts SET state='RUNNING', pid=?, pid_start=?, folder=?, mode=? WHERE id=?",
+                 {pid, pid_start, folder, mode, attempt_id});
   // A cancel that arrived while the attempt was initializing keeps its CANCELING state.
-  if (s) s = db_.exec("UPDATE jobs SET state='RUNNING', updated_at=? WHERE id=(SELECT job_id FROM attempts WHERE id=?)"
-                      " AND state='INITIALIZING'", {now_seconds(), attempt_id});
+  if (s)
+    s = db_.exec(
+        "UPDATE jobs SET state='RUNNING', updated_at=? WHERE id=(SELECT job_id FROM attempts WHERE id=?)"
+        " AND state='INITIALIZING'",
+        {now_seconds(), attempt_id});
   if (s) s = tx.commit();
   return s;
 }
@@ -235,10 +244,11 @@ Status JobStore::mark_running(std::int64_t attempt_id, std::int64_t pid, const s
 Status JobStore::update_progress(std::int64_t job_id, const Progress& p) {
   std::lock_guard lock(mutex_);
   SqlValue step = p.step ? SqlValue{*p.step} : SqlValue{};
-  return db_.exec("UPDATE jobs SET progress=?, simulated_time=?, end_time=?, step=?, steps_per_second=?,"
-                  " eta_seconds=?, updated_at=? WHERE id=?",
-                  {p.fraction, optional_value(p.simulated_time), optional_value(p.end_time), step,
-                   optional_value(p.steps_per_second), optional_value(p.eta_seconds), now_seconds(), job_id});
+  return db_.exec(
+      "UPDATE jobs SET progress=?, simulated_time=?, end_time=?, step=?, steps_per_second=?,"
+      " eta_seconds=?, updated_at=? WHERE id=?",
+      {p.fraction, optional_value(p.simulated_time), optional_value(p.end_time), step,
+       optional_value(p.steps_per_second), optional_value(p.eta_seconds), now_seconds(), job_id});
 }
 
 Status JobStore::record_checkpoint(std::int64_t attempt_id, const std::string& path) {
@@ -270,8 +280,9 @@ Result<bool> JobStore::record_result(std::int64_t job_id, std::int64_t attempt_i
   bool inserted = db_.changes() > 0;
   if (s) s = db_.exec("UPDATE attempts SET state='SUCCEEDED', ended_at=?, exit_status=0 WHERE id=?", {t, attempt_id});
   if (s) s = db_.exec("DELETE FROM leases WHERE attempt_id=?", {attempt_id});
-  if (s) s = db_.exec("UPDATE jobs SET state='COMPLETE', progress=1, reason=NULL, eta_seconds=0, updated_at=? WHERE id=?",
-                      {t, job_id});
+  if (s)
+    s = db_.exec("UPDATE jobs SET state='COMPLETE', progress=1, reason=NULL, eta_seconds=0, updated_at=? WHERE id=?",
+                 {t, job_id});
   if (s) s = tx.commit();
   if (!s) return s;
   return inserted;
@@ -286,23 +297,26 @@ Status JobStore::end_attempt(std::int64_t job_id, std::int64_t attempt_id, Attem
                               : end == AttemptEnd::kInterrupted ? "INTERRUPTED"
                                                                 : "FAILED";
   double t = now_seconds();
-  if (s) s = db_.exec("UPDATE attempts SET state=?, ended_at=?, exit_status=?, reason=? WHERE id=?",
-                      {std::string(attempt_state), t, std::int64_t{exit_status}, reason, attempt_id});
+  if (s)
+    s = db_.exec("UPDATE attempts SET state=?, ended_at=?, exit_status=?, reason=? WHERE id=?",
+                 {std::string(attempt_state), t, std::int64_t{exit_status}, reason, attempt_id});
   if (s) s = db_.exec("DELETE FROM leases WHERE attempt_id=?", {attempt_id});
   if (s && end == AttemptEnd::kFailed) {
     // Retried while attempts remain; the last failure's reason stays on the job.
-    s = db_.exec("UPDATE jobs SET failures=failures+1, reason=?, updated_at=?,"
-                 " state=CASE WHEN state='CANCELING' THEN 'CANCELED' WHEN failures+1 >= max_attempts"
-                 " THEN 'EXECUTOR_ERROR' ELSE 'QUEUED' END WHERE id=?",
-                 {reason, t, job_id});
+    s = db_.exec(
+        "UPDATE jobs SET failures=failures+1, reason=?, updated_at=?,"
+        " state=CASE WHEN state='CANCELING' THEN 'CANCELED' WHEN failures+1 >= max_attempts"
+        " THEN 'EXECUTOR_ERROR' ELSE 'QUEUED' END WHERE id=?",
+        {reason, t, job_id});
   } else if (s) {
     std::string state = end == AttemptEnd::kCanceled      ? "CANCELED"
                         : end == AttemptEnd::kInterrupted ? "QUEUED"
                         : end == AttemptEnd::kBadInput    ? "EXECUTOR_ERROR"
                                                           : "SYSTEM_ERROR";
-    s = db_.exec("UPDATE jobs SET state=CASE WHEN state='CANCELING' THEN 'CANCELED' ELSE ? END, reason=?,"
-                 " updated_at=? WHERE id=?",
-                 {state, end == AttemptEnd::kInterrupted ? SqlValue{} : SqlValue{reason}, t, job_id});
+    s = db_.exec(
+        "UPDATE jobs SET state=CASE WHEN state='CANCELING' THEN 'CANCELED' ELSE ? END, reason=?,"
+        " updated_at=? WHERE id=?",
+        {state, end == AttemptEnd::kInterrupted ? SqlValue{} : SqlValue{reason}, t, job_id});
   }
   if (s) s = tx.commit();
   return s;
@@ -341,12 +355,19 @@ Result<int> JobStore::requeue_stale(const std::string& owner) {
   const std::string stale = "SELECT attempt_id FROM leases WHERE owner != ? OR expires_at < ?";
   // The daemon's death is not the run's fault: the job goes back to the queue without counting a
   // failure and its next attempt resumes from the lost attempt's newest checkpoint.
-  if (s) s = db_.exec("UPDATE jobs SET state=CASE WHEN state='CANCELING' THEN 'CANCELED' ELSE 'QUEUED' END, updated_at=?"
-                      " WHERE id IN (SELECT job_id FROM attempts WHERE id IN (" + stale + "))",
-                      {t, owner, t});
+  if (s)
+    s = db_.exec(
+        "UPDATE jobs SET state=CASE WHEN state='CANCELING' THEN 'CANCELED' ELSE 'QUEUED' END, updated_at=?"
+        " WHERE id IN (SELECT job_id FROM attempts WHERE id IN (" +
+            stale + "))",
+        {t, owner, t});
   int count = s ? db_.changes() : 0;
-  if (s) s = db_.exec("UPDATE attempts SET state='LOST', ended_at=?, reason='the daemon running it stopped'"
-                      " WHERE id IN (" + stale + ")", {t, owner, t});
+  if (s)
+    s = db_.exec(
+        "UPDATE attempts SET state='LOST', ended_at=?, reason='the daemon running it stopped'"
+        " WHERE id IN (" +
+            stale + ")",
+        {t, owner, t});
   if (s) s = db_.exec("DELETE FROM leases WHERE owner != ? OR expires_at < ?", {owner, t});
   if (s) s = tx.commit();
   if (!s) return s;
@@ -355,7 +376,8 @@ Result<int> JobStore::requeue_stale(const std::string& owner) {
 
 Result<std::vector<std::string>> JobStore::attempt_folders(std::int64_t job_id) {
   std::lock_guard lock(mutex_);
-  Result<Statement> q = db_.prepare("SELECT folder FROM attempts WHERE job_id=? AND folder IS NOT NULL ORDER BY number DESC");
+  Result<Statement> q =
+      db_.prepare("SELECT folder FROM attempts WHERE job_id=? AND folder IS NOT NULL ORDER BY number DESC");
   if (!q) return q.status();
   q->bind(1, job_id);
   std::vector<std::string> out;
@@ -369,9 +391,11 @@ Result<CancelOutcome> JobStore::cancel_job(std::int64_t job_id) {
   Transaction tx(db_);
   Status s = tx.begin_status();
   double t = now_seconds();
-  if (s) s = db_.exec("UPDATE jobs SET updated_at=?, state=CASE state WHEN 'QUEUED' THEN 'CANCELED'"
-                      " WHEN 'INITIALIZING' THEN 'CANCELING' WHEN 'RUNNING' THEN 'CANCELING' ELSE state END WHERE id=?",
-                      {t, job_id});
+  if (s)
+    s = db_.exec(
+        "UPDATE jobs SET updated_at=?, state=CASE state WHEN 'QUEUED' THEN 'CANCELED'"
+        " WHEN 'INITIALIZING' THEN 'CANCELING' WHEN 'RUNNING' THEN 'CANCELING' ELSE state END WHERE id=?",
+        {t, job_id});
   Result<Statement> q = db_.prepare("SELECT state FROM jobs WHERE id=?");
   if (!q) return q.status();
   q->bind(1, job_id);
@@ -390,10 +414,12 @@ Result<std::optional<json>> JobStore::cancel_campaign(std::int64_t campaign_id) 
     std::lock_guard lock(mutex_);
     Transaction tx(db_);
     Status s = tx.begin_status();
-    if (s) s = db_.exec("UPDATE jobs SET updated_at=?, state=CASE state WHEN 'QUEUED' THEN 'CANCELED'"
-                        " WHEN 'INITIALIZING' THEN 'CANCELING' WHEN 'RUNNING' THEN 'CANCELING' ELSE state END"
-                        " WHERE id IN (SELECT job_id FROM campaign_jobs WHERE campaign_id=?)",
-                        {now_seconds(), campaign_id});
+    if (s)
+      s = db_.exec(
+          "UPDATE jobs SET updated_at=?, state=CASE state WHEN 'QUEUED' THEN 'CANCELED'"
+          " WHEN 'INITIALIZING' THEN 'CANCELING' WHEN 'RUNNING' THEN 'CANCELING' ELSE state END"
+          " WHERE id IN (SELECT job_id FROM campaign_jobs WHERE campaign_id=?)",
+          {now_seconds(), campaign_id});
     if (s) s = tx.commit();
     if (!s) return s;
   }

@@ -8,11 +8,10 @@
 
 #include <memory>
 #include <mutex>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 #include "campaign_expansion.h"
 #include "job_state.h"
@@ -32,19 +31,19 @@ struct SubmitRequest {
 
 struct SubmitOutcome {
   std::int64_t campaign_id = 0;
-  bool created = false;    // false: an Idempotency-Key replay of an earlier submission
-  bool conflict = false;   // the Idempotency-Key was used before with a different body
-  int jobs_new = 0;        // jobs created or requeued (after a cancel or failure)
-  int jobs_reused = 0;     // jobs that already existed (queued, running or complete)
+  bool created = false;   // false: an Idempotency-Key replay of an earlier submission
+  bool conflict = false;  // the Idempotency-Key was used before with a different body
+  int jobs_new = 0;       // jobs created or requeued (after a cancel or failure)
+  int jobs_reused = 0;    // jobs that already existed (queued, running or complete)
 };
 
 // A job claimed by the executor: its first or next attempt has been created with a lease.
 struct Claim {
   std::int64_t job_id = 0;
   std::string key;
-  std::string scene;          // canonical scene JSON
+  std::string scene;  // canonical scene JSON
   std::int64_t attempt_id = 0;
-  int attempt_number = 0;     // 1, 2, ...
+  int attempt_number = 0;  // 1, 2, ...
 };
 
 struct Progress {

@@ -1,6 +1,5 @@
 // `pdsfem status [ID]`: every campaign with a progress bar, or one campaign's jobs with theirs.
 #include <CLI/CLI.hpp>
-
 #include <cstdio>
 
 #include "client_defaults.h"
@@ -36,7 +35,8 @@ int show_campaign(ApiClient& client, long long id) {
   std::printf("%s\n", campaign_line(c->body).c_str());
   long long after = 0;
   while (true) {
-    Result<Reply> jobs = client.get("/api/v1/jobs?limit=1000&campaign=" + std::to_string(id) + "&after=" + std::to_string(after));
+    Result<Reply> jobs =
+        client.get("/api/v1/jobs?limit=1000&campaign=" + std::to_string(id) + "&after=" + std::to_string(after));
     if (!jobs || jobs->status != 200) return report_failure(jobs);
     for (const nlohmann::json& job : jobs->body["jobs"]) print_job(job);
     if (!jobs->body["next_after"].is_number()) return 0;

@@ -17,9 +17,12 @@ constexpr const char* kJobColumns =
     " j.eta_seconds, j.failures, j.max_attempts, j.reason, j.created_at, j.updated_at";
 
 json job_from_row(const Statement& q) {
-  json progress = {{"fraction", q.real(4)},       {"simulated_time", optional_number(q, 5)},
-                   {"end_time", optional_number(q, 6)}, {"step", q.is_null(7) ? json(nullptr) : json(q.integer(7))},
-                   {"steps_per_second", optional_number(q, 8)}, {"eta_seconds", optional_number(q, 9)}};
+  json progress = {{"fraction", q.real(4)},
+                   {"simulated_time", optional_number(q, 5)},
+                   {"end_time", optional_number(q, 6)},
+                   {"step", q.is_null(7) ? json(nullptr) : json(q.integer(7))},
+                   {"steps_per_second", optional_number(q, 8)},
+                   {"eta_seconds", optional_number(q, 9)}};
   return {{"id", q.integer(0)},
           {"key", q.text(1)},
           {"state", q.text(2)},
@@ -58,9 +61,12 @@ Result<json> JobStore::campaign_locked(std::int64_t id) {
     progress += is_terminal_state(state) ? static_cast<double>(n) : q->real(2);
   }
   if (!q->status()) return q->status();
-  return json{{"id", c->integer(0)},   {"name", c->text(1)},
-              {"created_at", c->real(2)}, {"jobs", total},
-              {"counts", counts},        {"progress", total ? progress / static_cast<double>(total) : 1.0},
+  return json{{"id", c->integer(0)},
+              {"name", c->text(1)},
+              {"created_at", c->real(2)},
+              {"jobs", total},
+              {"counts", counts},
+              {"progress", total ? progress / static_cast<double>(total) : 1.0},
               {"finished", finished == total}};
 }
 
@@ -93,9 +99,9 @@ Result<std::optional<json>> JobStore::campaign(std::int64_t id) {
 
 Result<json> JobStore::list_jobs(const Filter& filter, std::int64_t after_id, int limit) {
   std::lock_guard lock(mutex_);
-  Result<Statement> q = db_.prepare(std::string("SELECT ") + kJobColumns +
-                                    " FROM jobs j LEFT JOIN results r ON r.job_id=j.id WHERE (" + filter.where +
-                                    ") AND j.id > ? ORDER BY j.id LIMIT ?");
+  Result<Statement> q =
+      db_.prepare(std::string("SELECT ") + kJobColumns + " FROM jobs j LEFT JOIN results r ON r.job_id=j.id WHERE (" +
+                  filter.where + ") AND j.id > ? ORDER BY j.id LIMIT ?");
   if (!q) return q.status();
   q->bind_all(filter.values);
   int n = static_cast<int>(filter.values.size());
@@ -110,7 +116,8 @@ Result<json> JobStore::list_jobs(const Filter& filter, std::int64_t after_id, in
 
 Result<std::optional<json>> JobStore::job(std::int64_t id) {
   std::lock_guard lock(mutex_);
-  Result<Statement> q = db_.prepare(std::string("SELECT ") + kJobColumns + ", j.scene, r.json FROM jobs j"
+  Result<Statement> q = db_.prepare(std::string("SELECT ") + kJobColumns +
+                                    ", j.scene, r.json FROM jobs j"
                                     " LEFT JOIN results r ON r.job_id=j.id WHERE j.id=?");
   if (!q) return q.status();
   q->bind(1, id);
@@ -125,8 +132,10 @@ Result<std::optional<json>> JobStore::job(std::int64_t id) {
   a->bind(1, id);
   json attempts = json::array();
   while (a->step()) {
-    attempts.push_back({{"number", a->integer(0)}, {"state", a->text(1)},
-                        {"mode", a->is_null(2) ? json(nullptr) : json(a->text(2))}, {"started_at", a->real(3)},
+    attempts.push_back({{"number", a->integer(0)},
+                        {"state", a->text(1)},
+                        {"mode", a->is_null(2) ? json(nullptr) : json(a->text(2))},
+                        {"started_at", a->real(3)},
                         {"ended_at", optional_number(*a, 4)},
                         {"exit_status", a->is_null(5) ? json(nullptr) : json(a->integer(5))},
                         {"reason", a->is_null(6) ? json(nullptr) : json(a->text(6))},
@@ -145,11 +154,13 @@ Result<std::optional<json>> JobStore::job(std::int64_t id) {
 Result<std::optional<std::string>> JobStore::artifact_folder(std::int64_t job_id) {
   std::lock_guard lock(mutex_);
   Result<Statement> q = db_.prepare(
-      "SELECT a.folder FROM attempts a LEFT JOIN results r ON r.attempt_id=a.id WHERE a.job_id=? AND a.folder IS NOT NULL"
+      "SELECT a.folder FROM attempts a LEFT JOIN results r ON r.attempt_id=a.id WHERE a.job_id=? AND a.folder IS NOT "
+      "NULL"
       " ORDER BY (r.job_id IS NOT NULL) DESC, a.number DESC LIMIT 1");
   if (!q) return q.status();
   q->bind(1, job_id);
-  if (!q->step()) return q->status().is_ok() ? Result<std::optional<std::string>>(std::optional<std::string>{}) : q->status();
+  if (!q->step())
+    return q->status().is_ok() ? Result<std::optional<std::string>>(std::optional<std::string>{}) : q->status();
   return std::optional<std::string>(q->text(0));
 }
 
@@ -157,8 +168,8 @@ Result<std::vector<json>> JobStore::results(const Filter& filter, int limit) {
   std::lock_guard lock(mutex_);
   Result<Statement> q = db_.prepare(
       "SELECT j.id, j.key, j.parameters, j.impactor_diameter, j.impactor_edge_distance, j.impactor_velocity,"
-      " j.mesh_fine_spacing, r.json FROM jobs j JOIN results r ON r.job_id=j.id WHERE (" + filter.where +
-      ") ORDER BY j.id LIMIT ?");
+      " j.mesh_fine_spacing, r.json FROM jobs j JOIN results r ON r.job_id=j.id WHERE (" +
+      filter.where + ") ORDER BY j.id LIMIT ?");
   if (!q) return q.status();
   q->bind_all(filter.values);
   q->bind(static_cast<int>(filter.values.size()) + 1, std::int64_t{limit});
@@ -185,8 +196,9 @@ Result<json> JobStore::state_counts() {
   if (!q) return q.status();
   while (q->step()) counts[q->text(0)] = q->integer(1);
   if (!q->status()) return q->status();
-  Result<Statement> c = db_.prepare("SELECT (SELECT count(*) FROM campaigns), (SELECT count(*) FROM results),"
-                                    " (SELECT count(*) FROM attempts)");
+  Result<Statement> c = db_.prepare(
+      "SELECT (SELECT count(*) FROM campaigns), (SELECT count(*) FROM results),"
+      " (SELECT count(*) FROM attempts)");
   if (!c) return c.status();
   c->step();
   return json{{"jobs", counts}, {"campaigns", c->integer(0)}, {"results", c->integer(1)}, {"attempts", c->integer(2)}};

@@ -1,8 +1,8 @@
 // `pdsfem submit CAMPAIGN.json [--wait]`: sends a campaign to the daemon and, with --wait, shows
 // its progress until every job has finished. Exit status 0 when all jobs completed.
-#include <CLI/CLI.hpp>
 #include <unistd.h>
 
+#include <CLI/CLI.hpp>
 #include <chrono>
 #include <cstdio>
 #include <fstream>
@@ -63,9 +63,9 @@ int submit_command(int argc, char** argv) {
   if (!r || (r->status != 200 && r->status != 201)) return report_failure(r);
   const nlohmann::json& c = r->body["campaign"];
   long long id = c.value("id", 0LL);
-  std::printf("campaign %lld '%s': %lld jobs (%d new, %d already known)%s\n", id, c.value("name", std::string()).c_str(),
-              c.value("jobs", 0LL), r->body.value("jobs_new", 0), r->body.value("jobs_reused", 0),
-              r->body.value("replayed", false) ? " [replayed]" : "");
+  std::printf("campaign %lld '%s': %lld jobs (%d new, %d already known)%s\n", id,
+              c.value("name", std::string()).c_str(), c.value("jobs", 0LL), r->body.value("jobs_new", 0),
+              r->body.value("jobs_reused", 0), r->body.value("replayed", false) ? " [replayed]" : "");
   std::fflush(stdout);
   return wait ? wait_for_campaign(*client, id) : 0;
 }

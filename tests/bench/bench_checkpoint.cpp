@@ -79,7 +79,8 @@ void bench(double target, const std::string& dir) {
   const double interval = scene.output.checkpoint_interval;
   std::printf("\n%lld nodes, %lld facets (setup %.1f s, %.4f s/step)\n", nodes, facets, setup, step_seconds);
   std::printf("  file %.1f MB, %.1f bytes/node\n", bytes / 1e6, static_cast<double>(bytes) / nodes);
-  std::printf("  write %.3f s (median of 3: %.3f %.3f %.3f), %.0f MB/s\n", w, write[0], write[1], write[2], bytes / w / 1e6);
+  std::printf("  write %.3f s (median of 3: %.3f %.3f %.3f), %.0f MB/s\n", w, write[0], write[1], write[2],
+              bytes / w / 1e6);
   std::printf("  read+verify %.3f s, %.0f MB/s\n", r, bytes / r / 1e6);
   std::printf("  default interval %.0f s: overhead %.3f%% of run time (= %.0f steps between checkpoints)\n", interval,
               100 * w / (interval + w), interval / step_seconds);
@@ -92,8 +93,10 @@ int main(int argc, char** argv) {
   std::string dir = "bench_checkpoint.tmp";
   std::vector<double> targets;
   for (int i = 1; i < argc; ++i) {
-    if (std::strcmp(argv[i], "--dir") == 0 && i + 1 < argc) dir = argv[++i];
-    else targets.push_back(std::atof(argv[i]));
+    if (std::strcmp(argv[i], "--dir") == 0 && i + 1 < argc)
+      dir = argv[++i];
+    else
+      targets.push_back(std::atof(argv[i]));
   }
   if (targets.empty()) targets = {1e5, 1e6};
   std::printf("machine: %s, %u cores; folder %s\n", pdsfem::bench::cpu_model().c_str(), pdsfem::bench::cores(),

@@ -33,7 +33,8 @@ int main(int argc, char** argv) {
   }
   auto& run = **sim;
   nlohmann::json r = run.result();
-  std::printf("machine: %u hardware threads; run threads %d\n", std::thread::hardware_concurrency(), r["threads"].get<int>());
+  std::printf("machine: %u hardware threads; run threads %d\n", std::thread::hardware_concurrency(),
+              r["threads"].get<int>());
   std::printf("nodes %lld tets %lld facets %lld dt %.3e s\n", r["nodes"].get<long long>(), r["tets"].get<long long>(),
               r["facets"].get<long long>(), r["dt"].get<double>());
   while (run.result()["broken_facets"].get<long long>() == 0 && run.time() < 30e-9)
@@ -45,7 +46,8 @@ int main(int argc, char** argv) {
   const nlohmann::json after = run.result();
   std::printf("cracking window: t = %.2f..%.2f ns, %d steps, broken %lld -> %lld, %.2f s (%.2f ms/step)\n",
               before["simulated_time"].get<double>() * 1e9, after["simulated_time"].get<double>() * 1e9, steps,
-              before["broken_facets"].get<long long>(), after["broken_facets"].get<long long>(), wall, 1e3 * wall / steps);
+              before["broken_facets"].get<long long>(), after["broken_facets"].get<long long>(), wall,
+              1e3 * wall / steps);
   double shares = 0;
   for (const char* stage : {"forces", "integrate", "contact", "fracture", "observe"}) {
     const double sec = after["stage_seconds"][stage].get<double>() - before["stage_seconds"][stage].get<double>();
@@ -53,7 +55,8 @@ int main(int argc, char** argv) {
     std::printf("  %-9s %7.3f s  %5.1f%%\n", stage, sec, 100 * sec / wall);
   }
   const double cf = after["stage_seconds"]["contact"].get<double>() - before["stage_seconds"]["contact"].get<double>() +
-                    after["stage_seconds"]["fracture"].get<double>() - before["stage_seconds"]["fracture"].get<double>();
+                    after["stage_seconds"]["fracture"].get<double>() -
+                    before["stage_seconds"]["fracture"].get<double>();
   std::printf("contact + fracture: %.1f%% of the step (target < 25%%); untimed %.1f%%\n", 100 * cf / wall,
               100 * (wall - shares) / wall);
   return 0;

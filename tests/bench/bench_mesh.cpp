@@ -53,10 +53,11 @@ void bench(double target) {
               median(delaunay), median(renumber), median(total));
   std::printf("  s per million nodes: points %.3f  delaunay+repair %.3f  renumber %.3f  total %.3f\n",
               median(points) / mega, median(delaunay) / mega, median(renumber) / mega, median(total) / mega);
-  std::printf("  quality: min dihedral %.2f deg, max dihedral %.2f deg, min radius ratio %.3f, "
-              "max frequency factor %.3f, dt_ratio %.3f, slivers %lld\n",
-              stats.quality.min_dihedral_deg, stats.quality.max_dihedral_deg, stats.quality.min_radius_ratio,
-              stats.quality.max_frequency_factor, stats.quality.dt_ratio, static_cast<long long>(stats.quality.slivers));
+  std::printf(
+      "  quality: min dihedral %.2f deg, max dihedral %.2f deg, min radius ratio %.3f, "
+      "max frequency factor %.3f, dt_ratio %.3f, slivers %lld\n",
+      stats.quality.min_dihedral_deg, stats.quality.max_dihedral_deg, stats.quality.min_radius_ratio,
+      stats.quality.max_frequency_factor, stats.quality.dt_ratio, static_cast<long long>(stats.quality.slivers));
   std::fflush(stdout);
 }
 

@@ -159,14 +159,16 @@ void schemes_study(const std::string& dir) {
     auto t0 = Clock::now();
     const double measured = bisect_stable_dt(m, t, 0.93 * predicted, 1.05 * predicted);
     const double secs = std::chrono::duration<double>(Clock::now() - t0).count();
-    std::printf("%-12s limit %.4f  dt engine %.4e  predicted %.4e  measured %.4e  measured/predicted %.4f  measured/engine %.4f (%.1f s)\n",
-                t.name, t.stability_limit, engine, predicted, measured, measured / predicted, measured / engine, secs);
+    std::printf(
+        "%-12s limit %.4f  dt engine %.4e  predicted %.4e  measured %.4e  measured/predicted %.4f  measured/engine "
+        "%.4f (%.1f s)\n",
+        t.name, t.stability_limit, engine, predicted, measured, measured / predicted, measured / engine, secs);
     char line[1024];
-    std::snprintf(line, sizeof line, "%s,%d,%d,%.8g,%lld,%zu,%.6g,%.8e,%.8e,%.8e,%.6f,%.8e,%.8e,%.8e,%.6f,%.6f,%.8e,%.2f\n",
-                  t.name, t.order, t.force_evaluations, t.stability_limit, static_cast<long long>(m.nodes),
-                  m.tets.size(), b.stats.quality.min_radius_ratio, ef.omega_max, w_asm, w_asm_half,
-                  ef.omega_max / w_asm, engine, predicted, measured, measured / predicted, measured / engine,
-                  measured / t.force_evaluations, secs);
+    std::snprintf(line, sizeof line,
+                  "%s,%d,%d,%.8g,%lld,%zu,%.6g,%.8e,%.8e,%.8e,%.6f,%.8e,%.8e,%.8e,%.6f,%.6f,%.8e,%.2f\n", t.name,
+                  t.order, t.force_evaluations, t.stability_limit, static_cast<long long>(m.nodes), m.tets.size(),
+                  b.stats.quality.min_radius_ratio, ef.omega_max, w_asm, w_asm_half, ef.omega_max / w_asm, engine,
+                  predicted, measured, measured / predicted, measured / engine, measured / t.force_evaluations, secs);
     csv << line << std::flush;
     for (double factor : {0.99, 1.01, 1.05, 1.2}) {
       std::vector<std::pair<int, double>> trace;
@@ -200,14 +202,17 @@ void jitter_study(const std::string& dir) {
       const double w_asm = integ::assembled_frequency(m, kPowerIterations);
       const double dt_default = 0.9 * lf.stability_limit / ef.omega_max;
       if (jitter == 0.0) lattice_default = dt_default;
-      const double measured = bisect_stable_dt(m, lf, 0.93 * lf.stability_limit / w_asm, 1.05 * lf.stability_limit / w_asm);
-      std::printf("jitter %.2f seed %llu: %lld nodes, min rr %.3f, freq factor %.2f, repaired %lld, omega el/asm %.3f, "
-                  "default/measured %.3f, lattice default/measured %.3f\n",
-                  jitter, static_cast<unsigned long long>(seed), static_cast<long long>(m.nodes), q.min_radius_ratio,
-                  q.max_frequency_factor, static_cast<long long>(b.stats.repaired_nodes), ef.omega_max / w_asm,
-                  dt_default / measured, lattice_default / measured);
+      const double measured =
+          bisect_stable_dt(m, lf, 0.93 * lf.stability_limit / w_asm, 1.05 * lf.stability_limit / w_asm);
+      std::printf(
+          "jitter %.2f seed %llu: %lld nodes, min rr %.3f, freq factor %.2f, repaired %lld, omega el/asm %.3f, "
+          "default/measured %.3f, lattice default/measured %.3f\n",
+          jitter, static_cast<unsigned long long>(seed), static_cast<long long>(m.nodes), q.min_radius_ratio,
+          q.max_frequency_factor, static_cast<long long>(b.stats.repaired_nodes), ef.omega_max / w_asm,
+          dt_default / measured, lattice_default / measured);
       char line[1024];
-      std::snprintf(line, sizeof line, "%.3f,%llu,%lld,%zu,%.6f,%.6f,%.4f,%lld,%.5f,%.5f,%lld,%.8e,%.8e,%.6f,%.8e,%.8e,%.6f,%.6f,\n",
+      std::snprintf(line, sizeof line,
+                    "%.3f,%llu,%lld,%zu,%.6f,%.6f,%.4f,%lld,%.5f,%.5f,%lld,%.8e,%.8e,%.6f,%.8e,%.8e,%.6f,%.6f,\n",
                     jitter, static_cast<unsigned long long>(seed), static_cast<long long>(m.nodes), m.tets.size(),
                     q.min_radius_ratio, q.mean_radius_ratio, q.min_dihedral_deg, static_cast<long long>(q.slivers),
                     q.max_frequency_factor, q.dt_ratio, static_cast<long long>(b.stats.repaired_nodes), ef.omega_max,
@@ -226,7 +231,8 @@ double tet_volume(const pdsfem::Mesh& mesh, const std::array<std::int32_t, 4>& t
     a[k - 1][2] = mesh.z[t[k]] - mesh.z[t[0]];
   }
   return (a[0][0] * (a[1][1] * a[2][2] - a[1][2] * a[2][1]) - a[0][1] * (a[1][0] * a[2][2] - a[1][2] * a[2][0]) +
-          a[0][2] * (a[1][0] * a[2][1] - a[1][1] * a[2][0])) / 6.0;
+          a[0][2] * (a[1][0] * a[2][1] - a[1][1] * a[2][0])) /
+         6.0;
 }
 
 void sliver_study(const std::string& dir) {
@@ -256,8 +262,10 @@ void sliver_study(const std::string& dir) {
     if (tet[i] != node) face[k++] = tet[i];
   auto P = [&](std::int32_t n) { return std::array<double, 3>{b.mesh.x[n], b.mesh.y[n], b.mesh.z[n]}; };
   auto p0 = P(face[0]), p1 = P(face[1]), p2 = P(face[2]), p = P(node);
-  std::array<double, 3> e1{p1[0] - p0[0], p1[1] - p0[1], p1[2] - p0[2]}, e2{p2[0] - p0[0], p2[1] - p0[1], p2[2] - p0[2]};
-  std::array<double, 3> nrm{e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2], e1[0] * e2[1] - e1[1] * e2[0]};
+  std::array<double, 3> e1{p1[0] - p0[0], p1[1] - p0[1], p1[2] - p0[2]},
+      e2{p2[0] - p0[0], p2[1] - p0[1], p2[2] - p0[2]};
+  std::array<double, 3> nrm{e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2],
+                            e1[0] * e2[1] - e1[1] * e2[0]};
   double len = std::sqrt(nrm[0] * nrm[0] + nrm[1] * nrm[1] + nrm[2] * nrm[2]);
   for (auto& c : nrm) c /= len;
   const double h = (p[0] - p0[0]) * nrm[0] + (p[1] - p0[1]) * nrm[1] + (p[2] - p0[2]) * nrm[2];
@@ -280,12 +288,15 @@ void sliver_study(const std::string& dir) {
     auto m = pdsfem::model::build_model(scene, mesh);
     const auto ef = integ::element_frequency(m);
     const double w_asm = integ::assembled_frequency(m, kPowerIterations);
-    const double measured = bisect_stable_dt(m, lf, 0.93 * lf.stability_limit / w_asm, 1.05 * lf.stability_limit / w_asm);
+    const double measured =
+        bisect_stable_dt(m, lf, 0.93 * lf.stability_limit / w_asm, 1.05 * lf.stability_limit / w_asm);
     const double ratio = run(m, lf, dt_default, g_steps);
     const bool refused = q.max_frequency_factor > pdsfem::kMaxFrequencyFactor;
-    std::printf("flatten %.3f: min rr %.4f, freq factor %.2f, omega el %.3e asm %.3e, measured dt %.3e, default %.3e -> E/E0 %.3g%s\n",
-                flatten, q.min_radius_ratio, q.max_frequency_factor, ef.omega_max, w_asm, measured, dt_default, ratio,
-                refused ? " (build_mesh would refuse)" : "");
+    std::printf(
+        "flatten %.3f: min rr %.4f, freq factor %.2f, omega el %.3e asm %.3e, measured dt %.3e, default %.3e -> E/E0 "
+        "%.3g%s\n",
+        flatten, q.min_radius_ratio, q.max_frequency_factor, ef.omega_max, w_asm, measured, dt_default, ratio,
+        refused ? " (build_mesh would refuse)" : "");
     char line[1024];
     std::snprintf(line, sizeof line, "%.4f,%.6f,%.4f,%.5f,%.8e,%.8e,%.8e,%.8e,%.8e,%.6g,%d,%d\n", flatten,
                   q.min_radius_ratio, q.min_dihedral_deg, q.max_frequency_factor, ef.omega_max, w_asm, dt_default,

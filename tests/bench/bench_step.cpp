@@ -78,9 +78,10 @@ void bench(double target) {
   pdsfem::model::Model m = pdsfem::model::build_model(scene, *mesh);
   std::printf("\nmesh: %lld nodes, %zu tets (%.2f tets/node)\n", static_cast<long long>(m.nodes), m.tets.size(),
               static_cast<double>(m.tets.size()) / static_cast<double>(m.nodes));
-  std::printf("%-12s %7s %14s %12s %10s %10s\n", "scheme", "threads", "node-steps/s", "per core", "B/node-st", "BW share");
-  for (pdsfem::Scheme scheme : {pdsfem::Scheme::kLeapfrog, pdsfem::Scheme::kForestRuth, pdsfem::Scheme::kPefrl,
-                                pdsfem::Scheme::kBilateral}) {
+  std::printf("%-12s %7s %14s %12s %10s %10s\n", "scheme", "threads", "node-steps/s", "per core", "B/node-st",
+              "BW share");
+  for (pdsfem::Scheme scheme :
+       {pdsfem::Scheme::kLeapfrog, pdsfem::Scheme::kForestRuth, pdsfem::Scheme::kPefrl, pdsfem::Scheme::kBilateral}) {
     const auto& table = pdsfem::integrate::scheme_table(scheme);
     for (int threads : {1, 2}) {
       omp_set_num_threads(threads);

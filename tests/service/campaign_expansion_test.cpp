@@ -1,10 +1,11 @@
 // Campaign expansion: grids, cases, exclusions, duplicates, the job limit, and errors reported at
 // the campaign field that supplied the bad value.
+#include "campaign_expansion.h"
+
 #include <gtest/gtest.h>
 
 #include <nlohmann/json.hpp>
 
-#include "campaign_expansion.h"
 #include "job_key.h"
 #include "pdsfem/version.h"
 
@@ -72,8 +73,8 @@ TEST(CampaignExpansion, CrossFieldSceneRuleNamesTheGridValueThatBrokeIt) {
 TEST(CampaignExpansion, GridLargerThanTheLimitIsRefusedBeforeExpansion) {
   json values = json::array();
   for (int i = 1; i <= 1000; ++i) values.push_back(i);
-  json doc = campaign(json::array({json{{"grid", {{"impactor.velocity", values}, {"mesh.seed", values},
-                                                    {"glass.density", values}}}}}));
+  json doc = campaign(
+      json::array({json{{"grid", {{"impactor.velocity", values}, {"mesh.seed", values}, {"glass.density", values}}}}}));
   Result<ExpandedCampaign> c = expand_campaign(doc, CampaignLimits{});
   ASSERT_FALSE(c);
   EXPECT_EQ(c.status().field(), "/groups/0");
@@ -88,7 +89,9 @@ TEST(CampaignExpansion, StructuralErrorsCarryTheirPointer) {
   EXPECT_EQ(expand_campaign(json::parse(R"({"name":"x","extra":1,"groups":[{"cases":[{}]}]})")).status().field(),
             "/extra");
   EXPECT_EQ(expand_campaign(json::parse(R"({"name":"x","groups":[{"grid":{"impactor.velocity":[1]},
-      "exclude":[{"impactor.diameter":1}]}]})")).status().field(),
+      "exclude":[{"impactor.diameter":1}]}]})"))
+                .status()
+                .field(),
             "/groups/0/exclude/0/impactor.diameter");
 }
 

@@ -17,11 +17,10 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
 #include <thread>
-
-#include <nlohmann/json.hpp>
 
 namespace {
 
@@ -55,10 +54,14 @@ int main(int argc, char** argv) {
   std::string scene_path, out, resume;
   for (int i = 2; i < argc; ++i) {
     std::string a = argv[i];
-    if (a == "--out" && i + 1 < argc) out = argv[++i];
-    else if (a == "--resume" && i + 1 < argc) resume = argv[++i];
-    else if ((a == "--threads" || a == "--progress") && i + 1 < argc) ++i;
-    else scene_path = a;
+    if (a == "--out" && i + 1 < argc)
+      out = argv[++i];
+    else if (a == "--resume" && i + 1 < argc)
+      resume = argv[++i];
+    else if ((a == "--threads" || a == "--progress") && i + 1 < argc)
+      ++i;
+    else
+      scene_path = a;
   }
   fs::path dir = resume.empty() ? fs::path(out) : fs::path(resume);
   if (!resume.empty()) scene_path = (dir / "scene.json").string();
@@ -97,15 +100,21 @@ int main(int argc, char** argv) {
     }
     std::this_thread::sleep_for(pause);
     if ((step + 1) % 2 == 0) write_checkpoint(dir, step + 1);
-    std::printf("{\"event\":\"progress\",\"fraction\":%g,\"step\":%d,\"simulated_time\":%g,\"end_time\":1e-8,"
-                "\"steps_per_second\":20,\"eta_seconds\":%g}\n",
-                (step + 1) / double(steps), step + 1, (step + 1) * 1e-9, (steps - step - 1) * 0.05);
+    std::printf(
+        "{\"event\":\"progress\",\"fraction\":%g,\"step\":%d,\"simulated_time\":%g,\"end_time\":1e-8,"
+        "\"steps_per_second\":20,\"eta_seconds\":%g}\n",
+        (step + 1) / double(steps), step + 1, (step + 1) * 1e-9, (steps - step - 1) * 0.05);
     std::fflush(stdout);
   }
   double v = scene["impactor"].value("velocity", 0.0);
-  nlohmann::json result = {{"scene", scene},        {"engine_version", "fake"},  {"steps", steps},
-                           {"peak_force", v * 0.01}, {"state_hash", std::to_string(std::hash<std::string>{}(text.str()))},
-                           {"resumed_from", start},  {"morphology", {{"class", "fake"}}}, {"wall_time", 0.5}};
+  nlohmann::json result = {{"scene", scene},
+                           {"engine_version", "fake"},
+                           {"steps", steps},
+                           {"peak_force", v * 0.01},
+                           {"state_hash", std::to_string(std::hash<std::string>{}(text.str()))},
+                           {"resumed_from", start},
+                           {"morphology", {{"class", "fake"}}},
+                           {"wall_time", 0.5}};
   std::ofstream(dir / "result.json") << result.dump(2) << "\n";
   std::printf("{\"event\":\"done\",\"stop_reason\":\"end_time\"}\n");
   return 0;

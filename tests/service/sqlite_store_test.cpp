@@ -1,13 +1,14 @@
 // The store's transitions: deduplicated submissions, idempotency keys, claims with leases, results
 // recorded once, retries up to the attempt limit, cancellation, requeue after a daemon's death,
 // and filters that keep user text out of the SQL.
+#include "sqlite_store.h"
+
 #include <gtest/gtest.h>
 
 #include <filesystem>
 #include <nlohmann/json.hpp>
 
 #include "campaign_expansion.h"
-#include "sqlite_store.h"
 
 namespace pdsfem::service {
 namespace {
@@ -17,8 +18,8 @@ using nlohmann::json;
 class StoreTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = std::filesystem::temp_directory_path() /
-           ("pdsfem-store-" + std::to_string(::getpid()) + "-" + ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    dir_ = std::filesystem::temp_directory_path() / ("pdsfem-store-" + std::to_string(::getpid()) + "-" +
+                                                     ::testing::UnitTest::GetInstance()->current_test_info()->name());
     std::filesystem::remove_all(dir_);
     std::filesystem::create_directories(dir_);
     Result<std::unique_ptr<JobStore>> s = JobStore::open((dir_ / "db.sqlite").string());
@@ -30,9 +31,11 @@ class StoreTest : public ::testing::Test {
   std::vector<ExpandedJob> jobs(std::initializer_list<double> velocities) {
     json v = json::array();
     for (double x : velocities) v.push_back(x);
-    json doc = {{"name", "t"},
-                {"base", json::parse(R"({"plate":{"size":[4e-5,3e-5,2e-5]},"mesh":{"fine_spacing":2e-6,"coarse_spacing":4e-6}})")},
-                {"groups", json::array({json{{"grid", {{"impactor.velocity", v}}}}})}};
+    json doc = {
+        {"name", "t"},
+        {"base",
+         json::parse(R"({"plate":{"size":[4e-5,3e-5,2e-5]},"mesh":{"fine_spacing":2e-6,"coarse_spacing":4e-6}})")},
+        {"groups", json::array({json{{"grid", {{"impactor.velocity", v}}}}})}};
     Result<ExpandedCampaign> c = expand_campaign(doc);
     EXPECT_TRUE(c) << c.status().to_string();
     return c->jobs;
@@ -139,7 +142,8 @@ TEST_F(StoreTest, FiltersSelectByParameterAndResultAndBindUserText) {
   submit(jobs({100, 200, 300}));
   for (int i = 0; i < 3; ++i) {
     std::optional<Claim> c = store_->claim_next("me", 30).value();
-    ASSERT_TRUE(store_->record_result(c->job_id, c->attempt_id, {{"peak_force", 0.5 * (i + 1)}, {"morphology", {{"class", "x"}}}}));
+    ASSERT_TRUE(store_->record_result(c->job_id, c->attempt_id,
+                                      {{"peak_force", 0.5 * (i + 1)}, {"morphology", {{"class", "x"}}}}));
   }
   Result<Filter> f = parse_filter("impactor.velocity>=200,result.peak_force<1.4");
   ASSERT_TRUE(f) << f.status().to_string();

@@ -12,12 +12,12 @@
 namespace pdsfem {
 
 struct MeshQuality {
-  double min_dihedral_deg = 0;    // smallest dihedral angle over all tets
+  double min_dihedral_deg = 0;  // smallest dihedral angle over all tets
   double max_dihedral_deg = 0;
-  double min_radius_ratio = 0;    // 3 r_in / r_circ, 1 for the regular tet
+  double min_radius_ratio = 0;  // 3 r_in / r_circ, 1 for the regular tet
   double mean_radius_ratio = 0;
-  double min_volume = 0;          // m^3
-  std::int64_t slivers = 0;       // tets with radius ratio below kSliverRadiusRatio
+  double min_volume = 0;              // m^3
+  std::int64_t slivers = 0;           // tets with radius ratio below kSliverRadiusRatio
   double min_edge = 0, max_edge = 0;  // m
   // Worst tet's sqrt(sum of face areas^2) / volume (a per-tet frequency estimate, omega ~ c times it)
   // over that of the regular tet with the same mean edge: how much that tet alone cuts the stable
@@ -56,12 +56,12 @@ struct MeshStats {
   MeshQuality quality;
   double seconds_points = 0, seconds_delaunay = 0, seconds_renumber = 0;
   double seconds_quality = 0;
-  double estimated_nodes = 0;             // estimate_node_count of the scene, for comparison
-  int octree_levels = 0;                  // refinement levels below the root grid
+  double estimated_nodes = 0;               // estimate_node_count of the scene, for comparison
+  int octree_levels = 0;                    // refinement levels below the root grid
   std::int64_t flat_hull_tets_removed = 0;  // near-zero-volume tets with a face on the box, removed
-  std::int64_t frozen_nodes = 0;    // nodes at 2:1 level transitions, kept on the lattice (no jitter)
-  std::int64_t repaired_nodes = 0;  // nodes of sliver-like tets moved back to the lattice
-  int repair_rounds = 0;            // rounds of that repair that found bad tets
+  std::int64_t frozen_nodes = 0;            // nodes at 2:1 level transitions, kept on the lattice (no jitter)
+  std::int64_t repaired_nodes = 0;          // nodes of sliver-like tets moved back to the lattice
+  int repair_rounds = 0;                    // rounds of that repair that found bad tets
 };
 
 // Node spacing h(x) of the scene: fine within fine_radius of the impact point, growing by

@@ -5,20 +5,19 @@
 
 #include <array>
 #include <cstdint>
+#include <nlohmann/json_fwd.hpp>
 #include <optional>
 #include <string>
-
-#include <nlohmann/json_fwd.hpp>
 
 #include "pdsfem/status.h"
 
 namespace pdsfem {
 
 struct GlassParams {
-  double young_modulus = 71.9e9;   // Pa
-  double poisson_ratio = 0.23;     // 1
-  double density = 2495.0;         // kg/m^3
-  double fracture_energy = 7.8125; // J/m^2, G_c per unit area of a broken dual boundary
+  double young_modulus = 71.9e9;    // Pa
+  double poisson_ratio = 0.23;      // 1
+  double density = 2495.0;          // kg/m^3
+  double fracture_energy = 7.8125;  // J/m^2, G_c per unit area of a broken dual boundary
 };
 
 struct PlateParams {
@@ -26,11 +25,11 @@ struct PlateParams {
 };
 
 struct ImpactorParams {
-  double diameter = 25e-6;       // m
-  double density = 7874.0;       // kg/m^3 (steel)
-  double velocity = 100.0;       // m/s, into the plate (-y)
-  double edge_distance = 5e-6;   // m, d: impact point to the chipping wall z = Z
-  double restitution = 1.0;      // e_ipt of the sphere-particle momentum exchange (Hertz-matched)
+  double diameter = 25e-6;      // m
+  double density = 7874.0;      // kg/m^3 (steel)
+  double velocity = 100.0;      // m/s, into the plate (-y)
+  double edge_distance = 5e-6;  // m, d: impact point to the chipping wall z = Z
+  double restitution = 1.0;     // e_ipt of the sphere-particle momentum exchange (Hertz-matched)
 };
 
 struct MeshParams {
@@ -63,18 +62,18 @@ enum class Scheme { kLeapfrog, kForestRuth, kPefrl, kBilateral };
 
 struct TimeParams {
   Scheme scheme = Scheme::kLeapfrog;
-  std::optional<double> dt;           // s; empty: safety * stable limit
-  double safety = 0.9;                // fraction of the stable dt used when dt is empty
-  bool allow_unstable_dt = false;     // explicit override to study instability
-  double end_time = 100e-9;           // s
-  double quiet_time = 10e-9;          // s without breaks after separation that ends a run
+  std::optional<double> dt;        // s; empty: safety * stable limit
+  double safety = 0.9;             // fraction of the stable dt used when dt is empty
+  bool allow_unstable_dt = false;  // explicit override to study instability
+  double end_time = 100e-9;        // s
+  double quiet_time = 10e-9;       // s without breaks after separation that ends a run
 };
 
 struct OutputParams {
   double checkpoint_interval = 300.0;  // wall seconds between checkpoints (0: none)
   int keep_checkpoints = 3;
-  double force_window = 1e-9;          // s, moving-average window of the reported contact force
-  double sample_interval = 0.5e-9;     // s of simulated time between observer samples
+  double force_window = 1e-9;       // s, moving-average window of the reported contact force
+  double sample_interval = 0.5e-9;  // s of simulated time between observer samples
   bool pictures = true;
 };
 
@@ -110,9 +109,9 @@ const char* contact_model_name(ContactModel model);
 
 // Derived quantities every layer uses.
 struct ImpactGeometry {
-  double radius;                        // m
-  double mass;                          // kg
-  std::array<double, 3> impact_point;   // m, (X/2, Y, Z - d) on the top face
+  double radius;                       // m
+  double mass;                         // kg
+  std::array<double, 3> impact_point;  // m, (X/2, Y, Z - d) on the top face
 };
 ImpactGeometry impact_geometry(const Scene& scene);
 

@@ -11,9 +11,8 @@
 #include <cstdint>
 #include <functional>
 #include <memory>
-#include <string>
-
 #include <nlohmann/json.hpp>
+#include <string>
 
 #include "pdsfem/mesh.h"
 #include "pdsfem/scene.h"
@@ -22,19 +21,19 @@
 namespace pdsfem {
 
 struct Progress {
-  double fraction = 0;          // simulated time / end time
-  double simulated_time = 0;    // s
-  double end_time = 0;          // s
+  double fraction = 0;        // simulated time / end time
+  double simulated_time = 0;  // s
+  double end_time = 0;        // s
   std::int64_t step = 0;
   double steps_per_second = 0;  // wall-clock rate of the run so far
   double eta_seconds = 0;       // to end_time at that rate (the run may stop earlier when quiet)
   std::int64_t broken_facets = 0;
-  double contact_force = 0;     // N, smoothed
+  double contact_force = 0;  // N, smoothed
 };
 
 struct SimulationOptions {
-  int threads = 0;          // 0: OpenMP's default
-  std::string out_dir;      // where result.json and artifacts go; empty: nowhere
+  int threads = 0;                 // 0: OpenMP's default
+  std::string out_dir;             // where result.json and artifacts go; empty: nowhere
   double progress_interval = 0.5;  // wall seconds between progress callbacks
   std::function<void(const Progress&)> on_progress;
   std::function<void(const nlohmann::json&)> on_event;  // checkpoint written, run done, ...

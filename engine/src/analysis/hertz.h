@@ -7,10 +7,10 @@
 namespace pdsfem::analysis {
 
 struct HertzImpact {
-  double peak_force;     // N
-  double max_approach;   // m, delta_max
-  double contact_time;   // s, 2.9433 delta_max / V0
-  double contact_radius; // m, at delta_max
+  double peak_force;      // N
+  double max_approach;    // m, delta_max
+  double contact_time;    // s, 2.9433 delta_max / V0
+  double contact_radius;  // m, at delta_max
 };
 
 HertzImpact hertz_impact(const Scene& scene);

@@ -13,12 +13,18 @@ namespace pdsfem::cli {
 namespace {
 
 nlohmann::json quality_json(const MeshQuality& q) {
-  return {{"min_dihedral_deg", q.min_dihedral_deg}, {"max_dihedral_deg", q.max_dihedral_deg},
-          {"min_radius_ratio", q.min_radius_ratio}, {"mean_radius_ratio", q.mean_radius_ratio},
-          {"min_volume", q.min_volume},             {"slivers", q.slivers},
-          {"sliver_radius_ratio", kSliverRadiusRatio}, {"min_edge", q.min_edge},
-          {"max_edge", q.max_edge},                 {"max_frequency_factor", q.max_frequency_factor},
-          {"max_frequency_factor_limit", kMaxFrequencyFactor}, {"dt_ratio", q.dt_ratio}};
+  return {{"min_dihedral_deg", q.min_dihedral_deg},
+          {"max_dihedral_deg", q.max_dihedral_deg},
+          {"min_radius_ratio", q.min_radius_ratio},
+          {"mean_radius_ratio", q.mean_radius_ratio},
+          {"min_volume", q.min_volume},
+          {"slivers", q.slivers},
+          {"sliver_radius_ratio", kSliverRadiusRatio},
+          {"min_edge", q.min_edge},
+          {"max_edge", q.max_edge},
+          {"max_frequency_factor", q.max_frequency_factor},
+          {"max_frequency_factor_limit", kMaxFrequencyFactor},
+          {"dt_ratio", q.dt_ratio}};
 }
 
 nlohmann::json stats_json(const Scene& scene, const MeshStats& s) {

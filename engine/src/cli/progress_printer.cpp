@@ -6,10 +6,14 @@ namespace pdsfem::cli {
 
 void ProgressPrinter::progress(const Progress& p) {
   if (mode_ == ProgressMode::kJson) {
-    nlohmann::json line = {{"event", "progress"},         {"fraction", p.fraction},
-                           {"step", p.step},              {"simulated_time", p.simulated_time},
-                           {"end_time", p.end_time},      {"steps_per_second", p.steps_per_second},
-                           {"eta_seconds", p.eta_seconds}, {"broken_facets", p.broken_facets},
+    nlohmann::json line = {{"event", "progress"},
+                           {"fraction", p.fraction},
+                           {"step", p.step},
+                           {"simulated_time", p.simulated_time},
+                           {"end_time", p.end_time},
+                           {"steps_per_second", p.steps_per_second},
+                           {"eta_seconds", p.eta_seconds},
+                           {"broken_facets", p.broken_facets},
                            {"contact_force", p.contact_force}};
     std::printf("%s\n", line.dump().c_str());
     std::fflush(stdout);

@@ -46,7 +46,9 @@ int run_command(int argc, char** argv) {
   if (resume_dir.empty() && (scene_path.empty() || out_dir.empty()))
     return report(Status::invalid("SCENE", "give SCENE.json and --out DIR, or --resume DIR"));
 
-  ProgressPrinter printer(progress == "json" ? ProgressMode::kJson : progress == "bar" ? ProgressMode::kBar : ProgressMode::kNone);
+  ProgressPrinter printer(progress == "json"  ? ProgressMode::kJson
+                          : progress == "bar" ? ProgressMode::kBar
+                                              : ProgressMode::kNone);
   SimulationOptions options;
   options.threads = threads;
   options.out_dir = resume_dir.empty() ? out_dir : resume_dir;

@@ -42,8 +42,10 @@ int validate_command(int argc, char** argv) {
                  scene.status().message().c_str());
     return scene.status().exit_code();
   }
-  if (expand) std::printf("%s\n", canonical_scene_text(*scene).c_str());
-  else std::printf("%s: valid scene\n", path.c_str());
+  if (expand)
+    std::printf("%s\n", canonical_scene_text(*scene).c_str());
+  else
+    std::printf("%s: valid scene\n", path.c_str());
   return 0;
 }
 

@@ -15,8 +15,10 @@ namespace {
 std::vector<Operation> merge(std::vector<Operation> ops) {
   std::vector<Operation> out;
   for (const Operation& op : ops) {
-    if (!out.empty() && out.back().drift == op.drift) out.back().coefficient += op.coefficient;
-    else out.push_back(op);
+    if (!out.empty() && out.back().drift == op.drift)
+      out.back().coefficient += op.coefficient;
+    else
+      out.push_back(op);
   }
   return out;
 }
@@ -25,8 +27,10 @@ int count_force_evaluations(const std::vector<Operation>& ops) {
   int count = 0;
   bool valid = true;  // the forces of the step's start are cached
   for (const Operation& op : ops) {
-    if (op.drift) valid = false;
-    else if (!valid) ++count, valid = true;
+    if (op.drift)
+      valid = false;
+    else if (!valid)
+      ++count, valid = true;
   }
   return count;
 }
@@ -53,14 +57,25 @@ std::vector<SchemeTable> build_tables() {
   tables.push_back(make(Scheme::kLeapfrog, "leapfrog", 2, {{false, 0.5}, {true, 1.0}, {false, 0.5}}));
   // Forest-Ruth in kick-first form so that a step ends with a kick after a drift.
   tables.push_back(make(Scheme::kForestRuth, "forest_ruth", 4,
-                        {{false, theta / 2}, {true, theta}, {false, (1 - theta) / 2}, {true, 1 - 2 * theta},
-                         {false, (1 - theta) / 2}, {true, theta}, {false, theta / 2}}));
+                        {{false, theta / 2},
+                         {true, theta},
+                         {false, (1 - theta) / 2},
+                         {true, 1 - 2 * theta},
+                         {false, (1 - theta) / 2},
+                         {true, theta},
+                         {false, theta / 2}}));
   // PEFRL in its kick-first form (drifts and kicks exchanged), which keeps the order and the
   // stability limit and ends each step on a kick.
   tables.push_back(make(Scheme::kPefrl, "pefrl", 4,
-                        {{false, xi}, {true, (1 - 2 * lambda) / 2}, {false, chi}, {true, lambda},
-                         {false, 1 - 2 * (chi + xi)}, {true, lambda}, {false, chi},
-                         {true, (1 - 2 * lambda) / 2}, {false, xi}}));
+                        {{false, xi},
+                         {true, (1 - 2 * lambda) / 2},
+                         {false, chi},
+                         {true, lambda},
+                         {false, 1 - 2 * (chi + xi)},
+                         {true, lambda},
+                         {false, chi},
+                         {true, (1 - 2 * lambda) / 2},
+                         {false, xi}}));
   tables.push_back(make(Scheme::kBilateral, "bilateral", 4, bilateral_ruth()));
   return tables;
 }
@@ -71,8 +86,10 @@ double stability_limit(const std::vector<Operation>& ops) {
   auto trace = [&](double z) {
     double a = 1, b = 0, c = 0, d = 1;  // [x; v] -> [[a b][c d]] [x; v], omega = 1, h = z
     for (const Operation& op : ops) {
-      if (op.drift) a += op.coefficient * z * c, b += op.coefficient * z * d;
-      else c -= op.coefficient * z * a, d -= op.coefficient * z * b;
+      if (op.drift)
+        a += op.coefficient * z * c, b += op.coefficient * z * d;
+      else
+        c -= op.coefficient * z * a, d -= op.coefficient * z * b;
     }
     return a + d;
   };

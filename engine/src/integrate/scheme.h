@@ -13,7 +13,7 @@
 namespace pdsfem::integrate {
 
 struct Operation {
-  bool drift;        // true: D(c), false: K(c)
+  bool drift;  // true: D(c), false: K(c)
   double coefficient;
 };
 
@@ -22,8 +22,8 @@ struct SchemeTable {
   const char* name;
   int order;
   std::vector<Operation> operations;
-  int force_evaluations;  // per step, with the last force of a step reused by the next
-  double stability_limit; // largest omega * h for which the scheme is stable
+  int force_evaluations;   // per step, with the last force of a step reused by the next
+  double stability_limit;  // largest omega * h for which the scheme is stable
 };
 
 const SchemeTable& scheme_table(Scheme scheme);

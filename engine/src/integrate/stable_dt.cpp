@@ -55,7 +55,8 @@ ElementFrequency element_frequency(const model::Model& m) {
   for (std::int64_t t = 0; t < n; ++t) bound[t] = (d * bbt(m.grad[t])).trace();
   std::vector<std::int64_t> order(n);
   std::iota(order.begin(), order.end(), 0);
-  std::sort(order.begin(), order.end(), [&](auto a, auto b) { return bound[a] != bound[b] ? bound[a] > bound[b] : a < b; });
+  std::sort(order.begin(), order.end(),
+            [&](auto a, auto b) { return bound[a] != bound[b] ? bound[a] > bound[b] : a < b; });
   ElementFrequency out;
   double best = 0;
   for (std::int64_t t : order) {
@@ -76,8 +77,11 @@ ElementFrequency element_frequency(const model::Model& m) {
   std::nth_element(edges.begin(), edges.begin() + edges.size() / 2, edges.end());
   const double median_edge = edges[edges.size() / 2];
   const double s3 = std::sqrt(3.0);
-  std::array<std::array<double, 3>, 4> reg = {{{0, 0, 0}, {median_edge, 0, 0}, {median_edge / 2, median_edge * s3 / 2, 0},
-                                               {median_edge / 2, median_edge * s3 / 6, median_edge * std::sqrt(2.0 / 3.0)}}};
+  std::array<std::array<double, 3>, 4> reg = {
+      {{0, 0, 0},
+       {median_edge, 0, 0},
+       {median_edge / 2, median_edge * s3 / 2, 0},
+       {median_edge / 2, median_edge * s3 / 6, median_edge * std::sqrt(2.0 / 3.0)}}};
   Mat6 s = d_half * bbt(model::tet_gradient(reg)) * d_half;
   out.omega_regular = std::sqrt(4.0 * Eigen::SelfAdjointEigenSolver<Mat6>(s, Eigen::EigenvaluesOnly).eigenvalues()(5) /
                                 m.material.density);

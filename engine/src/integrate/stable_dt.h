@@ -8,9 +8,9 @@
 namespace pdsfem::integrate {
 
 struct ElementFrequency {
-  double omega_max = 0;       // rad/s, max over tets
-  std::int64_t tet = -1;      // the tet that sets it
-  double omega_regular = 0;   // rad/s of a regular tet with the mesh's median edge, for reference
+  double omega_max = 0;      // rad/s, max over tets
+  std::int64_t tet = -1;     // the tet that sets it
+  double omega_regular = 0;  // rad/s of a regular tet with the mesh's median edge, for reference
 };
 
 ElementFrequency element_frequency(const model::Model& m);

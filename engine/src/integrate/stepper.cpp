@@ -7,8 +7,8 @@ namespace pdsfem::integrate {
 // Below this many dofs a parallel loop costs more than it saves.
 constexpr std::int64_t kParallelDofs = 30000;
 
-void advance(const SchemeTable& scheme, double dt, const model::Model& m, Dofs d,
-             const std::function<void()>& forces, double* seconds) {
+void advance(const SchemeTable& scheme, double dt, const model::Model& m, Dofs d, const std::function<void()>& forces,
+             double* seconds) {
   using Clock = std::chrono::steady_clock;
   const std::int64_t n3 = 3 * m.nodes;
   const double* w = m.inverse_mass_dof.data();

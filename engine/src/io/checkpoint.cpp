@@ -105,18 +105,50 @@ hid_t check_id(hid_t id, const std::string& what) {
   return id;
 }
 
-template <typename T> hid_t file_type();
-template <> hid_t file_type<double>() { return H5T_IEEE_F64LE; }
-template <> hid_t file_type<std::int64_t>() { return H5T_STD_I64LE; }
-template <> hid_t file_type<std::int32_t>() { return H5T_STD_I32LE; }
-template <> hid_t file_type<std::uint32_t>() { return H5T_STD_U32LE; }
-template <> hid_t file_type<std::uint8_t>() { return H5T_STD_U8LE; }
-template <typename T> hid_t memory_type();
-template <> hid_t memory_type<double>() { return H5T_NATIVE_DOUBLE; }
-template <> hid_t memory_type<std::int64_t>() { return H5T_NATIVE_INT64; }
-template <> hid_t memory_type<std::int32_t>() { return H5T_NATIVE_INT32; }
-template <> hid_t memory_type<std::uint32_t>() { return H5T_NATIVE_UINT32; }
-template <> hid_t memory_type<std::uint8_t>() { return H5T_NATIVE_UINT8; }
+template <typename T>
+hid_t file_type();
+template <>
+hid_t file_type<double>() {
+  return H5T_IEEE_F64LE;
+}
+template <>
+hid_t file_type<std::int64_t>() {
+  return H5T_STD_I64LE;
+}
+template <>
+hid_t file_type<std::int32_t>() {
+  return H5T_STD_I32LE;
+}
+template <>
+hid_t file_type<std::uint32_t>() {
+  return H5T_STD_U32LE;
+}
+template <>
+hid_t file_type<std::uint8_t>() {
+  return H5T_STD_U8LE;
+}
+template <typename T>
+hid_t memory_type();
+template <>
+hid_t memory_type<double>() {
+  return H5T_NATIVE_DOUBLE;
+}
+template <>
+hid_t memory_type<std::int64_t>() {
+  return H5T_NATIVE_INT64;
+}
+template <>
+hid_t memory_type<std::int32_t>() {
+  return H5T_NATIVE_INT32;
+}
+template <>
+hid_t memory_type<std::uint32_t>() {
+  return H5T_NATIVE_UINT32;
+}
+template <>
+hid_t memory_type<std::uint8_t>() {
+  return H5T_NATIVE_UINT8;
+}
 
 // ---- writing ---------------------------------------------------------------------------------
 
@@ -127,7 +159,9 @@ void write_attr(hid_t obj, const char* name, const T* values, hsize_t count) {
   check(H5Awrite(attr.get(), memory_type<T>(), values), name);
 }
 template <typename T>
-void write_attr(hid_t obj, const char* name, T value) { write_attr(obj, name, &value, 1); }
+void write_attr(hid_t obj, const char* name, T value) {
+  write_attr(obj, name, &value, 1);
+}
 
 void write_string_attr(hid_t obj, const char* name, const std::string& value) {
   H5Id type(check_id(H5Tcopy(H5T_C_S1), name), H5Tclose);
@@ -182,7 +216,8 @@ void write_state(hid_t file, const sim::State& s) {
   write_dataset(h, "sphere_position", s.sphere.position.data(), 3);
   write_dataset(h, "sphere_velocity", s.sphere.velocity.data(), 3);
   write_vector(h, "force_history", s.force_history);
-  write_dataset(h, "energy_history", reinterpret_cast<const double*>(s.energy_history.data()), s.energy_history.size(), 7);
+  write_dataset(h, "energy_history", reinterpret_cast<const double*>(s.energy_history.data()), s.energy_history.size(),
+                7);
   H5Id e(check_id(H5Dopen2(h, "energy_history", H5P_DEFAULT), "energy_history"), H5Dclose);
   write_string_attr(e.get(), "columns", kEnergyColumns);
   write_attr<std::uint8_t>(h, "forces_valid", s.forces_valid ? 1 : 0);
@@ -340,7 +375,8 @@ template <typename T, std::size_t N>
 std::array<T, N> read_attr_array(hid_t obj, const char* name, const std::string& where) {
   H5Id attr(need(H5Aopen(obj, name, H5P_DEFAULT), "missing attribute " + where + "@" + name), H5Aclose);
   H5Id space(need(H5Aget_space(attr.get()), where + "@" + name), H5Sclose);
-  if (H5Sget_simple_extent_npoints(space.get()) != static_cast<hssize_t>(N)) corrupt("attribute " + where + "@" + name + " has the wrong size");
+  if (H5Sget_simple_extent_npoints(space.get()) != static_cast<hssize_t>(N))
+    corrupt("attribute " + where + "@" + name + " has the wrong size");
   std::array<T, N> values{};
   need(H5Aread(attr.get(), memory_type<T>(), values.data()), "attribute " + where + "@" + name);
   return values;
@@ -359,7 +395,8 @@ std::string read_string_attr(hid_t obj, const char* name, const std::string& whe
 
 // Reads dataset `name` of `rows` x `cols` values (rows < 0: any) and verifies its CRC-32.
 template <typename T>
-std::vector<T> read_dataset(hid_t group, const std::string& where, const char* name, std::int64_t rows, hsize_t cols = 0) {
+std::vector<T> read_dataset(hid_t group, const std::string& where, const char* name, std::int64_t rows,
+                            hsize_t cols = 0) {
   const std::string path = where + "/" + name;
   H5Id set(need(H5Dopen2(group, name, H5P_DEFAULT), "missing dataset " + path), H5Dclose);
   H5Id space(need(H5Dget_space(set.get()), path), H5Sclose);
@@ -370,7 +407,8 @@ std::vector<T> read_dataset(hid_t group, const std::string& where, const char* n
   if ((rows >= 0 && dims[0] != static_cast<hsize_t>(rows)) || (cols && dims[1] != cols))
     corrupt("dataset " + path + " has " + std::to_string(dims[0]) + " rows, expected " + std::to_string(rows));
   std::vector<T> out(dims[0] * std::max<hsize_t>(1, cols));
-  if (!out.empty()) need(H5Dread(set.get(), memory_type<T>(), H5S_ALL, H5S_ALL, H5P_DEFAULT, out.data()), "read " + path);
+  if (!out.empty())
+    need(H5Dread(set.get(), memory_type<T>(), H5S_ALL, H5S_ALL, H5P_DEFAULT, out.data()), "read " + path);
   const auto stored = read_attr<std::uint32_t>(set.get(), "crc32", path);
   if (crc32_of(out.data(), out.size() * sizeof(T)) != stored) corrupt("checksum mismatch in dataset " + path);
   return out;
@@ -450,7 +488,8 @@ void read_contents(hid_t file, Checkpoint& checkpoint) {
   {
     H5Id g(need(H5Gopen2(file, "model", H5P_DEFAULT), "missing group /model"), H5Gclose);
     c.grad.tets = read_dataset<std::int64_t>(g.get(), "/model", "patched_tets", -1);
-    std::vector<double> grad = read_dataset<double>(g.get(), "/model", "patched_grad", static_cast<std::int64_t>(c.grad.tets.size()), 10);
+    std::vector<double> grad =
+        read_dataset<double>(g.get(), "/model", "patched_grad", static_cast<std::int64_t>(c.grad.tets.size()), 10);
     c.grad.grad.resize(c.grad.tets.size());
     std::memcpy(c.grad.grad.data(), grad.data(), grad.size() * sizeof(double));
     for (std::int64_t t : c.grad.tets)
@@ -474,7 +513,8 @@ Status verify_trailer(const std::string& path) {
     result = errno_status("cannot stat", path);
   } else if (static_cast<std::uint64_t>(st.st_size) < kTrailerBytes) {
     result = Status::corrupt("file of " + std::to_string(st.st_size) + " bytes is too short for a checkpoint");
-  } else if (::pread(fd, trailer, kTrailerBytes, st.st_size - static_cast<off_t>(kTrailerBytes)) != static_cast<ssize_t>(kTrailerBytes)) {
+  } else if (::pread(fd, trailer, kTrailerBytes, st.st_size - static_cast<off_t>(kTrailerBytes)) !=
+             static_cast<ssize_t>(kTrailerBytes)) {
     result = errno_status("cannot read the trailer of", path);
   } else {
     const std::uint64_t body = static_cast<std::uint64_t>(st.st_size) - kTrailerBytes;
@@ -505,7 +545,8 @@ MeshDigest mesh_digest(const Mesh& mesh, std::int64_t edges) {
   d.nodes = mesh.node_count();
   d.tets = mesh.tet_count();
   d.edges = edges;
-  d.crc32 = {crc32_of(mesh.x.data(), mesh.x.size() * sizeof(double)), crc32_of(mesh.y.data(), mesh.y.size() * sizeof(double)),
+  d.crc32 = {crc32_of(mesh.x.data(), mesh.x.size() * sizeof(double)),
+             crc32_of(mesh.y.data(), mesh.y.size() * sizeof(double)),
              crc32_of(mesh.z.data(), mesh.z.size() * sizeof(double)),
              crc32_of(mesh.tets.data(), mesh.tets.size() * sizeof(mesh.tets[0]))};
   return d;
@@ -515,7 +556,8 @@ GradPatch grad_patch(const model::Model& m, const std::vector<std::uint8_t>& bro
   GradPatch p;
   for (std::size_t e = 0; e < broken.size(); ++e) {
     if (!broken[e]) continue;
-    for (std::int64_t k = m.edge_facet_begin[e]; k < m.edge_facet_begin[e + 1]; ++k) p.tets.push_back(m.edge_facets[k] / 6);
+    for (std::int64_t k = m.edge_facet_begin[e]; k < m.edge_facet_begin[e + 1]; ++k)
+      p.tets.push_back(m.edge_facets[k] / 6);
   }
   std::sort(p.tets.begin(), p.tets.end());
   p.tets.erase(std::unique(p.tets.begin(), p.tets.end()), p.tets.end());
@@ -557,8 +599,10 @@ CheckpointListing list_checkpoints(const std::string& dir) {
   for (const auto& entry : std::filesystem::directory_iterator(dir, ec)) {
     const std::string name = entry.path().filename().string();
     std::smatch m;
-    if (std::regex_match(name, m, done)) out.files.emplace_back(std::stoll(m[1].str()), entry.path().string());
-    else if (std::regex_match(name, partial)) out.partial.push_back(entry.path().string());
+    if (std::regex_match(name, m, done))
+      out.files.emplace_back(std::stoll(m[1].str()), entry.path().string());
+    else if (std::regex_match(name, partial))
+      out.partial.push_back(entry.path().string());
   }
   std::sort(out.files.begin(), out.files.end(), std::greater<>());
   std::sort(out.partial.begin(), out.partial.end());
@@ -568,7 +612,8 @@ CheckpointListing list_checkpoints(const std::string& dir) {
 Status prune_checkpoints(const std::string& dir, int keep) {
   CheckpointListing l = list_checkpoints(dir);
   for (std::size_t i = static_cast<std::size_t>(std::max(keep, 1)); i < l.files.size(); ++i)
-    if (::unlink(l.files[i].second.c_str()) != 0 && errno != ENOENT) return errno_status("cannot remove", l.files[i].second);
+    if (::unlink(l.files[i].second.c_str()) != 0 && errno != ENOENT)
+      return errno_status("cannot remove", l.files[i].second);
   return Status::ok();
 }
 

@@ -33,8 +33,8 @@ MeshDigest mesh_digest(const Mesh& mesh, std::int64_t edges);
 // Gradients of the tets that breaks have changed, copied verbatim: restoring them gives the same
 // model.grad bits as the uninterrupted run, whatever order the breaks happened in.
 struct GradPatch {
-  std::vector<std::int64_t> tets;            // ascending schedule-order tet ids
-  std::vector<model::TetGradient> grad;      // grad of each
+  std::vector<std::int64_t> tets;        // ascending schedule-order tet ids
+  std::vector<model::TetGradient> grad;  // grad of each
 };
 // Every tet around a broken boundary (state.broken != 0).
 GradPatch grad_patch(const model::Model& m, const std::vector<std::uint8_t>& broken);
@@ -73,7 +73,7 @@ Result<Checkpoint> read_checkpoint_file(const std::string& path);
 std::string checkpoint_file_name(std::int64_t step);  // "ckpt-<step>.h5"
 struct CheckpointListing {
   std::vector<std::pair<std::int64_t, std::string>> files;  // (step, path), newest first
-  std::vector<std::string> partial;                          // *.h5.tmp left by an interrupted write
+  std::vector<std::string> partial;                         // *.h5.tmp left by an interrupted write
 };
 CheckpointListing list_checkpoints(const std::string& dir);
 // Removes all but the newest `keep` checkpoints of `dir`.

@@ -9,9 +9,12 @@ namespace pdsfem::io {
 std::string escape_pointer_token(const std::string& token) {
   std::string out;
   for (char c : token) {
-    if (c == '~') out += "~0";
-    else if (c == '/') out += "~1";
-    else out += c;
+    if (c == '~')
+      out += "~0";
+    else if (c == '/')
+      out += "~1";
+    else
+      out += c;
   }
   return out;
 }
@@ -54,17 +57,13 @@ std::string describe_value(const nlohmann::json& value) {
   return text;
 }
 
-JsonReader::JsonReader(const nlohmann::json& doc, std::string pointer)
-    : doc_(doc), pointer_(std::move(pointer)) {
+JsonReader::JsonReader(const nlohmann::json& doc, std::string pointer) : doc_(doc), pointer_(std::move(pointer)) {
   if (!doc_.is_object()) {
-    status_ = Status::invalid(pointer_.empty() ? "/" : pointer_,
-                              "must be a JSON object, got " + describe_value(doc_));
+    status_ = Status::invalid(pointer_.empty() ? "/" : pointer_, "must be a JSON object, got " + describe_value(doc_));
   }
 }
 
-std::string JsonReader::pointer_of(const std::string& key) const {
-  return pointer_ + "/" + escape_pointer_token(key);
-}
+std::string JsonReader::pointer_of(const std::string& key) const { return pointer_ + "/" + escape_pointer_token(key); }
 
 void JsonReader::fail(const std::string& key, const std::string& message) {
   if (status_.is_ok()) status_ = Status::invalid(pointer_of(key), message);
@@ -117,8 +116,8 @@ void JsonReader::integer(const char* key, std::int64_t& out, std::int64_t min, s
     // JSON (and JSON Schema's "integer") does not tell 50 from 50.0 or 5e1: accept an integral
     // float in range, as the schema does.
     double x = v->get<double>();
-    if (!std::isfinite(x) || x != std::floor(x) || x < static_cast<double>(min) ||
-        x > static_cast<double>(max) || x >= 9223372036854775808.0) {
+    if (!std::isfinite(x) || x != std::floor(x) || x < static_cast<double>(min) || x > static_cast<double>(max) ||
+        x >= 9223372036854775808.0) {
       return fail(key, rule + ", got " + describe_value(*v));
     }
     out = static_cast<std::int64_t>(x);
@@ -178,8 +177,7 @@ void JsonReader::object(const char* key, const std::function<void(JsonReader&)>&
   if (!s.is_ok() && status_.is_ok()) status_ = s;
 }
 
-void JsonReader::number_array(const char* key, double* out, int length, double min, double max,
-                              bool min_open) {
+void JsonReader::number_array(const char* key, double* out, int length, double min, double max, bool min_open) {
   const nlohmann::json* v = find(key);
   if (!v) return;
   if (!v->is_array() || static_cast<int>(v->size()) != length) {

@@ -3,9 +3,8 @@
 #include <cmath>
 #include <fstream>
 #include <limits>
-#include <sstream>
-
 #include <nlohmann/json.hpp>
+#include <sstream>
 
 #include "io/json_reader.h"
 #include "pdsfem/mesh.h"
@@ -45,9 +44,12 @@ void read_mesh(io::JsonReader& r, MeshParams& m) {
 
 void read_contact(io::JsonReader& r, ContactParams& c) {
   r.choice("model", "\"paper\", \"frictionless\"", [&](const std::string& s) {
-    if (s == "paper") c.model = ContactModel::kPaper;
-    else if (s == "frictionless") c.model = ContactModel::kFrictionless;
-    else return false;
+    if (s == "paper")
+      c.model = ContactModel::kPaper;
+    else if (s == "frictionless")
+      c.model = ContactModel::kFrictionless;
+    else
+      return false;
     return true;
   });
   r.number("glass_restitution", c.glass_restitution, 0, 1);
@@ -107,21 +109,24 @@ Scene default_scene() { return Scene{}; }
 
 const char* scheme_name(Scheme scheme) {
   switch (scheme) {
-    case Scheme::kLeapfrog: return "leapfrog";
-    case Scheme::kForestRuth: return "forest_ruth";
-    case Scheme::kPefrl: return "pefrl";
-    case Scheme::kBilateral: return "bilateral";
+    case Scheme::kLeapfrog:
+      return "leapfrog";
+    case Scheme::kForestRuth:
+      return "forest_ruth";
+    case Scheme::kPefrl:
+      return "pefrl";
+    case Scheme::kBilateral:
+      return "bilateral";
   }
   return "?";
 }
 
-const char* contact_model_name(ContactModel model) {
-  return model == ContactModel::kPaper ? "paper" : "frictionless";
-}
+const char* contact_model_name(ContactModel model) { return model == ContactModel::kPaper ? "paper" : "frictionless"; }
 
 ImpactGeometry impact_geometry(const Scene& s) {
   double r = 0.5 * s.impactor.diameter;
-  return {r, s.impactor.density * 4.0 / 3.0 * M_PI * r * r * r,
+  return {r,
+          s.impactor.density * 4.0 / 3.0 * M_PI * r * r * r,
           {0.5 * s.plate.size[0], s.plate.size[1], s.plate.size[2] - s.impactor.edge_distance}};
 }
 
@@ -129,8 +134,8 @@ Status validate_scene(const Scene& s) {
   const auto& box = s.plate.size;
   if (!(s.impactor.edge_distance < box[2])) {
     return Status::invalid("/impactor/edge_distance", "impact point must lie on the plate: edge_distance " +
-                                                          fmt(s.impactor.edge_distance) + " must be < plate.size[2] = " +
-                                                          fmt(box[2]));
+                                                          fmt(s.impactor.edge_distance) +
+                                                          " must be < plate.size[2] = " + fmt(box[2]));
   }
   double min_side = std::min({box[0], box[1], box[2]});
   if (!(s.mesh.fine_spacing * 4 <= min_side)) {
@@ -149,9 +154,11 @@ Status validate_scene(const Scene& s) {
   double most = volume / (s.mesh.fine_spacing * s.mesh.fine_spacing * s.mesh.fine_spacing);
   double nodes = most <= s.mesh.max_nodes ? most : fewest > s.mesh.max_nodes ? fewest : estimate_node_count(s);
   if (!(nodes <= s.mesh.max_nodes)) {
-    return Status::invalid("/mesh/fine_spacing", std::string(nodes == fewest ? "the mesh would have at least " : "the mesh would have about ") + fmt(nodes) +
-                                                     " nodes, more than mesh.max_nodes = " + fmt(s.mesh.max_nodes) +
-                                                     "; coarsen the mesh or raise mesh.max_nodes");
+    return Status::invalid(
+        "/mesh/fine_spacing",
+        std::string(nodes == fewest ? "the mesh would have at least " : "the mesh would have about ") + fmt(nodes) +
+            " nodes, more than mesh.max_nodes = " + fmt(s.mesh.max_nodes) +
+            "; coarsen the mesh or raise mesh.max_nodes");
   }
   return Status::ok();
 }
@@ -186,24 +193,44 @@ nlohmann::json scene_to_json(const Scene& s) {
   json dt = s.time.dt ? json(*s.time.dt) : json(nullptr);
   return json{
       {"name", s.name},
-      {"glass", {{"young_modulus", s.glass.young_modulus}, {"poisson_ratio", s.glass.poisson_ratio},
-                 {"density", s.glass.density}, {"fracture_energy", s.glass.fracture_energy}}},
+      {"glass",
+       {{"young_modulus", s.glass.young_modulus},
+        {"poisson_ratio", s.glass.poisson_ratio},
+        {"density", s.glass.density},
+        {"fracture_energy", s.glass.fracture_energy}}},
       {"plate", {{"size", s.plate.size}}},
-      {"impactor", {{"diameter", s.impactor.diameter}, {"density", s.impactor.density},
-                    {"velocity", s.impactor.velocity}, {"edge_distance", s.impactor.edge_distance},
-                    {"restitution", s.impactor.restitution}}},
-      {"mesh", {{"fine_spacing", s.mesh.fine_spacing}, {"coarse_spacing", s.mesh.coarse_spacing},
-                {"fine_radius", s.mesh.fine_radius}, {"grading", s.mesh.grading}, {"seed", s.mesh.seed},
-                {"jitter", s.mesh.jitter}, {"max_nodes", s.mesh.max_nodes}}},
+      {"impactor",
+       {{"diameter", s.impactor.diameter},
+        {"density", s.impactor.density},
+        {"velocity", s.impactor.velocity},
+        {"edge_distance", s.impactor.edge_distance},
+        {"restitution", s.impactor.restitution}}},
+      {"mesh",
+       {{"fine_spacing", s.mesh.fine_spacing},
+        {"coarse_spacing", s.mesh.coarse_spacing},
+        {"fine_radius", s.mesh.fine_radius},
+        {"grading", s.mesh.grading},
+        {"seed", s.mesh.seed},
+        {"jitter", s.mesh.jitter},
+        {"max_nodes", s.mesh.max_nodes}}},
       {"contact", {{"model", contact_model_name(s.contact.model)}, {"glass_restitution", s.contact.glass_restitution}}},
-      {"fracture", {{"enabled", s.fracture.enabled}, {"full_scan_interval", s.fracture.full_scan_interval},
-                    {"nucleation_radius", s.fracture.nucleation_radius ? json(*s.fracture.nucleation_radius) : json(nullptr)}}},
-      {"time", {{"scheme", scheme_name(s.time.scheme)}, {"dt", dt}, {"safety", s.time.safety},
-                {"allow_unstable_dt", s.time.allow_unstable_dt}, {"end_time", s.time.end_time},
-                {"quiet_time", s.time.quiet_time}}},
-      {"output", {{"checkpoint_interval", s.output.checkpoint_interval}, {"keep_checkpoints", s.output.keep_checkpoints},
-                  {"force_window", s.output.force_window}, {"sample_interval", s.output.sample_interval},
-                  {"pictures", s.output.pictures}}},
+      {"fracture",
+       {{"enabled", s.fracture.enabled},
+        {"full_scan_interval", s.fracture.full_scan_interval},
+        {"nucleation_radius", s.fracture.nucleation_radius ? json(*s.fracture.nucleation_radius) : json(nullptr)}}},
+      {"time",
+       {{"scheme", scheme_name(s.time.scheme)},
+        {"dt", dt},
+        {"safety", s.time.safety},
+        {"allow_unstable_dt", s.time.allow_unstable_dt},
+        {"end_time", s.time.end_time},
+        {"quiet_time", s.time.quiet_time}}},
+      {"output",
+       {{"checkpoint_interval", s.output.checkpoint_interval},
+        {"keep_checkpoints", s.output.keep_checkpoints},
+        {"force_window", s.output.force_window},
+        {"sample_interval", s.output.sample_interval},
+        {"pictures", s.output.pictures}}},
   };
 }
 

@@ -58,8 +58,9 @@ std::vector<std::int32_t> nodes_of_bad_cells(const std::vector<Delaunay::Cell_ha
 }
 
 // Moves nodes back to their fallback positions; returns the ones that moved.
-std::vector<std::int32_t> move_back(Delaunay& dt, std::vector<Delaunay::Vertex_handle>& handle, std::vector<double>& xyz,
-                                    const std::vector<double>& fallback, const std::vector<std::int32_t>& nodes) {
+std::vector<std::int32_t> move_back(Delaunay& dt, std::vector<Delaunay::Vertex_handle>& handle,
+                                    std::vector<double>& xyz, const std::vector<double>& fallback,
+                                    const std::vector<std::int32_t>& nodes) {
   std::vector<std::int32_t> moved;
   for (std::int32_t i : nodes) {
     const double* f = &fallback[3 * i];
@@ -123,7 +124,8 @@ Result<Triangulation> delaunay_tets(std::vector<double>& xyz, const SliverRepair
   if (n > static_cast<std::size_t>(INT32_MAX)) return Status::invalid("/mesh", "more than 2^31 nodes");
   std::vector<std::pair<Point, std::int32_t>> input;
   input.reserve(n);
-  for (std::size_t i = 0; i < n; ++i) input.emplace_back(Point(xyz[3 * i], xyz[3 * i + 1], xyz[3 * i + 2]), static_cast<std::int32_t>(i));
+  for (std::size_t i = 0; i < n; ++i)
+    input.emplace_back(Point(xyz[3 * i], xyz[3 * i + 1], xyz[3 * i + 2]), static_cast<std::int32_t>(i));
   Delaunay dt(input.begin(), input.end());
   input = {};
   if (dt.number_of_vertices() != n) return Status::internal("delaunay: duplicate points in the point set");

@@ -21,9 +21,9 @@ struct SliverRepair {
 };
 
 struct Triangulation {
-  std::vector<Tet> tets;     // four indices into the input, positively oriented
-  std::int64_t moved = 0;    // points moved back by the repair
-  int repair_rounds = 0;     // rounds that found bad tets
+  std::vector<Tet> tets;   // four indices into the input, positively oriented
+  std::int64_t moved = 0;  // points moved back by the repair
+  int repair_rounds = 0;   // rounds that found bad tets
 };
 
 // Delaunay triangulation of `xyz` (packed x, y, z; points the repair moves are updated in place).

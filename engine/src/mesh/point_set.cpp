@@ -196,8 +196,10 @@ std::vector<LatticePoint> lattice_points(const Octree& tree, std::int64_t* leave
   for (int level = 0; level <= tree.max_level; ++level) {
     std::vector<Key> next;
     for (Key key : level_cells) {
-      if (tree.is_split(level, key)) append_children(key, next);
-      else emit_leaf(tree, level, key, corners, centres);
+      if (tree.is_split(level, key))
+        append_children(key, next);
+      else
+        emit_leaf(tree, level, key, corners, centres);
     }
     level_cells.swap(next);
   }

@@ -14,8 +14,8 @@ struct PointSet {
   std::vector<double> xyz;          // packed x, y, z per point, m
   std::vector<double> lattice_xyz;  // the same points before jitter (the sliver repair's fallback)
   std::int64_t frozen = 0;          // points of transition leaves, left unjittered
-  int levels = 0;           // octree levels below the root grid
-  std::int64_t leaves = 0;  // leaf cells of the octree
+  int levels = 0;                   // octree levels below the root grid
+  std::int64_t leaves = 0;          // leaf cells of the octree
   std::size_t size() const { return xyz.size() / 3; }
 };
 

@@ -106,11 +106,10 @@ TetShape tet_shape(const std::array<std::array<double, 3>, 4>& p) {
     area_sq += a * a;
   }
   double r_in = 3 * s.volume / area_sum;
-  Vec centre = scaled(
-      {dot(v1, v1) * c23[0] + dot(v2, v2) * c31[0] + dot(v3, v3) * c12[0],
-       dot(v1, v1) * c23[1] + dot(v2, v2) * c31[1] + dot(v3, v3) * c12[1],
-       dot(v1, v1) * c23[2] + dot(v2, v2) * c31[2] + dot(v3, v3) * c12[2]},
-      1 / (2 * det));
+  Vec centre = scaled({dot(v1, v1) * c23[0] + dot(v2, v2) * c31[0] + dot(v3, v3) * c12[0],
+                       dot(v1, v1) * c23[1] + dot(v2, v2) * c31[1] + dot(v3, v3) * c12[1],
+                       dot(v1, v1) * c23[2] + dot(v2, v2) * c31[2] + dot(v3, v3) * c12[2]},
+                      1 / (2 * det));
   s.radius_ratio = 3 * r_in / norm(centre);
   s.frequency = std::sqrt(area_sq) / s.volume;
   s.frequency_factor = s.frequency * s.mean_edge / kRegularFrequencyTimesEdge;

@@ -10,12 +10,12 @@
 namespace pdsfem::mesh_detail {
 
 struct TetShape {
-  double volume = 0;                  // m^3
-  double min_dihedral = 0, max_dihedral = 0;  // radians
-  double radius_ratio = 0;            // 3 r_in / r_circ
+  double volume = 0;                                 // m^3
+  double min_dihedral = 0, max_dihedral = 0;         // radians
+  double radius_ratio = 0;                           // 3 r_in / r_circ
   double min_edge = 0, max_edge = 0, mean_edge = 0;  // m
-  double frequency = 0;               // sqrt(sum of face areas^2) / volume, 1/m (see quality.cpp)
-  double frequency_factor = 0;        // frequency over that of the regular tet of edge mean_edge
+  double frequency = 0;                              // sqrt(sum of face areas^2) / volume, 1/m (see quality.cpp)
+  double frequency_factor = 0;                       // frequency over that of the regular tet of edge mean_edge
 };
 
 TetShape tet_shape(const std::array<std::array<double, 3>, 4>& nodes);

@@ -47,7 +47,9 @@ std::vector<std::int32_t> hilbert_order(const Mesh& mesh) {
   const std::size_t n = mesh.x.size();
   const double side = std::max({mesh.box[0], mesh.box[1], mesh.box[2]});
   const double scale = static_cast<double>((1u << kHilbertBits) - 1) / side;
-  auto q = [&](double v) { return static_cast<std::uint32_t>(std::clamp(v * scale, 0.0, static_cast<double>((1u << kHilbertBits) - 1))); };
+  auto q = [&](double v) {
+    return static_cast<std::uint32_t>(std::clamp(v * scale, 0.0, static_cast<double>((1u << kHilbertBits) - 1)));
+  };
   std::vector<std::pair<std::uint64_t, std::int32_t>> keyed(n);
   for (std::size_t i = 0; i < n; ++i) {
     keyed[i] = {hilbert_index(q(mesh.x[i]), q(mesh.y[i]), q(mesh.z[i]), kHilbertBits), static_cast<std::int32_t>(i)};

@@ -54,8 +54,6 @@ double count_in_box(const Scene& scene, std::array<double, 3> lo, std::array<dou
 
 }  // namespace
 
-double estimate_node_count(const Scene& scene) {
-  return count_in_box(scene, {0, 0, 0}, scene.plate.size, 0);
-}
+double estimate_node_count(const Scene& scene) { return count_in_box(scene, {0, 0, 0}, scene.plate.size, 0); }
 
 }  // namespace pdsfem

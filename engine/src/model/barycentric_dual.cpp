@@ -2,10 +2,10 @@
 // nodes a and b is the two triangles (m_ab, g_abc, g_T) and (m_ab, g_abd, g_T); all four points have
 // equal barycentric weights of a and b, so the facet is planar with normal along grad(N_b - N_a).
 // Identity used by the tests: grad N_a = -(1/V) * sum over b != a of s_ab.
+#include "model/barycentric_dual.h"
+
 #include <algorithm>
 #include <cmath>
-
-#include "model/barycentric_dual.h"
 
 namespace pdsfem::model {
 namespace {
@@ -80,8 +80,8 @@ void build_dual(Model& model) {
   for (std::size_t i = 0; i < keys.size(); ++i) {
     if (i == 0 || keys[i].first != keys[i - 1].first) {
       if (i > 0) model.edge_facet_begin.push_back(static_cast<std::int64_t>(i));
-      model.edges.push_back({static_cast<std::int32_t>(keys[i].first >> 32),
-                             static_cast<std::int32_t>(keys[i].first & 0xffffffffu)});
+      model.edges.push_back(
+          {static_cast<std::int32_t>(keys[i].first >> 32), static_cast<std::int32_t>(keys[i].first & 0xffffffffu)});
       model.edge_area.push_back(0);
     }
     model.edge_facets[i] = keys[i].second;

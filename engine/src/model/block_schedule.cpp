@@ -4,10 +4,10 @@
 // so they run in parallel without atomics, and every node receives its tets' forces in the same
 // order (by level, then by tet) whatever the number of threads. The same split serves a future
 // MPI decomposition: level 0 is interior work, higher levels the boundary.
+#include "model/block_schedule.h"
+
 #include <algorithm>
 #include <numeric>
-
-#include "model/block_schedule.h"
 
 namespace pdsfem::model {
 

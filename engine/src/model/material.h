@@ -8,9 +8,9 @@
 namespace pdsfem::model {
 
 struct Material {
-  double lambda;  // Pa
-  double mu;      // Pa
-  double density; // kg/m^3
+  double lambda;   // Pa
+  double mu;       // Pa
+  double density;  // kg/m^3
 
   double p_wave_speed() const { return std::sqrt((lambda + 2 * mu) / density); }
   double s_wave_speed() const { return std::sqrt(mu / density); }

@@ -23,7 +23,7 @@ namespace pdsfem::model {
 inline constexpr int kTetEdges[6][2] = {{0, 1}, {0, 2}, {0, 3}, {1, 2}, {1, 3}, {2, 3}};
 
 struct TetGradient {
-  double g[9];  // gradients of the shape functions of local nodes 1, 2, 3 (xyz each), 1/m
+  double g[9];    // gradients of the shape functions of local nodes 1, 2, 3 (xyz each), 1/m
   double volume;  // m^3
 };
 

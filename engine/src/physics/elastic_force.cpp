@@ -2,11 +2,12 @@
 // sigma = lambda tr(H) I + mu (H + H^T), and the nodal forces f_a = -V sigma g_a, scattered in the
 // block schedule's order. This is the hot loop of the solver; it reads 96 bytes of tet data and
 // gathers four nodes' displacements per tet.
-#include <cstring>
+#include "physics/elastic_force.h"
 
 #include <omp.h>
 
-#include "physics/elastic_force.h"
+#include <cstring>
+
 #include "physics/ordered_sum.h"
 
 namespace pdsfem::physics {
@@ -16,8 +17,8 @@ struct TetKinematics {
   double h[9];  // displacement gradient, row-major: h[3 i + j] = d u_i / d x_j
 };
 
-inline void displacement_gradient(const model::TetGradient& g, const std::array<std::int32_t, 4>& t,
-                                  const double* u, double h[9]) {
+inline void displacement_gradient(const model::TetGradient& g, const std::array<std::int32_t, 4>& t, const double* u,
+                                  double h[9]) {
   const double* u0 = u + 3 * t[0];
   for (int i = 0; i < 9; ++i) h[i] = 0;
   for (int a = 0; a < 3; ++a) {
@@ -38,7 +39,8 @@ inline void stress_of(const model::Material& mat, const double h[9], double s[9]
   s[8] += mat.lambda * tr;
 }
 
-__attribute__((always_inline)) inline void tet_forces(const model::Model& m, std::int64_t t, const double* u, double* f) {
+__attribute__((always_inline)) inline void tet_forces(const model::Model& m, std::int64_t t, const double* u,
+                                                      double* f) {
   const auto& tet = m.tets[t];
   const auto& g = m.grad[t];
   double h[9], s[9];
@@ -66,7 +68,8 @@ typedef double Lanes __attribute__((vector_size(32)));
 
 __attribute__((always_inline)) inline Lanes lanes(double a, double b, double c, double d) { return Lanes{a, b, c, d}; }
 
-__attribute__((always_inline)) inline void tet_forces_x4(const model::Model& m, std::int64_t t, const double* u, double* f) {
+__attribute__((always_inline)) inline void tet_forces_x4(const model::Model& m, std::int64_t t, const double* u,
+                                                         double* f) {
   const std::array<std::int32_t, 4>* tet = &m.tets[t];
   const model::TetGradient* g = &m.grad[t];
   Lanes h[9];
@@ -79,8 +82,10 @@ __attribute__((always_inline)) inline void tet_forces_x4(const model::Model& m, 
     Lanes du[3];
     for (int i = 0; i < 3; ++i)
       du[i] = lanes(u[3 * tet[0][a + 1] + i], u[3 * tet[1][a + 1] + i], u[3 * tet[2][a + 1] + i],
-                    u[3 * tet[3][a + 1] + i]) - u0[i];
-    for (int j = 0; j < 3; ++j) ga[a][j] = lanes(g[0].g[3 * a + j], g[1].g[3 * a + j], g[2].g[3 * a + j], g[3].g[3 * a + j]);
+                    u[3 * tet[3][a + 1] + i]) -
+              u0[i];
+    for (int j = 0; j < 3; ++j)
+      ga[a][j] = lanes(g[0].g[3 * a + j], g[1].g[3 * a + j], g[2].g[3 * a + j], g[3].g[3 * a + j]);
     for (int i = 0; i < 3; ++i)
       for (int j = 0; j < 3; ++j) h[3 * i + j] += du[i] * ga[a][j];
   }

@@ -252,7 +252,8 @@ CrackFront crack_front(const model::Model& m, const std::vector<std::int64_t>& b
   }
   const std::size_t lag = std::max<std::size_t>(1, static_cast<std::size_t>(std::llround(window / sample_interval)));
   for (std::size_t i = 0; i + lag < front.distance.size(); ++i)
-    front.max_speed = std::max(front.max_speed, (front.distance[i + lag] - front.distance[i]) / (front.time[i + lag] - front.time[i]));
+    front.max_speed = std::max(front.max_speed,
+                               (front.distance[i + lag] - front.distance[i]) / (front.time[i + lag] - front.time[i]));
   return front;
 }
 

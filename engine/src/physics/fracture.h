@@ -36,7 +36,7 @@ struct FractureSettings {
   double fracture_energy = 7.8125;  // G_c, J/m^2 of broken boundary area
   int full_scan_interval = 50;      // steps; 0 or less: never (only the front)
   ContactModel collision_model = ContactModel::kPaper;
-  double restitution = 1.0;         // e_gls
+  double restitution = 1.0;  // e_gls
   // Cracks may start away from existing ones only within this distance (m) of `impact_point`.
   std::array<double, 3> impact_point = {0, 0, 0};
   double nucleation_radius = std::numeric_limits<double>::infinity();
@@ -44,10 +44,10 @@ struct FractureSettings {
 
 struct BreakOutcome {
   std::int64_t breaks = 0;
-  double area = 0;            // m^2 broken this call
-  double surface_energy = 0;  // J, G_c times that area
-  double break_loss = 0;      // J, released strain energy beyond G_c A
-  std::int64_t evaluated = 0; // boundary evaluations (candidates plus re-evaluations)
+  double area = 0;             // m^2 broken this call
+  double surface_energy = 0;   // J, G_c times that area
+  double break_loss = 0;       // J, released strain energy beyond G_c A
+  std::int64_t evaluated = 0;  // boundary evaluations (candidates plus re-evaluations)
   bool full_scan = false;
 };
 
@@ -90,9 +90,9 @@ class Fracture {
 
   model::Model& m_;
   FractureSettings settings_;
-  std::vector<std::int32_t> front_;        // intact boundaries next to broken ones (any order)
-  std::vector<std::uint8_t> in_front_;     // per edge
-  std::vector<BrokenFace> faces_;          // broken boundaries, sorted by edge id
+  std::vector<std::int32_t> front_;                   // intact boundaries next to broken ones (any order)
+  std::vector<std::uint8_t> in_front_;                // per edge
+  std::vector<BrokenFace> faces_;                     // broken boundaries, sorted by edge id
   std::vector<double> scan_released_, scan_opening_;  // full-scan buffers, per edge
 };
 

@@ -3,9 +3,9 @@
 // same bits.
 #include "physics/griffith.h"
 
-#include <cmath>
-
 #include <omp.h>
+
+#include <cmath>
 
 namespace pdsfem::physics {
 namespace {

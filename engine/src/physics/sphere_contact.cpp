@@ -1,7 +1,8 @@
 // Candidate search and momentum exchange. Validity of the candidate list: at a rebuild, take every
 // node whose reference position lies within R + margin + max|u| of the sphere centre; a node outside
 // that set is more than `margin` from the sphere, and it cannot close that gap in the next k steps
-// while (max|v| + |V|) k dt < margin; half the margin is kept for velocities that grow. So the list holds every node that can touch the sphere.
+// while (max|v| + |V|) k dt < margin; half the margin is kept for velocities that grow. So the list holds every node
+// that can touch the sphere.
 #include "physics/sphere_contact.h"
 
 #include <algorithm>
@@ -20,7 +21,8 @@ SphereContact::SphereContact(const model::Model& m, ContactModel kind, double re
   cell_begin_.assign(cell_count + 1, 0);
   for (std::int64_t n = 0; n < m.nodes; ++n) {
     int c[3];
-    for (int i = 0; i < 3; ++i) c[i] = std::clamp(static_cast<int>(m.position[3 * n + i] / cell_size_), 0, cells_[i] - 1);
+    for (int i = 0; i < 3; ++i)
+      c[i] = std::clamp(static_cast<int>(m.position[3 * n + i] / cell_size_), 0, cells_[i] - 1);
     cell_of[n] = (static_cast<std::int64_t>(c[2]) * cells_[1] + c[1]) * cells_[0] + c[0];
     ++cell_begin_[cell_of[n] + 1];
   }
@@ -35,8 +37,8 @@ void SphereContact::rebuild(const double* u, const double* v, const Sphere& s, d
   for (std::int64_t i = 0; i < 3 * m_.nodes; ++i) max_u = std::max(max_u, std::abs(u[i]));
   for (std::int64_t i = 0; i < 3 * m_.nodes; ++i) max_v = std::max(max_v, std::abs(v[i]));
   max_u *= std::sqrt(3.0), max_v *= std::sqrt(3.0);
-  const double speed = max_v + std::sqrt(s.velocity[0] * s.velocity[0] + s.velocity[1] * s.velocity[1] +
-                                         s.velocity[2] * s.velocity[2]);
+  const double speed =
+      max_v + std::sqrt(s.velocity[0] * s.velocity[0] + s.velocity[1] * s.velocity[1] + s.velocity[2] * s.velocity[2]);
   const double margin = std::max(0.05 * s.radius, 0.5 * cell_size_);
   const double reach = s.radius + margin + max_u;
   int lo[3], hi[3];
@@ -60,12 +62,12 @@ void SphereContact::rebuild(const double* u, const double* v, const Sphere& s, d
   steps_left_ = speed > 0 ? std::max<std::int64_t>(1, static_cast<std::int64_t>(0.5 * margin / (speed * dt))) : 1000000;
 }
 
-void SphereContact::exchange(std::int64_t n, const double normal[3], double* v, Sphere& s,
-                             ContactOutcome& out) const {
+void SphereContact::exchange(std::int64_t n, const double normal[3], double* v, Sphere& s, ContactOutcome& out) const {
   const double m = m_.mass[n], big_m = s.mass, e = restitution_;
   double* vn = v + 3 * n;
-  double before = 0.5 * m * (vn[0] * vn[0] + vn[1] * vn[1] + vn[2] * vn[2]) +
-                  0.5 * big_m * (s.velocity[0] * s.velocity[0] + s.velocity[1] * s.velocity[1] + s.velocity[2] * s.velocity[2]);
+  double before =
+      0.5 * m * (vn[0] * vn[0] + vn[1] * vn[1] + vn[2] * vn[2]) +
+      0.5 * big_m * (s.velocity[0] * s.velocity[0] + s.velocity[1] * s.velocity[1] + s.velocity[2] * s.velocity[2]);
   // The exchange acts on the free components of the relative velocity (all of it for the study's
   // model, its normal part for the frictionless one). A fixed component takes no part.
   double rel[3];
@@ -83,8 +85,9 @@ void SphereContact::exchange(std::int64_t n, const double normal[3], double* v, 
     vn[i] += dv;
     s.velocity[i] += dV;
   }
-  double after = 0.5 * m * (vn[0] * vn[0] + vn[1] * vn[1] + vn[2] * vn[2]) +
-                 0.5 * big_m * (s.velocity[0] * s.velocity[0] + s.velocity[1] * s.velocity[1] + s.velocity[2] * s.velocity[2]);
+  double after =
+      0.5 * m * (vn[0] * vn[0] + vn[1] * vn[1] + vn[2] * vn[2]) +
+      0.5 * big_m * (s.velocity[0] * s.velocity[0] + s.velocity[1] * s.velocity[1] + s.velocity[2] * s.velocity[2]);
   out.energy_loss += before - after;
   ++out.contacts;
 }
@@ -100,8 +103,8 @@ ContactOutcome SphereContact::apply(const double* u, double* v, Sphere& s, doubl
     double len = std::sqrt(d2);
     double normal[3] = {d[0] / len, d[1] / len, d[2] / len};
     const double* vn = v + 3 * n;
-    double approach = (vn[0] - s.velocity[0]) * normal[0] + (vn[1] - s.velocity[1]) * normal[1] +
-                      (vn[2] - s.velocity[2]) * normal[2];
+    double approach =
+        (vn[0] - s.velocity[0]) * normal[0] + (vn[1] - s.velocity[1]) * normal[1] + (vn[2] - s.velocity[2]) * normal[2];
     if (approach < 0) exchange(n, normal, v, s, out);
   }
   return out;

@@ -18,8 +18,8 @@ struct Sphere {
 };
 
 struct ContactOutcome {
-  int contacts = 0;          // exchanges this call
-  double energy_loss = 0;    // J, kinetic energy removed by the exchanges (>= 0 up to round-off)
+  int contacts = 0;        // exchanges this call
+  double energy_loss = 0;  // J, kinetic energy removed by the exchanges (>= 0 up to round-off)
 };
 
 class SphereContact {

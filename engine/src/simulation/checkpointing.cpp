@@ -44,7 +44,8 @@ Status check_same_run(Simulation::Impl& s, const io::CheckpointMeta& c, const st
     return Status(ErrorCode::kUnsupported, path + ": the mesh rebuilt from its scene differs from the checkpoint's (" +
                                                std::to_string(s.mesh.node_count()) + " nodes now, " +
                                                std::to_string(c.mesh.nodes) + " then, or different coordinates)");
-  if (s.dt != c.dt) return Status(ErrorCode::kUnsupported, path + ": the rederived time step differs from the checkpoint's");
+  if (s.dt != c.dt)
+    return Status(ErrorCode::kUnsupported, path + ": the rederived time step differs from the checkpoint's");
   return Status::ok();
 }
 

@@ -22,7 +22,9 @@ class Fnv64 {
     for (std::size_t i = 0; i < bytes; ++i) hash_ = (hash_ ^ p[i]) * 0x100000001b3ull;
   }
   template <typename T>
-  void add_vector(const std::vector<T>& v) { add(v.data(), v.size() * sizeof(T)); }
+  void add_vector(const std::vector<T>& v) {
+    add(v.data(), v.size() * sizeof(T));
+  }
   std::uint64_t value() const { return hash_; }
 
  private:
@@ -59,8 +61,7 @@ std::string Simulation::state_hash() const {
 }
 
 std::vector<double> smoothed_force(const Simulation::Impl& s) {
-  return smooth(s.state.force_history,
-                static_cast<std::size_t>(std::llround(s.scene.output.force_window / s.dt)));
+  return smooth(s.state.force_history, static_cast<std::size_t>(std::llround(s.scene.output.force_window / s.dt)));
 }
 
 nlohmann::json Simulation::result() const {
@@ -75,7 +76,8 @@ nlohmann::json Simulation::result() const {
   const double total = e.kinetic_glass + e.kinetic_sphere + e.strain + e.fracture + e.contact_loss + s.state.break_loss;
   const physics::CrackFront front = physics::crack_front(s.model, s.state.break_step, s.state.break_edge, s.dt,
                                                          s.impact.impact_point, kCrackFrontSample, kCrackFrontWindow);
-  const double contact_time = s.state.first_contact_time < 0 ? 0 : s.state.last_contact_time - s.state.first_contact_time + s.dt;
+  const double contact_time =
+      s.state.first_contact_time < 0 ? 0 : s.state.last_contact_time - s.state.first_contact_time + s.dt;
   const double node_steps = static_cast<double>(s.model.nodes) * static_cast<double>(s.state.step);
   json quality = {{"min_dihedral_deg", s.mesh_stats.quality.min_dihedral_deg},
                   {"min_radius_ratio", s.mesh_stats.quality.min_radius_ratio},
@@ -109,21 +111,35 @@ nlohmann::json Simulation::result() const {
                          analysis::analyse_morphology(s.model, s.state.broken, analysis::impact_frame(s.scene)))},
       {"crack_front",
        {{"max_distance", front.distance.empty() ? 0.0 : front.distance.back()},
-        {"max_speed", front.max_speed}, {"speed_window", front.window}, {"sample_interval", kCrackFrontSample},
-        {"time", front.time}, {"distance", front.distance}}},
+        {"max_speed", front.max_speed},
+        {"speed_window", front.window},
+        {"sample_interval", kCrackFrontSample},
+        {"time", front.time},
+        {"distance", front.distance}}},
       {"energy",
-       {{"initial", s.state.initial_energy}, {"kinetic", e.kinetic_glass + e.kinetic_sphere},
-        {"kinetic_glass", e.kinetic_glass}, {"kinetic_sphere", e.kinetic_sphere}, {"strain", e.strain},
-        {"fracture", e.fracture}, {"contact_loss", e.contact_loss}, {"break_loss", s.state.break_loss}, {"total", total},
-        {"relative_error", s.state.initial_energy > 0 ? std::abs(total - s.state.initial_energy) / s.state.initial_energy : 0}}},
+       {{"initial", s.state.initial_energy},
+        {"kinetic", e.kinetic_glass + e.kinetic_sphere},
+        {"kinetic_glass", e.kinetic_glass},
+        {"kinetic_sphere", e.kinetic_sphere},
+        {"strain", e.strain},
+        {"fracture", e.fracture},
+        {"contact_loss", e.contact_loss},
+        {"break_loss", s.state.break_loss},
+        {"total", total},
+        {"relative_error",
+         s.state.initial_energy > 0 ? std::abs(total - s.state.initial_energy) / s.state.initial_energy : 0}}},
       {"wall_time", s.setup_seconds + s.run_seconds},
       {"setup_time", s.setup_seconds},
       {"threads", s.threads},
       {"node_steps_per_second", s.run_seconds > 0 ? node_steps / s.run_seconds : 0},
       {"stage_seconds",
        {{"mesh", s.mesh_stats.seconds_points + s.mesh_stats.seconds_delaunay + s.mesh_stats.seconds_renumber},
-        {"forces", s.seconds.forces}, {"integrate", s.seconds.integrate}, {"contact", s.seconds.contact},
-        {"fracture", s.seconds.fracture}, {"observe", s.seconds.observe}, {"output", s.seconds.output}}},
+        {"forces", s.seconds.forces},
+        {"integrate", s.seconds.integrate},
+        {"contact", s.seconds.contact},
+        {"fracture", s.seconds.fracture},
+        {"observe", s.seconds.observe},
+        {"output", s.seconds.output}}},
       {"state_hash", state_hash()},
   };
 }

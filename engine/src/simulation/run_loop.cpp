@@ -40,7 +40,8 @@ Status write_histories(const Simulation::Impl& s, const std::string& dir) {
   const double t0 = std::max(0.0, s.state.first_contact_time - s.dt);
   for (std::size_t i = 0; i < s.state.force_history.size(); ++i) {
     double t = static_cast<double>(i + 1) * s.dt;
-    force << t << ',' << s.state.force_history[i] << ',' << smooth[i] << ',' << analysis::hertz_force(hertz, t - t0) << '\n';
+    force << t << ',' << s.state.force_history[i] << ',' << smooth[i] << ',' << analysis::hertz_force(hertz, t - t0)
+          << '\n';
   }
   Status st = io::write_file_atomically(dir + "/force.csv", force.str());
   if (!st) return st;
@@ -77,7 +78,8 @@ Status Simulation::run() {
       if (!st) return st;
       last_checkpoint = Clock::now();
     }
-    if (s.options.on_progress && std::chrono::duration<double>(now - last_report).count() >= s.options.progress_interval) {
+    if (s.options.on_progress &&
+        std::chrono::duration<double>(now - last_report).count() >= s.options.progress_interval) {
       s.options.on_progress(progress_of(s, std::chrono::duration<double>(now - start).count()));
       last_report = now;
     }

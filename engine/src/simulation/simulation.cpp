@@ -17,9 +17,7 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-double seconds_since(Clock::time_point t0) {
-  return std::chrono::duration<double>(Clock::now() - t0).count();
-}
+double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
 // Chooses dt: the scene's, if it respects the scheme's limit (or the override allows it), or
 // safety times the limit.
@@ -69,13 +67,14 @@ Result<std::unique_ptr<Simulation>> Simulation::create(const Scene& scene, const
   impl->impact = impact_geometry(scene);
   Status dt = choose_dt(*impl);
   if (!dt) return dt;
-  impl->contact = std::make_unique<physics::SphereContact>(impl->model, scene.contact.model, scene.impactor.restitution);
+  impl->contact =
+      std::make_unique<physics::SphereContact>(impl->model, scene.contact.model, scene.impactor.restitution);
   if (scene.fracture.enabled)
     impl->fracture = std::make_unique<physics::Fracture>(
-        impl->model, physics::FractureSettings{scene.glass.fracture_energy, scene.fracture.full_scan_interval,
-                                               scene.contact.model, scene.contact.glass_restitution,
-                                               impl->impact.impact_point,
-                                               scene.fracture.nucleation_radius.value_or(scene.mesh.fine_radius)});
+        impl->model,
+        physics::FractureSettings{scene.glass.fracture_energy, scene.fracture.full_scan_interval, scene.contact.model,
+                                  scene.contact.glass_restitution, impl->impact.impact_point,
+                                  scene.fracture.nucleation_radius.value_or(scene.mesh.fine_radius)});
   impl->initialise_state();
   impl->setup_seconds = seconds_since(t0);
   return std::unique_ptr<Simulation>(new Simulation(std::move(impl)));
@@ -114,8 +113,9 @@ void Simulation::Impl::compute_forces() {
 }
 
 void Simulation::Impl::integrate_stage() {
-  integrate::advance(*scheme, dt, model, {state.u.data(), state.v.data(), state.f.data(), &state.forces_valid},
-                     [this] { compute_forces(); }, &seconds.integrate);
+  integrate::advance(
+      *scheme, dt, model, {state.u.data(), state.v.data(), state.f.data(), &state.forces_valid},
+      [this] { compute_forces(); }, &seconds.integrate);
   // The sphere moves freely between contact exchanges.
   for (int i = 0; i < 3; ++i) state.sphere.position[i] += dt * state.sphere.velocity[i];
   state.step += 1;

@@ -32,8 +32,8 @@ struct State {
   // since the result reads them, but nothing in the dynamics depends on them.
   std::vector<std::uint8_t> broken;  // per dual boundary (model edge)
   std::int64_t broken_count = 0;
-  double broken_area = 0;            // m^2
-  double last_break_time = -1;       // s, -1: none yet
+  double broken_area = 0;                // m^2
+  double last_break_time = -1;           // s, -1: none yet
   std::vector<std::int64_t> break_step;  // step of each break, in break order
   std::vector<std::int32_t> break_edge;  // edge id of each break, same order
 

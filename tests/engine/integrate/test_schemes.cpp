@@ -28,8 +28,7 @@ double total_energy(const model::Model& m, const std::vector<double>& u, const s
 }
 
 // Integrates from a smooth initial displacement over `duration` with `steps` steps.
-Trajectory integrate(const model::Model& m, Scheme scheme, double duration, int steps,
-                     const std::vector<double>& u0) {
+Trajectory integrate(const model::Model& m, Scheme scheme, double duration, int steps, const std::vector<double>& u0) {
   Trajectory t{u0, std::vector<double>(u0.size(), 0.0)};
   std::vector<double> f(u0.size());
   bool valid = false;

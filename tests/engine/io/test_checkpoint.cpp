@@ -130,8 +130,9 @@ Child run_fresh(const std::string& dir, const std::function<void(const json&, pi
 }
 
 Child resume(const std::string& dir, int threads = 2, const std::function<void()>& in_child = {}) {
-  return run_pdsfem({"--resume", dir, "--threads", std::to_string(threads), "--checkpoint-every-steps", std::to_string(kEvery)},
-                    {}, {}, in_child);
+  return run_pdsfem(
+      {"--resume", dir, "--threads", std::to_string(threads), "--checkpoint-every-steps", std::to_string(kEvery)}, {},
+      {}, in_child);
 }
 
 std::vector<json> events(const Child& c, const std::string& name) {
@@ -179,7 +180,8 @@ std::int64_t total_steps() {
 // A state with a distinct value in every field, and meta to go with it.
 sim::State sample_state(std::int64_t nodes, std::int64_t edges) {
   sim::State s;
-  for (std::int64_t i = 0; i < 3 * nodes; ++i) s.u.push_back(1e-9 * i), s.v.push_back(-0.5 * i), s.f.push_back(3.25 * i);
+  for (std::int64_t i = 0; i < 3 * nodes; ++i)
+    s.u.push_back(1e-9 * i), s.v.push_back(-0.5 * i), s.f.push_back(3.25 * i);
   s.forces_valid = true;
   s.sphere = {{1e-6, 2e-6, 3e-6}, {4, -5, 6}};
   s.step = 123;
@@ -194,7 +196,8 @@ sim::State sample_state(std::int64_t nodes, std::int64_t edges) {
   s.initial_energy = 1e-9, s.fracture_energy = 2e-10, s.contact_loss = 3e-11;
   for (int i = 0; i < 123; ++i) s.force_history.push_back(0.01 * i);
   s.first_contact_time = 1e-10, s.last_contact_time = 1.2e-8, s.separation_time = -1;
-  for (int i = 0; i < 5; ++i) s.energy_history.push_back({i * 1e-9, 1.0 * i, 2.0 * i, 3.0 * i, 4.0 * i, 5.0 * i, 6.0 * i});
+  for (int i = 0; i < 5; ++i)
+    s.energy_history.push_back({i * 1e-9, 1.0 * i, 2.0 * i, 3.0 * i, 4.0 * i, 5.0 * i, 6.0 * i});
   s.next_sample_time = 5.5e-9;
   return s;
 }
@@ -235,14 +238,17 @@ TEST(CheckpointFile, EveryStateFieldRoundTripsBitForBit) {
   EXPECT_TRUE(same_bits(s.break_step, t.break_step) && same_bits(s.break_edge, t.break_edge));
   EXPECT_TRUE(same_bits(s.force_history, t.force_history));
   ASSERT_EQ(s.energy_history.size(), t.energy_history.size());
-  EXPECT_EQ(std::memcmp(s.energy_history.data(), t.energy_history.data(), s.energy_history.size() * sizeof(sim::EnergySample)), 0);
+  EXPECT_EQ(std::memcmp(s.energy_history.data(), t.energy_history.data(),
+                        s.energy_history.size() * sizeof(sim::EnergySample)),
+            0);
   EXPECT_EQ(s.sphere.position, t.sphere.position);
   EXPECT_EQ(s.sphere.velocity, t.sphere.velocity);
   EXPECT_EQ(s.forces_valid, t.forces_valid);
   EXPECT_EQ(s.step, t.step);
-  for (auto field : {&sim::State::time, &sim::State::broken_area, &sim::State::last_break_time, &sim::State::initial_energy,
-                     &sim::State::fracture_energy, &sim::State::break_loss, &sim::State::contact_loss, &sim::State::first_contact_time,
-                     &sim::State::last_contact_time, &sim::State::separation_time, &sim::State::next_sample_time})
+  for (auto field : {&sim::State::time, &sim::State::broken_area, &sim::State::last_break_time,
+                     &sim::State::initial_energy, &sim::State::fracture_energy, &sim::State::break_loss,
+                     &sim::State::contact_loss, &sim::State::first_contact_time, &sim::State::last_contact_time,
+                     &sim::State::separation_time, &sim::State::next_sample_time})
     EXPECT_EQ(s.*field, t.*field);
   EXPECT_EQ(s.broken_count, t.broken_count);
   EXPECT_EQ(r->meta.scene_json, m.scene_json);
@@ -428,7 +434,8 @@ TEST(Resume, AFolderWhoseCheckpointsAreAllBadIsAnErrorNotARestart) {
   Child c = resume(dir, 1);
   EXPECT_EQ(c.exit_code, 1) << c.err;
   EXPECT_NE(c.err.find("no usable checkpoint in " + dir), std::string::npos) << c.err;
-  for (const auto& f : files) EXPECT_NE(c.err.find(f.second + ": whole-file checksum mismatch"), std::string::npos) << c.err;
+  for (const auto& f : files)
+    EXPECT_NE(c.err.find(f.second + ": whole-file checksum mismatch"), std::string::npos) << c.err;
   EXPECT_FALSE(fs::exists(dir + "/result.json"));
 }
 
@@ -445,7 +452,8 @@ TEST(Resume, AFolderWithoutCheckpointsExitsWith2) {
 // ---- crashes while writing, and a full disk -------------------------------------------------
 
 TEST(CheckpointFaults, AWriterKilledAtEachStageLeavesThePreviousCheckpointUsable) {
-  for (const char* stage : {"after_create", "after_data", "after_close", "after_trailer", "after_fsync", "after_rename"}) {
+  for (const char* stage :
+       {"after_create", "after_data", "after_close", "after_trailer", "after_fsync", "after_rename"}) {
     const std::string dir = fresh_dir(std::string("killed_") + stage);
     Child first = run_fresh(dir, {}, {{"PDSFEM_FAULT", std::string(stage) + ":2"}});
     ASSERT_EQ(first.exit_code, 86) << stage << ": " << first.err;

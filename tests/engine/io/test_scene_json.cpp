@@ -8,11 +8,10 @@
 #include <chrono>
 #include <filesystem>
 #include <fstream>
+#include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 #include "io/json_reader.h"
 #include "pdsfem/scene.h"
@@ -157,8 +156,8 @@ void compare_schema(const json& schema, const json& value, const std::string& po
     return;
   }
   ASSERT_TRUE(schema.contains("default")) << pointer << " has no default";
-  EXPECT_EQ(schema["default"], value) << pointer << ": schema default " << schema["default"].dump()
-                                      << ", C++ default " << value.dump();
+  EXPECT_EQ(schema["default"], value) << pointer << ": schema default " << schema["default"].dump() << ", C++ default "
+                                      << value.dump();
   ++leaves;
 }
 }  // namespace

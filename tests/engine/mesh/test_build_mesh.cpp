@@ -30,7 +30,9 @@ double signed_volume(const Mesh& m, const std::array<std::int32_t, 4>& t) {
   double u[3] = {m.x[t[1]] - m.x[t[0]], m.y[t[1]] - m.y[t[0]], m.z[t[1]] - m.z[t[0]]};
   double v[3] = {m.x[t[2]] - m.x[t[0]], m.y[t[2]] - m.y[t[0]], m.z[t[2]] - m.z[t[0]]};
   double w[3] = {m.x[t[3]] - m.x[t[0]], m.y[t[3]] - m.y[t[0]], m.z[t[3]] - m.z[t[0]]};
-  return (u[0] * (v[1] * w[2] - v[2] * w[1]) - u[1] * (v[0] * w[2] - v[2] * w[0]) + u[2] * (v[0] * w[1] - v[1] * w[0])) / 6;
+  return (u[0] * (v[1] * w[2] - v[2] * w[1]) - u[1] * (v[0] * w[2] - v[2] * w[0]) +
+          u[2] * (v[0] * w[1] - v[1] * w[0])) /
+         6;
 }
 
 bool same_bits(const std::vector<double>& a, const std::vector<double>& b) {
@@ -102,7 +104,8 @@ double spacing_ratio(const Scene& s, const Mesh& m, std::array<double, 3> centre
     double edges = 0;
     for (int a = 0; a < 4; ++a) {
       g = {g[0] + m.x[t[a]] / 4, g[1] + m.y[t[a]] / 4, g[2] + m.z[t[a]] / 4};
-      for (int b = a + 1; b < 4; ++b) edges += std::hypot(m.x[t[a]] - m.x[t[b]], m.y[t[a]] - m.y[t[b]], m.z[t[a]] - m.z[t[b]]);
+      for (int b = a + 1; b < 4; ++b)
+        edges += std::hypot(m.x[t[a]] - m.x[t[b]], m.y[t[a]] - m.y[t[b]], m.z[t[a]] - m.z[t[b]]);
     }
     double r = std::hypot(g[0] - centre[0], g[1] - centre[1], g[2] - centre[2]);
     if (r < r_min || r > r_max) continue;

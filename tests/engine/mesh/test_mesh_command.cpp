@@ -1,5 +1,7 @@
 // `pdsfem mesh SCENE.json`: prints the mesh statistics as JSON, and refuses a bad scene with exit 2.
 #include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include <array>
 #include <cstdio>
@@ -7,8 +9,6 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <string>
-#include <sys/wait.h>
-#include <unistd.h>
 
 #include "engine/mesh/mesh_test_scenes.h"
 

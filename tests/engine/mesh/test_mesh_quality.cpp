@@ -69,7 +69,8 @@ TEST(HilbertIndex, VisitsEveryCellOnceThroughFaceNeighbours) {
         at[h] = {x, y, z};
       }
   for (std::size_t h = 1; h < at.size(); ++h) {
-    int step = std::abs(at[h][0] - at[h - 1][0]) + std::abs(at[h][1] - at[h - 1][1]) + std::abs(at[h][2] - at[h - 1][2]);
+    int step =
+        std::abs(at[h][0] - at[h - 1][0]) + std::abs(at[h][1] - at[h - 1][1]) + std::abs(at[h][2] - at[h - 1][2]);
     EXPECT_EQ(step, 1) << "between curve positions " << h - 1 << " and " << h;
   }
 }

@@ -104,7 +104,8 @@ TEST(PatchTest, AffineDisplacementGivesExactStrainAndNoInteriorForce) {
   std::vector<double> u(3 * m.nodes), f(3 * m.nodes);
   for (std::int64_t n = 0; n < m.nodes; ++n)
     for (int i = 0; i < 3; ++i)
-      u[3 * n + i] = 1e-9 + a[i][0] * m.position[3 * n] + a[i][1] * m.position[3 * n + 1] + a[i][2] * m.position[3 * n + 2];
+      u[3 * n + i] =
+          1e-9 + a[i][0] * m.position[3 * n] + a[i][1] * m.position[3 * n + 1] + a[i][2] * m.position[3 * n + 2];
   const double expected[6] = {a[0][0], a[1][1], a[2][2], a[1][2] + a[2][1], a[0][2] + a[2][0], a[0][1] + a[1][0]};
   for (std::size_t t = 0; t < m.tets.size(); ++t) {
     double eps[6];

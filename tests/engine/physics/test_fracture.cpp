@@ -23,7 +23,8 @@ constexpr double kCell = 1e-6;
 std::vector<double> wavy_field(const model::Model& m) {
   std::vector<double> u(3 * m.nodes);
   for (std::int64_t n = 0; n < m.nodes; ++n) {
-    const double x = m.position[3 * n] / m.box[0], y = m.position[3 * n + 1] / m.box[1], z = m.position[3 * n + 2] / m.box[2];
+    const double x = m.position[3 * n] / m.box[0], y = m.position[3 * n + 1] / m.box[1],
+                 z = m.position[3 * n + 2] / m.box[2];
     u[3 * n] = 1e-3 * kCell * (3 * x + std::sin(5 * y + 1) + 2 * x * z);
     u[3 * n + 1] = 1e-3 * kCell * (2 * y * y + std::cos(4 * x - 2 * z));
     u[3 * n + 2] = 1e-3 * kCell * (std::sin(3 * x * y) - z);
@@ -90,7 +91,8 @@ TEST(Griffith, TranslationsGiveZeroStrainAfterBreaks) {
   std::vector<std::uint8_t> broken(m.edges.size(), 0);
   for (std::int32_t e = 0; e < static_cast<std::int32_t>(m.edges.size()); e += 3) break_edge(m, broken, e);
   std::vector<double> u(3 * m.nodes), f(3 * m.nodes);
-  for (std::int64_t n = 0; n < m.nodes; ++n) u[3 * n] = 0.3 * kCell, u[3 * n + 1] = -0.2 * kCell, u[3 * n + 2] = 0.1 * kCell;
+  for (std::int64_t n = 0; n < m.nodes; ++n)
+    u[3 * n] = 0.3 * kCell, u[3 * n + 1] = -0.2 * kCell, u[3 * n + 2] = 0.1 * kCell;
   double worst = 0;
   for (std::int64_t t = 0; t < static_cast<std::int64_t>(m.tets.size()); ++t) {
     double eps[6];
@@ -241,13 +243,15 @@ TEST(CrackFaces, BrokenFacesDoNotPassThroughEachOtherUnderCompression) {
     for (std::int64_t n = 0; n < m.nodes; ++n)
       if (m.position[3 * n + 1] > y_cut) top_momentum += m.mass[n] * v[3 * n + 1], top_mass += m.mass[n];
     const double top_vy = top_momentum / top_mass;
-    std::printf("%s: min gap %.3e m (2 m/s x dt = %.3e m), %lld exchanges, loss %.2e J of %.2e J, top half's mean vy %.3f m/s\n",
-                collide ? "collisions" : "no collisions", min_gap, 2 * step_dt, static_cast<long long>(collisions), loss,
-                kinetic0, top_vy);
+    std::printf(
+        "%s: min gap %.3e m (2 m/s x dt = %.3e m), %lld exchanges, loss %.2e J of %.2e J, top half's mean vy %.3f "
+        "m/s\n",
+        collide ? "collisions" : "no collisions", min_gap, 2 * step_dt, static_cast<long long>(collisions), loss,
+        kinetic0, top_vy);
     if (collide) {
       // The gap can close by at most one step of approach before the exchange reverses it.
       EXPECT_GT(min_gap, -2.0 * 2 * step_dt);
-      EXPECT_GT(top_vy, 0.5);  // the top half bounced back up
+      EXPECT_GT(top_vy, 0.5);                       // the top half bounced back up
       EXPECT_LT(std::abs(loss), 1e-12 * kinetic0);  // e_gls = 1: elastic
     } else {
       EXPECT_LT(min_gap, -100 * 2 * step_dt);  // without them the halves pass through

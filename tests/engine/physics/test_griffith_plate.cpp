@@ -7,9 +7,8 @@
 // 1 / sqrt(sec(pi a / W)) (Feddersen), printed beside the raw ratio.
 #include <gtest/gtest.h>
 
-#include <cmath>
-
 #include <Eigen/Sparse>
+#include <cmath>
 
 #include "engine/box_model.h"
 #include "physics/elastic_force.h"
@@ -21,9 +20,9 @@ namespace {
 constexpr double kPi = 3.14159265358979323846;
 
 struct PlateResult {
-  double sigma_c;     // Pa, first break under increasing tension
-  double x, y;        // m, midpoint of the first boundary to break
-  double residual;    // of the static solve, relative to the largest load
+  double sigma_c;   // Pa, first break under increasing tension
+  double x, y;      // m, midpoint of the first boundary to break
+  double residual;  // of the static solve, relative to the largest load
 };
 
 // Solves K u = f on the free dofs with a sparse Cholesky factorisation. K is assembled per edge
@@ -111,7 +110,8 @@ PlateResult plate_first_break(int nz, int ny, double h, double a, double* roughn
   physics::elastic_forces(m, u.data(), check.data());
   double residual = 0, scale = 0;
   for (std::int64_t i = 0; i < 3 * m.nodes; ++i)
-    if (m.inverse_mass_dof[i] != 0) residual = std::max(residual, std::abs(check[i] + f[i])), scale = std::max(scale, std::abs(f[i]));
+    if (m.inverse_mass_dof[i] != 0)
+      residual = std::max(residual, std::abs(check[i] + f[i])), scale = std::max(scale, std::abs(f[i]));
   out.residual = residual / scale;
   std::vector<double> released, opening;
   physics::all_boundary_releases(m, u.data(), released, opening);
@@ -147,7 +147,8 @@ TEST(GriffithPlate, CrackStartsToGrowAtTheGriffithStressAndTwiceTheCrackAtOneOve
   const Scene scene;
   const double e_plane = scene.glass.young_modulus / (1 - scene.glass.poisson_ratio * scene.glass.poisson_ratio);
   std::printf("Kuhn mesh 1 x %d x %d cells of %.1f um, plane strain, W = %.0f um\n", ny, nz, h * 1e6, nz * h * 1e6);
-  std::printf("a_um sigma_c_MPa griffith_MPa ratio ratio_width_corr ratio_eff_G tip_z_um tip_y_um residual roughness\n");
+  std::printf(
+      "a_um sigma_c_MPa griffith_MPa ratio ratio_width_corr ratio_eff_G tip_z_um tip_y_um residual roughness\n");
   std::vector<double> corrected, effective_ratio;
   for (double a_cells : {8.1, 16.2, 15.9}) {
     const double a = a_cells * h;
@@ -169,7 +170,8 @@ TEST(GriffithPlate, CrackStartsToGrowAtTheGriffithStressAndTwiceTheCrackAtOneOve
   EXPECT_NEAR(effective_ratio[0], 1.0, 0.15);
   EXPECT_NEAR(effective_ratio[1], 1.0, 0.15);
   EXPECT_NEAR(effective_ratio[2], 1.0, 0.35);
-  std::printf("sigma_c(2a) / sigma_c(a), finite width taken out = %.4f (1/sqrt(2) = 0.7071)\n", corrected[1] / corrected[0]);
+  std::printf("sigma_c(2a) / sigma_c(a), finite width taken out = %.4f (1/sqrt(2) = 0.7071)\n",
+              corrected[1] / corrected[0]);
   EXPECT_NEAR(corrected[1] / corrected[0], 1 / std::sqrt(2.0), 0.05 / std::sqrt(2.0));
 }
 

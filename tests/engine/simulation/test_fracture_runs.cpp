@@ -44,12 +44,14 @@ void print_summary(const nlohmann::json& r) {
   std::printf("nodes %lld steps %lld broken %lld crack_area %.3e m^2 wall %.1f s\n", r["nodes"].get<long long>(),
               r["steps"].get<long long>(), r["broken_facets"].get<long long>(), r["crack_area"].get<double>(),
               r["wall_time"].get<double>());
-  std::printf("energy: initial %.4e kinetic %.4e strain %.4e fracture %.4e contact_loss %.4e break_loss %.4e error %.2e\n",
-              e["initial"].get<double>(), e["kinetic"].get<double>(), e["strain"].get<double>(), e["fracture"].get<double>(),
-              e["contact_loss"].get<double>(), e["break_loss"].get<double>(), e["relative_error"].get<double>());
+  std::printf(
+      "energy: initial %.4e kinetic %.4e strain %.4e fracture %.4e contact_loss %.4e break_loss %.4e error %.2e\n",
+      e["initial"].get<double>(), e["kinetic"].get<double>(), e["strain"].get<double>(), e["fracture"].get<double>(),
+      e["contact_loss"].get<double>(), e["break_loss"].get<double>(), e["relative_error"].get<double>());
   const auto& s = r["stage_seconds"];
-  std::printf("stages: forces %.2f integrate %.2f contact %.2f fracture %.2f observe %.2f s\n", s["forces"].get<double>(),
-              s["integrate"].get<double>(), s["contact"].get<double>(), s["fracture"].get<double>(), s["observe"].get<double>());
+  std::printf("stages: forces %.2f integrate %.2f contact %.2f fracture %.2f observe %.2f s\n",
+              s["forces"].get<double>(), s["integrate"].get<double>(), s["contact"].get<double>(),
+              s["fracture"].get<double>(), s["observe"].get<double>());
   std::printf("crack front: max distance %.2f um, max speed %.0f m/s over %.1f ns\n",
               r["crack_front"]["max_distance"].get<double>() * 1e6, r["crack_front"]["max_speed"].get<double>(),
               r["crack_front"]["speed_window"].get<double>() * 1e9);
@@ -66,7 +68,8 @@ TEST(FractureRuns, EnergyLedgerClosesWithinOnePercentInAnImpactThatFractures) {
   EXPECT_GT(e["fracture"].get<double>(), 0.01 * e["initial"].get<double>());
   EXPECT_NEAR(e["fracture"].get<double>(), 7.8125 * r["crack_area"].get<double>(), 1e-9 * e["fracture"].get<double>());
   EXPECT_LT(e["relative_error"].get<double>(), 0.01);
-  std::printf("break loss %.1f%% of the initial energy\n", 100 * e["break_loss"].get<double>() / e["initial"].get<double>());
+  std::printf("break loss %.1f%% of the initial energy\n",
+              100 * e["break_loss"].get<double>() / e["initial"].get<double>());
 }
 
 // The crack front (the farthest broken boundary from the impact point) over 2 ns windows. At

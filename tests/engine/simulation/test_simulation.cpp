@@ -47,8 +47,8 @@ TEST(HertzImpact, PeakForceAndContactTimeAgreeWithHertzAndConverge) {
     nlohmann::json r = run(hertz_scene(h));
     double f = r["peak_force"].get<double>() / r["hertz_peak_force"].get<double>();
     double t = r["contact_time"].get<double>() / r["hertz_contact_time"].get<double>();
-    std::printf("%.2f %lld %lld %.4f %.4f %.2e\n", h * 1e6, r["nodes"].get<long long>(), r["steps"].get<long long>(), f, t,
-                r["energy"]["relative_error"].get<double>());
+    std::printf("%.2f %lld %lld %.4f %.4f %.2e\n", h * 1e6, r["nodes"].get<long long>(), r["steps"].get<long long>(), f,
+                t, r["energy"]["relative_error"].get<double>());
     EXPECT_NEAR(f, 1.0, 0.05) << "h = " << h;
     EXPECT_NEAR(t, 1.0, 0.05) << "h = " << h;
     EXPECT_NEAR(r["hertz_peak_force"].get<double>(), 0.582, 0.001);  // the study's quoted value
