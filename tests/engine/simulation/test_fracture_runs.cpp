@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdlib>
 
+#include "engine/simulation/run_scene.h"
 #include "pdsfem/simulation.h"
 
 namespace pdsfem {
@@ -28,16 +29,7 @@ Scene cracking_scene() {
   return s;
 }
 
-nlohmann::json run(const Scene& scene, int threads = 0) {
-  SimulationOptions options;
-  options.threads = threads;
-  auto sim = Simulation::create(scene, options);
-  EXPECT_TRUE(sim.is_ok()) << sim.status().to_string();
-  if (!sim) return {};
-  Status st = (*sim)->run();
-  EXPECT_TRUE(st.is_ok()) << st.to_string();
-  return (*sim)->result();
-}
+nlohmann::json run(const Scene& scene, int threads = 0) { return testing::run_scene(scene, threads); }
 
 void print_summary(const nlohmann::json& r) {
   const auto& e = r["energy"];

@@ -5,6 +5,7 @@
 
 #include <cmath>
 
+#include "engine/simulation/run_scene.h"
 #include "pdsfem/simulation.h"
 
 namespace pdsfem {
@@ -26,16 +27,7 @@ Scene hertz_scene(double fine_spacing) {
   return s;
 }
 
-nlohmann::json run(const Scene& scene, int threads = 0) {
-  SimulationOptions options;
-  options.threads = threads;
-  auto sim = Simulation::create(scene, options);
-  EXPECT_TRUE(sim.is_ok()) << sim.status().to_string();
-  if (!sim) return {};
-  Status st = (*sim)->run();
-  EXPECT_TRUE(st.is_ok()) << st.to_string();
-  return (*sim)->result();
-}
+nlohmann::json run(const Scene& scene, int threads = 0) { return testing::run_scene(scene, threads); }
 
 // Hertz (the study's Eq. 16) is the quasi-static limit; a dynamic impact also radiates waves,
 // so the converged peak force lies a little below it. The test asserts the 5% bound at every
