@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "graded_scene.h"
 #include "io/checkpoint.h"
 #include "machine.h"
 #include "pdsfem/simulation.h"
@@ -24,21 +25,7 @@ using pdsfem::bench::median;
 
 double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
-// A 25 um-sphere scene (graded) whose spacing is scaled to reach about `nodes` nodes (as bench_step).
-pdsfem::Scene scene_for(double nodes) {
-  pdsfem::Scene s;
-  s.plate.size = {150e-6, 150e-6, 60e-6};
-  s.mesh.max_nodes = 1e9;
-  double lo = 0.05e-6, hi = 20e-6;
-  for (int i = 0; i < 60; ++i) {
-    double mid = std::sqrt(lo * hi);
-    s.mesh.fine_spacing = mid;
-    s.mesh.coarse_spacing = 8 * mid;
-    s.mesh.fine_radius = 15e-6;
-    (pdsfem::estimate_node_count(s) > nodes ? lo : hi) = mid;
-  }
-  return s;
-}
+pdsfem::Scene scene_for(double nodes) { return pdsfem::bench::graded_scene_with_nodes(nodes); }
 
 void bench(double target, const std::string& dir) {
   pdsfem::Scene scene = scene_for(target);

@@ -12,6 +12,7 @@
 #include <cstdlib>
 #include <vector>
 
+#include "graded_scene.h"
 #include "integrate/scheme.h"
 #include "integrate/stepper.h"
 #include "machine.h"
@@ -40,21 +41,7 @@ double triad_bandwidth(int threads) {
   return 3.0 * 8.0 * static_cast<double>(n) / median(times);
 }
 
-// A 25 um-sphere scene (graded) whose spacing is scaled to reach about `nodes` nodes.
-pdsfem::Scene scene_for(double nodes) {
-  pdsfem::Scene s;
-  s.plate.size = {150e-6, 150e-6, 60e-6};
-  s.mesh.max_nodes = 1e9;
-  double lo = 0.05e-6, hi = 20e-6;
-  for (int i = 0; i < 60; ++i) {
-    double mid = std::sqrt(lo * hi);
-    s.mesh.fine_spacing = mid;
-    s.mesh.coarse_spacing = 8 * mid;
-    s.mesh.fine_radius = 15e-6;
-    (pdsfem::estimate_node_count(s) > nodes ? lo : hi) = mid;
-  }
-  return s;
-}
+pdsfem::Scene scene_for(double nodes) { return pdsfem::bench::graded_scene_with_nodes(nodes); }
 
 // Bytes a leapfrog node-step moves at best: per tet 4 ids + 9 gradients + volume (96 B); per node
 // the force zeroing and scatter (48 B), the displacement gather (24 B), the kick (read f, 1/m, v,
