@@ -9,6 +9,7 @@
 #include <utility>
 
 #include "job_key.h"
+#include "pdsfem/json_file.h"
 #include "pdsfem/version.h"
 
 namespace pdsfem::service {
@@ -42,7 +43,7 @@ std::string scene_pointer(const std::string& dotted) {
   std::string p;
   for (const std::string& part : split_dotted(dotted)) {
     p += '/';  // appended apart: GCC 12 warns falsely (-Wrestrict) on "/" + string here
-    p += pointer_token(part);
+    p += json_pointer_token(part);
   }
   return p;
 }
@@ -66,7 +67,7 @@ std::string campaign_pointer(const Provenance& from, const std::string& field) {
 Status check_keys(const json& obj, const std::string& pointer, const std::set<std::string>& allowed) {
   for (const auto& item : obj.items()) {
     if (!allowed.count(item.key())) {
-      return Status::invalid(pointer + "/" + pointer_token(item.key()), "unknown key '" + item.key() + "'");
+      return Status::invalid(pointer + "/" + json_pointer_token(item.key()), "unknown key '" + item.key() + "'");
     }
   }
   return Status::ok();
@@ -77,7 +78,7 @@ Status check_dotted_keys(const json& obj, const std::string& pointer) {
   for (const auto& item : obj.items()) {
     for (const std::string& part : split_dotted(item.key())) {
       if (!is_identifier(part)) {
-        return Status::invalid(pointer + "/" + pointer_token(item.key()),
+        return Status::invalid(pointer + "/" + json_pointer_token(item.key()),
                                "'" + item.key() + "' is not a dotted scene key such as impactor.velocity");
       }
     }
@@ -100,7 +101,7 @@ Status check_grid(const json& grid, const std::string& pointer) {
   if (grid.empty()) return Status::invalid(pointer, "a grid needs at least one parameter");
   for (const auto& item : grid.items()) {
     if (!item.value().is_array() || item.value().empty()) {
-      return Status::invalid(pointer + "/" + pointer_token(item.key()), "must be a non-empty array of values");
+      return Status::invalid(pointer + "/" + json_pointer_token(item.key()), "must be a non-empty array of values");
     }
   }
   return Status::ok();
@@ -115,7 +116,8 @@ Status check_exclude(const json& exclude, const json& grid, const std::string& p
     if (exclude[i].empty()) return Status::invalid(at, "an exclusion needs at least one parameter");
     for (const auto& item : exclude[i].items()) {
       if (!grid.contains(item.key())) {
-        return Status::invalid(at + "/" + pointer_token(item.key()), "'" + item.key() + "' is not a grid parameter");
+        return Status::invalid(at + "/" + json_pointer_token(item.key()),
+                               "'" + item.key() + "' is not a grid parameter");
       }
     }
   }
@@ -189,7 +191,7 @@ struct Point {
 void add_values(Point& point, const json& obj, const std::string& pointer) {
   for (const auto& item : obj.items()) {
     point.values[item.key()] = item.value();
-    point.origin[item.key()] = pointer + "/" + pointer_token(item.key());
+    point.origin[item.key()] = pointer + "/" + json_pointer_token(item.key());
   }
 }
 
@@ -212,7 +214,7 @@ std::vector<Point> grid_points(const json& grid, const json& exclude, const std:
     Point p;
     for (std::size_t a = 0; a < axes.size(); ++a) {
       p.values[axes[a].first] = (*axes[a].second)[index[a]];
-      p.origin[axes[a].first] = pointer + "/" + pointer_token(axes[a].first) + "/" + std::to_string(index[a]);
+      p.origin[axes[a].first] = pointer + "/" + json_pointer_token(axes[a].first) + "/" + std::to_string(index[a]);
     }
     if (!excluded(p.values, exclude)) points.push_back(std::move(p));
     std::size_t a = axes.size();
@@ -263,19 +265,6 @@ Result<ExpandedJob> expand_point(const json& base, const Point& overrides, const
 }
 
 }  // namespace
-
-std::string pointer_token(const std::string& token) {
-  std::string out;
-  for (char c : token) {
-    if (c == '~')
-      out += "~0";
-    else if (c == '/')
-      out += "~1";
-    else
-      out += c;
-  }
-  return out;
-}
 
 Status apply_dotted(json& scene, const std::string& dotted, const json& value, const std::string& pointer) {
   std::vector<std::string> parts = split_dotted(dotted);

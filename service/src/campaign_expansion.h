@@ -41,6 +41,4 @@ Result<ExpandedCampaign> expand_campaign(const nlohmann::json& doc, const Campai
 Status apply_dotted(nlohmann::json& scene, const std::string& dotted, const nlohmann::json& value,
                     const std::string& pointer);
 
-std::string pointer_token(const std::string& token);  // RFC 6901 escaping
-
 }  // namespace pdsfem::service

@@ -3,10 +3,9 @@
 // with --expand every expanded scene as one canonical JSON line (duplicates once).
 #include <CLI/CLI.hpp>
 #include <cstdio>
-#include <fstream>
-#include <sstream>
 
 #include "campaign_expansion.h"
+#include "pdsfem/json_file.h"
 #include "service_commands.h"
 
 namespace pdsfem::service {
@@ -19,18 +18,16 @@ int validate_campaign_command(int argc, char** argv) {
   app.add_flag("--expand", expand, "print the campaign's scenes, one canonical JSON a line");
   CLI11_PARSE(app, argc, argv);
 
-  std::ifstream in(path, std::ios::binary);
-  if (!in) {
-    std::fprintf(stderr, "error: cannot read %s\n", path.c_str());
-    return 1;
+  Result<nlohmann::json> read = read_json_file(path);
+  if (!read) {
+    const Status& e = read.status();
+    if (e.field().empty())
+      std::fprintf(stderr, "error: %s\n", e.message().c_str());
+    else
+      std::fprintf(stderr, "%s: error at %s: %s\n", path.c_str(), e.field().c_str(), e.message().c_str());
+    return e.exit_code();
   }
-  std::stringstream text;
-  text << in.rdbuf();
-  nlohmann::json doc = nlohmann::json::parse(text.str(), nullptr, false);
-  if (doc.is_discarded()) {
-    std::fprintf(stderr, "%s: error at /: not valid JSON\n", path.c_str());
-    return 2;
-  }
+  const nlohmann::json& doc = *read;
   Result<ExpandedCampaign> campaign = expand_campaign(doc);
   if (!campaign) {
     const Status& e = campaign.status();

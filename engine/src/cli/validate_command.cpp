@@ -2,11 +2,10 @@
 // `groups`) to the service's campaign validator. Prints each error with its JSON pointer.
 #include <CLI/CLI.hpp>
 #include <cstdio>
-#include <fstream>
 #include <nlohmann/json.hpp>
-#include <sstream>
 
 #include "cli/commands.h"
+#include "pdsfem/json_file.h"
 #include "pdsfem/scene.h"
 #include "pdsfem_service/commands.h"
 
@@ -20,18 +19,16 @@ int validate_command(int argc, char** argv) {
   app.add_flag("--expand", expand, "print a campaign's scenes, one canonical JSON a line");
   CLI11_PARSE(app, argc, argv);
 
-  std::ifstream in(path, std::ios::binary);
-  if (!in) {
-    std::fprintf(stderr, "error: cannot read %s\n", path.c_str());
-    return 1;
+  Result<nlohmann::json> read = read_json_file(path);
+  if (!read) {
+    const Status& e = read.status();
+    if (e.field().empty())
+      std::fprintf(stderr, "error: %s\n", e.message().c_str());
+    else
+      std::fprintf(stderr, "%s: error at %s: %s\n", path.c_str(), e.field().c_str(), e.message().c_str());
+    return e.exit_code();
   }
-  std::stringstream text;
-  text << in.rdbuf();
-  nlohmann::json doc = nlohmann::json::parse(text.str(), nullptr, false);
-  if (doc.is_discarded()) {
-    std::fprintf(stderr, "%s: error at /: not valid JSON\n", path.c_str());
-    return 2;
-  }
+  const nlohmann::json& doc = *read;
   if (doc.is_object() && doc.contains("groups")) {
     return service::run_command("validate-campaign", argc, argv);
   }

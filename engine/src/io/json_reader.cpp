@@ -4,20 +4,9 @@
 #include <cmath>
 #include <sstream>
 
-namespace pdsfem::io {
+#include "pdsfem/json_file.h"
 
-std::string escape_pointer_token(const std::string& token) {
-  std::string out;
-  for (char c : token) {
-    if (c == '~')
-      out += "~0";
-    else if (c == '/')
-      out += "~1";
-    else
-      out += c;
-  }
-  return out;
-}
+namespace pdsfem::io {
 
 namespace {
 // Writes at most about `budget` characters of `value`, descending at most `depth` levels, so a
@@ -63,7 +52,7 @@ JsonReader::JsonReader(const nlohmann::json& doc, std::string pointer) : doc_(do
   }
 }
 
-std::string JsonReader::pointer_of(const std::string& key) const { return pointer_ + "/" + escape_pointer_token(key); }
+std::string JsonReader::pointer_of(const std::string& key) const { return pointer_ + "/" + json_pointer_token(key); }
 
 void JsonReader::fail(const std::string& key, const std::string& message) {
   if (status_.is_ok()) status_ = Status::invalid(pointer_of(key), message);

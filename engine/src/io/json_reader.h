@@ -48,8 +48,6 @@ class JsonReader {
   Status status_;
 };
 
-// JSON pointer escaping of one reference token (RFC 6901).
-std::string escape_pointer_token(const std::string& token);
 // A value rendered for an error message, cut to a readable length.
 std::string describe_value(const nlohmann::json& value);
 

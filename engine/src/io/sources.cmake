@@ -1,6 +1,7 @@
 target_sources(pdsfem_engine PRIVATE
   src/io/atomic_file.cpp
   src/io/checkpoint.cpp
+  src/io/json_file.cpp
   src/io/json_reader.cpp
   src/io/scene_json.cpp)
 # zlib's crc32 checksums the checkpoint datasets and files (checkpoint_format.md).
