@@ -11,7 +11,7 @@ forces and morphology notes, read from /work/shared/reference/paper.json (or --p
 as the study's wherever they appear.
 
 Campaigns it looks for (the newest campaign of each name): hertz-accuracy, hertz-velocity,
-crack-accuracy, graded-vs-uniform, table2-reduced / table2-coarse. A missing campaign or file
+crack-accuracy, graded-vs-uniform, mesh-dependency(-reduced), table2-reduced / table2-coarse. A missing campaign or file
 leaves its section saying what is missing, never a made-up value.
 """
 
@@ -602,23 +602,94 @@ def section_table2(db, out, paper):
             md += ("Comparison with the study for phi 25 um, d = 1.0 um (the study's words mapped to the analysis' classes "
                    "as docs/morphology.md states): %d of %d cells agree.\n\n" % (agree, len(rows)))
             md += md_table(["V0 (m/s)", "the study's morphology", "this run", "agree"], rows) + "\n"
+    return md
+
+
+def force_curve(job):
+    rows = read_csv(os.path.join(job["folder"] or "", "force.csv"))
+    t = np.array([fnum(r["time_s"]) for r in rows])
+    f = np.array([fnum(r["force_smoothed_N"]) for r in rows])
+    return t, f
+
+
+def compare_runs(jobs, labels, out, stem, title):
+    """Force-time overlay, crack thumbnails and the agreement figures of runs of one scene that differ
+    only in the mesh; the last job in `jobs` is the reference (the finest or the uniform one)."""
+    ref = jobs[-1]
+    md = md_table(["run", "fine / coarse (um)", "nodes", "tets", "steps", "wall (s)", "peak force (N)", "F/F_Hertz",
+                   "F/F_ref", "broken", "crack area (m^2)", "area/ref", "Jaccard to ref", "morphology"],
+                  [[labels[i], "%s / %s" % (g(get(j["scene"], "mesh.fine_spacing") * UM), g(get(j["scene"], "mesh.coarse_spacing") * UM)),
+                    j["result"]["nodes"], j["result"]["tets"], j["result"]["steps"], g(j["result"]["wall_time"], "%.1f"),
+                    g(j["result"]["peak_force"], "%.4f"), g(j["result"]["peak_force"] / j["result"]["hertz_peak_force"], "%.3f"),
+                    g(j["result"]["peak_force"] / ref["result"]["peak_force"], "%.3f"), j["result"].get("broken_facets"),
+                    g(j["result"].get("crack_area") or 0, "%.3e"),
+                    g((j["result"].get("crack_area") or 0) / ref["result"]["crack_area"], "%.2f") if ref["result"].get("crack_area") else "–",
+                    g(jaccard(j, ref), "%.3f"),
+                    morph_class(j["result"]) + (" (" + morph_flags(j["result"]) + ")" if morph_flags(j["result"]) else "")]
+                   for i, j in enumerate(jobs)]) + "\n"
+    fig, axes = plt.subplots(1, len(jobs) + 1, figsize=(3.0 * (len(jobs) + 1), 2.8), squeeze=False)
+    ax = axes[0][0]
+    for j, lab in zip(jobs, labels):
+        t, f = force_curve(j)
+        if len(t):
+            ax.plot(t * 1e9, f, lw=1, label=lab)
+    ax.set_xlabel("time (ns)")
+    ax.set_ylabel("contact force, smoothed (N)")
+    ax.legend(fontsize=6)
+    ax.grid(alpha=0.3)
+    for ax, j, lab in zip(axes[0][1:], jobs, labels):
+        ax.axis("off")
+        pic = os.path.join(j["folder"] or "", "pictures", "crack_front.png")
+        if os.path.exists(pic):
+            ax.imshow(plt.imread(pic))
+        ax.set_title("%s: %s" % (lab, morph_class(j["result"])), fontsize=7)
+    fig.suptitle(title, fontsize=8)
+    md += "![%s](%s)\n\n" % (stem, savefig(fig, out, stem + ".png"))
+    peaks = [j["result"]["peak_force"] for j in jobs]
+    classes = [morph_class(j["result"]) for j in jobs]
+    md += ("Peak force spread: %.1f %% of the reference's; morphology class %s.\n\n"
+           % (100 * (max(peaks) - min(peaks)) / ref["result"]["peak_force"],
+              "the same in every run (%s)" % classes[0] if len(set(classes)) == 1 else "differs: " + ", ".join(
+                  "%s %s" % (lab, c) for lab, c in zip(labels, classes))))
+    return md
+
+
+def jaccard(a, b, cell=2e-6):
+    ca, cb = crack_cells(a, cell), crack_cells(b, cell)
+    if ca is None or cb is None or not (ca or cb):
+        return float("nan")
+    return 1 - len(ca & cb) / len(ca | cb)
+
+
+def section_mesh(db, out, paper):
+    md = "### Mesh dependency (the study's section 4.1)\n\n"
+    study = paper.get("mesh_dependency", {})
+    if study:
+        md += ("The study's pair (quoted): a %.0f um sphere at %.0f m/s, d = %.0f um, uniform meshes of %s nodes "
+               "(%.1f um) and %s nodes (%.1f um). Here the same scene is graded: fine spacing near the impact, 8 um "
+               "beyond.\n\n" % (study["impactor_diameter"] * UM, study["velocity"], study["d"] * UM,
+                                 "{:,}".format(study["coarse"]["nodes"]), study["coarse"]["avg_nodal_distance"] * UM,
+                                 "{:,}".format(study["fine"]["nodes"]), study["fine"]["avg_nodal_distance"] * UM))
+    for name in ("mesh-dependency", "mesh-dependency-reduced"):
+        camp = db.campaign(name)
+        jobs = sorted(done(camp), key=lambda j: -get(j["scene"], "mesh.fine_spacing"))
+        if camp is None and name == "mesh-dependency":
+            continue  # the study's own uniform pair is for big machines; say nothing when not run
+        md += campaign_note(name, camp) + "\n"
+        if len(jobs) >= 2:
+            md += compare_runs(jobs, ["h%.2g" % (get(j["scene"], "mesh.fine_spacing") * UM) for j in jobs], out,
+                               "mesh_" + name.replace("-", "_"), "%s: force and crack pattern against fine spacing "
+                               "(reference: the finest)" % name)
     camp = db.campaign("graded-vs-uniform")
     md += "### Graded versus uniform at the same fine spacing\n\n" + campaign_note("graded-vs-uniform", camp) + "\n"
-    jobs = done(camp)
-    if jobs:
-        md += md_table(["mesh", "fine / coarse (um)", "nodes", "tets", "wall (s)", "peak force (N)", "F/F_Hertz",
-                        "broken", "crack area (m^2)", "morphology"],
-                       [["uniform" if get(j["scene"], "mesh.coarse_spacing") == get(j["scene"], "mesh.fine_spacing") else "graded",
-                         "%s / %s" % (g(get(j["scene"], "mesh.fine_spacing") * UM), g(get(j["scene"], "mesh.coarse_spacing") * UM)),
-                         j["result"]["nodes"], j["result"]["tets"], g(j["result"]["wall_time"], "%.1f"),
-                         g(j["result"]["peak_force"], "%.4f"), g(j["result"]["peak_force"] / j["result"]["hertz_peak_force"], "%.3f"),
-                         j["result"].get("broken_facets"), g(j["result"].get("crack_area") or 0, "%.3e"), morph_class(j["result"])]
-                        for j in jobs]) + "\n"
-        if len(jobs) >= 2:
-            a, b = jobs[0], jobs[1]
-            ca, cb = crack_cells(a, 2e-6), crack_cells(b, 2e-6)
-            if ca is not None and cb is not None and (ca or cb):
-                md += "Jaccard distance of the two crack patterns (2 um cells): %.3f.\n\n" % (1 - len(ca & cb) / len(ca | cb))
+    jobs = sorted(done(camp), key=lambda j: -get(j["scene"], "mesh.coarse_spacing"))
+    if len(jobs) >= 2:
+        labels = ["uniform" if get(j["scene"], "mesh.coarse_spacing") == get(j["scene"], "mesh.fine_spacing") else "graded"
+                  for j in jobs]
+        md += compare_runs(jobs, labels, out, "graded_vs_uniform", "graded against uniform (reference: uniform)")
+        gr, un = jobs[0], jobs[-1]
+        md += ("The graded mesh has %.1f %% of the uniform mesh's nodes and ran %.0f times faster.\n\n"
+               % (100 * gr["result"]["nodes"] / un["result"]["nodes"], un["result"]["wall_time"] / gr["result"]["wall_time"]))
     return md
 
 
@@ -628,7 +699,8 @@ def section_table2(db, out, paper):
 def section_performance(db, out):
     md = "## 5. Performance\n\n"
     rows, allj = [], []
-    for name in ("hertz-accuracy", "hertz-velocity", "crack-accuracy", "graded-vs-uniform", "table2-reduced", "table2-coarse"):
+    for name in ("hertz-accuracy", "hertz-velocity", "crack-accuracy", "graded-vs-uniform", "mesh-dependency-reduced",
+                 "table2-reduced", "table2-coarse"):
         camp = db.campaign(name)
         jobs = done(camp)
         if not jobs:
@@ -689,6 +761,7 @@ def main():
         md += "_No database at %s: the campaign sections are empty._\n\n" % os.path.join(args.data, "pdsfem.sqlite")
     for part in (lambda: section_stability(args.bench, args.out, db), lambda: section_speed(db, args.out),
                  lambda: section_force_velocity(db, args.out, paper), lambda: section_table2(db, args.out, paper),
+                 lambda: section_mesh(db, args.out, paper),
                  lambda: section_performance(db, args.out)):
         md += part()
     with open(os.path.join(args.out, "report.md"), "w") as f:

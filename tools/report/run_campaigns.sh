@@ -1,14 +1,14 @@
 #!/bin/sh
-# Runs the report's campaigns through the daemon, one job at a time, and prints each campaign's
-# wall time. Usage: tools/report/run_campaigns.sh DATA_DIR PORT CAMPAIGN.json ...
-# The daemon is started on 127.0.0.1:PORT with DATA_DIR (kept, so results accumulate and a rerun
-# reuses finished jobs), and stopped with SIGTERM at the end.
+# Runs the report's campaigns through the daemon, one after the other, and prints each campaign's
+# wall time. Usage: [JOBS=N] tools/report/run_campaigns.sh DATA_DIR PORT CAMPAIGN.json ...
+# The daemon runs N jobs at once (default 1), one thread each, on 127.0.0.1:PORT with DATA_DIR
+# (kept, so results accumulate and a rerun reuses finished jobs); SIGTERM stops it at the end.
 set -e
 cd "$(dirname "$0")/../.."
 BIN=${PDSFEM:-build-report/bin/pdsfem}
 DATA=$1; PORT=$2; shift 2
 mkdir -p "$DATA"
-"$BIN" serve --data "$DATA" --port "$PORT" --jobs 1 --threads-per-job 1 >>"$DATA/serve.log" 2>&1 &
+"$BIN" serve --data "$DATA" --port "$PORT" --jobs "${JOBS:-1}" --threads-per-job 1 >>"$DATA/serve.log" 2>&1 &
 SERVE=$!
 trap 'kill -TERM $SERVE 2>/dev/null; wait $SERVE 2>/dev/null || true' EXIT
 trap 'exit 1' INT TERM
