@@ -11,7 +11,8 @@ forces and morphology notes, read from /work/shared/reference/paper.json (or --p
 as the study's wherever they appear.
 
 Campaigns it looks for (the newest campaign of each name): hertz-accuracy, hertz-velocity,
-crack-accuracy, graded-vs-uniform, mesh-dependency(-reduced), table2-reduced / table2-coarse. A missing campaign or file
+crack-accuracy, graded-vs-uniform, compression-test, mesh-dependency(-reduced),
+table2-reduced / table2-coarse. A missing campaign or file
 leaves its section saying what is missing, never a made-up value.
 """
 
@@ -661,13 +662,41 @@ def jaccard(a, b, cell=2e-6):
     return 1 - len(ca & cb) / len(ca | cb)
 
 
+def section_compression(db, out):
+    md = "### Which boundaries count as in compression\n\n"
+    camp = db.campaign("compression-test")
+    md += campaign_note("compression-test", camp) + "\n"
+    jobs = sorted(done(camp), key=lambda j: (get(j["scene"], "impactor.velocity"), get(j["scene"], "fracture.compression_test", "")))
+    if not jobs:
+        return md
+    md += ("`fracture.compression_test`: `opening` lets a boundary break whenever its two particles move apart; "
+           "`normal_stress` (the default) also refuses boundaries the stress presses shut, where the shear under "
+           "the sphere alone releases more than G_c A.\n\n")
+    md += md_table(["V0 (m/s)", "compression test", "nodes", "broken", "crack area (um^2)", "F/F_Hertz", "wall (s)", "morphology"],
+                   [["%.0f" % get(j["scene"], "impactor.velocity"), get(j["scene"], "fracture.compression_test", "?"),
+                     j["result"]["nodes"], j["result"].get("broken_facets"), g((j["result"].get("crack_area") or 0) * 1e12, "%.0f"),
+                     g(j["result"]["peak_force"] / j["result"]["hertz_peak_force"], "%.3f"), g(j["result"]["wall_time"], "%.1f"),
+                     morph_class(j["result"]) + (" (" + morph_flags(j["result"]) + ")" if morph_flags(j["result"]) else "")]
+                    for j in jobs]) + "\n"
+    fig, axes = plt.subplots(1, len(jobs), figsize=(3.6 * len(jobs), 3.2), squeeze=False)
+    for ax, j in zip(axes[0], jobs):
+        ax.axis("off")
+        pic = os.path.join(j["folder"] or "", "pictures", "crack_front.png")
+        if os.path.exists(pic):
+            ax.imshow(plt.imread(pic))
+        ax.set_title("V%.0f %s: %s" % (get(j["scene"], "impactor.velocity"), get(j["scene"], "fracture.compression_test", "?"),
+                                        morph_class(j["result"])), fontsize=6)
+    md += "![compression test](%s)\n\n" % savefig(fig, out, "compression_test.png")
+    return md
+
+
 def section_mesh(db, out, paper):
     md = "### Mesh dependency (the study's section 4.1)\n\n"
     study = paper.get("mesh_dependency", {})
     if study:
         md += ("The study's pair (quoted): a %.0f um sphere at %.0f m/s, d = %.0f um, uniform meshes of %s nodes "
-               "(%.1f um) and %s nodes (%.1f um). Here the same scene is graded: fine spacing near the impact, 8 um "
-               "beyond.\n\n" % (study["impactor_diameter"] * UM, study["velocity"], study["d"] * UM,
+               "(%.1f um) and %s nodes (%.1f um). `mesh-dependency-reduced` runs the same scene graded: fine spacing "
+               "within 20 um of the impact, 8 um beyond.\n\n" % (study["impactor_diameter"] * UM, study["velocity"], study["d"] * UM,
                                  "{:,}".format(study["coarse"]["nodes"]), study["coarse"]["avg_nodal_distance"] * UM,
                                  "{:,}".format(study["fine"]["nodes"]), study["fine"]["avg_nodal_distance"] * UM))
     for name in ("mesh-dependency", "mesh-dependency-reduced"):
@@ -696,10 +725,21 @@ def section_mesh(db, out, paper):
 # ---------------------------------------------------------------------------------------------
 # 5. Performance
 
+def concurrency(spans):
+    """The most attempts that ran at once, from their start and end times."""
+    events = sorted([(t0, 1) for t0, _ in spans] + [(t1, -1) for _, t1 in spans], key=lambda e: (e[0], e[1]))
+    most = now = 0
+    for _, d in events:
+        now += d
+        most = max(most, now)
+    return most
+
+
 def section_performance(db, out):
     md = "## 5. Performance\n\n"
-    rows, allj = [], []
-    for name in ("hertz-accuracy", "hertz-velocity", "crack-accuracy", "graded-vs-uniform", "mesh-dependency-reduced",
+    rows, allj, spans = [], [], []
+    for name in ("hertz-accuracy", "hertz-velocity", "crack-accuracy", "graded-vs-uniform", "compression-test",
+                 "mesh-dependency-reduced",
                  "table2-reduced", "table2-coarse"):
         camp = db.campaign(name)
         jobs = done(camp)
@@ -719,11 +759,13 @@ def section_performance(db, out):
                      g(100 * st.get("forces", 0) / tot, "%.1f"), g(100 * st.get("integrate", 0) / tot, "%.1f"),
                      g(100 * (st.get("mesh", 0)) / tot, "%.1f")])
         allj.append((name, st))
+        spans += [(j["started_at"], j["ended_at"]) for j in jobs if j["started_at"] and j["ended_at"]]
     if not rows:
         return md + "_No campaign results yet._\n\n"
     md += ("Per campaign: the sum of the runs' wall_time, the daemon's elapsed time from the first attempt's start to the "
-           "last one's end (1 job at a time, 1 thread, so it adds process start, result recording and pictures), node-steps "
-           "per second over all runs, and each stage's share of the summed stage_seconds.\n\n")
+           "last one's end (%s at a time, 1 thread each, so it adds process start, result recording and pictures), node-steps "
+           "per second over all runs, and each stage's share of the summed stage_seconds.\n\n"
+           % ("up to %d jobs" % concurrency(spans) if concurrency(spans) > 1 else "1 job"))
     md += md_table(["campaign", "runs", "sum of run wall (s)", "daemon elapsed (s)", "node-steps/s (all runs)", "contact %", "fracture %",
                     "forces %", "integrate %", "mesh %"], rows) + "\n"
     fig, ax = plt.subplots(figsize=(6, 2.8))
@@ -761,7 +803,7 @@ def main():
         md += "_No database at %s: the campaign sections are empty._\n\n" % os.path.join(args.data, "pdsfem.sqlite")
     for part in (lambda: section_stability(args.bench, args.out, db), lambda: section_speed(db, args.out),
                  lambda: section_force_velocity(db, args.out, paper), lambda: section_table2(db, args.out, paper),
-                 lambda: section_mesh(db, args.out, paper),
+                 lambda: section_compression(db, args.out), lambda: section_mesh(db, args.out, paper),
                  lambda: section_performance(db, args.out)):
         md += part()
     with open(os.path.join(args.out, "report.md"), "w") as f:

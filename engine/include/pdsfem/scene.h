@@ -43,6 +43,7 @@ struct MeshParams {
 };
 
 enum class ContactModel { kPaper, kFrictionless };
+enum class CompressionTest { kOpening, kNormalStress };
 
 struct ContactParams {
   ContactModel model = ContactModel::kPaper;
@@ -56,6 +57,10 @@ struct FractureParams {
   // mesh.fine_radius. Outside it cracks only grow from their fronts. Griffith on a boundary of size
   // h acts like a flaw of size h, so coarse graded cells would start spurious cracks.
   std::optional<double> nucleation_radius;
+  // Which boundaries count as in compression and never break (physics/griffith.h): "opening",
+  // those whose particles do not move apart; "normal_stress" (default), also those the stress
+  // presses shut, so shear under the sphere does not break them (docs/fracture.md).
+  CompressionTest compression_test = CompressionTest::kNormalStress;
 };
 
 enum class Scheme { kLeapfrog, kForestRuth, kPefrl, kBilateral };

@@ -91,6 +91,11 @@ void read_scene(io::JsonReader& r, Scene& s) {
     c.boolean("enabled", s.fracture.enabled);
     c.integer("full_scan_interval", s.fracture.full_scan_interval, 1, 1000000);
     c.optional_number("nucleation_radius", s.fracture.nucleation_radius, 0, 1);
+    c.choice("compression_test", "\"opening\", \"normal_stress\"", [&](const std::string& v) {
+      if (v != "opening" && v != "normal_stress") return false;
+      s.fracture.compression_test = v == "opening" ? CompressionTest::kOpening : CompressionTest::kNormalStress;
+      return true;
+    });
   });
   r.object("time", [&](io::JsonReader& c) { read_time(c, s.time); });
   r.object("output", [&](io::JsonReader& c) { read_output(c, s.output); });
@@ -217,7 +222,8 @@ nlohmann::json scene_to_json(const Scene& s) {
       {"fracture",
        {{"enabled", s.fracture.enabled},
         {"full_scan_interval", s.fracture.full_scan_interval},
-        {"nucleation_radius", s.fracture.nucleation_radius ? json(*s.fracture.nucleation_radius) : json(nullptr)}}},
+        {"nucleation_radius", s.fracture.nucleation_radius ? json(*s.fracture.nucleation_radius) : json(nullptr)},
+        {"compression_test", s.fracture.compression_test == CompressionTest::kOpening ? "opening" : "normal_stress"}}},
       {"time",
        {{"scheme", scheme_name(s.time.scheme)},
         {"dt", dt},

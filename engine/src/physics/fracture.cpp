@@ -33,8 +33,10 @@ Fracture::Fracture(model::Model& m, const FractureSettings& settings) : m_(m), s
   in_front_.assign(m.edges.size(), 0);
 }
 
-double Fracture::ratio(double released, std::int32_t edge) const {
-  return released / (settings_.fracture_energy * m_.edge_area[edge]);
+double Fracture::ratio(const BoundaryRelease& release, std::int32_t edge) const {
+  if (release.opening <= 0) return -1;
+  if (settings_.compression_test == CompressionTest::kNormalStress && release.tension <= 0) return -1;
+  return release.released / (settings_.fracture_energy * m_.edge_area[edge]);
 }
 
 void Fracture::restore(const std::vector<std::uint8_t>& broken) {
@@ -88,14 +90,12 @@ void Fracture::collect_front_candidates(const double* u, const std::vector<std::
   // A gather costs one tet stress per tet around each candidate (about 5), a sweep one per tet:
   // past a fifth of the tets' worth of candidates the sweep is cheaper. Same bits either way.
   if (5 * n > static_cast<std::int64_t>(m_.tets.size())) {
-    all_boundary_releases(m_, u, scan_released_, scan_opening_);
-    for (std::int64_t i = 0; i < n; ++i)
-      r[i] = scan_opening_[front_[i]] > 0 ? ratio(scan_released_[front_[i]], front_[i]) : -1;
+    all_boundary_releases(m_, u, scan_);
+    for (std::int64_t i = 0; i < n; ++i) r[i] = ratio(scan_[front_[i]], front_[i]);
   } else {
 #pragma omp parallel for schedule(dynamic, 256) if (n > kParallelCandidates)
     for (std::int64_t i = 0; i < n; ++i) {
-      const BoundaryRelease rel = boundary_release(m_, u, front_[i]);
-      r[i] = rel.opening > 0 ? ratio(rel.released, front_[i]) : -1;
+      r[i] = ratio(boundary_release(m_, u, front_[i]), front_[i]);
     }
   }
   for (std::int64_t i = 0; i < n; ++i)
@@ -112,12 +112,12 @@ bool Fracture::may_nucleate(std::int32_t edge) const {
 }
 
 void Fracture::collect_full_scan(const double* u, const std::vector<std::uint8_t>& broken, std::vector<Pending>& out) {
-  all_boundary_releases(m_, u, scan_released_, scan_opening_);
+  all_boundary_releases(m_, u, scan_);
   const std::int32_t edges = static_cast<std::int32_t>(m_.edges.size());
   for (std::int32_t e = 0; e < edges; ++e) {
-    if (broken[e] || scan_opening_[e] <= 0) continue;
+    if (broken[e]) continue;
     if (!in_front_[e] && !may_nucleate(e)) continue;
-    const double r = ratio(scan_released_[e], e);
+    const double r = ratio(scan_[e], e);
     if (r >= 1) out.push_back({r, e});
   }
 }
@@ -168,9 +168,8 @@ BreakOutcome Fracture::break_boundaries(const double* u, std::vector<std::uint8_
       auto it = current.find(id);
       if (it == current.end()) continue;
       queue.erase({it->second, id});
-      const BoundaryRelease rel = boundary_release(m_, u, id);
       out.evaluated += 1;
-      const double again = rel.opening > 0 ? ratio(rel.released, id) : -1;
+      const double again = ratio(boundary_release(m_, u, id), id);
       if (again >= 1) {
         it->second = again;
         queue.insert({again, id});

@@ -6,7 +6,7 @@
 // can start anywhere. Evaluation is parallel and writes one value per candidate; the decisions are
 // then serial.
 //
-// Order. The candidates that pass (opening > 0 and dW >= G_c A) break one at a time, largest
+// Order. The candidates that pass (not in compression, griffith.h, and dW >= G_c A) break one at a time, largest
 // dW / (G_c A) first, ties by boundary id. After each break the passing candidates that share a
 // tet with it are re-evaluated with the new gradients and re-ordered, or dropped when they no
 // longer pass. A boundary that passes only because of a break in this step waits for the next step
@@ -29,6 +29,7 @@
 
 #include "model/model.h"
 #include "pdsfem/scene.h"
+#include "physics/griffith.h"
 
 namespace pdsfem::physics {
 
@@ -40,6 +41,7 @@ struct FractureSettings {
   // Cracks may start away from existing ones only within this distance (m) of `impact_point`.
   std::array<double, 3> impact_point = {0, 0, 0};
   double nucleation_radius = std::numeric_limits<double>::infinity();
+  CompressionTest compression_test = CompressionTest::kNormalStress;
 };
 
 struct BreakOutcome {
@@ -86,14 +88,15 @@ class Fracture {
   bool may_nucleate(std::int32_t edge) const;
   void apply_break(std::int32_t edge, std::vector<std::uint8_t>& broken);
   void add_neighbours_to_front(std::int32_t edge, const std::vector<std::uint8_t>& broken);
-  double ratio(double released, std::int32_t edge) const;
+  // dW / (G_c A) of a boundary that is not in compression, else -1 (never passes).
+  double ratio(const BoundaryRelease& release, std::int32_t edge) const;
 
   model::Model& m_;
   FractureSettings settings_;
-  std::vector<std::int32_t> front_;                   // intact boundaries next to broken ones (any order)
-  std::vector<std::uint8_t> in_front_;                // per edge
-  std::vector<BrokenFace> faces_;                     // broken boundaries, sorted by edge id
-  std::vector<double> scan_released_, scan_opening_;  // full-scan buffers, per edge
+  std::vector<std::int32_t> front_;     // intact boundaries next to broken ones (any order)
+  std::vector<std::uint8_t> in_front_;  // per edge
+  std::vector<BrokenFace> faces_;       // broken boundaries, sorted by edge id
+  std::vector<BoundaryRelease> scan_;   // full-scan buffer, per edge
 };
 
 // The crack front seen from a point: at each sample time, the largest distance from `origin` of the

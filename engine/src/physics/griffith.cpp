@@ -51,13 +51,15 @@ inline BoundaryRelease facet_release(const model::Model& m, std::int64_t t, int 
   const double ss = s[0] * s[0] + s[1] * s[1] + s[2] * s[2];
   // e:C:e = lambda (w.s)^2 + mu (|w|^2 |s|^2 + (w.s)^2) for e = sym(w (x) s).
   const double ece = m.material.lambda * ws * ws + m.material.mu * (ww * ss + ws * ws);
-  return {wss - ece / (2 * m.grad[t].volume), ws};
+  double sss = 0;
+  for (int i = 0; i < 3; ++i) sss += s[i] * (sg[3 * i] * s[0] + sg[3 * i + 1] * s[1] + sg[3 * i + 2] * s[2]);
+  return {wss - ece / (2 * m.grad[t].volume), ws, sss};
 }
 
-void sweep_releases(const model::Model& m, const double* u, double* released, double* opening) {
+void sweep_releases(const model::Model& m, const double* u, BoundaryRelease* out) {
   const std::int64_t edges = static_cast<std::int64_t>(m.edges.size());
 #pragma omp for schedule(static)
-  for (std::int64_t i = 0; i < edges; ++i) released[i] = 0, opening[i] = 0;
+  for (std::int64_t i = 0; i < edges; ++i) out[i] = BoundaryRelease{};
   // Blocks of one level share no node, hence no edge: no two threads touch one edge at once, and
   // each edge sees its tets in increasing order (levels run in order, a level's tets of one edge
   // lie in one block).
@@ -69,9 +71,10 @@ void sweep_releases(const model::Model& m, const double* u, double* released, do
         const TetStress st = tet_stress(m, t, u);
         for (int e = 0; e < 6; ++e) {
           const BoundaryRelease r = facet_release(m, t, e, st, u);
-          const std::int32_t id = m.tet_edge[6 * t + e];
-          released[id] += r.released;
-          opening[id] += r.opening;
+          BoundaryRelease& sum = out[m.tet_edge[6 * t + e]];
+          sum.released += r.released;
+          sum.opening += r.opening;
+          sum.tension += r.tension;
         }
       }
   }
@@ -87,19 +90,18 @@ BoundaryRelease boundary_release(const model::Model& m, const double* u, std::in
     const BoundaryRelease r = facet_release(m, t, static_cast<int>(slot % 6), tet_stress(m, t, u), u);
     sum.released += r.released;
     sum.opening += r.opening;
+    sum.tension += r.tension;
   }
   return sum;
 }
 
-void all_boundary_releases(const model::Model& m, const double* u, std::vector<double>& released,
-                           std::vector<double>& opening) {
-  released.resize(m.edges.size());
-  opening.resize(m.edges.size());
+void all_boundary_releases(const model::Model& m, const double* u, std::vector<BoundaryRelease>& out) {
+  out.resize(m.edges.size());
   if (omp_in_parallel() || m.nodes < 10000) {
-    sweep_releases(m, u, released.data(), opening.data());
+    sweep_releases(m, u, out.data());
   } else {
 #pragma omp parallel
-    sweep_releases(m, u, released.data(), opening.data());
+    sweep_releases(m, u, out.data());
   }
 }
 

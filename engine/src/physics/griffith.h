@@ -7,9 +7,12 @@
 // the tet's displacement gradient loses [u] (x) s_t / V_t and its strain energy drops by
 //   dW_t = [u].sigma_t.s_t - e_t:C:e_t / (2 V_t),  e_t = sym([u] (x) s_t)
 // exactly (sigma_t the stress before the break). Both terms are unchanged when a and b swap, so a
-// tet's local edge orientation does not matter. The opening [u].S is the compression test: a
-// boundary whose particles do not move apart along its normal ([u].S <= 0) never breaks, which
-// also means every broken boundary is born open (gap > 0) for the crack-face collisions.
+// tet's local edge orientation does not matter. Two compression tests (FractureSettings): the
+// opening [u].S (a boundary whose particles do not move apart along its normal never breaks, so
+// every broken boundary is born open for the crack-face collisions), and the normal stress
+// T = sum over the tets of s_t.sigma_t.s_t (a boundary the stress presses shut never breaks: under
+// the sphere the shear alone would release far more than G_c A, a mode the closed faces of a real
+// crack resist by contact).
 #pragma once
 
 #include <cstdint>
@@ -22,16 +25,16 @@ namespace pdsfem::physics {
 struct BoundaryRelease {
   double released = 0;  // J, strain energy released by breaking the boundary at frozen u
   double opening = 0;   // m^3, [u].S: positive when the two particles move apart
+  double tension = 0;   // N m^2, sum of s_t.sigma_t.s_t: positive when the normal stress is tensile
 };
 
 // Release of one boundary: the tets around the edge, in the model's CSR order (increasing tet).
 BoundaryRelease boundary_release(const model::Model& m, const double* u, std::int32_t edge);
 
-// Release of every boundary (intact or not) into released[edge] and opening[edge]: one sweep over
-// the tets in the block schedule, accumulating each edge's tets in increasing tet order, so the
-// values equal boundary_release's bit for bit and do not depend on the thread count.
-void all_boundary_releases(const model::Model& m, const double* u, std::vector<double>& released,
-                           std::vector<double>& opening);
+// Release of every boundary (intact or not) into out[edge]: one sweep over the tets in the block
+// schedule, accumulating each edge's tets in increasing tet order, so the values equal
+// boundary_release's bit for bit and do not depend on the thread count.
+void all_boundary_releases(const model::Model& m, const double* u, std::vector<BoundaryRelease>& out);
 
 // Unit normal n = S / |S| of a boundary (reference configuration), oriented from a to b.
 std::array<double, 3> boundary_normal(const model::Model& m, std::int32_t edge);

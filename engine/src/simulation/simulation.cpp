@@ -74,7 +74,8 @@ Result<std::unique_ptr<Simulation>> Simulation::create(const Scene& scene, const
         impl->model,
         physics::FractureSettings{scene.glass.fracture_energy, scene.fracture.full_scan_interval, scene.contact.model,
                                   scene.contact.glass_restitution, impl->impact.impact_point,
-                                  scene.fracture.nucleation_radius.value_or(scene.mesh.fine_radius)});
+                                  scene.fracture.nucleation_radius.value_or(scene.mesh.fine_radius),
+                                  scene.fracture.compression_test});
   impl->initialise_state();
   impl->setup_seconds = seconds_since(t0);
   return std::unique_ptr<Simulation>(new Simulation(std::move(impl)));

@@ -180,6 +180,17 @@ TEST(SceneParser, IntegralFloatsAreIntegers) {
   EXPECT_FALSE(scene_from_text(R"({"mesh": {"seed": 9223372036854775808.0}})").is_ok());
 }
 
+TEST(SceneParser, CompressionTestChoicesRoundTrip) {
+  EXPECT_EQ(default_scene().fracture.compression_test, CompressionTest::kNormalStress);
+  for (const char* name : {"opening", "normal_stress"}) {
+    Result<Scene> s = scene_from_text(std::string(R"({"fracture": {"compression_test": ")") + name + "\"}}");
+    ASSERT_TRUE(s.is_ok()) << s.status().to_string();
+    EXPECT_EQ(s->fracture.compression_test,
+              std::string(name) == "opening" ? CompressionTest::kOpening : CompressionTest::kNormalStress);
+    EXPECT_EQ(scene_to_json(*s)["fracture"]["compression_test"], name);
+  }
+}
+
 TEST(SceneParser, NameLengthCountsCodePoints) {
   std::string two_hundred;
   for (int i = 0; i < 200; ++i) two_hundred += "\xc3\xa9";  // U+00E9, two bytes each

@@ -59,8 +59,8 @@ TEST(Griffith, BrokenBoundaryReleasesExactlyTheFrozenStrainEnergy) {
   model::Model m = testing::box_model({6 * kCell, 5 * kCell, 4 * kCell}, {6, 5, 4});
   std::vector<double> u = wavy_field(m);
   std::vector<std::uint8_t> broken(m.edges.size(), 0);
-  std::vector<double> released, opening;
-  physics::all_boundary_releases(m, u.data(), released, opening);
+  std::vector<physics::BoundaryRelease> swept;
+  physics::all_boundary_releases(m, u.data(), swept);
   // Break a chain of boundaries, some sharing tets with earlier breaks, so the formula is also
   // checked on gradients that earlier breaks have changed.
   int checked = 0;
@@ -68,8 +68,9 @@ TEST(Griffith, BrokenBoundaryReleasesExactlyTheFrozenStrainEnergy) {
   for (std::int32_t e = 0; e < static_cast<std::int32_t>(m.edges.size()); e += 7) {
     const physics::BoundaryRelease predicted = physics::boundary_release(m, u.data(), e);
     if (checked < 5) {  // the sweep agrees with the gather bit for bit (before any break)
-      EXPECT_EQ(predicted.released, released[e]);
-      EXPECT_EQ(predicted.opening, opening[e]);
+      EXPECT_EQ(predicted.released, swept[e].released);
+      EXPECT_EQ(predicted.opening, swept[e].opening);
+      EXPECT_EQ(predicted.tension, swept[e].tension);
     }
     const double before = energy_around(m, e, u.data());
     const double total_before = physics::strain_energy(m, u.data());
@@ -179,6 +180,41 @@ TEST(Griffith, CompressionNeverBreaksAndTensionDoes) {
       EXPECT_EQ(out.breaks, 0) << "a boundary in compression broke";
     } else {
       EXPECT_GT(out.breaks, 0);
+    }
+  }
+}
+
+// Compression with shear: every principal stress is compressive (strain zz -3e-3, xx = yy +0.5e-3,
+// xz 1e-3: principal stresses about -5, -21 and -241 MPa), yet boundaries normal to x open a little and the
+// shear releases energy across them. The opening test lets them break; the normal-stress test, which
+// asks whether the stress presses the boundary shut, does not. Both break a box in tension.
+TEST(Griffith, NormalStressTestKeepsCompressedShearIntact) {
+  model::Model m = testing::box_model({6 * kCell, 6 * kCell, 6 * kCell}, {6, 6, 6});
+  const double strain[3][3] = {{0.5e-3, 0, 1e-3}, {0, 0.5e-3, 0}, {1e-3, 0, -3e-3}};
+  for (bool tension : {false, true}) {
+    std::vector<double> u(3 * m.nodes);
+    for (std::int64_t n = 0; n < m.nodes; ++n)
+      for (int i = 0; i < 3; ++i)
+        for (int j = 0; j < 3; ++j)
+          u[3 * n + i] += (tension ? (i == j ? 1e-3 : 0) : strain[i][j]) * m.position[3 * n + j];
+    std::int64_t breaks[2];
+    for (CompressionTest test : {CompressionTest::kOpening, CompressionTest::kNormalStress}) {
+      model::Model copy = m;
+      physics::FractureSettings settings{1e-9, 1, ContactModel::kPaper, 1.0};
+      settings.compression_test = test;
+      physics::Fracture fracture(copy, settings);
+      std::vector<std::uint8_t> broken(copy.edges.size(), 0);
+      std::vector<std::int32_t> order;
+      breaks[static_cast<int>(test)] = fracture.break_boundaries(u.data(), broken, 1, order).breaks;
+    }
+    std::printf("%s: %lld breaks with the opening test, %lld with the normal-stress test\n",
+                tension ? "tension" : "compressed shear", static_cast<long long>(breaks[0]),
+                static_cast<long long>(breaks[1]));
+    EXPECT_GT(breaks[0], 0);
+    if (tension) {
+      EXPECT_EQ(breaks[1], breaks[0]);
+    } else {
+      EXPECT_EQ(breaks[1], 0) << "a boundary the stress presses shut broke";
     }
   }
 }

@@ -113,12 +113,12 @@ PlateResult plate_first_break(int nz, int ny, double h, double a, double* roughn
     if (m.inverse_mass_dof[i] != 0)
       residual = std::max(residual, std::abs(check[i] + f[i])), scale = std::max(scale, std::abs(f[i]));
   out.residual = residual / scale;
-  std::vector<double> released, opening;
-  physics::all_boundary_releases(m, u.data(), released, opening);
+  std::vector<physics::BoundaryRelease> swept;
+  physics::all_boundary_releases(m, u.data(), swept);
   double best = 0;
   for (std::int32_t e = 0; e < static_cast<std::int32_t>(m.edges.size()); ++e) {
-    if (broken[e] || opening[e] <= 0) continue;
-    const double r = released[e] / (7.8125 * m.edge_area[e]);
+    if (broken[e] || swept[e].opening <= 0 || swept[e].tension <= 0) continue;  // the default test
+    const double r = swept[e].released / (7.8125 * m.edge_area[e]);
     if (r > best) {
       best = r;
       out.x = 0.5 * (m.position[3 * m.edges[e][0] + 2] + m.position[3 * m.edges[e][1] + 2]);

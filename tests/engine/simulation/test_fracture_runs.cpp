@@ -51,9 +51,13 @@ void print_summary(const nlohmann::json& r) {
 
 // The ledger: kinetic (glass, sphere) + strain + fracture (G_c A) + contact losses + break loss
 // (the frozen-displacement release beyond G_c A, booked at each break) against the sphere's
-// initial kinetic energy.
+// initial kinetic energy. The ledger must close whichever boundaries may break; the opening test
+// alone breaks enough in 20 ns for the fracture account to exceed the 1% tolerance (the default
+// normal-stress test books 0.1% there, too little for the check to see a missing term).
 TEST(FractureRuns, EnergyLedgerClosesWithinOnePercentInAnImpactThatFractures) {
-  nlohmann::json r = run(cracking_scene());
+  Scene scene = cracking_scene();
+  scene.fracture.compression_test = CompressionTest::kOpening;
+  nlohmann::json r = run(scene);
   print_summary(r);
   const auto& e = r["energy"];
   EXPECT_GT(r["broken_facets"].get<long long>(), 1000);
