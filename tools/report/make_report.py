@@ -725,6 +725,9 @@ def section_mesh(db, out, paper):
 # ---------------------------------------------------------------------------------------------
 # 5. Performance
 
+STEP_STAGES = ("forces", "integrate", "contact", "fracture", "observe")
+
+
 def concurrency(spans):
     """The most attempts that ran at once, from their start and end times."""
     events = sorted([(t0, 1) for t0, _ in spans] + [(t1, -1) for _, t1 in spans], key=lambda e: (e[0], e[1]))
@@ -737,7 +740,7 @@ def concurrency(spans):
 
 def section_performance(db, out):
     md = "## 5. Performance\n\n"
-    rows, allj, spans = [], [], []
+    rows, allj, spans, rates = [], [], [], []
     for name in ("hertz-accuracy", "hertz-velocity", "crack-accuracy", "graded-vs-uniform", "compression-test",
                  "mesh-dependency-reduced",
                  "table2-reduced", "table2-coarse"):
@@ -759,6 +762,7 @@ def section_performance(db, out):
                      g(100 * st.get("forces", 0) / tot, "%.1f"), g(100 * st.get("integrate", 0) / tot, "%.1f"),
                      g(100 * (st.get("mesh", 0)) / tot, "%.1f")])
         allj.append((name, st))
+        rates.append([name] + [g(ns / st[k], "%.3g") if st.get(k) else "–" for k in STEP_STAGES])
         spans += [(j["started_at"], j["ended_at"]) for j in jobs if j["started_at"] and j["ended_at"]]
     if not rows:
         return md + "_No campaign results yet._\n\n"
@@ -768,6 +772,9 @@ def section_performance(db, out):
            % ("up to %d jobs" % concurrency(spans) if concurrency(spans) > 1 else "1 job"))
     md += md_table(["campaign", "runs", "sum of run wall (s)", "daemon elapsed (s)", "node-steps/s (all runs)", "contact %", "fracture %",
                     "forces %", "integrate %", "mesh %"], rows) + "\n"
+    md += ("Node-steps per second of each stage of the time step (the campaign's summed nodes x steps over that stage's "
+           "summed seconds; the whole step's rate r has 1/r = the sum of 1/r over the stages):\n\n")
+    md += md_table(["campaign"] + ["%s (node-steps/s)" % k for k in STEP_STAGES], rates) + "\n"
     fig, ax = plt.subplots(figsize=(6, 2.8))
     stages = ["mesh", "forces", "integrate", "contact", "fracture", "observe", "output"]
     left = np.zeros(len(allj))
