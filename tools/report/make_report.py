@@ -647,6 +647,9 @@ def compare_runs(jobs, labels, out, stem, title):
         t, f = force_curve(j)
         if len(t):
             ax.plot(t * 1e9, f, lw=1, label=lab)
+    tc = [j["result"].get("contact_time") or 0 for j in jobs]
+    if max(tc) > 0:  # the contact, not the quiet time after it
+        ax.set_xlim(0, 1.5e9 * max(tc))
     ax.set_xlabel("time (ns)")
     ax.set_ylabel("contact force, smoothed (N)")
     ax.legend(fontsize=6)
