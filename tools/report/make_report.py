@@ -594,8 +594,8 @@ def section_table2(db, out, paper):
         pics = [x for x in pics if isinstance(x, (int, float)) and math.isfinite(x)]
         if pics:
             md += ("Drawing each run's pictures (engine/scripts/render_run.py, a child process after the run) took %.0f to "
-                   "%.0f s per run, %.0f s in all: more than the simulations themselves at this resolution.\n\n"
-                   % (min(pics), max(pics), sum(pics)))
+                   "%.0f s per run, %.0f s in all: %.0f %% of the simulations' own wall time.\n\n"
+                   % (min(pics), max(pics), sum(pics), 100 * sum(pics) / sum(walls)))
         for note in paper.get("observed_morphology", []):
             md += "The study's observation (quoted): _%s_\n\n" % note
         # The study's phi 25 um, d = 1.0 um row in the analysis' classes (docs/morphology.md "Class" gives this
