@@ -111,6 +111,7 @@ Status validate_scene(const Scene& scene);
 
 const char* scheme_name(Scheme scheme);
 const char* contact_model_name(ContactModel model);
+const char* compression_test_name(CompressionTest test);
 
 // Derived quantities every layer uses.
 struct ImpactGeometry {

@@ -92,9 +92,13 @@ void read_scene(io::JsonReader& r, Scene& s) {
     c.integer("full_scan_interval", s.fracture.full_scan_interval, 1, 1000000);
     c.optional_number("nucleation_radius", s.fracture.nucleation_radius, 0, 1);
     c.choice("compression_test", "\"opening\", \"normal_stress\"", [&](const std::string& v) {
-      if (v != "opening" && v != "normal_stress") return false;
-      s.fracture.compression_test = v == "opening" ? CompressionTest::kOpening : CompressionTest::kNormalStress;
-      return true;
+      for (CompressionTest t : {CompressionTest::kOpening, CompressionTest::kNormalStress}) {
+        if (v == compression_test_name(t)) {
+          s.fracture.compression_test = t;
+          return true;
+        }
+      }
+      return false;
     });
   });
   r.object("time", [&](io::JsonReader& c) { read_time(c, s.time); });
@@ -127,6 +131,10 @@ const char* scheme_name(Scheme scheme) {
 }
 
 const char* contact_model_name(ContactModel model) { return model == ContactModel::kPaper ? "paper" : "frictionless"; }
+
+const char* compression_test_name(CompressionTest test) {
+  return test == CompressionTest::kOpening ? "opening" : "normal_stress";
+}
 
 ImpactGeometry impact_geometry(const Scene& s) {
   double r = 0.5 * s.impactor.diameter;
@@ -223,7 +231,7 @@ nlohmann::json scene_to_json(const Scene& s) {
        {{"enabled", s.fracture.enabled},
         {"full_scan_interval", s.fracture.full_scan_interval},
         {"nucleation_radius", s.fracture.nucleation_radius ? json(*s.fracture.nucleation_radius) : json(nullptr)},
-        {"compression_test", s.fracture.compression_test == CompressionTest::kOpening ? "opening" : "normal_stress"}}},
+        {"compression_test", compression_test_name(s.fracture.compression_test)}}},
       {"time",
        {{"scheme", scheme_name(s.time.scheme)},
         {"dt", dt},
