@@ -18,6 +18,10 @@ struct GlassParams {
   double poisson_ratio = 0.23;      // 1
   double density = 2495.0;          // kg/m^3
   double fracture_energy = 7.8125;  // J/m^2, G_c per unit area of a broken dual boundary
+  // Pa, sigma_t of the coupled initiation criterion (finite fracture mechanics): a boundary away
+  // from every crack breaks only when its normal stress, averaged over the tets round it, reaches
+  // this as well as the energy condition. 0: energy condition alone (strength falls as h^-1/2).
+  double tensile_strength = 1.2e9;
 };
 
 struct PlateParams {
@@ -42,17 +46,24 @@ struct MeshParams {
   double max_nodes = 30e6;         // refuse scenes whose estimated node count is larger
 };
 
-enum class ContactModel { kPaper, kFrictionless };
+// kPaper: the study's exchange on the whole relative velocity (reverses its tangential part);
+// kFrictionless: normal part only (Hertz's assumption); kCoulomb: normal exchange plus a
+// tangential impulse of at most friction times the normal one that never reverses the sliding.
+enum class ContactModel { kPaper, kFrictionless, kCoulomb };
 enum class CompressionTest { kOpening, kNormalStress };
+// What must reach G_c A: kModeI, the release of the boundary's opening alone ([u].n n) and the
+// whole release as well (so no break creates energy); kTotal, the whole release (shear included).
+enum class ReleaseMode { kModeI, kTotal };
 
 struct ContactParams {
-  ContactModel model = ContactModel::kPaper;
+  ContactModel model = ContactModel::kFrictionless;
+  double friction = 0.1;           // Coulomb coefficient mu (used by kCoulomb only)
   double glass_restitution = 1.0;  // e_gls across broken boundaries
 };
 
 struct FractureParams {
   bool enabled = true;
-  int full_scan_interval = 50;  // steps between scans of every intact boundary
+  ReleaseMode release = ReleaseMode::kModeI;
   // m from the impact point within which a crack may start away from existing cracks; empty:
   // mesh.fine_radius. Outside it cracks only grow from their fronts. Griffith on a boundary of size
   // h acts like a flaw of size h, so coarse graded cells would start spurious cracks.
@@ -61,6 +72,14 @@ struct FractureParams {
   // those whose particles do not move apart; "normal_stress" (default), also those the stress
   // presses shut, so shear under the sphere does not break them (docs/fracture.md).
   CompressionTest compression_test = CompressionTest::kNormalStress;
+  // Weibull modulus of the boundaries' strengths (seeded by mesh.seed): strength of boundary e is
+  // glass.tensile_strength * (-ln(1 - q_e) / ln 2)^(1/m), q_e uniform, so the median is the
+  // strength; 0: every boundary has glass.tensile_strength.
+  double weibull_modulus = 0;
+  // m/s: a crack-front boundary may break only once a crack running at this speed from a broken
+  // neighbour could have reached it (midpoint distance / speed after that neighbour broke).
+  // Empty: the glass's Rayleigh speed. 0: no limit (only the one-ring-per-step rule).
+  std::optional<double> max_crack_speed;
 };
 
 enum class Scheme { kLeapfrog, kForestRuth, kPefrl, kBilateral };
@@ -112,6 +131,10 @@ Status validate_scene(const Scene& scene);
 const char* scheme_name(Scheme scheme);
 const char* contact_model_name(ContactModel model);
 const char* compression_test_name(CompressionTest test);
+const char* release_mode_name(ReleaseMode mode);
+
+// Rayleigh wave speed (m/s) of the glass: the root of the Rayleigh equation for its E, nu, rho.
+double rayleigh_speed(const GlassParams& glass);
 
 // Derived quantities every layer uses.
 struct ImpactGeometry {

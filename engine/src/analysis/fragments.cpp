@@ -33,6 +33,10 @@ bool on_wall(const model::Model& m, std::int64_t node) {
   return std::abs(m.position[3 * node + 2] - m.box[2]) <= 1e-9 * m.box[2];
 }
 
+bool on_top(const model::Model& m, std::int64_t node) {
+  return std::abs(m.position[3 * node + 1] - m.box[1]) <= 1e-9 * m.box[1];
+}
+
 }  // namespace
 
 std::vector<double> cell_volumes(const model::Model& model) {
@@ -70,6 +74,7 @@ Fragments find_fragments(const model::Model& model, const std::vector<std::uint8
       f.hi[i] = std::max(f.hi[i], model.position[3 * n + i]);
     }
     f.touches_chipping_wall = f.touches_chipping_wall || on_wall(model, n);
+    f.touches_top_face = f.touches_top_face || on_top(model, n);
   }
 
   std::vector<std::int32_t> order(found.size());
@@ -90,11 +95,11 @@ Fragments find_fragments(const model::Model& model, const std::vector<std::uint8
 }
 
 Chip find_chip(const model::Model& model, const std::vector<std::uint8_t>& broken, const Fragments& fragments,
-               std::int64_t min_nodes) {
+               double min_volume) {
   Chip chip;
   for (std::size_t i = 1; i < fragments.list.size(); ++i) {
     const Fragment& f = fragments.list[i];
-    if (!f.touches_chipping_wall || f.nodes < min_nodes) continue;
+    if (!f.touches_chipping_wall || !f.touches_top_face || f.volume < min_volume) continue;
     chip.pieces += 1;
     if (chip.fragment < 0) chip.fragment = static_cast<int>(i);  // the list is sorted: the largest
   }

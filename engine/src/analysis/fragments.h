@@ -18,6 +18,7 @@ struct Fragment {
   double mass = 0;                     // kg
   std::array<double, 3> lo{}, hi{};    // m, bounding box of the particles' reference positions
   bool touches_chipping_wall = false;  // holds a particle on z = Z
+  bool touches_top_face = false;       // holds a particle on the impacted face y = Y
 };
 
 struct Fragments {
@@ -36,15 +37,16 @@ Fragments find_fragments(const model::Model& model, const std::vector<std::uint8
 struct Chip {
   bool exists = false;
   int fragment = -1;        // index into Fragments::list
-  std::int64_t pieces = 0;  // detached fragments of at least min_nodes particles touching the wall
+  std::int64_t pieces = 0;  // detached fragments that qualify as chips
   double volume = 0, mass = 0;
   double width = 0, height = 0;  // m (W, H)
   std::array<double, 3> lo{}, hi{};
 };
 
-// The largest detached fragment of at least `min_nodes` particles that touches z = Z.
+// The largest detached fragment of at least `min_volume` (m^3) that carries part of the top face
+// and part of the chipping wall z = Z (a conchoidal chip breaks off the edge between them).
 Chip find_chip(const model::Model& model, const std::vector<std::uint8_t>& broken, const Fragments& fragments,
-               std::int64_t min_nodes);
+               double min_volume);
 
 // Cell volume of every node (m^3): a quarter of each tet around it.
 std::vector<double> cell_volumes(const model::Model& model);

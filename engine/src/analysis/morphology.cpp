@@ -353,11 +353,61 @@ void describe_fragments(const model::Model& model, const std::vector<std::uint8_
   out.fragments = static_cast<std::int64_t>(fragments.list.size()) - 1;
   out.main_body_volume = fragments.list.empty() ? 0 : fragments.list[0].volume;
   for (std::size_t i = 1; i < fragments.list.size() && i <= 10; ++i) out.largest_fragments.push_back(fragments.list[i]);
-  out.chip = find_chip(model, broken, fragments, t.chip_min_nodes);
+  const double size = std::max(t.chip_min_size_d * frame.edge_distance, t.chip_min_size_h * out.spacing);
+  out.chip = find_chip(model, broken, fragments, size * size * size);
+  for (std::size_t i = 1; i < fragments.list.size(); ++i) {
+    if (out.chip.exists && static_cast<int>(i) == out.chip.fragment) continue;
+    out.debris.count += 1;
+    out.debris.particles += fragments.list[i].nodes;
+    out.debris.volume += fragments.list[i].volume;
+  }
   if (out.chip.exists && frame.edge_distance > 0) {
     out.chip_width_over_d = out.chip.width / frame.edge_distance;
     out.chip_height_over_d = out.chip.height / frame.edge_distance;
   }
+}
+
+// Boxes of side s anchored at the impact point holding at least one centroid, for s from
+// box_min to box_max in four steps; the dimension is the least-squares slope of log N against
+// log(1/s).
+double sheet_dimension(const std::vector<CrackFacet>& facets, const ImpactFrame& f, double h,
+                       const MorphologyThresholds& t) {
+  if (facets.size() < 16 || h <= 0) return 0;
+  double sx = 0, sy = 0, sxx = 0, sxy = 0;
+  const int steps = 4;
+  std::vector<std::array<std::int64_t, 3>> boxes;
+  for (int k = 0; k <= steps; ++k) {
+    const double side = h * t.sheet_box_min_h * std::pow(t.sheet_box_max_h / t.sheet_box_min_h, double(k) / steps);
+    boxes.clear();
+    for (const CrackFacet& c : facets) {
+      std::array<std::int64_t, 3> b;
+      for (int i = 0; i < 3; ++i) b[i] = static_cast<std::int64_t>(std::floor((c.centroid[i] - f.point[i]) / side));
+      boxes.push_back(b);
+    }
+    std::sort(boxes.begin(), boxes.end());
+    const double n = static_cast<double>(std::unique(boxes.begin(), boxes.end()) - boxes.begin());
+    const double x = -std::log(side), y = std::log(n);
+    sx += x, sy += y, sxx += x * x, sxy += x * y;
+  }
+  const double m = steps + 1;
+  return (m * sxy - sx * sy) / (m * sxx - sx * sx);
+}
+
+void describe_crushed_zone(const model::Model& model, const std::vector<Element>& el, const ImpactFrame& f,
+                           const MorphologyThresholds& t, double h, Morphology& out) {
+  const std::vector<double> volume = cell_volumes(model);
+  std::vector<std::int32_t> cells;
+  for (const Element& e : el) {
+    const double dx = e.facet.centroid[0] - f.point[0], dz = e.facet.centroid[2] - f.point[2];
+    if (dx * dx + dz * dz > f.contact_radius * f.contact_radius || e.depth <= t.surface_layer_h * h) continue;
+    out.crushed.boundaries += 1;
+    out.crushed.depth = std::max(out.crushed.depth, e.depth);
+    cells.push_back(model.edges[e.facet.edge][0]);
+    cells.push_back(model.edges[e.facet.edge][1]);
+  }
+  std::sort(cells.begin(), cells.end());
+  cells.erase(std::unique(cells.begin(), cells.end()), cells.end());
+  for (std::int32_t n : cells) out.crushed.volume += volume[n];
 }
 
 std::string class_of(const Morphology& m) {
@@ -375,14 +425,14 @@ MorphologyThresholds default_morphology_thresholds() { return {}; }
 Morphology analyse_morphology(const model::Model& model, const std::vector<std::uint8_t>& broken,
                               const ImpactFrame& frame, const MorphologyThresholds& t) {
   Morphology out;
-  describe_fragments(model, broken, frame, t, out);
   const std::vector<CrackFacet> facets = crack_facets(model, broken);
+  if (!facets.empty()) out.spacing = crack_spacing(model, facets);
+  describe_fragments(model, broken, frame, t, out);
   out.broken_boundaries = static_cast<std::int64_t>(facets.size());
   for (const CrackFacet& f : facets) out.broken_area += model.edge_area[f.edge];
   out.shattered = !model.edges.empty() &&
                   static_cast<double>(facets.size()) >= t.shattered_fraction * static_cast<double>(model.edges.size());
   if (!facets.empty()) {
-    out.spacing = crack_spacing(model, facets);
     const std::vector<Element> el = describe(model, facets, frame, out.spacing, t);
     for (const Element& e : el) {
       out.max_depth = std::max(out.max_depth, e.depth);
@@ -397,6 +447,8 @@ Morphology analyse_morphology(const model::Model& model, const std::vector<std::
     out.radial = out.radials.count > 0;
     out.penny_crack = find_penny(el, frame, out.spacing, t);
     out.penny = out.penny_crack.exists;
+    describe_crushed_zone(model, el, frame, t, out.spacing, out);
+    out.sheet_dimension = sheet_dimension(facets, frame, out.spacing, t);
   }
   out.crack_class = class_of(out);
   return out;
@@ -411,7 +463,8 @@ nlohmann::json morphology_to_json(const Morphology& m) {
                          {"mass", f.mass},
                          {"bbox_min", f.lo},
                          {"bbox_max", f.hi},
-                         {"touches_chipping_wall", f.touches_chipping_wall}});
+                         {"touches_chipping_wall", f.touches_chipping_wall},
+                         {"touches_top_face", f.touches_top_face}});
   return json{
       {"class", m.crack_class},
       {"flags", {{"radial", m.radial}, {"side", m.side}, {"multiple_cones", m.multiple_cones}, {"penny", m.penny}}},
@@ -456,6 +509,10 @@ nlohmann::json morphology_to_json(const Morphology& m) {
         {"width", m.penny_crack.width}}},
       {"side", {{"exists", m.side}, {"area", m.side_area}}},
       {"fragments", {{"count", m.fragments}, {"main_body_volume", m.main_body_volume}, {"largest", fragments}}},
+      {"debris", {{"count", m.debris.count}, {"particles", m.debris.particles}, {"volume", m.debris.volume}}},
+      {"crushed_zone",
+       {{"boundaries", m.crushed.boundaries}, {"volume", m.crushed.volume}, {"depth", m.crushed.depth}}},
+      {"sheet_dimension", m.sheet_dimension},
   };
 }
 

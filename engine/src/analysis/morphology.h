@@ -19,7 +19,13 @@ namespace pdsfem::analysis {
 
 struct MorphologyThresholds {
   // Fragments.
-  std::int64_t chip_min_nodes = 4;  // smaller detached pieces are debris, not a chip
+  // A chip is at least max(chip_min_size_d d, chip_min_size_h h) across (as a cube); smaller
+  // detached pieces are debris.
+  double chip_min_size_d = 0.5;
+  double chip_min_size_h = 3.0;
+  // Sheet measure: box-counting dimension of the facet centroids between these box sizes (h).
+  double sheet_box_min_h = 2.0;
+  double sheet_box_max_h = 4.0;
   double shattered_fraction = 0.5;  // broken share of all boundaries that flags "shattered"
   // Local crack normals: plane fit of the facet centroids within this radius (h).
   double normal_radius_h = 2.5;
@@ -96,6 +102,20 @@ struct PennyCrack {
   double width = 0;                        // m, horizontal extent in the plane
 };
 
+// Detached fragments that are not the chip.
+struct Debris {
+  std::int64_t count = 0, particles = 0;
+  double volume = 0;  // m^3
+};
+
+// Damage under the contact: broken boundaries whose midpoint lies within the Hertz contact
+// radius of the load axis, below the surface layer. A crushed zone, not a chip or a cone.
+struct CrushedZone {
+  std::int64_t boundaries = 0;
+  double volume = 0;  // m^3, cells that hold such a boundary
+  double depth = 0;   // m, deepest such boundary
+};
+
 struct Morphology {
   std::string crack_class = "none";  // none, surface, ring, cone, chip
   bool radial = false, side = false, multiple_cones = false, penny = false;
@@ -115,6 +135,11 @@ struct Morphology {
   RadialCracks radials;
   PennyCrack penny_crack;
   double side_area = 0;  // m^2 of boundaries on the chipping wall
+  Debris debris;
+  CrushedZone crushed;
+  // Box-counting dimension of the facet centroids between sheet_box_min_h and sheet_box_max_h:
+  // about 2 for crack sheets, 3 for a volume of broken cells; 0 with too few facets to count.
+  double sheet_dimension = 0;
 };
 
 Morphology analyse_morphology(const model::Model& model, const std::vector<std::uint8_t>& broken,

@@ -6,6 +6,7 @@ target_sources(pdsfem_engine PRIVATE
   src/analysis/crack_facets.cpp
   src/analysis/fragments.cpp
   src/analysis/morphology.cpp
+  src/analysis/resolution_guard.cpp
   src/analysis/run_artifacts.cpp
   src/io/crack_surface.cpp)
 

@@ -85,7 +85,7 @@ void JsonReader::number(const char* key, double& out, double min, double max, bo
   out = x;
 }
 
-void JsonReader::optional_number(const char* key, std::optional<double>& out, double min, double max) {
+void JsonReader::optional_number(const char* key, std::optional<double>& out, double min, double max, bool min_open) {
   const nlohmann::json* v = find(key);
   if (!v) return;
   if (v->is_null()) {
@@ -93,7 +93,7 @@ void JsonReader::optional_number(const char* key, std::optional<double>& out, do
     return;
   }
   double x = 0;
-  number(key, x, min, max, true);
+  number(key, x, min, max, min_open);
   if (!failed()) out = x;
 }
 

@@ -27,8 +27,8 @@ class JsonReader {
   void string(const char* key, std::string& out, std::size_t max_length);
   // A string from a fixed set; `choose` maps a name to the value, false when unknown.
   void choice(const char* key, const std::string& allowed, const std::function<bool(const std::string&)>& choose);
-  // A nullable number: null clears `out`.
-  void optional_number(const char* key, std::optional<double>& out, double min, double max);
+  // A nullable number: null clears `out`. The minimum is excluded unless min_open is false.
+  void optional_number(const char* key, std::optional<double>& out, double min, double max, bool min_open = true);
   // A nested object handled by `read`.
   void object(const char* key, const std::function<void(JsonReader&)>& read);
   // A fixed-length array of numbers.

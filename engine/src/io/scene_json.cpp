@@ -20,6 +20,7 @@ void read_glass(io::JsonReader& r, GlassParams& g) {
   r.number("poisson_ratio", g.poisson_ratio, -0.99, 0.49);
   r.number("density", g.density, 0, 1e5, true);
   r.number("fracture_energy", g.fracture_energy, 0, 1e6, true);
+  r.number("tensile_strength", g.tensile_strength, 0, 1e12);
 }
 
 void read_impactor(io::JsonReader& r, ImpactorParams& p) {
@@ -43,15 +44,16 @@ void read_mesh(io::JsonReader& r, MeshParams& m) {
 }
 
 void read_contact(io::JsonReader& r, ContactParams& c) {
-  r.choice("model", "\"paper\", \"frictionless\"", [&](const std::string& s) {
-    if (s == "paper")
-      c.model = ContactModel::kPaper;
-    else if (s == "frictionless")
-      c.model = ContactModel::kFrictionless;
-    else
-      return false;
-    return true;
+  r.choice("model", "\"frictionless\", \"coulomb\", \"paper\"", [&](const std::string& s) {
+    for (ContactModel k : {ContactModel::kFrictionless, ContactModel::kCoulomb, ContactModel::kPaper}) {
+      if (s == contact_model_name(k)) {
+        c.model = k;
+        return true;
+      }
+    }
+    return false;
   });
+  r.number("friction", c.friction, 0, 10);
   r.number("glass_restitution", c.glass_restitution, 0, 1);
 }
 
@@ -89,7 +91,15 @@ void read_scene(io::JsonReader& r, Scene& s) {
   r.object("contact", [&](io::JsonReader& c) { read_contact(c, s.contact); });
   r.object("fracture", [&](io::JsonReader& c) {
     c.boolean("enabled", s.fracture.enabled);
-    c.integer("full_scan_interval", s.fracture.full_scan_interval, 1, 1000000);
+    c.choice("release", "\"mode_I\", \"total\"", [&](const std::string& v) {
+      for (ReleaseMode m : {ReleaseMode::kModeI, ReleaseMode::kTotal}) {
+        if (v == release_mode_name(m)) {
+          s.fracture.release = m;
+          return true;
+        }
+      }
+      return false;
+    });
     c.optional_number("nucleation_radius", s.fracture.nucleation_radius, 0, 1);
     c.choice("compression_test", "\"opening\", \"normal_stress\"", [&](const std::string& v) {
       for (CompressionTest t : {CompressionTest::kOpening, CompressionTest::kNormalStress}) {
@@ -100,6 +110,8 @@ void read_scene(io::JsonReader& r, Scene& s) {
       }
       return false;
     });
+    c.number("weibull_modulus", s.fracture.weibull_modulus, 0, 1000);
+    c.optional_number("max_crack_speed", s.fracture.max_crack_speed, 0, 1e5, false);
   });
   r.object("time", [&](io::JsonReader& c) { read_time(c, s.time); });
   r.object("output", [&](io::JsonReader& c) { read_output(c, s.output); });
@@ -130,7 +142,34 @@ const char* scheme_name(Scheme scheme) {
   return "?";
 }
 
-const char* contact_model_name(ContactModel model) { return model == ContactModel::kPaper ? "paper" : "frictionless"; }
+const char* contact_model_name(ContactModel model) {
+  switch (model) {
+    case ContactModel::kPaper:
+      return "paper";
+    case ContactModel::kFrictionless:
+      return "frictionless";
+    case ContactModel::kCoulomb:
+      return "coulomb";
+  }
+  return "?";
+}
+
+const char* release_mode_name(ReleaseMode mode) { return mode == ReleaseMode::kModeI ? "mode_I" : "total"; }
+
+double rayleigh_speed(const GlassParams& g) {
+  // Bisection of (2 - x)^2 = 4 sqrt(1 - x k) sqrt(1 - x), x = (c/c_S)^2, k = (c_S/c_L)^2, on (0, 1).
+  const double mu = g.young_modulus / (2 * (1 + g.poisson_ratio));
+  const double lambda = g.young_modulus * g.poisson_ratio / ((1 + g.poisson_ratio) * (1 - 2 * g.poisson_ratio));
+  const double cs2 = mu / g.density, k = mu / (lambda + 2 * mu);
+  auto f = [k](double x) { return (2 - x) * (2 - x) - 4 * std::sqrt(1 - k * x) * std::sqrt(1 - x); };
+  // f < 0 on (0, x_R) and f > 0 on (x_R, 1]: f(0+) ~ -2 (1 - k) x and f(1) = 1.
+  double lo = 1e-9, hi = 1;
+  for (int i = 0; i < 200; ++i) {
+    const double mid = 0.5 * (lo + hi);
+    (f(mid) < 0 ? lo : hi) = mid;
+  }
+  return std::sqrt(0.5 * (lo + hi) * cs2);
+}
 
 const char* compression_test_name(CompressionTest test) {
   return test == CompressionTest::kOpening ? "opening" : "normal_stress";
@@ -210,7 +249,8 @@ nlohmann::json scene_to_json(const Scene& s) {
        {{"young_modulus", s.glass.young_modulus},
         {"poisson_ratio", s.glass.poisson_ratio},
         {"density", s.glass.density},
-        {"fracture_energy", s.glass.fracture_energy}}},
+        {"fracture_energy", s.glass.fracture_energy},
+        {"tensile_strength", s.glass.tensile_strength}}},
       {"plate", {{"size", s.plate.size}}},
       {"impactor",
        {{"diameter", s.impactor.diameter},
@@ -226,12 +266,17 @@ nlohmann::json scene_to_json(const Scene& s) {
         {"seed", s.mesh.seed},
         {"jitter", s.mesh.jitter},
         {"max_nodes", s.mesh.max_nodes}}},
-      {"contact", {{"model", contact_model_name(s.contact.model)}, {"glass_restitution", s.contact.glass_restitution}}},
+      {"contact",
+       {{"model", contact_model_name(s.contact.model)},
+        {"friction", s.contact.friction},
+        {"glass_restitution", s.contact.glass_restitution}}},
       {"fracture",
        {{"enabled", s.fracture.enabled},
-        {"full_scan_interval", s.fracture.full_scan_interval},
+        {"release", release_mode_name(s.fracture.release)},
         {"nucleation_radius", s.fracture.nucleation_radius ? json(*s.fracture.nucleation_radius) : json(nullptr)},
-        {"compression_test", compression_test_name(s.fracture.compression_test)}}},
+        {"compression_test", compression_test_name(s.fracture.compression_test)},
+        {"weibull_modulus", s.fracture.weibull_modulus},
+        {"max_crack_speed", s.fracture.max_crack_speed ? json(*s.fracture.max_crack_speed) : json(nullptr)}}},
       {"time",
        {{"scheme", scheme_name(s.time.scheme)},
         {"dt", dt},

@@ -59,6 +59,13 @@ struct Model {
   std::vector<std::int64_t> edge_facet_begin;
   std::vector<std::int64_t> edge_facets;
   std::vector<double> edge_area;  // m^2, total boundary area
+  // Per boundary, from the reference geometry alone (fixed for the run): the unit normal
+  // n = S / |S| of the summed area vector S (from a to b), |S| (m^2), and the opening stiffness
+  // k_n = sum_t [lambda (n.s_t)^2 + mu (|s_t|^2 + (n.s_t)^2)] / V_t (N/m), so that a normal jump
+  // alpha n across the boundary stores alpha^2 k_n / 2 in its tets.
+  std::vector<std::array<double, 3>> edge_normal;
+  std::vector<double> edge_projected_area;
+  std::vector<double> edge_normal_stiffness;
   // Edge id of each tet-local edge (6 * tet + local edge).
   std::vector<std::int32_t> tet_edge;
 

@@ -21,6 +21,37 @@ void apply_supports(Model& m) {
   }
 }
 
+// Normal, projected area and opening stiffness of every boundary (model.h).
+void boundary_normals(Model& m) {
+  const std::size_t edges = m.edges.size();
+  m.edge_normal.assign(edges, {0, 0, 0});
+  m.edge_projected_area.assign(edges, 0);
+  m.edge_normal_stiffness.assign(edges, 0);
+  for (std::size_t e = 0; e < edges; ++e) {
+    double sum[3] = {0, 0, 0};
+    for (std::int64_t k = m.edge_facet_begin[e]; k < m.edge_facet_begin[e + 1]; ++k) {
+      const std::int64_t slot = m.edge_facets[k], t = slot / 6;
+      // The facet vector points from the local edge's first node to its second: flip it when the
+      // first is b.
+      const double sign = m.tets[t][kTetEdges[slot % 6][0]] == m.edges[e][0] ? 1.0 : -1.0;
+      for (int i = 0; i < 3; ++i) sum[i] += sign * m.facet_vector[slot][i];
+    }
+    const double len = std::sqrt(sum[0] * sum[0] + sum[1] * sum[1] + sum[2] * sum[2]);
+    const std::array<double, 3> n = {sum[0] / len, sum[1] / len, sum[2] / len};
+    double k_n = 0;
+    for (std::int64_t k = m.edge_facet_begin[e]; k < m.edge_facet_begin[e + 1]; ++k) {
+      const std::int64_t slot = m.edge_facets[k], t = slot / 6;
+      const auto& s = m.facet_vector[slot];
+      const double ns = n[0] * s[0] + n[1] * s[1] + n[2] * s[2];
+      const double ss = s[0] * s[0] + s[1] * s[1] + s[2] * s[2];
+      k_n += (m.material.lambda * ns * ns + m.material.mu * (ss + ns * ns)) / m.grad[t].volume;
+    }
+    m.edge_normal[e] = n;
+    m.edge_projected_area[e] = len;
+    m.edge_normal_stiffness[e] = k_n;
+  }
+}
+
 }  // namespace
 
 double Model::total_mass() const {
@@ -61,6 +92,7 @@ Model build_model(const Scene& scene, const Mesh& mesh) {
     for (int i = 0; i < 3; ++i) m.inverse_mass_dof[3 * n + i] = 1.0 / m.mass[n];
   apply_supports(m);
   build_dual(m);
+  boundary_normals(m);
   return m;
 }
 

@@ -7,18 +7,22 @@
 #include <set>
 
 #include "physics/griffith.h"
+#include "physics/momentum_exchange.h"
 
 namespace pdsfem::physics {
 
 struct Fracture::Pending {
-  double ratio;  // dW / (G_c A)
+  double ratio;     // dW_I / (G_c A) (or dW / (G_c A)); < 1 does not pass
+  double released;  // J, the whole release dW
   std::int32_t edge;
+  bool nucleating;  // evaluated as a nucleation (not a crack-front) candidate
 };
 
 namespace {
 
 // Below this many candidates a parallel loop costs more than it saves.
 constexpr std::int64_t kParallelCandidates = 2048;
+constexpr std::int64_t kNever = std::numeric_limits<std::int64_t>::max();
 
 // Break order: largest ratio first, ties by smaller edge id.
 struct BreaksFirst {
@@ -27,52 +31,128 @@ struct BreaksFirst {
   }
 };
 
+std::uint64_t splitmix64(std::uint64_t x) {
+  x += 0x9e3779b97f4a7c15ull;
+  x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ull;
+  x = (x ^ (x >> 27)) * 0x94d049bb133111ebull;
+  return x ^ (x >> 31);
+}
+
+std::array<double, 3> midpoint(const model::Model& m, std::int32_t edge) {
+  std::array<double, 3> mid;
+  for (int i = 0; i < 3; ++i)
+    mid[i] = 0.5 * (m.position[3 * m.edges[edge][0] + i] + m.position[3 * m.edges[edge][1] + i]);
+  return mid;
+}
+
 }  // namespace
 
 Fracture::Fracture(model::Model& m, const FractureSettings& settings) : m_(m), settings_(settings) {
-  in_front_.assign(m.edges.size(), 0);
+  const std::size_t edges = m.edges.size();
+  in_front_.assign(edges, 0);
+  ready_step_.assign(edges, kNever);
+  if (settings_.weibull_modulus > 0 && settings_.tensile_strength > 0) {
+    // Strength of boundary (a, b) from a hash of the seed and its node ids: the same draw for the
+    // same mesh, whatever the order of evaluation. Median tensile_strength.
+    strength_.resize(edges);
+    for (std::size_t e = 0; e < edges; ++e) {
+      const std::uint64_t key = static_cast<std::uint64_t>(static_cast<std::uint32_t>(m.edges[e][0])) << 32 |
+                                static_cast<std::uint32_t>(m.edges[e][1]);
+      const double q = (static_cast<double>(splitmix64(settings_.seed ^ splitmix64(key)) >> 11) + 0.5) * 0x1p-53;
+      strength_[e] =
+          settings_.tensile_strength * std::pow(-std::log1p(-q) / std::log(2.0), 1 / settings_.weibull_modulus);
+    }
+  }
+  build_nucleation_region();
 }
 
-double Fracture::ratio(const BoundaryRelease& release, std::int32_t edge) const {
-  if (release.opening <= 0) return -1;
-  if (settings_.compression_test == CompressionTest::kNormalStress && release.tension <= 0) return -1;
-  return release.released / (settings_.fracture_energy * m_.edge_area[edge]);
+void Fracture::build_nucleation_region() {
+  const std::int32_t edges = static_cast<std::int32_t>(m_.edges.size());
+  nucleable_.assign(edges, 0);
+  const double r2 = settings_.nucleation_radius * settings_.nucleation_radius;
+  for (std::int32_t e = 0; e < edges; ++e) {
+    const auto mid = midpoint(m_, e);
+    double d2 = 0;
+    for (int i = 0; i < 3; ++i) d2 += (mid[i] - settings_.impact_point[i]) * (mid[i] - settings_.impact_point[i]);
+    nucleable_[e] = d2 <= r2;
+  }
+  nucleation_tets_.clear();
+  nucleation_threshold_.clear();
+  const std::int64_t tets = static_cast<std::int64_t>(m_.tets.size());
+  for (std::int64_t t = 0; t < tets; ++t) {
+    double weakest = std::numeric_limits<double>::infinity();
+    for (int k = 0; k < 6; ++k) {
+      const std::int32_t id = m_.tet_edge[6 * t + k];
+      if (nucleable_[id]) weakest = std::min(weakest, strength(id));
+    }
+    if (weakest == std::numeric_limits<double>::infinity()) continue;
+    nucleation_tets_.push_back(t);
+    nucleation_threshold_.push_back(weakest);
+  }
+  tet_flag_.assign(nucleation_tets_.size(), 0);
 }
 
-void Fracture::restore(const std::vector<std::uint8_t>& broken) {
+Fracture::Pending Fracture::evaluate(const BoundaryRelease& r, std::int32_t edge, bool nucleating) const {
+  Pending p{-1, r.released, edge, nucleating};
+  if (r.opening <= 0) return p;
+  if (settings_.compression_test == CompressionTest::kNormalStress && r.tension <= 0) return p;
+  const double area = m_.edge_area[edge];
+  if (nucleating && settings_.tensile_strength > 0 && r.normal_stress_area < strength(edge) * area) return p;
+  const double needed = settings_.fracture_energy * area;
+  const double total = r.released / needed;
+  p.ratio = settings_.release == ReleaseMode::kTotal ? total : std::min(mode_one_release(m_, r, edge) / needed, total);
+  return p;
+}
+
+void Fracture::restore(const std::vector<std::uint8_t>& broken, const std::vector<std::int64_t>& break_step,
+                       const std::vector<std::int32_t>& break_edge) {
   apply_broken_set(m_, broken);
   front_.clear();
   faces_.clear();
   std::fill(in_front_.begin(), in_front_.end(), 0);
+  std::fill(ready_step_.begin(), ready_step_.end(), kNever);
+  // The ready steps from the log, in the order the breaks happened (a minimum: order-free).
+  for (std::size_t i = 0; i < break_edge.size(); ++i) add_neighbours_to_front(break_edge[i], broken, break_step[i]);
   const std::int32_t edges = static_cast<std::int32_t>(m_.edges.size());
   for (std::int32_t e = 0; e < edges; ++e)
     if (broken[e]) {
       faces_.push_back({e, boundary_normal(m_, e)});
-      add_neighbours_to_front(e, broken);
+      if (break_edge.empty()) add_neighbours_to_front(e, broken, std::numeric_limits<std::int64_t>::min() / 2);
     }
 }
 
-void Fracture::add_neighbours_to_front(std::int32_t edge, const std::vector<std::uint8_t>& broken) {
+void Fracture::add_neighbours_to_front(std::int32_t edge, const std::vector<std::uint8_t>& broken, std::int64_t step) {
+  const auto from = midpoint(m_, edge);
+  const double reach_per_step = settings_.max_crack_speed * settings_.dt;  // m a crack runs in a step
   for (std::int64_t k = m_.edge_facet_begin[edge]; k < m_.edge_facet_begin[edge + 1]; ++k) {
     const std::int64_t t = m_.edge_facets[k] / 6;
     for (int e = 0; e < 6; ++e) {
       const std::int32_t id = m_.tet_edge[6 * t + e];
-      if (broken[id] || in_front_[id]) continue;
+      if (broken[id]) continue;
+      std::int64_t delay = 1;
+      if (reach_per_step > 0) {
+        const auto to = midpoint(m_, id);
+        const double d = std::sqrt((to[0] - from[0]) * (to[0] - from[0]) + (to[1] - from[1]) * (to[1] - from[1]) +
+                                   (to[2] - from[2]) * (to[2] - from[2]));
+        delay = std::max<std::int64_t>(1, static_cast<std::int64_t>(std::ceil(d / reach_per_step)));
+      }
+      ready_step_[id] = std::min(ready_step_[id], step + delay);
+      if (in_front_[id]) continue;
       in_front_[id] = 1;
       front_.push_back(id);
     }
   }
 }
 
-void Fracture::apply_break(std::int32_t edge, std::vector<std::uint8_t>& broken) {
+void Fracture::apply_break(std::int32_t edge, std::vector<std::uint8_t>& broken, std::int64_t step) {
   broken[edge] = 1;
   for (std::int64_t k = m_.edge_facet_begin[edge]; k < m_.edge_facet_begin[edge + 1]; ++k)
     set_broken_tet_gradient(m_, broken, m_.edge_facets[k] / 6);
   faces_.push_back({edge, boundary_normal(m_, edge)});
-  add_neighbours_to_front(edge, broken);
+  add_neighbours_to_front(edge, broken, step);
 }
 
-void Fracture::collect_front_candidates(const double* u, const std::vector<std::uint8_t>& broken,
+void Fracture::collect_front_candidates(const double* u, const std::vector<std::uint8_t>& broken, std::int64_t step,
                                         std::vector<Pending>& out) {
   // Drop boundaries that broke since the last call; the front's order does not matter (the
   // passing ones are sorted below).
@@ -85,77 +165,87 @@ void Fracture::collect_front_candidates(const double* u, const std::vector<std::
     }
   }
   front_.resize(kept);
-  const std::int64_t n = static_cast<std::int64_t>(front_.size());
-  std::vector<double> r(n);
+  candidates_.clear();
+  for (std::int32_t id : front_)
+    if (ready_step_[id] <= step) candidates_.push_back(id);
+  evaluate_candidates(u, false, out);
+}
+
+void Fracture::evaluate_candidates(const double* u, bool nucleating, std::vector<Pending>& out) {
+  const std::int64_t n = static_cast<std::int64_t>(candidates_.size());
+  std::vector<Pending> r(n);
   // A gather costs one tet stress per tet around each candidate (about 5), a sweep one per tet:
   // past a fifth of the tets' worth of candidates the sweep is cheaper. Same bits either way.
   if (5 * n > static_cast<std::int64_t>(m_.tets.size())) {
     all_boundary_releases(m_, u, scan_);
-    for (std::int64_t i = 0; i < n; ++i) r[i] = ratio(scan_[front_[i]], front_[i]);
+    for (std::int64_t i = 0; i < n; ++i) r[i] = evaluate(scan_[candidates_[i]], candidates_[i], nucleating);
   } else {
 #pragma omp parallel for schedule(dynamic, 256) if (n > kParallelCandidates)
-    for (std::int64_t i = 0; i < n; ++i) {
-      r[i] = ratio(boundary_release(m_, u, front_[i]), front_[i]);
+    for (std::int64_t i = 0; i < n; ++i)
+      r[i] = evaluate(boundary_release(m_, u, candidates_[i]), candidates_[i], nucleating);
+  }
+  for (const Pending& p : r)
+    if (p.ratio >= 1) out.push_back(p);
+}
+
+void Fracture::collect_nucleation_candidates(const double* u, const std::vector<std::uint8_t>& broken,
+                                             std::vector<Pending>& out, BreakOutcome& outcome) {
+  candidates_.clear();
+  if (settings_.tensile_strength > 0 && !settings_.unfiltered_nucleation) {
+    const std::int64_t tets = static_cast<std::int64_t>(nucleation_tets_.size());
+#pragma omp parallel for schedule(static) if (tets > 8 * kParallelCandidates)
+    for (std::int64_t i = 0; i < tets; ++i)
+      tet_flag_[i] = tensile_stress_bound(m_, u, nucleation_tets_[i]) >= nucleation_threshold_[i];
+    for (std::int64_t i = 0; i < tets; ++i) {
+      if (!tet_flag_[i]) continue;
+      ++outcome.flagged_tets;
+      for (int k = 0; k < 6; ++k) {
+        const std::int32_t id = m_.tet_edge[6 * nucleation_tets_[i] + k];
+        if (nucleable_[id] && !broken[id] && !in_front_[id]) candidates_.push_back(id);
+      }
     }
+    std::sort(candidates_.begin(), candidates_.end());
+    candidates_.erase(std::unique(candidates_.begin(), candidates_.end()), candidates_.end());
+  } else {
+    const std::int32_t edges = static_cast<std::int32_t>(m_.edges.size());
+    for (std::int32_t e = 0; e < edges; ++e)
+      if (nucleable_[e] && !broken[e] && !in_front_[e]) candidates_.push_back(e);
   }
-  for (std::int64_t i = 0; i < n; ++i)
-    if (r[i] >= 1) out.push_back({r[i], front_[i]});
-}
-
-bool Fracture::may_nucleate(std::int32_t edge) const {
-  double d2 = 0;
-  for (int i = 0; i < 3; ++i) {
-    const double mid = 0.5 * (m_.position[3 * m_.edges[edge][0] + i] + m_.position[3 * m_.edges[edge][1] + i]);
-    d2 += (mid - settings_.impact_point[i]) * (mid - settings_.impact_point[i]);
-  }
-  return d2 <= settings_.nucleation_radius * settings_.nucleation_radius;
-}
-
-void Fracture::collect_full_scan(const double* u, const std::vector<std::uint8_t>& broken, std::vector<Pending>& out) {
-  all_boundary_releases(m_, u, scan_);
-  const std::int32_t edges = static_cast<std::int32_t>(m_.edges.size());
-  for (std::int32_t e = 0; e < edges; ++e) {
-    if (broken[e]) continue;
-    if (!in_front_[e] && !may_nucleate(e)) continue;
-    const double r = ratio(scan_[e], e);
-    if (r >= 1) out.push_back({r, e});
-  }
+  outcome.nucleating = static_cast<std::int64_t>(candidates_.size());
+  evaluate_candidates(u, true, out);
 }
 
 BreakOutcome Fracture::break_boundaries(const double* u, std::vector<std::uint8_t>& broken, std::int64_t step,
                                         std::vector<std::int32_t>& order) {
   BreakOutcome out;
   std::vector<Pending> passing;
-  out.full_scan = settings_.full_scan_interval > 0 && step % settings_.full_scan_interval == 0;
-  if (out.full_scan) {
-    collect_full_scan(u, broken, passing);
-    out.evaluated = static_cast<std::int64_t>(m_.edges.size());
-  } else {
-    collect_front_candidates(u, broken, passing);
-    out.evaluated = static_cast<std::int64_t>(front_.size());
-  }
+  collect_front_candidates(u, broken, step, passing);
+  out.evaluated = static_cast<std::int64_t>(candidates_.size());
+  collect_nucleation_candidates(u, broken, passing, out);
+  out.evaluated += out.nucleating;
   if (passing.empty()) return out;
 
-  // The passing set, in break order, and each member's current ratio.
+  // The passing set, in break order, and each member's current evaluation.
   std::set<std::pair<double, std::int32_t>, BreaksFirst> queue;
-  std::map<std::int32_t, double> current;
+  std::map<std::int32_t, Pending> current;
   for (const Pending& p : passing) {
     queue.insert({p.ratio, p.edge});
-    current[p.edge] = p.ratio;
+    current.emplace(p.edge, p);
   }
   std::vector<std::int32_t> neighbours;
   const std::size_t faces_before = faces_.size();
   while (!queue.empty()) {
-    const auto [r, edge] = *queue.begin();
+    const std::int32_t edge = queue.begin()->second;
     queue.erase(queue.begin());
+    const Pending chosen = current.at(edge);
     current.erase(edge);
     const double area = m_.edge_area[edge];
-    apply_break(edge, broken);
+    apply_break(edge, broken, step);
     order.push_back(edge);
     out.breaks += 1;
     out.area += area;
     out.surface_energy += settings_.fracture_energy * area;
-    out.break_loss += (r - 1) * settings_.fracture_energy * area;
+    out.break_loss += chosen.released - settings_.fracture_energy * area;
     // Re-evaluate the still-pending boundaries that share a tet with this one.
     neighbours.clear();
     for (std::int64_t k = m_.edge_facet_begin[edge]; k < m_.edge_facet_begin[edge + 1]; ++k) {
@@ -167,12 +257,12 @@ BreakOutcome Fracture::break_boundaries(const double* u, std::vector<std::uint8_
     for (std::int32_t id : neighbours) {
       auto it = current.find(id);
       if (it == current.end()) continue;
-      queue.erase({it->second, id});
+      queue.erase({it->second.ratio, id});
       out.evaluated += 1;
-      const double again = ratio(boundary_release(m_, u, id), id);
-      if (again >= 1) {
+      const Pending again = evaluate(boundary_release(m_, u, id), id, it->second.nucleating);
+      if (again.ratio >= 1) {
         it->second = again;
-        queue.insert({again, id});
+        queue.insert({again.ratio, id});
       } else {
         current.erase(it);
       }
@@ -204,19 +294,17 @@ CollisionOutcome Fracture::collide(const double* u, double* v) const {
     const double ma = m_.mass[a], mb = m_.mass[b];
     const double before = 0.5 * ma * (va[0] * va[0] + va[1] * va[1] + va[2] * va[2]) +
                           0.5 * mb * (vb[0] * vb[0] + vb[1] * vb[1] + vb[2] * vb[2]);
-    double rel[3];
-    for (int i = 0; i < 3; ++i) rel[i] = vb[i] - va[i];
-    if (settings_.collision_model == ContactModel::kFrictionless)
-      for (int i = 0; i < 3; ++i) rel[i] = approach * n[i];
-    // Per component, an impulse that turns the relative velocity into -e times itself; a fixed
-    // component (inverse mass 0) acts as a wall. With both free this is the study's exchange
-    // v_b' = [v_b (m_b - e m_a) + v_a m_a (1 + e)] / (m_a + m_b) and its mirror for a.
+    // A fixed component (inverse mass 0) acts as a wall; with both free the exchange is the
+    // study's v_b' = [v_b (m_b - e m_a) + v_a m_a (1 + e)] / (m_a + m_b) on the model's components.
+    double rel[3], sum_w[3], J[3];
     for (int i = 0; i < 3; ++i) {
-      const double wa = w[3 * a + i], wb = w[3 * b + i];
-      if (wa + wb == 0) continue;
-      const double impulse = -(1 + e) * rel[i] / (wa + wb);
-      vb[i] += wb * impulse;
-      va[i] -= wa * impulse;
+      rel[i] = vb[i] - va[i];
+      sum_w[i] = w[3 * a + i] + w[3 * b + i];
+    }
+    contact_impulse(settings_.collision_model, e, settings_.friction, rel, n.data(), sum_w, J);
+    for (int i = 0; i < 3; ++i) {
+      vb[i] += w[3 * b + i] * J[i];
+      va[i] -= w[3 * a + i] * J[i];
     }
     const double after = 0.5 * ma * (va[0] * va[0] + va[1] * va[1] + va[2] * va[2]) +
                          0.5 * mb * (vb[0] * vb[0] + vb[1] * vb[1] + vb[2] * vb[2]);
@@ -224,6 +312,21 @@ CollisionOutcome Fracture::collide(const double* u, double* v) const {
     out.collisions += 1;
   }
   return out;
+}
+
+std::int64_t count_nucleations(const model::Model& m, const std::vector<std::int32_t>& break_edge) {
+  std::vector<std::uint8_t> broken(m.edges.size(), 0);
+  std::int64_t started = 0;
+  for (std::int32_t edge : break_edge) {
+    bool beside = false;
+    for (std::int64_t k = m.edge_facet_begin[edge]; k < m.edge_facet_begin[edge + 1] && !beside; ++k) {
+      const std::int64_t t = m.edge_facets[k] / 6;
+      for (int e = 0; e < 6; ++e) beside = beside || broken[m.tet_edge[6 * t + e]];
+    }
+    started += beside ? 0 : 1;
+    broken[edge] = 1;
+  }
+  return started;
 }
 
 CrackFront crack_front(const model::Model& m, const std::vector<std::int64_t>& break_step,

@@ -1,25 +1,33 @@
-// The fracture stage: which boundaries break this step (Griffith, griffith.h), in which order, and
-// the collisions of the two particles of every broken boundary whose gap has closed.
+// The fracture stage: which boundaries break this step (griffith.h), in which order, and the
+// collisions of the two particles of every broken boundary whose gap has closed.
 //
-// Candidates. Every step, the crack front: the intact boundaries that share a tet with a broken
-// one. Every `full_scan_interval` steps (steps divisible by it), every intact boundary, so a crack
-// can start anywhere. Evaluation is parallel and writes one value per candidate; the decisions are
-// then serial.
+// Criterion (docs/fracture.md). No boundary in compression breaks (opening [u].S > 0 and, by
+// default, tensile normal stress). The release that must reach G_c A is, by default, the
+// opening-mode one dW_I (the jump [u].n n alone: glass breaks in mode I, shear alone does not break
+// it), and the whole release dW as well, so that no break creates energy.
+//   Crack front: the intact boundaries that share a tet with a broken one. They grow by the
+//   energy condition once a crack running at max_crack_speed from a broken neighbour could have
+//   reached them (midpoint distance / speed after it broke; at least the next step).
+//   Nucleation: any other intact boundary within nucleation_radius of the impact point breaks only
+//   when its normal stress averaged over the tets round it, sum_t a_t n.sigma_t.n / A, reaches its
+//   tensile strength as well (the coupled criterion of finite fracture mechanics). It is checked
+//   every step: a tet whose Gershgorin bound on the largest principal stress is below the weakest
+//   strength of its boundaries cannot start a crack, so only the boundaries of the other tets are
+//   evaluated; the filter is exact (the same breaks as evaluating every boundary, tested).
 //
-// Order. The candidates that pass (not in compression, griffith.h, and dW >= G_c A) break one at a time, largest
-// dW / (G_c A) first, ties by boundary id. After each break the passing candidates that share a
-// tet with it are re-evaluated with the new gradients and re-ordered, or dropped when they no
-// longer pass. A boundary that passes only because of a break in this step waits for the next step
-// (it is on the front then): within one step a crack advances by at most one ring of boundaries,
-// and how fast it runs is left to the dynamics. Same inputs, same breaks, for any thread count.
+// Order. The candidates that pass break one at a time, largest ratio first (dW_I / (G_c A), or
+// dW / (G_c A) for the total release; ties by boundary id). After each break the passing
+// candidates that share a tet with it are re-evaluated with the new gradients and re-ordered, or
+// dropped when they no longer pass. A boundary that passes only because of a break in this step
+// waits at least until the next step (it is on the front then). Evaluation is parallel and writes
+// one value per candidate; the decisions are serial: same inputs, same breaks, for any thread count.
 //
 // Ledger. A break removes exactly dW of strain energy (frozen displacements). G_c A of it goes to
 // the fracture account; the rest, dW - G_c A >= 0, is the discrete break's loss (break_loss).
 //
 // Collisions. Across broken boundary (a, b) with reference normal n (from a to b): when the gap
 // (u_b - u_a).n <= 0 and the particles approach ((v_b - v_a).n < 0), they exchange momentum as the
-// sphere and a particle do (sphere_contact.h: the whole relative velocity for the paper's model, its
-// normal part for the frictionless one) with restitution e_gls, boundaries in increasing id.
+// sphere and a particle do (momentum_exchange.h) with restitution e_gls, boundaries in increasing id.
 #pragma once
 
 #include <array>
@@ -35,22 +43,32 @@ namespace pdsfem::physics {
 
 struct FractureSettings {
   double fracture_energy = 7.8125;  // G_c, J/m^2 of broken boundary area
-  int full_scan_interval = 50;      // steps; 0 or less: never (only the front)
-  ContactModel collision_model = ContactModel::kPaper;
+  ReleaseMode release = ReleaseMode::kModeI;
+  CompressionTest compression_test = CompressionTest::kNormalStress;
+  double tensile_strength = 0;  // Pa, median strength of nucleating boundaries; 0: energy alone
+  double weibull_modulus = 0;   // 0: every boundary has tensile_strength
+  std::uint64_t seed = 1;       // of the Weibull strengths
+  double max_crack_speed = 0;   // m/s; 0: no limit beyond one ring of boundaries per step
+  double dt = 0;                // s, the run's time step (for max_crack_speed)
+  ContactModel collision_model = ContactModel::kFrictionless;
+  double friction = 0;       // mu of the Coulomb crack-face model
   double restitution = 1.0;  // e_gls
   // Cracks may start away from existing ones only within this distance (m) of `impact_point`.
   std::array<double, 3> impact_point = {0, 0, 0};
   double nucleation_radius = std::numeric_limits<double>::infinity();
-  CompressionTest compression_test = CompressionTest::kNormalStress;
+  // Test switch: evaluate every nucleating boundary exactly each step instead of filtering by the
+  // tets' stress bound (the filter must give the same breaks).
+  bool unfiltered_nucleation = false;
 };
 
 struct BreakOutcome {
   std::int64_t breaks = 0;
-  double area = 0;             // m^2 broken this call
-  double surface_energy = 0;   // J, G_c times that area
-  double break_loss = 0;       // J, released strain energy beyond G_c A
-  std::int64_t evaluated = 0;  // boundary evaluations (candidates plus re-evaluations)
-  bool full_scan = false;
+  double area = 0;                // m^2 broken this call
+  double surface_energy = 0;      // J, G_c times that area
+  double break_loss = 0;          // J, released strain energy beyond G_c A
+  std::int64_t evaluated = 0;     // boundary evaluations (candidates plus re-evaluations)
+  std::int64_t nucleating = 0;    // of them, boundaries evaluated as nucleation candidates
+  std::int64_t flagged_tets = 0;  // tets past the nucleation filter
 };
 
 struct CollisionOutcome {
@@ -62,9 +80,12 @@ class Fracture {
  public:
   Fracture(model::Model& m, const FractureSettings& settings);
 
-  // Rebuilds everything derived from the broken flags (gradients of the tets around broken edges,
-  // the front, the collision list): call once after the model is built, with the state's flags.
-  void restore(const std::vector<std::uint8_t>& broken);
+  // Rebuilds everything derived from the broken flags and the break log (gradients of the tets
+  // around broken edges, the front and when each of its boundaries may break, the collision
+  // list): call once after the model is built, with the state's flags and log. Without a log every
+  // front boundary may break at once.
+  void restore(const std::vector<std::uint8_t>& broken, const std::vector<std::int64_t>& break_step = {},
+               const std::vector<std::int32_t>& break_edge = {});
 
   // Decides and applies this step's breaks: sets broken[edge], updates the model's gradients and
   // appends each broken edge id to `order` in the order applied.
@@ -75,6 +96,8 @@ class Fracture {
   CollisionOutcome collide(const double* u, double* v) const;
 
   std::int64_t front_size() const { return static_cast<std::int64_t>(front_.size()); }
+  // Tensile strength of a boundary (Pa): the Weibull draw, or the uniform strength.
+  double strength(std::int32_t edge) const { return strength_.empty() ? settings_.tensile_strength : strength_[edge]; }
 
  private:
   struct Pending;
@@ -82,21 +105,33 @@ class Fracture {
     std::int32_t edge;
     std::array<double, 3> normal;
   };
-  void collect_front_candidates(const double* u, const std::vector<std::uint8_t>& broken, std::vector<Pending>& out);
-  void collect_full_scan(const double* u, const std::vector<std::uint8_t>& broken, std::vector<Pending>& out);
-  // Whether a boundary away from every crack may break: within nucleation_radius of the impact.
-  bool may_nucleate(std::int32_t edge) const;
-  void apply_break(std::int32_t edge, std::vector<std::uint8_t>& broken);
-  void add_neighbours_to_front(std::int32_t edge, const std::vector<std::uint8_t>& broken);
-  // dW / (G_c A) of a boundary that is not in compression, else -1 (never passes).
-  double ratio(const BoundaryRelease& release, std::int32_t edge) const;
+  void collect_front_candidates(const double* u, const std::vector<std::uint8_t>& broken, std::int64_t step,
+                                std::vector<Pending>& out);
+  void collect_nucleation_candidates(const double* u, const std::vector<std::uint8_t>& broken,
+                                     std::vector<Pending>& out, BreakOutcome& outcome);
+  // Evaluates candidates_ (by gathers, or one sweep when they are many) and appends those that pass.
+  void evaluate_candidates(const double* u, bool nucleating, std::vector<Pending>& out);
+  void build_nucleation_region();
+  void apply_break(std::int32_t edge, std::vector<std::uint8_t>& broken, std::int64_t step);
+  // Puts the intact boundaries sharing a tet with `edge` on the front and lowers their ready step.
+  void add_neighbours_to_front(std::int32_t edge, const std::vector<std::uint8_t>& broken, std::int64_t step);
+  // The criterion's ratio (>= 1 passes; -1 in compression or below strength) and the release.
+  Pending evaluate(const BoundaryRelease& release, std::int32_t edge, bool nucleating) const;
 
   model::Model& m_;
   FractureSettings settings_;
   std::vector<std::int32_t> front_;     // intact boundaries next to broken ones (any order)
   std::vector<std::uint8_t> in_front_;  // per edge
   std::vector<BrokenFace> faces_;       // broken boundaries, sorted by edge id
-  std::vector<BoundaryRelease> scan_;   // full-scan buffer, per edge
+  std::vector<BoundaryRelease> scan_;   // whole-mesh sweep buffer, per edge
+  std::vector<double> strength_;        // per edge, Pa (empty: uniform)
+  // Step from which each front boundary may break (INT64_MAX: no broken neighbour yet).
+  std::vector<std::int64_t> ready_step_;
+  std::vector<std::uint8_t> nucleable_;        // per edge: within nucleation_radius
+  std::vector<std::int64_t> nucleation_tets_;  // tets holding a nucleable edge, increasing
+  std::vector<double> nucleation_threshold_;   // per such tet: weakest strength of its nucleable edges
+  std::vector<std::uint8_t> tet_flag_;         // per such tet: past the filter this step
+  std::vector<std::int32_t> candidates_;       // scratch
 };
 
 // The crack front seen from a point: at each sample time, the largest distance from `origin` of the
@@ -106,6 +141,10 @@ struct CrackFront {
   double max_speed = 0;                // m/s: largest (d(t + window) - d(t)) / window over samples
   double window = 0;                   // s
 };
+// Breaks of the log that had no broken neighbour (a boundary sharing a tet) when they happened: the
+// cracks that started rather than grew.
+std::int64_t count_nucleations(const model::Model& m, const std::vector<std::int32_t>& break_edge);
+
 CrackFront crack_front(const model::Model& m, const std::vector<std::int64_t>& break_step,
                        const std::vector<std::int32_t>& break_edge, double dt, const std::array<double, 3>& origin,
                        double sample_interval, double window);

@@ -5,6 +5,7 @@
 
 #include <omp.h>
 
+#include <algorithm>
 #include <cmath>
 
 namespace pdsfem::physics {
@@ -35,9 +36,10 @@ TetStress tet_stress(const model::Model& m, std::int64_t t, const double* u) {
   return out;
 }
 
-// The release and opening of local edge e of tet t, given the tet's stress.
-inline BoundaryRelease facet_release(const model::Model& m, std::int64_t t, int e, const TetStress& st,
-                                     const double* u) {
+// The release and opening of local edge e of tet t, given the tet's stress; `edge` is its model
+// edge.
+inline BoundaryRelease facet_release(const model::Model& m, std::int64_t t, int e, std::int32_t edge,
+                                     const TetStress& st, const double* u) {
   const auto& tet = m.tets[t];
   const double* ua = u + 3 * tet[model::kTetEdges[e][0]];
   const double* ub = u + 3 * tet[model::kTetEdges[e][1]];
@@ -51,9 +53,24 @@ inline BoundaryRelease facet_release(const model::Model& m, std::int64_t t, int 
   const double ss = s[0] * s[0] + s[1] * s[1] + s[2] * s[2];
   // e:C:e = lambda (w.s)^2 + mu (|w|^2 |s|^2 + (w.s)^2) for e = sym(w (x) s).
   const double ece = m.material.lambda * ws * ws + m.material.mu * (ww * ss + ws * ws);
-  double sss = 0;
-  for (int i = 0; i < 3; ++i) sss += s[i] * (sg[3 * i] * s[0] + sg[3 * i + 1] * s[1] + sg[3 * i + 2] * s[2]);
-  return {wss - ece / (2 * m.grad[t].volume), ws, sss};
+  double sss = 0, nss = 0, nsn = 0;
+  const auto& n = m.edge_normal[edge];
+  for (int i = 0; i < 3; ++i) {
+    sss += s[i] * (sg[3 * i] * s[0] + sg[3 * i + 1] * s[1] + sg[3 * i + 2] * s[2]);
+    nss += n[i] * (sg[3 * i] * s[0] + sg[3 * i + 1] * s[1] + sg[3 * i + 2] * s[2]);
+    nsn += n[i] * (sg[3 * i] * n[0] + sg[3 * i + 1] * n[1] + sg[3 * i + 2] * n[2]);
+  }
+  // n is oriented from the boundary's a to b, s from the tet's local first node: the one odd term.
+  const double sign = tet[model::kTetEdges[e][0]] == m.edges[edge][0] ? 1.0 : -1.0;
+  return {wss - ece / (2 * m.grad[t].volume), ws, sss, sign * nss, m.facet_area[6 * t + e] * nsn};
+}
+
+inline void accumulate(BoundaryRelease& sum, const BoundaryRelease& r) {
+  sum.released += r.released;
+  sum.opening += r.opening;
+  sum.tension += r.tension;
+  sum.normal_force += r.normal_force;
+  sum.normal_stress_area += r.normal_stress_area;
 }
 
 void sweep_releases(const model::Model& m, const double* u, BoundaryRelease* out) {
@@ -70,11 +87,8 @@ void sweep_releases(const model::Model& m, const double* u, BoundaryRelease* out
       for (std::int64_t t = begins[b]; t < begins[b + 1]; ++t) {
         const TetStress st = tet_stress(m, t, u);
         for (int e = 0; e < 6; ++e) {
-          const BoundaryRelease r = facet_release(m, t, e, st, u);
-          BoundaryRelease& sum = out[m.tet_edge[6 * t + e]];
-          sum.released += r.released;
-          sum.opening += r.opening;
-          sum.tension += r.tension;
+          const std::int32_t edge = m.tet_edge[6 * t + e];
+          accumulate(out[edge], facet_release(m, t, e, edge, st, u));
         }
       }
   }
@@ -87,12 +101,24 @@ BoundaryRelease boundary_release(const model::Model& m, const double* u, std::in
   for (std::int64_t k = m.edge_facet_begin[edge]; k < m.edge_facet_begin[edge + 1]; ++k) {
     const std::int64_t slot = m.edge_facets[k];
     const std::int64_t t = slot / 6;
-    const BoundaryRelease r = facet_release(m, t, static_cast<int>(slot % 6), tet_stress(m, t, u), u);
-    sum.released += r.released;
-    sum.opening += r.opening;
-    sum.tension += r.tension;
+    accumulate(sum, facet_release(m, t, static_cast<int>(slot % 6), edge, tet_stress(m, t, u), u));
   }
   return sum;
+}
+
+double mode_one_release(const model::Model& m, const BoundaryRelease& r, std::int32_t edge) {
+  const double alpha = r.opening / m.edge_projected_area[edge];
+  return alpha * r.normal_force - 0.5 * alpha * alpha * m.edge_normal_stiffness[edge];
+}
+
+double tensile_stress_bound(const model::Model& m, const double* u, std::int64_t t) {
+  const TetStress st = tet_stress(m, t, u);
+  const double* s = st.s;
+  // Gershgorin: every eigenvalue lies within |sigma_ij| (j != i) of some sigma_ii.
+  const double r0 = s[0] + std::abs(s[1]) + std::abs(s[2]);
+  const double r1 = s[4] + std::abs(s[3]) + std::abs(s[5]);
+  const double r2 = s[8] + std::abs(s[6]) + std::abs(s[7]);
+  return std::max(r0, std::max(r1, r2));
 }
 
 void all_boundary_releases(const model::Model& m, const double* u, std::vector<BoundaryRelease>& out) {
@@ -105,21 +131,7 @@ void all_boundary_releases(const model::Model& m, const double* u, std::vector<B
   }
 }
 
-std::array<double, 3> boundary_normal(const model::Model& m, std::int32_t edge) {
-  double sum[3] = {0, 0, 0};
-  const std::int32_t a = m.edges[edge][0];
-  for (std::int64_t k = m.edge_facet_begin[edge]; k < m.edge_facet_begin[edge + 1]; ++k) {
-    const std::int64_t slot = m.edge_facets[k];
-    const std::int64_t t = slot / 6;
-    const int e = static_cast<int>(slot % 6);
-    // The facet vector points from the local edge's first node to its second; flip it when the
-    // first is b.
-    const double sign = m.tets[t][model::kTetEdges[e][0]] == a ? 1.0 : -1.0;
-    for (int i = 0; i < 3; ++i) sum[i] += sign * m.facet_vector[slot][i];
-  }
-  const double len = std::sqrt(sum[0] * sum[0] + sum[1] * sum[1] + sum[2] * sum[2]);
-  return {sum[0] / len, sum[1] / len, sum[2] / len};
-}
+std::array<double, 3> boundary_normal(const model::Model& m, std::int32_t edge) { return m.edge_normal[edge]; }
 
 void set_broken_tet_gradient(model::Model& m, const std::vector<std::uint8_t>& broken, std::int64_t t) {
   bool any = false;

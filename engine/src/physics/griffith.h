@@ -22,11 +22,21 @@
 
 namespace pdsfem::physics {
 
+// Sums over the tets around one boundary. With alpha = [u].n = opening / |S| the opening-mode
+// release (the release of the jump alpha n alone) is
+//   dW_I = alpha normal_force - alpha^2 k_n / 2   (mode_one_release below),
+// and the normal stress averaged over the tets round the boundary is normal_stress_area / A.
 struct BoundaryRelease {
-  double released = 0;  // J, strain energy released by breaking the boundary at frozen u
-  double opening = 0;   // m^3, [u].S: positive when the two particles move apart
-  double tension = 0;   // N m^2, sum of s_t.sigma_t.s_t: positive when the normal stress is tensile
+  double released = 0;            // J, strain energy released by breaking the boundary at frozen u
+  double opening = 0;             // m^3, [u].S: positive when the two particles move apart
+  double tension = 0;             // N m^2, sum of s_t.sigma_t.s_t: positive when the normal stress is tensile
+  double normal_force = 0;        // N, sum of n.sigma_t.s_t (n the boundary's normal, s_t from a to b)
+  double normal_stress_area = 0;  // N, sum of a_t n.sigma_t.n (a_t the facet's area)
 };
+
+// dW_I of a boundary (J): the strain energy that breaking it releases when only the normal part of
+// [u] is let go. Both it and the whole release are at most the strain energy of its tets.
+double mode_one_release(const model::Model& m, const BoundaryRelease& r, std::int32_t edge);
 
 // Release of one boundary: the tets around the edge, in the model's CSR order (increasing tet).
 BoundaryRelease boundary_release(const model::Model& m, const double* u, std::int32_t edge);
@@ -35,6 +45,11 @@ BoundaryRelease boundary_release(const model::Model& m, const double* u, std::in
 // schedule, accumulating each edge's tets in increasing tet order, so the values equal
 // boundary_release's bit for bit and do not depend on the thread count.
 void all_boundary_releases(const model::Model& m, const double* u, std::vector<BoundaryRelease>& out);
+
+// An upper bound (Pa) of the largest principal stress of tet t (Gershgorin). The normal stress
+// averaged over the tets round a boundary, sum_t a_t n.sigma_t.n / A, never exceeds the largest
+// bound among those tets, so tets below a strength cannot start a crack (the nucleation filter).
+double tensile_stress_bound(const model::Model& m, const double* u, std::int64_t t);
 
 // Unit normal n = S / |S| of a boundary (reference configuration), oriented from a to b.
 std::array<double, 3> boundary_normal(const model::Model& m, std::int32_t edge);

@@ -8,10 +8,12 @@
 #include <algorithm>
 #include <cmath>
 
+#include "physics/momentum_exchange.h"
+
 namespace pdsfem::physics {
 
-SphereContact::SphereContact(const model::Model& m, ContactModel kind, double restitution)
-    : m_(m), kind_(kind), restitution_(restitution) {
+SphereContact::SphereContact(const model::Model& m, ContactModel kind, double restitution, double friction)
+    : m_(m), kind_(kind), restitution_(restitution), friction_(friction) {
   const double volume = m.box[0] * m.box[1] * m.box[2];
   // About 8 nodes per cell on average.
   cell_size_ = std::cbrt(8.0 * volume / std::max<std::int64_t>(1, m.nodes));
@@ -68,22 +70,18 @@ void SphereContact::exchange(std::int64_t n, const double normal[3], double* v, 
   double before =
       0.5 * m * (vn[0] * vn[0] + vn[1] * vn[1] + vn[2] * vn[2]) +
       0.5 * big_m * (s.velocity[0] * s.velocity[0] + s.velocity[1] * s.velocity[1] + s.velocity[2] * s.velocity[2]);
-  // The exchange acts on the free components of the relative velocity (all of it for the study's
-  // model, its normal part for the frictionless one). A fixed component takes no part.
-  double rel[3];
-  for (int i = 0; i < 3; ++i) rel[i] = vn[i] - s.velocity[i];
-  if (kind_ == ContactModel::kFrictionless) {
-    double rn = rel[0] * normal[0] + rel[1] * normal[1] + rel[2] * normal[2];
-    for (int i = 0; i < 3; ++i) rel[i] = rn * normal[i];
-  }
+  // v' = [v (m - e M) + V M (1 + e)] / (m + M) and V' = [V (M - e m) + v m (1 + e)] / (m + M) for
+  // the components the model exchanges (momentum_exchange.h); a fixed component takes no part.
+  double rel[3], w[3], J[3];
   for (int i = 0; i < 3; ++i) {
-    if (m_.inverse_mass_dof[3 * n + i] == 0) continue;
-    // v' = [v (m - e M) + V M (1 + e)] / (m + M) and V' = [V (M - e m) + v m (1 + e)] / (m + M),
-    // written as changes of the relative velocity so the normal-only form is the same code.
-    double dv = -(1 + e) * big_m / (m + big_m) * rel[i];
-    double dV = (1 + e) * m / (m + big_m) * rel[i];
-    vn[i] += dv;
-    s.velocity[i] += dV;
+    rel[i] = vn[i] - s.velocity[i];
+    w[i] = m_.inverse_mass_dof[3 * n + i] == 0 ? 0.0 : 1.0 / m + 1.0 / big_m;
+  }
+  contact_impulse(kind_, e, friction_, rel, normal, w, J);
+  for (int i = 0; i < 3; ++i) {
+    if (w[i] == 0) continue;
+    vn[i] += J[i] / m;
+    s.velocity[i] -= J[i] / big_m;
   }
   double after =
       0.5 * m * (vn[0] * vn[0] + vn[1] * vn[1] + vn[2] * vn[2]) +

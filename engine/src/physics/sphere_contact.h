@@ -24,7 +24,8 @@ struct ContactOutcome {
 
 class SphereContact {
  public:
-  SphereContact(const model::Model& m, ContactModel kind, double restitution);
+  // friction: mu of ContactModel::kCoulomb (momentum_exchange.h).
+  SphereContact(const model::Model& m, ContactModel kind, double restitution, double friction = 0);
 
   // Exchanges momentum between the sphere and every approaching particle inside it, in node order.
   ContactOutcome apply(const double* u, double* v, Sphere& sphere, double dt);
@@ -38,6 +39,7 @@ class SphereContact {
   const model::Model& m_;
   ContactModel kind_;
   double restitution_;
+  double friction_;
   // Uniform grid of reference positions: nodes of cell c are cell_nodes_[cell_begin_[c] .. c+1).
   double cell_size_;
   int cells_[3];

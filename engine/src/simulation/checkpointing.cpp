@@ -53,7 +53,7 @@ Status check_same_run(Simulation::Impl& s, const io::CheckpointMeta& c, const st
 // the stored gradients then overwrite the rebuilt ones, so model.grad has the run's exact bits even
 // if rebuilding them in another order rounded differently.
 void restore(Simulation::Impl& s, io::Checkpoint&& c) {
-  if (s.fracture) s.fracture->restore(c.state.broken);
+  if (s.fracture) s.fracture->restore(c.state.broken, c.state.break_step, c.state.break_edge);
   const io::GradPatch& g = c.meta.grad;
   for (std::size_t i = 0; i < g.tets.size(); ++i) s.model.grad[g.tets[i]] = g.grad[i];
   s.state = std::move(c.state);

@@ -5,6 +5,7 @@
 
 #include "analysis/hertz.h"
 #include "analysis/morphology.h"
+#include "analysis/resolution_guard.h"
 #include "pdsfem/version.h"
 #include "simulation/simulation_impl.h"
 
@@ -109,10 +110,13 @@ nlohmann::json Simulation::result() const {
       {"crack_area", s.state.broken_area},
       {"morphology", analysis::morphology_to_json(
                          analysis::analyse_morphology(s.model, s.state.broken, analysis::impact_frame(s.scene)))},
+      {"resolution", analysis::resolution_guard_to_json(
+                         analysis::resolution_guard(s.model, s.state.broken, s.scene.mesh.fine_spacing))},
       {"crack_front",
        {{"max_distance", front.distance.empty() ? 0.0 : front.distance.back()},
         {"max_speed", front.max_speed},
         {"speed_window", front.window},
+        {"nucleations", physics::count_nucleations(s.model, s.state.break_edge)},
         {"sample_interval", kCrackFrontSample},
         {"time", front.time},
         {"distance", front.distance}}},

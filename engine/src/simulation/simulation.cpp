@@ -45,6 +45,25 @@ Status choose_dt(Simulation::Impl& s) {
   return Status::ok();
 }
 
+// The fracture stage's settings from the scene (defaults resolved: nucleation radius, crack speed).
+physics::FractureSettings fracture_settings(const Scene& scene, const Simulation::Impl& s) {
+  physics::FractureSettings f;
+  f.fracture_energy = scene.glass.fracture_energy;
+  f.release = scene.fracture.release;
+  f.compression_test = scene.fracture.compression_test;
+  f.tensile_strength = scene.glass.tensile_strength;
+  f.weibull_modulus = scene.fracture.weibull_modulus;
+  f.seed = scene.mesh.seed;
+  f.max_crack_speed = scene.fracture.max_crack_speed.value_or(rayleigh_speed(scene.glass));
+  f.dt = s.dt;
+  f.collision_model = scene.contact.model;
+  f.friction = scene.contact.friction;
+  f.restitution = scene.contact.glass_restitution;
+  f.impact_point = s.impact.impact_point;
+  f.nucleation_radius = scene.fracture.nucleation_radius.value_or(scene.mesh.fine_radius);
+  return f;
+}
+
 }  // namespace
 
 Simulation::Simulation(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
@@ -67,15 +86,10 @@ Result<std::unique_ptr<Simulation>> Simulation::create(const Scene& scene, const
   impl->impact = impact_geometry(scene);
   Status dt = choose_dt(*impl);
   if (!dt) return dt;
-  impl->contact =
-      std::make_unique<physics::SphereContact>(impl->model, scene.contact.model, scene.impactor.restitution);
+  impl->contact = std::make_unique<physics::SphereContact>(impl->model, scene.contact.model, scene.impactor.restitution,
+                                                           scene.contact.friction);
   if (scene.fracture.enabled)
-    impl->fracture = std::make_unique<physics::Fracture>(
-        impl->model,
-        physics::FractureSettings{scene.glass.fracture_energy, scene.fracture.full_scan_interval, scene.contact.model,
-                                  scene.contact.glass_restitution, impl->impact.impact_point,
-                                  scene.fracture.nucleation_radius.value_or(scene.mesh.fine_radius),
-                                  scene.fracture.compression_test});
+    impl->fracture = std::make_unique<physics::Fracture>(impl->model, fracture_settings(scene, *impl));
   impl->initialise_state();
   impl->setup_seconds = seconds_since(t0);
   return std::unique_ptr<Simulation>(new Simulation(std::move(impl)));

@@ -172,10 +172,10 @@ TEST(SceneSchema, DefaultsAndKeysMatchTheStruct) {
 }
 
 TEST(SceneParser, IntegralFloatsAreIntegers) {
-  Result<Scene> s = scene_from_text(R"({"mesh": {"seed": 7.0}, "fracture": {"full_scan_interval": 1e2}})");
+  Result<Scene> s = scene_from_text(R"({"mesh": {"seed": 7.0}, "output": {"keep_checkpoints": 1e1}})");
   ASSERT_TRUE(s.is_ok()) << s.status().to_string();
   EXPECT_EQ(s->mesh.seed, 7u);
-  EXPECT_EQ(s->fracture.full_scan_interval, 100);
+  EXPECT_EQ(s->output.keep_checkpoints, 10);
   EXPECT_FALSE(scene_from_text(R"({"mesh": {"seed": 9.3e18}})").is_ok());
   EXPECT_FALSE(scene_from_text(R"({"mesh": {"seed": 9223372036854775808.0}})").is_ok());
 }

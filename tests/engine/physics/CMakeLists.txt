@@ -1,2 +1,4 @@
 pdsfem_add_test(test_physics test_elastic_waves.cpp)
 pdsfem_add_test(test_fracture test_fracture.cpp test_griffith_plate.cpp)
+pdsfem_add_test(test_fracture_criterion test_fracture_criterion.cpp)
+pdsfem_add_test(test_contact_models test_contact_models.cpp)

@@ -5,6 +5,7 @@
 #include <omp.h>
 
 #include <cmath>
+#include <limits>
 
 #include "engine/box_model.h"
 #include "integrate/scheme.h"
@@ -18,6 +19,20 @@ namespace pdsfem {
 namespace {
 
 constexpr double kCell = 1e-6;
+
+// Settings of the energy criterion alone (whole release, no strength, no crack-speed limit), with
+// nucleation everywhere (`anywhere`) or only from crack fronts: what these tests were written for.
+physics::FractureSettings energy_settings(double fracture_energy, bool anywhere, ContactModel collisions,
+                                          double restitution) {
+  physics::FractureSettings s;
+  s.fracture_energy = fracture_energy;
+  s.release = ReleaseMode::kTotal;
+  s.collision_model = collisions;
+  s.restitution = restitution;
+  s.impact_point = {-1, -1, -1};
+  s.nucleation_radius = anywhere ? std::numeric_limits<double>::infinity() : 0.0;
+  return s;
+}
 
 // A smooth, non-affine displacement field of about 1e-3 strain, the same for every call.
 std::vector<double> wavy_field(const model::Model& m) {
@@ -172,7 +187,7 @@ TEST(Griffith, CompressionNeverBreaksAndTensionDoes) {
     for (std::int64_t n = 0; n < m.nodes; ++n)
       for (int i = 0; i < 3; ++i) u[3 * n + i] = sign * 1e-3 * m.position[3 * n + i];
     model::Model copy = m;
-    physics::Fracture fracture(copy, {1e-9, 1, ContactModel::kPaper, 1.0});
+    physics::Fracture fracture(copy, energy_settings(1e-9, true, ContactModel::kPaper, 1.0));
     std::vector<std::uint8_t> broken(copy.edges.size(), 0);
     std::vector<std::int32_t> order;
     physics::BreakOutcome out = fracture.break_boundaries(u.data(), broken, 1, order);
@@ -200,7 +215,7 @@ TEST(Griffith, NormalStressTestKeepsCompressedShearIntact) {
     std::int64_t breaks[2];
     for (CompressionTest test : {CompressionTest::kOpening, CompressionTest::kNormalStress}) {
       model::Model copy = m;
-      physics::FractureSettings settings{1e-9, 1, ContactModel::kPaper, 1.0};
+      physics::FractureSettings settings = energy_settings(1e-9, true, ContactModel::kPaper, 1.0);
       settings.compression_test = test;
       physics::Fracture fracture(copy, settings);
       std::vector<std::uint8_t> broken(copy.edges.size(), 0);
@@ -227,11 +242,11 @@ TEST(Griffith, BreakOrderIsTheSameForOneAndTwoThreads) {
     model::Model m = testing::box_model({24 * kCell, 24 * kCell, 24 * kCell}, {24, 24, 24});
     std::vector<double> u = wavy_field(m);
     for (double& x : u) x *= 40;  // about 4% strain: many boundaries pass
-    physics::Fracture fracture(m, {7.8125, 1, ContactModel::kPaper, 1.0});
+    physics::Fracture fracture(m, energy_settings(7.8125, true, ContactModel::kPaper, 1.0));
     std::vector<std::uint8_t> broken(m.edges.size(), 0);
     std::vector<std::int32_t> order;
     physics::BreakOutcome first = fracture.break_boundaries(u.data(), broken, 1, order);
-    physics::Fracture front_only(m, {7.8125, 0, ContactModel::kPaper, 1.0});
+    physics::Fracture front_only(m, energy_settings(7.8125, false, ContactModel::kPaper, 1.0));
     front_only.restore(broken);
     physics::BreakOutcome second = front_only.break_boundaries(u.data(), broken, 2, order);
     std::printf("%d threads: %lld breaks in the full scan, %lld more from the front of %lld\n", threads,
@@ -252,7 +267,7 @@ TEST(CrackFaces, BrokenFacesDoNotPassThroughEachOtherUnderCompression) {
     testing::set_rollers(m, {});
     std::vector<std::uint8_t> broken(m.edges.size(), 0);
     for (std::int32_t e : edges_crossing(m, y_cut)) break_edge(m, broken, e);
-    physics::Fracture fracture(m, {7.8125, 0, ContactModel::kPaper, 1.0});
+    physics::Fracture fracture(m, energy_settings(7.8125, false, ContactModel::kPaper, 1.0));
     fracture.restore(broken);
     // The halves are driven into each other at 2 m/s relative speed.
     std::vector<double> u(3 * m.nodes, 0.0), v(3 * m.nodes, 0.0);
@@ -301,7 +316,7 @@ TEST(CrackFaces, ZeroRestitutionStopsTheApproachAndBooksTheLoss) {
   std::vector<std::uint8_t> broken(m.edges.size(), 0);
   const std::int32_t e = static_cast<std::int32_t>(m.edges.size() / 2);
   break_edge(m, broken, e);
-  physics::Fracture fracture(m, {7.8125, 0, ContactModel::kPaper, 0.0});
+  physics::Fracture fracture(m, energy_settings(7.8125, false, ContactModel::kPaper, 0.0));
   fracture.restore(broken);
   std::vector<double> u(3 * m.nodes, 0.0), v(3 * m.nodes, 0.0);
   const auto n = physics::boundary_normal(m, e);

@@ -1,5 +1,9 @@
 // Whole runs with fracture: an impact that cracks the glass closes its energy ledger, its crack
 // front never outruns the Rayleigh wave, and it gives the same bits on 1 and 2 threads.
+//
+// Most of these runs use the energy condition alone on the whole release (no tensile strength,
+// the opening test): it breaks thousands of boundaries in 20 ns on this small mesh, enough for
+// each check to see what it checks. The default criterion breaks a few hundred here.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -29,6 +33,14 @@ Scene cracking_scene() {
   return s;
 }
 
+// The energy condition alone on the whole release (the study's criterion, engine 0.2's breaks).
+Scene energy_only(Scene s) {
+  s.glass.tensile_strength = 0;
+  s.fracture.release = ReleaseMode::kTotal;
+  s.fracture.compression_test = CompressionTest::kOpening;
+  return s;
+}
+
 nlohmann::json run(const Scene& scene, int threads = 0) { return testing::run_scene(scene, threads); }
 
 void print_summary(const nlohmann::json& r) {
@@ -51,13 +63,11 @@ void print_summary(const nlohmann::json& r) {
 
 // The ledger: kinetic (glass, sphere) + strain + fracture (G_c A) + contact losses + break loss
 // (the frozen-displacement release beyond G_c A, booked at each break) against the sphere's
-// initial kinetic energy. The ledger must close whichever boundaries may break; the opening test
-// alone breaks enough in 20 ns for the fracture account to exceed the 1% tolerance (the default
-// normal-stress test books 0.1% there, too little for the check to see a missing term).
+// initial kinetic energy. The ledger must close whichever boundaries may break; the energy
+// condition alone breaks enough in 20 ns for the fracture account to exceed the 1% tolerance (the
+// default criterion books 0.04% there, too little for the check to see a missing term).
 TEST(FractureRuns, EnergyLedgerClosesWithinOnePercentInAnImpactThatFractures) {
-  Scene scene = cracking_scene();
-  scene.fracture.compression_test = CompressionTest::kOpening;
-  nlohmann::json r = run(scene);
+  nlohmann::json r = run(energy_only(cracking_scene()));
   print_summary(r);
   const auto& e = r["energy"];
   EXPECT_GT(r["broken_facets"].get<long long>(), 1000);
@@ -68,23 +78,27 @@ TEST(FractureRuns, EnergyLedgerClosesWithinOnePercentInAnImpactThatFractures) {
               100 * e["break_loss"].get<double>() / e["initial"].get<double>());
 }
 
-// The crack front (the farthest broken boundary from the impact point) over 2 ns windows. At
-// 100 m/s the cracks grow from the contact; at 300 m/s the stress waves break boundaries ahead of
-// any crack (fragmentation), so the farthest break moves at about the P-wave speed: that run is
-// printed, not asserted (docs/fracture.md).
+// The crack front (the farthest broken boundary from the impact point) over 2 ns windows, with
+// cracks allowed to start only within 3 um of the impact point, so that everything beyond is
+// growth from a front. With fracture.max_crack_speed at its default (the Rayleigh speed) no front
+// outruns it; without the limit the same run's front runs faster than the P wave.
 TEST(FractureRuns, CrackFrontNeverRunsFasterThanTheRayleighWave) {
-  Scene s = cracking_scene();
-  s.impactor.velocity = 100;
+  Scene s = energy_only(cracking_scene());
+  s.fracture.nucleation_radius = 3e-6;
+  const double c_r = rayleigh_speed(s.glass);
   nlohmann::json r = run(s);
   print_summary(r);
-  const double c_r = 3150;
   EXPECT_GT(r["broken_facets"].get<long long>(), 100);
-  EXPECT_GT(r["crack_front"]["max_distance"].get<double>(), 10e-6);
-  EXPECT_LT(r["crack_front"]["max_speed"].get<double>(), c_r);
+  EXPECT_GT(r["crack_front"]["max_distance"].get<double>(), 8e-6);
+  EXPECT_LE(r["crack_front"]["max_speed"].get<double>(), c_r);
+  s.fracture.max_crack_speed = 0;
+  nlohmann::json unlimited = run(s);
+  print_summary(unlimited);
+  EXPECT_GT(unlimited["crack_front"]["max_speed"].get<double>(), c_r) << "the check cannot see a fast front";
 }
 
 TEST(FractureRuns, SameStateHashForOneAndTwoThreadsWithFracture) {
-  Scene s = cracking_scene();
+  Scene s = energy_only(cracking_scene());
   s.time.end_time = 6e-9;
   nlohmann::json one = run(s, 1), two = run(s, 2);
   EXPECT_GT(two["broken_facets"].get<long long>(), 100);
@@ -95,7 +109,7 @@ TEST(FractureRuns, SameStateHashForOneAndTwoThreadsWithFracture) {
 // Cracks start only within fracture.nucleation_radius of the impact point; elsewhere they only
 // grow from existing fronts. With a radius smaller than any boundary's distance nothing can start.
 TEST(FractureRuns, CracksStartOnlyWithinTheNucleationRadius) {
-  Scene s = cracking_scene();
+  Scene s = energy_only(cracking_scene());
   s.time.end_time = 6e-9;
   s.fracture.nucleation_radius = 1e-9;
   EXPECT_EQ(run(s)["broken_facets"].get<long long>(), 0);

@@ -1,0 +1,193 @@
+// The break criterion under homogeneous fields, through the engine's own Fracture stage: glass
+// breaks in mode I on planes normal to the largest principal stress, shear alone does not break
+// it, and a crack away from other cracks starts at a stress that does not depend on the mesh
+// (the coupled stress-and-energy criterion), where the energy condition alone falls as h^-1/2.
+//
+// Mesh: the engine's default jittered lattice (build_mesh with fine = coarse spacing) in an 8 um
+// cube, so the meshes at different spacings are not scaled copies of each other. The first-break
+// stress is found by bisection on the amplitude of a frozen affine displacement field: the
+// smallest amplitude at which Fracture::break_boundaries breaks a boundary.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <functional>
+
+#include "model/model.h"
+#include "pdsfem/mesh.h"
+#include "physics/fracture.h"
+#include "physics/griffith.h"
+
+namespace pdsfem {
+namespace {
+
+constexpr double kSide = 8e-6;
+
+model::Model jittered_cube(double spacing) {
+  Scene s;
+  s.plate.size = {kSide, kSide, kSide};
+  s.mesh.fine_spacing = spacing;
+  s.mesh.coarse_spacing = spacing;
+  Result<Mesh> mesh = build_mesh(s);
+  EXPECT_TRUE(mesh.is_ok()) << mesh.status().to_string();
+  return model::build_model(s, *mesh);
+}
+
+// The engine's defaults for the glass of Table 1 (what a scene gets), nucleation anywhere.
+physics::FractureSettings default_settings() {
+  const Scene scene;
+  physics::FractureSettings f;
+  f.fracture_energy = scene.glass.fracture_energy;
+  f.release = scene.fracture.release;
+  f.compression_test = scene.fracture.compression_test;
+  f.tensile_strength = scene.glass.tensile_strength;
+  return f;
+}
+
+// Displacement of a field whose stress is the symmetric tensor sum_k sigma_k d_k (x) d_k (unit,
+// orthogonal d_k) per pascal of `scale`: strain = ((1 + nu) sigma - nu tr(sigma) I) / E.
+using Field = std::function<void(const double x[3], double scale, double u[3])>;
+
+Field principal_field(const std::array<std::array<double, 3>, 3>& d, const std::array<double, 3>& sigma) {
+  const Scene scene;
+  const double E = scene.glass.young_modulus, nu = scene.glass.poisson_ratio;
+  const double trace = sigma[0] + sigma[1] + sigma[2];
+  return [=](const double x[3], double scale, double u[3]) {
+    u[0] = u[1] = u[2] = 0;
+    for (int k = 0; k < 3; ++k) {
+      const double strain = scale * ((1 + nu) * sigma[k] - nu * trace) / E;
+      const double along = d[k][0] * x[0] + d[k][1] * x[1] + d[k][2] * x[2];
+      for (int i = 0; i < 3; ++i) u[i] += strain * along * d[k][i];
+    }
+  };
+}
+
+const double kR = std::sqrt(0.5);
+const std::array<std::array<double, 3>, 3> kAxes = {{{kR, kR, 0}, {kR, -kR, 0}, {0, 0, 1}}};
+
+struct FirstBreak {
+  double scale = 0;                 // Pa of the field's largest principal stress
+  std::vector<std::int32_t> order;  // boundaries broken just above it
+};
+
+// Breaks of the field at `scale` on a fresh copy of the model.
+std::vector<std::int32_t> breaks_at(const model::Model& m, const Field& field, double scale,
+                                    const physics::FractureSettings& settings) {
+  model::Model copy = m;
+  std::vector<double> u(3 * copy.nodes);
+  for (std::int64_t n = 0; n < copy.nodes; ++n) field(&copy.position[3 * n], scale, &u[3 * n]);
+  physics::Fracture fracture(copy, settings);
+  std::vector<std::uint8_t> broken(copy.edges.size(), 0);
+  std::vector<std::int32_t> order;
+  fracture.break_boundaries(u.data(), broken, 1, order);
+  return order;
+}
+
+FirstBreak first_break(const model::Model& m, const Field& field, const physics::FractureSettings& settings) {
+  double lo = 0, hi = 1e8;
+  while (breaks_at(m, field, hi, settings).empty()) hi *= 2;
+  for (int i = 0; i < 40 && hi - lo > 1e-5 * hi; ++i) {
+    const double mid = 0.5 * (lo + hi);
+    (breaks_at(m, field, mid, settings).empty() ? lo : hi) = mid;
+  }
+  return {hi, breaks_at(m, field, hi * 1.02, settings)};
+}
+
+double alignment(const model::Model& m, std::int32_t edge, const std::array<double, 3>& d) {
+  const auto& n = m.edge_normal[edge];
+  return std::abs(n[0] * d[0] + n[1] * d[1] + n[2] * d[2]);
+}
+
+// With the coupled criterion (default) and with the energy condition alone (what crack-front
+// boundaries obey), mode I breaks a pure-shear field on the planes facing sigma_1 at the uniaxial
+// stress; the whole release ("total") lets shear break boundaries earlier, at other orientations.
+TEST(FractureCriterion, PureShearBreaksPlanesNormalToTheLargestPrincipalStressAtTheTensileStress) {
+  const model::Model m = jittered_cube(1e-6);
+  const Field uniaxial = principal_field(kAxes, {1, 0, 0});
+  const Field shear = principal_field(kAxes, {1, -1, 0});
+  for (double strength : {Scene{}.glass.tensile_strength, 0.0}) {
+    for (ReleaseMode release : {ReleaseMode::kModeI, ReleaseMode::kTotal}) {
+      physics::FractureSettings s = default_settings();
+      s.release = release;
+      s.tensile_strength = strength;
+      const FirstBreak uni = first_break(m, uniaxial, s), sh = first_break(m, shear, s);
+      double aligned = 0;
+      for (std::int32_t e : sh.order) aligned += alignment(m, e, kAxes[0]) >= 0.8 ? 1 : 0;
+      aligned /= static_cast<double>(sh.order.size());
+      std::printf(
+          "strength %.1f GPa, %s: first break, uniaxial %.3f GPa, pure shear sigma_1 %.3f GPa (ratio %.3f); "
+          "%zu breaks at 1.02x, %.0f%% within 37 deg of sigma_1\n",
+          strength * 1e-9, release_mode_name(release), uni.scale * 1e-9, sh.scale * 1e-9, sh.scale / uni.scale,
+          sh.order.size(), 100 * aligned);
+      if (release == ReleaseMode::kModeI) {
+        EXPECT_NEAR(sh.scale / uni.scale, 1.0, 0.15);
+        EXPECT_EQ(aligned, 1.0) << "a boundary not facing sigma_1 broke under shear";
+        // Shear below the uniaxial first-break stress breaks nothing.
+        EXPECT_TRUE(breaks_at(m, shear, 0.85 * uni.scale, s).empty());
+      } else if (strength == 0) {
+        // The test can tell the two apart: shear alone breaks a boundary that does not face sigma_1.
+        EXPECT_LT(aligned, 1.0);
+        EXPECT_LT(sh.scale / uni.scale, 0.9);
+      }
+    }
+  }
+}
+
+// The first-break stress of a uniform uniaxial tension at four spacings: within 10% with the
+// coupled criterion; the energy condition alone scales as h^-1/2 (about 2x from 2 to 0.5 um).
+TEST(FractureCriterion, FirstBreakStressOfUniformTensionDoesNotDependOnTheMesh) {
+  const Field tension = principal_field({{{0, 1, 0}, {1, 0, 0}, {0, 0, 1}}}, {1, 0, 0});
+  std::vector<double> coupled, energy;
+  for (double h : {2e-6, 1e-6, 0.75e-6, 0.5e-6}) {
+    const model::Model m = jittered_cube(h);
+    physics::FractureSettings s = default_settings();
+    coupled.push_back(first_break(m, tension, s).scale);
+    s.tensile_strength = 0;
+    energy.push_back(first_break(m, tension, s).scale);
+    std::printf("h = %.2f um (%lld nodes): first break %.3f GPa coupled, %.3f GPa by the energy condition alone\n",
+                h * 1e6, static_cast<long long>(m.nodes), coupled.back() * 1e-9, energy.back() * 1e-9);
+  }
+  const auto [lo, hi] = std::minmax_element(coupled.begin(), coupled.end());
+  EXPECT_LE(*hi / *lo, 1.10);
+  EXPECT_NEAR(energy.back() / energy.front(), 2.0, 0.3) << "the energy condition alone should go as h^-1/2";
+}
+
+// The nucleation filter (tets whose stress bound is below the weakest strength of their boundaries
+// are skipped) gives exactly the breaks of evaluating every boundary, over several steps of a
+// growing non-uniform field with Weibull strengths, while skipping most tets.
+TEST(FractureCriterion, NucleationFilterGivesTheSameBreaksAsEvaluatingEveryBoundary) {
+  const model::Model m = jittered_cube(1e-6);
+  std::vector<std::vector<std::int32_t>> orders;
+  std::int64_t flagged = 0, skipped_possible = 0;
+  for (bool unfiltered : {false, true}) {
+    model::Model copy = m;
+    physics::FractureSettings s = default_settings();
+    s.weibull_modulus = 6;
+    s.unfiltered_nucleation = unfiltered;
+    physics::Fracture fracture(copy, s);
+    std::vector<std::uint8_t> broken(copy.edges.size(), 0);
+    std::vector<std::int32_t> order;
+    std::vector<double> u(3 * copy.nodes);
+    for (int step = 1; step <= 6; ++step) {
+      // Bending about z plus a twist: tension grows towards y = 0, compression towards y = side.
+      const double k = 1.2e-2 * step / kSide;
+      for (std::int64_t n = 0; n < copy.nodes; ++n) {
+        const double* x = &copy.position[3 * n];
+        u[3 * n] = -k * x[0] * (x[1] - 0.5 * kSide) + 0.2 * k * x[1] * x[2];
+        u[3 * n + 1] = 0.5 * k * x[0] * x[0];
+        u[3 * n + 2] = -0.2 * k * x[1] * x[0];
+      }
+      physics::BreakOutcome out = fracture.break_boundaries(u.data(), broken, step, order);
+      if (!unfiltered) flagged += out.flagged_tets, skipped_possible += static_cast<std::int64_t>(copy.tets.size());
+    }
+    orders.push_back(order);
+  }
+  std::printf("%zu breaks; the filter passed %lld of %lld tet-steps\n", orders[0].size(),
+              static_cast<long long>(flagged), static_cast<long long>(skipped_possible));
+  EXPECT_GT(orders[0].size(), 20u);
+  EXPECT_EQ(orders[0], orders[1]);
+  EXPECT_LT(flagged, skipped_possible / 2);
+}
+
+}  // namespace
+}  // namespace pdsfem
