@@ -9,12 +9,14 @@ target_sources(pdsfem_service PRIVATE
   src/child_process.cpp
   src/commands.cpp
   src/http_api.cpp
+  src/http_server.cpp
   src/http_client.cpp
   src/job_artifacts.cpp
   src/job_key.cpp
   src/local_executor.cpp
   src/progress_bar.cpp
   src/request_limits.cpp
+  src/request_text.cpp
   src/result_filter.cpp
   src/results_command.cpp
   src/results_table.cpp

@@ -2,6 +2,7 @@
 #include "bearer_token.h"
 
 #include <openssl/crypto.h>
+#include <strings.h>
 
 #include <cstdlib>
 #include <fstream>
@@ -27,8 +28,12 @@ Result<std::string> load_token(const std::string& file) {
 }
 
 bool bearer_matches(const std::string& header, const std::string& token) {
-  const std::string prefix = "Bearer ";
-  std::string given = header.compare(0, prefix.size(), prefix) == 0 ? header.substr(prefix.size()) : std::string();
+  // The scheme name is case-insensitive (RFC 9110 11.1); one or more spaces follow it.
+  std::string given;
+  if (header.size() > 7 && strncasecmp(header.c_str(), "bearer", 6) == 0 && header[6] == ' ') {
+    std::size_t at = header.find_first_not_of(' ', 6);
+    if (at != std::string::npos) given = header.substr(at);
+  }
   std::string a = sha256_hex(given), b = sha256_hex(token);
   return !token.empty() && CRYPTO_memcmp(a.data(), b.data(), a.size()) == 0;
 }

@@ -21,7 +21,8 @@ namespace pdsfem::service {
 struct ApiConfig {
   RequestLimits limits;
   CampaignLimits campaign;
-  std::string token;  // empty: no authentication (loopback only)
+  std::string token;     // empty: no authentication (loopback only)
+  std::string data_dir;  // artifacts are served from below it only
   int max_attempts = 3;
 };
 
@@ -59,5 +60,7 @@ class HttpApi {
 // The error body; `field` is a JSON pointer or a parameter name, empty when not about a field.
 void send_error(httplib::Response& res, int status, const std::string& code, const std::string& message,
                 const std::string& field = {});
+// A 500 for a failure nobody foresaw: logged to stderr with an id that the body names.
+void send_internal_error(httplib::Response& res, const std::string& what);
 
 }  // namespace pdsfem::service

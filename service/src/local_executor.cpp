@@ -29,18 +29,24 @@ bool is_attempt_log(const fs::path& name) {
   return name == "stdout.log" || name == "stderr.log" || name == "scene.json";
 }
 
-// Hard-links (or copies, across file systems) the previous attempt's files into `to`.
-bool link_tree(const fs::path& from, const fs::path& to) {
+// Copies the previous attempt's regular files into `to`, sub-folders too. Symbolic links (to
+// files or folders) and anything else that is not a plain file or folder are skipped, never
+// followed; files with other hard links are skipped, so nothing from outside the job folder can
+// be carried into a new attempt and served from there.
+bool copy_tree(const fs::path& from, const fs::path& to, int depth = 0) {
   bool any = false;
   std::error_code ec;
+  if (depth > 8) return false;
   for (const fs::directory_entry& e : fs::directory_iterator(from, ec)) {
     fs::path target = to / e.path().filename();
-    if (e.is_directory()) {
+    fs::file_status st = e.symlink_status(ec);
+    if (ec || fs::is_symlink(st)) continue;
+    if (fs::is_directory(st)) {
       fs::create_directories(target, ec);
-      any = link_tree(e.path(), target) || any;
-    } else if (e.is_regular_file() && !is_attempt_log(e.path().filename())) {
-      fs::create_hard_link(e.path(), target, ec);
-      if (ec) fs::copy_file(e.path(), target, fs::copy_options::overwrite_existing, ec);
+      any = copy_tree(e.path(), target, depth + 1) || any;
+    } else if (fs::is_regular_file(st) && !is_attempt_log(e.path().filename())) {
+      if (fs::hard_link_count(e.path(), ec) != 1 || ec) continue;
+      fs::copy_file(e.path(), target, fs::copy_options::overwrite_existing, ec);
       any = any || !ec;
     }
   }
@@ -126,7 +132,7 @@ std::string LocalExecutor::prepare_folder(const Claim& claim, bool& can_resume, 
   Result<std::vector<std::string>> earlier = store_.attempt_folders(claim.job_id);
   if (earlier) {
     for (const std::string& f : earlier.value()) {
-      if (f != folder.string() && fs::is_directory(f) && link_tree(f, folder)) {
+      if (f != folder.string() && fs::is_directory(f) && copy_tree(f, folder)) {
         can_resume = true;
         break;
       }

@@ -5,8 +5,8 @@
 // tied to a thread that lives as long as the executor.
 //
 // Folders: DATA/jobs/<key>/attempt-<n>/ holds scene.json, the run's output and checkpoints,
-// stdout.log and stderr.log. A new attempt starts with hard links to the previous attempt's files,
-// so `--resume` finds its checkpoints while each attempt keeps its own folder.
+// stdout.log and stderr.log. A new attempt starts with copies of the previous attempt's regular
+// files (never links), so `--resume` finds its checkpoints while each attempt keeps its own folder.
 #pragma once
 
 #include <atomic>

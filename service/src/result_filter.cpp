@@ -56,6 +56,29 @@ const Field* find_field(const std::string& name) {
   return nullptr;
 }
 
+// A number as JSON writes one: -?digits[.digits][(e|E)[+-]digits]. No space, "+", "0x", "inf",
+// "nan" or a NUL inside (strtod alone would take some of these, and stop at a NUL).
+bool is_plain_number(const std::string& t) {
+  std::size_t i = 0, n = t.size();
+  auto digits = [&] {
+    std::size_t start = i;
+    while (i < n && t[i] >= '0' && t[i] <= '9') ++i;
+    return i > start;
+  };
+  if (i < n && t[i] == '-') ++i;
+  if (!digits()) return false;
+  if (i < n && t[i] == '.') {
+    ++i;
+    if (!digits()) return false;
+  }
+  if (i < n && (t[i] == 'e' || t[i] == 'E')) {
+    ++i;
+    if (i < n && (t[i] == '+' || t[i] == '-')) ++i;
+    if (!digits()) return false;
+  }
+  return i == n;
+}
+
 // Operators longest first, so that ">=" is not read as ">" followed by "=".
 constexpr const char* kOperators[] = {"!=", "<=", ">=", "=", "<", ">"};
 
@@ -68,7 +91,7 @@ Result<SqlValue> parse_value(const Field& field, const std::string& text, const 
   errno = 0;
   char* end = nullptr;
   double v = std::strtod(text.c_str(), &end);
-  if (text.empty() || *end != '\0' || errno == ERANGE || !std::isfinite(v)) {
+  if (!is_plain_number(text) || end != text.c_str() + text.size() || errno == ERANGE || !std::isfinite(v)) {
     return Status::invalid("filter", "'" + term + "': " + field.name + " needs a number, got '" + text + "'");
   }
   if (field.kind == Kind::kInteger) {
@@ -125,6 +148,10 @@ Result<Filter> parse_filter(const std::string& text) {
   Filter filter;
   if (text.size() > kMaxLength) {
     return Status::invalid("filter", "longer than " + std::to_string(kMaxLength) + " characters");
+  }
+  for (char c : text) {
+    if (static_cast<unsigned char>(c) < 0x20 || c == 0x7f)
+      return Status::invalid("filter", "a control character (NUL included) in the filter");
   }
   std::size_t start = 0, terms = 0;
   while (start <= text.size() && !text.empty()) {

@@ -5,10 +5,14 @@
 #include <fcntl.h>
 #include <signal.h>
 #include <sys/file.h>
+#include <sys/resource.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
+#include <cerrno>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <random>
@@ -17,6 +21,7 @@
 #include "bearer_token.h"
 #include "client_defaults.h"
 #include "http_api.h"
+#include "http_server.h"
 #include "job_key.h"
 #include "local_executor.h"
 #include "service_commands.h"
@@ -38,6 +43,7 @@ struct ServeOptions {
   std::string engine;  // the executable that runs scenes; default: this one
   double lease_seconds = 30;
   double cancel_grace = 10;
+  ConnectionLimits connections;
 };
 
 bool is_loopback(const std::string& address) {
@@ -50,14 +56,62 @@ std::string random_owner() {
       .substr(0, 16);
 }
 
-// An exclusive lock on DATA/daemon.lock for the daemon's life; -1 when another daemon holds it.
-int lock_data_dir(const fs::path& data) {
-  int fd = ::open((data / "daemon.lock").c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
-  if (fd >= 0 && ::flock(fd, LOCK_EX | LOCK_NB) != 0) {
-    ::close(fd);
-    return -1;
+// The data folder: created when missing; an error that says what is wrong with it otherwise.
+Status prepare_data_dir(const fs::path& data) {
+  std::error_code ec;
+  fs::file_status st = fs::status(data, ec);
+  if (fs::exists(st) && !fs::is_directory(st)) return Status::io(data.string() + " is not a directory");
+  if (!fs::exists(st)) {
+    fs::create_directories(data, ec);
+    if (ec) return Status::io("cannot create the data folder " + data.string() + ": " + ec.message());
   }
-  return fd;
+  if (::access(data.c_str(), R_OK | W_OK | X_OK) != 0)
+    return Status::io("cannot use the data folder " + data.string() + ": " + std::strerror(errno));
+  return Status::ok();
+}
+
+// The pid of the daemon that holds the folder, from its daemon.json, for the message.
+std::string holder_of(const fs::path& data) {
+  std::ifstream in(data / "daemon.json");
+  nlohmann::json info = nlohmann::json::parse(in, nullptr, false);
+  if (info.is_object() && info.contains("pid") && info["pid"].is_number_integer())
+    return " (pid " + std::to_string(info["pid"].get<long long>()) + ")";
+  return "";
+}
+
+// Exclusive locks, held for the daemon's life by descriptors that it never closes before it
+// exits: one on the data folder itself and one on the database file, so that deleting or
+// replacing daemon.lock (still taken, for older tools) cannot let a second daemon in.
+struct DataLocks {
+  std::vector<int> fds;
+  ~DataLocks() {
+    for (int fd : fds) ::close(fd);
+  }
+};
+
+// Takes an exclusive flock on `path` (opened with `flags`) for the daemon's life.
+Status lock_path(const fs::path& data, const fs::path& path, int flags, DataLocks& locks) {
+  int fd = ::open(path.c_str(), flags | O_CLOEXEC, 0644);
+  if (fd < 0) return Status::io("cannot open " + path.string() + ": " + std::strerror(errno));
+  locks.fds.push_back(fd);
+  if (::flock(fd, LOCK_EX | LOCK_NB) == 0) return Status::ok();
+  if (errno == EWOULDBLOCK)
+    return Status::io("another daemon uses " + data.string() + holder_of(data) + " (it holds the lock on " +
+                      path.string() + ")");
+  return Status::io("cannot lock " + path.string() + ": " + std::strerror(errno));
+}
+
+// Room for the connections the server admits: the soft descriptor limit raised towards the hard.
+void raise_descriptor_limit(ConnectionLimits& limits) {
+  rlimit r{};
+  if (::getrlimit(RLIMIT_NOFILE, &r) != 0) return;
+  rlim_t want = static_cast<rlim_t>(limits.max_connections) + 256;
+  if (r.rlim_cur < want) {
+    r.rlim_cur = std::min(want, r.rlim_max);
+    ::setrlimit(RLIMIT_NOFILE, &r);
+    ::getrlimit(RLIMIT_NOFILE, &r);
+  }
+  if (r.rlim_cur < want) limits.max_connections = std::max<int>(16, static_cast<int>(r.rlim_cur) - 256);
 }
 
 // Stops the runs of a daemon that died (PR_SET_PDEATHSIG normally has) and requeues their jobs.
@@ -90,15 +144,25 @@ int serve(const ServeOptions& o) {
                  o.bind.c_str());
     return 2;
   }
-  fs::path data = fs::absolute(o.data);
-  std::error_code ec;
-  fs::create_directories(data, ec);
-  int lock = lock_data_dir(data);
-  if (lock < 0) return std::fprintf(stderr, "pdsfem serve: another daemon uses %s\n", data.c_str()), 1;
-  Result<std::unique_ptr<JobStore>> store = JobStore::open((data / "pdsfem.sqlite").string());
-  if (!store) return std::fprintf(stderr, "pdsfem serve: %s\n", store.status().to_string().c_str()), 1;
+  fs::path data = fs::absolute(o.data).lexically_normal();
+  Status s = prepare_data_dir(data);
+  if (!s) return std::fprintf(stderr, "pdsfem serve: %s\n", s.message().c_str()), 1;
+  DataLocks locks;
+  if (!(s = lock_path(data, data, O_RDONLY | O_DIRECTORY, locks)) ||
+      !(s = lock_path(data, data / "daemon.lock", O_RDWR | O_CREAT | O_NOFOLLOW, locks)))
+    return std::fprintf(stderr, "pdsfem serve: %s\n", s.message().c_str()), 1;
+  const fs::path db = data / "pdsfem.sqlite";
+  Result<std::unique_ptr<JobStore>> store = JobStore::open(db.string());
+  if (!store) {
+    std::fprintf(stderr, "pdsfem serve: refusing to start: %s\n", store.status().message().c_str());
+    return 1;
+  }
+  // The database file too (SQLite itself uses POSIX locks, which flock does not touch; this
+  // descriptor is closed only after the store).
+  if (!(s = lock_path(data, db, O_RDONLY | O_NOFOLLOW, locks)))
+    return std::fprintf(stderr, "pdsfem serve: %s\n", s.message().c_str()), 1;
   std::string owner = random_owner();
-  Status s = recover(**store, owner);
+  s = recover(**store, owner);
   if (!s) return std::fprintf(stderr, "pdsfem serve: %s\n", s.to_string().c_str()), 1;
 
   // Signals go to one thread that waits for them; the others (and the runs' forks) block them.
@@ -122,12 +186,16 @@ int serve(const ServeOptions& o) {
   ApiConfig api_config;
   api_config.token = token.value();
   api_config.max_attempts = o.max_attempts;
+  api_config.data_dir = data.string();
   HttpApi api(**store, executor.counters(), api_config);
-  httplib::Server server;
-  server.new_task_queue = [] { return new httplib::ThreadPool(16); };
+  ConnectionLimits connections = o.connections;
+  connections.max_body_bytes = api_config.limits.max_body_bytes;
+  raise_descriptor_limit(connections);
+  DaemonServer server(connections);
   api.install(server);
-  if (!server.bind_to_port(o.bind, o.port)) {
-    std::fprintf(stderr, "pdsfem serve: cannot listen on %s:%d\n", o.bind.c_str(), o.port);
+  std::string why;
+  if (!server.bind(o.bind, o.port, why)) {
+    std::fprintf(stderr, "pdsfem serve: cannot listen on %s:%d: %s\n", o.bind.c_str(), o.port, why.c_str());
     return 1;
   }
   executor.start();
@@ -144,8 +212,8 @@ int serve(const ServeOptions& o) {
   server.stop();
   listener.join();
   executor.stop();
+  std::error_code ec;
   fs::remove(data / "daemon.json", ec);
-  ::close(lock);
   return 0;
 }
 
@@ -168,6 +236,15 @@ int serve_command(int argc, char** argv) {
   app.add_option("--lease-seconds", o.lease_seconds, "lease of a running attempt, renewed every 2 s")
       ->capture_default_str();
   app.add_option("--cancel-grace", o.cancel_grace, "seconds between SIGTERM and SIGKILL")->capture_default_str();
+  app.add_option("--request-deadline", o.connections.request_deadline, "s from a request's first byte to its last")
+      ->capture_default_str()
+      ->check(CLI::Range(0.1, 3600.0));
+  app.add_option("--max-connections", o.connections.max_connections, "open connections at once")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 100000));
+  app.add_option("--max-client-connections", o.connections.max_per_client, "open connections at once from one address")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 100000));
   app.add_option("--engine", o.engine, "executable that runs scenes (tests; default: this pdsfem)")->group("");
   CLI11_PARSE(app, argc, argv);
   return serve(o);

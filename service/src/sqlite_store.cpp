@@ -3,7 +3,12 @@
 // crash leaves either the old state or the new one, never half of a submission.
 #include "sqlite_store.h"
 
+#include <sys/stat.h>
+
 #include <chrono>
+#include <fstream>
+
+#include "job_key.h"
 
 namespace pdsfem::service {
 namespace {
@@ -70,7 +75,17 @@ CREATE TABLE results(
   morphology TEXT, wall_time REAL, nodes INTEGER, steps INTEGER, state_hash TEXT,
   recorded_at REAL NOT NULL);
 )sql",
+    // 2: a SHA-256 of each stored result's text, checked on every read; and a mark on a CANCELING
+    // job that was submitted again, so that it runs again once its canceled attempt has stopped.
+    R"sql(
+ALTER TABLE results ADD COLUMN checksum TEXT;
+ALTER TABLE jobs ADD COLUMN requeue INTEGER NOT NULL DEFAULT 0;
+)sql",
 };
+
+// PRAGMA application_id of a pdsfem store ("PDSF"), so that a foreign SQLite file is told apart.
+constexpr std::int64_t kApplicationId = 0x50445346;
+const char* const kTables[] = {"campaigns", "jobs", "campaign_jobs", "attempts", "leases", "results"};
 
 SqlValue number_or_null(const json& doc, const char* key) {
   if (doc.contains(key) && doc[key].is_number()) return doc[key].get<double>();
@@ -99,15 +114,86 @@ double now_seconds() {
 }
 
 Result<std::unique_ptr<JobStore>> JobStore::open(const std::string& path) {
+  struct stat st {};
+  if (::stat(path.c_str(), &st) == 0) {
+    if (!S_ISREG(st.st_mode)) return Status::corrupt(path + " is not a regular file");
+    if (st.st_size == 0) {
+      return Status::corrupt(path +
+                             " is empty (0 bytes), not a pdsfem database; refusing to start a new store over it" +
+                             " (move it away to start afresh)");
+    }
+    char header[16] = {};
+    std::ifstream in(path, std::ios::binary);
+    in.read(header, sizeof header);
+    if (in.gcount() != sizeof header || std::string(header, sizeof header) != std::string("SQLite format 3\0", 16))
+      return Status::corrupt(path + " is not an SQLite database; refusing to use it");
+  }
   Result<Database> db = Database::open(path);
   if (!db) return db.status();
+  std::unique_ptr<JobStore> store(new JobStore(std::move(db.value())));
+  Status s = store->check_identity(path);
+  if (!s) return s;
   // WAL lets readers proceed during a write; FULL syncs the WAL at every commit, so an accepted
   // submission is on disk before the client hears of it.
-  Status s = db->exec("PRAGMA journal_mode=WAL; PRAGMA synchronous=FULL; PRAGMA foreign_keys=ON;");
+  s = store->db_.exec("PRAGMA journal_mode=WAL; PRAGMA synchronous=FULL; PRAGMA foreign_keys=ON;");
   if (!s) return s;
-  std::unique_ptr<JobStore> store(new JobStore(std::move(db.value())));
   if (!(s = store->migrate())) return s;
+  if (!(s = store->backfill_checksums())) return s;
   return store;
+}
+
+Status JobStore::check_identity(const std::string& path) {
+  Result<Statement> check = db_.prepare("PRAGMA quick_check");
+  if (!check) return Status::corrupt(path + " cannot be read as a database: " + check.status().message());
+  std::string problems;
+  int rows = 0;
+  while (check->step()) {
+    std::string line = check->text(0);
+    if (line != "ok" && ++rows <= 3) problems += (problems.empty() ? "" : "; ") + line;
+  }
+  if (!check->status()) return Status::corrupt(path + " is damaged: " + check->status().message());
+  if (!problems.empty()) return Status::corrupt(path + " fails PRAGMA quick_check: " + problems);
+  Result<Statement> q = db_.prepare(
+      "SELECT (SELECT application_id FROM pragma_application_id), (SELECT user_version FROM pragma_user_version),"
+      " (SELECT count(*) FROM sqlite_schema WHERE type='table')");
+  if (!q || !q->step()) return Status::corrupt(path + " cannot be read: " + (q ? q->status() : q.status()).message());
+  std::int64_t app = q->integer(0), version = q->integer(1), tables = q->integer(2);
+  if (app != kApplicationId && app != 0)
+    return Status::corrupt(path + " belongs to another application (application_id " + std::to_string(app) + ")");
+  if (app == 0 && version == 0 && tables > 0)
+    return Status::corrupt(path + " holds tables that are not a pdsfem store's; refusing to use it");
+  if (app == 0 && version > 0) {  // a store of an earlier build: its tables must be there
+    for (const char* table : kTables) {
+      Result<Statement> t = db_.prepare("SELECT 1 FROM sqlite_schema WHERE type='table' AND name=?");
+      if (!t) return t.status();
+      t->bind(1, std::string(table));
+      if (!t->step()) return Status::corrupt(path + " has no table '" + table + "': not a pdsfem store");
+    }
+  }
+  return db_.exec("PRAGMA application_id = " + std::to_string(kApplicationId));
+}
+
+Status JobStore::backfill_checksums() {
+  Result<Statement> q = db_.prepare("SELECT job_id, json FROM results WHERE checksum IS NULL");
+  if (!q) return q.status();
+  std::vector<std::pair<std::int64_t, std::string>> rows;
+  while (q->step()) rows.emplace_back(q->integer(0), sha256_hex(q->text(1)));
+  if (!q->status()) return q->status();
+  for (const auto& [id, sum] : rows) {
+    Status s = db_.exec("UPDATE results SET checksum=? WHERE job_id=?", {sum, id});
+    if (!s) return s;
+  }
+  return Status::ok();
+}
+
+Status JobStore::probe() {
+  std::lock_guard lock(mutex_);
+  for (const char* table : kTables) {
+    Result<Statement> q = db_.prepare(std::string("SELECT count(*) FROM ") + table);
+    if (!q) return q.status();
+    if (!q->step()) return q->status().is_ok() ? Status::io(std::string("no count of ") + table) : q->status();
+  }
+  return Status::ok();
 }
 
 Status JobStore::migrate() {
@@ -151,6 +237,14 @@ Result<std::int64_t> JobStore::insert_or_reuse_job(const ExpandedJob& job, int m
     if (!st) return st;
     is_new = db_.changes() > 0;
   }
+  // A job being canceled runs again once its attempt has stopped: the new submission asked for it.
+  if (!is_new) {
+    st = db_.exec(
+        "UPDATE jobs SET requeue=1, failures=0, max_attempts=?, updated_at=? WHERE key=? AND state='CANCELING'",
+        {std::int64_t{max_attempts}, t, job.key});
+    if (!st) return st;
+    is_new = db_.changes() > 0;
+  }
   Result<Statement> id = db_.prepare("SELECT id FROM jobs WHERE key=?");
   if (!id) return id.status();
   id->bind(1, job.key);
@@ -169,7 +263,8 @@ Result<SubmitOutcome> JobStore::submit(const SubmitRequest& request, const std::
     q->bind(1, request.idempotency_key);
     if (q->step()) {
       out.campaign_id = q->integer(0);
-      out.conflict = q->text(1) != request.request_hash;
+      std::string stored = q->text(1);
+      out.conflict = stored != request.request_hash && stored != request.raw_hash;
       return out;
     }
   }
@@ -268,21 +363,23 @@ Result<bool> JobStore::record_result(std::int64_t job_id, std::int64_t attempt_i
   SqlValue morphology = std::monostate{};
   if (r.contains("morphology") && r["morphology"].is_object()) morphology = text_or_null(r["morphology"], "class");
   double t = now_seconds();
+  std::string text = r.dump(-1, ' ', false, json::error_handler_t::replace);
   Status s = db_.exec(
       "INSERT OR IGNORE INTO results(job_id, attempt_id, json, peak_force, hertz_peak_force, contact_time,"
-      " broken_facets, crack_area, morphology, wall_time, nodes, steps, state_hash, recorded_at)"
-      " VALUES(?,?,?,?,?,?,?,?,?,?,?,?,?,?)",
-      {job_id, attempt_id, r.dump(), number_or_null(r, "peak_force"), number_or_null(r, "hertz_peak_force"),
+      " broken_facets, crack_area, morphology, wall_time, nodes, steps, state_hash, recorded_at, checksum)"
+      " VALUES(?,?,?,?,?,?,?,?,?,?,?,?,?,?,?)",
+      {job_id, attempt_id, text, number_or_null(r, "peak_force"), number_or_null(r, "hertz_peak_force"),
        number_or_null(r, "contact_time"), integer_or_null(r, "broken_facets"), number_or_null(r, "crack_area"),
        morphology, number_or_null(r, "wall_time"), integer_or_null(r, "nodes"), integer_or_null(r, "steps"),
-       text_or_null(r, "state_hash"), t});
+       text_or_null(r, "state_hash"), t, sha256_hex(text)});
   if (!s) return s;
   bool inserted = db_.changes() > 0;
   if (s) s = db_.exec("UPDATE attempts SET state='SUCCEEDED', ended_at=?, exit_status=0 WHERE id=?", {t, attempt_id});
   if (s) s = db_.exec("DELETE FROM leases WHERE attempt_id=?", {attempt_id});
   if (s)
-    s = db_.exec("UPDATE jobs SET state='COMPLETE', progress=1, reason=NULL, eta_seconds=0, updated_at=? WHERE id=?",
-                 {t, job_id});
+    s = db_.exec(
+        "UPDATE jobs SET state='COMPLETE', requeue=0, progress=1, reason=NULL, eta_seconds=0, updated_at=? WHERE id=?",
+        {t, job_id});
   if (s) s = tx.commit();
   if (!s) return s;
   return inserted;
@@ -304,8 +401,10 @@ Status JobStore::end_attempt(std::int64_t job_id, std::int64_t attempt_id, Attem
   if (s && end == AttemptEnd::kFailed) {
     // Retried while attempts remain; the last failure's reason stays on the job.
     s = db_.exec(
-        "UPDATE jobs SET failures=failures+1, reason=?, updated_at=?,"
-        " state=CASE WHEN state='CANCELING' THEN 'CANCELED' WHEN failures+1 >= max_attempts"
+        "UPDATE jobs SET failures=CASE WHEN state='CANCELING' AND requeue=1 THEN 0 ELSE failures+1 END,"
+        " requeue=0, reason=?, updated_at=?,"
+        " state=CASE WHEN state='CANCELING' AND requeue=1 THEN 'QUEUED' WHEN state='CANCELING' THEN 'CANCELED'"
+        " WHEN failures+1 >= max_attempts"
         " THEN 'EXECUTOR_ERROR' ELSE 'QUEUED' END WHERE id=?",
         {reason, t, job_id});
   } else if (s) {
@@ -314,7 +413,8 @@ Status JobStore::end_attempt(std::int64_t job_id, std::int64_t attempt_id, Attem
                         : end == AttemptEnd::kBadInput    ? "EXECUTOR_ERROR"
                                                           : "SYSTEM_ERROR";
     s = db_.exec(
-        "UPDATE jobs SET state=CASE WHEN state='CANCELING' THEN 'CANCELED' ELSE ? END, reason=?,"
+        "UPDATE jobs SET state=CASE WHEN state='CANCELING' AND requeue=1 THEN 'QUEUED'"
+        " WHEN state='CANCELING' THEN 'CANCELED' ELSE ? END, requeue=0, reason=?,"
         " updated_at=? WHERE id=?",
         {state, end == AttemptEnd::kInterrupted ? SqlValue{} : SqlValue{reason}, t, job_id});
   }
@@ -357,7 +457,8 @@ Result<int> JobStore::requeue_stale(const std::string& owner) {
   // failure and its next attempt resumes from the lost attempt's newest checkpoint.
   if (s)
     s = db_.exec(
-        "UPDATE jobs SET state=CASE WHEN state='CANCELING' THEN 'CANCELED' ELSE 'QUEUED' END, updated_at=?"
+        "UPDATE jobs SET state=CASE WHEN state='CANCELING' AND requeue=0 THEN 'CANCELED' ELSE 'QUEUED' END,"
+        " requeue=0, updated_at=?"
         " WHERE id IN (SELECT job_id FROM attempts WHERE id IN (" +
             stale + "))",
         {t, owner, t});
@@ -393,7 +494,7 @@ Result<CancelOutcome> JobStore::cancel_job(std::int64_t job_id) {
   double t = now_seconds();
   if (s)
     s = db_.exec(
-        "UPDATE jobs SET updated_at=?, state=CASE state WHEN 'QUEUED' THEN 'CANCELED'"
+        "UPDATE jobs SET updated_at=?, requeue=0, state=CASE state WHEN 'QUEUED' THEN 'CANCELED'"
         " WHEN 'INITIALIZING' THEN 'CANCELING' WHEN 'RUNNING' THEN 'CANCELING' ELSE state END WHERE id=?",
         {t, job_id});
   Result<Statement> q = db_.prepare("SELECT state FROM jobs WHERE id=?");
@@ -416,7 +517,7 @@ Result<std::optional<json>> JobStore::cancel_campaign(std::int64_t campaign_id) 
     Status s = tx.begin_status();
     if (s)
       s = db_.exec(
-          "UPDATE jobs SET updated_at=?, state=CASE state WHEN 'QUEUED' THEN 'CANCELED'"
+          "UPDATE jobs SET updated_at=?, requeue=0, state=CASE state WHEN 'QUEUED' THEN 'CANCELED'"
           " WHEN 'INITIALIZING' THEN 'CANCELING' WHEN 'RUNNING' THEN 'CANCELING' ELSE state END"
           " WHERE id IN (SELECT job_id FROM campaign_jobs WHERE campaign_id=?)",
           {now_seconds(), campaign_id});

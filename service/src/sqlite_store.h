@@ -25,8 +25,9 @@ struct SubmitRequest {
   std::string name;
   std::string document;         // the campaign as submitted
   std::string idempotency_key;  // empty: none
-  std::string request_hash;     // SHA-256 of the body, to tell a replay from a conflicting reuse
+  std::string request_hash;     // SHA-256 of the parsed body, to tell a replay from a conflicting reuse
   int max_attempts = 3;
+  std::string raw_hash;  // SHA-256 of the body's bytes (what earlier versions stored)
 };
 
 struct SubmitOutcome {
@@ -66,7 +67,12 @@ struct CancelOutcome {
 
 class JobStore {
  public:
+  // Opens or creates the store. An existing file must be this daemon's SQLite database, pass
+  // PRAGMA quick_check and have a schema version this build knows; a zero-length or foreign file
+  // is refused (kCorrupt), never replaced by an empty store.
   static Result<std::unique_ptr<JobStore>> open(const std::string& path);
+  // A read of every table: fails when the database can no longer answer (for /health).
+  Status probe();
 
   Result<SubmitOutcome> submit(const SubmitRequest& request, const std::vector<ExpandedJob>& jobs);
 
@@ -108,6 +114,8 @@ class JobStore {
  private:
   explicit JobStore(Database db) : db_(std::move(db)) {}
   Status migrate();
+  Status check_identity(const std::string& path);
+  Status backfill_checksums();
   Result<std::int64_t> insert_or_reuse_job(const ExpandedJob& job, int max_attempts, bool& is_new);
   Result<nlohmann::json> campaign_locked(std::int64_t id);
   Result<nlohmann::json> job_row_locked(Statement& stmt);

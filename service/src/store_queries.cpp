@@ -1,5 +1,8 @@
 // The store's read-only views, as the JSON the HTTP API returns: campaigns with counts per state
 // and progress, jobs with their progress, attempts and result, and result rows for queries.
+#include <cstdio>
+
+#include "job_key.h"
 #include "sqlite_store.h"
 
 namespace pdsfem::service {
@@ -12,11 +15,36 @@ json optional_number(const Statement& q, int column) {
   return q.real(column);
 }
 
+// JSON text that the store wrote; text that does not parse, or a result whose checksum does not
+// match, means the database was damaged: that is an error, never an invalid or silently empty body.
+json stored_json(const std::string& text, const std::string& what, std::string& damage) {
+  json doc = json::parse(text, nullptr, false);
+  if (doc.is_discarded()) {
+    if (damage.empty()) damage = what + " is not valid JSON";
+    return nullptr;
+  }
+  return doc;
+}
+
+json stored_result(const Statement& q, int json_column, int checksum_column, std::int64_t job_id, std::string& damage) {
+  std::string text = q.text(json_column);
+  if (!q.is_null(checksum_column) && sha256_hex(text) != q.text(checksum_column)) {
+    if (damage.empty()) damage = "the stored result of job " + std::to_string(job_id) + " fails its checksum";
+    return nullptr;
+  }
+  return stored_json(text, "the stored result of job " + std::to_string(job_id), damage);
+}
+
+Status damaged(const std::string& damage) {
+  std::fprintf(stderr, "pdsfem serve: the database is damaged: %s\n", damage.c_str());
+  return Status::corrupt("the database is damaged: " + damage);
+}
+
 constexpr const char* kJobColumns =
     "j.id, j.key, j.state, j.parameters, j.progress, j.simulated_time, j.end_time, j.step, j.steps_per_second,"
     " j.eta_seconds, j.failures, j.max_attempts, j.reason, j.created_at, j.updated_at";
 
-json job_from_row(const Statement& q) {
+json job_from_row(const Statement& q, std::string& damage) {
   json progress = {{"fraction", q.real(4)},
                    {"simulated_time", optional_number(q, 5)},
                    {"end_time", optional_number(q, 6)},
@@ -26,7 +54,7 @@ json job_from_row(const Statement& q) {
   return {{"id", q.integer(0)},
           {"key", q.text(1)},
           {"state", q.text(2)},
-          {"parameters", json::parse(q.text(3), nullptr, false)},
+          {"parameters", stored_json(q.text(3), "the parameters of job " + std::to_string(q.integer(0)), damage)},
           {"progress", progress},
           {"failures", q.integer(10)},
           {"max_attempts", q.integer(11)},
@@ -107,8 +135,10 @@ Result<json> JobStore::list_jobs(const Filter& filter, std::int64_t after_id, in
   int n = static_cast<int>(filter.values.size());
   q->bind(n + 1, after_id).bind(n + 2, std::int64_t{limit});
   json jobs = json::array();
-  while (q->step()) jobs.push_back(job_from_row(*q));
+  std::string damage;
+  while (q->step()) jobs.push_back(job_from_row(*q, damage));
   if (!q->status()) return q->status();
+  if (!damage.empty()) return damaged(damage);
   json out = {{"jobs", jobs}};
   out["next_after"] = static_cast<int>(jobs.size()) == limit ? jobs.back()["id"] : json(nullptr);
   return out;
@@ -117,14 +147,16 @@ Result<json> JobStore::list_jobs(const Filter& filter, std::int64_t after_id, in
 Result<std::optional<json>> JobStore::job(std::int64_t id) {
   std::lock_guard lock(mutex_);
   Result<Statement> q = db_.prepare(std::string("SELECT ") + kJobColumns +
-                                    ", j.scene, r.json FROM jobs j"
+                                    ", j.scene, r.json, r.checksum FROM jobs j"
                                     " LEFT JOIN results r ON r.job_id=j.id WHERE j.id=?");
   if (!q) return q.status();
   q->bind(1, id);
   if (!q->step()) return q->status().is_ok() ? Result<std::optional<json>>(std::optional<json>{}) : q->status();
-  json job = job_from_row(*q);
-  job["scene"] = json::parse(q->text(15), nullptr, false);
-  job["result"] = q->is_null(16) ? json(nullptr) : json::parse(q->text(16), nullptr, false);
+  std::string damage;
+  json job = job_from_row(*q, damage);
+  job["scene"] = stored_json(q->text(15), "the scene of job " + std::to_string(id), damage);
+  job["result"] = q->is_null(16) ? json(nullptr) : stored_result(*q, 16, 17, id, damage);
+  if (!damage.empty()) return damaged(damage);
   Result<Statement> a = db_.prepare(
       "SELECT number, state, mode, started_at, ended_at, exit_status, reason, last_checkpoint FROM attempts"
       " WHERE job_id=? ORDER BY number");
@@ -168,23 +200,26 @@ Result<std::vector<json>> JobStore::results(const Filter& filter, int limit) {
   std::lock_guard lock(mutex_);
   Result<Statement> q = db_.prepare(
       "SELECT j.id, j.key, j.parameters, j.impactor_diameter, j.impactor_edge_distance, j.impactor_velocity,"
-      " j.mesh_fine_spacing, r.json FROM jobs j JOIN results r ON r.job_id=j.id WHERE (" +
+      " j.mesh_fine_spacing, r.json, r.checksum FROM jobs j JOIN results r ON r.job_id=j.id WHERE (" +
       filter.where + ") ORDER BY j.id LIMIT ?");
   if (!q) return q.status();
   q->bind_all(filter.values);
   q->bind(static_cast<int>(filter.values.size()) + 1, std::int64_t{limit});
   std::vector<json> rows;
+  std::string damage;
   while (q->step()) {
-    rows.push_back({{"job_id", q->integer(0)},
+    std::int64_t id = q->integer(0);
+    rows.push_back({{"job_id", id},
                     {"key", q->text(1)},
-                    {"parameters", json::parse(q->text(2), nullptr, false)},
+                    {"parameters", stored_json(q->text(2), "the parameters of job " + std::to_string(id), damage)},
                     {"impactor.diameter", q->real(3)},
                     {"impactor.edge_distance", q->real(4)},
                     {"impactor.velocity", q->real(5)},
                     {"mesh.fine_spacing", q->real(6)},
-                    {"result", json::parse(q->text(7), nullptr, false)}});
+                    {"result", stored_result(*q, 7, 8, id, damage)}});
   }
   if (!q->status()) return q->status();
+  if (!damage.empty()) return damaged(damage);
   return rows;
 }
 

@@ -43,7 +43,7 @@ class StoreTest : public ::testing::Test {
 
   SubmitOutcome submit(const std::vector<ExpandedJob>& j, const std::string& key = "", const std::string& hash = "h",
                        int max_attempts = 3) {
-    Result<SubmitOutcome> out = store_->submit({"t", "{}", key, hash, max_attempts}, j);
+    Result<SubmitOutcome> out = store_->submit({"t", "{}", key, hash, max_attempts, hash}, j);
     EXPECT_TRUE(out) << out.status().to_string();
     return out.value();
   }
