@@ -4,8 +4,10 @@
 // error is mapped back to the campaign field that supplied the value (its provenance).
 #include "campaign_expansion.h"
 
+#include <cstdio>
 #include <map>
 #include <set>
+#include <unordered_map>
 #include <utility>
 
 #include "job_key.h"
@@ -195,37 +197,109 @@ void add_values(Point& point, const json& obj, const std::string& pointer) {
   }
 }
 
-bool excluded(const json& values, const json& exclude) {
-  for (const json& rule : exclude) {
-    bool all = true;
-    for (const auto& item : rule.items()) all = all && values[item.key()] == item.value();
-    if (all) return true;
+// A key for JSON equality as nlohmann's == has it (numbers compare by value: 300 == 300.0).
+std::string value_key(const json& v) {
+  if (v.is_number()) {
+    double d = v.get<double>();
+    if (d == 0) d = 0;  // -0.0 == 0.0
+    char buffer[40];
+    std::snprintf(buffer, sizeof buffer, "n%a", d);
+    return buffer;
   }
-  return false;
+  std::string key = v.dump();
+  key.insert(key.begin(), 'v');
+  return key;
 }
 
-// The grid's points in row-major order of its keys as written (first key varies slowest).
-std::vector<Point> grid_points(const json& grid, const json& exclude, const std::string& pointer) {
+// The work a campaign's grids and exclusions may cost (points x parameters plus the points each
+// exclusion removes, counted before any is done), so that a small document cannot make the
+// daemon spin: far above what a real campaign needs (Table 2: about 500).
+constexpr std::size_t kExpansionBudget = 20'000'000;
+
+// The grid's points in row-major order of its keys as written (first key varies slowest), less
+// the excluded ones. Each exclusion marks the points it matches directly (the product of its
+// matching indices), so the cost is what it removes, not points x exclusions.
+Result<std::vector<Point>> grid_points(const json& grid, const json& exclude, const std::string& pointer,
+                                       std::size_t& budget) {
   std::vector<std::pair<std::string, const json*>> axes;
   for (const auto& item : grid.items()) axes.emplace_back(item.key(), &item.value());
+  std::size_t total = 1;
+  for (const auto& axis : axes) total *= axis.second->size();
+  auto spend = [&](std::size_t cost) {
+    if (cost > budget) return false;
+    budget -= cost;
+    return true;
+  };
+  auto too_costly = [&] {
+    return Status::invalid(pointer, "expanding this grid and its exclusions would take more than " +
+                                        std::to_string(kExpansionBudget) +
+                                        " steps; use fewer parameters or exclusions");
+  };
+  if (!spend(total * (axes.size() + 1))) return too_costly();
+  std::vector<std::size_t> stride(axes.size(), 1);
+  for (std::size_t a = axes.size(); a-- > 1;) stride[a - 1] = stride[a] * axes[a].second->size();
+  std::vector<std::unordered_map<std::string, std::vector<std::size_t>>> where(axes.size());
+  std::map<std::string, std::size_t> axis_of;
+  for (std::size_t a = 0; a < axes.size(); ++a) {
+    axis_of[axes[a].first] = a;
+    for (std::size_t i = 0; i < axes[a].second->size(); ++i) where[a][value_key((*axes[a].second)[i])].push_back(i);
+  }
+  std::vector<char> dropped(total, 0);
+  for (const json& rule : exclude) {
+    // The indices each axis may take under this rule: its matches, or every index.
+    std::vector<const std::vector<std::size_t>*> fixed(axes.size(), nullptr);
+    std::size_t cost = axes.size() + 1;
+    bool matches = true;
+    for (const auto& item : rule.items()) {
+      std::size_t a = axis_of.at(item.key());
+      auto it = where[a].find(value_key(item.value()));
+      if (it == where[a].end()) {
+        matches = false;
+        break;
+      }
+      fixed[a] = &it->second;
+    }
+    std::size_t removes = matches ? 1 : 0;
+    for (std::size_t a = 0; a < axes.size() && matches; ++a)
+      removes *= fixed[a] ? fixed[a]->size() : axes[a].second->size();
+    if (!spend(cost + removes)) return too_costly();
+    if (!matches) continue;
+    std::vector<std::size_t> at(axes.size(), 0);
+    while (true) {
+      std::size_t index = 0;
+      for (std::size_t a = 0; a < axes.size(); ++a) index += stride[a] * (fixed[a] ? (*fixed[a])[at[a]] : at[a]);
+      dropped[index] = 1;
+      std::size_t a = axes.size();
+      while (a > 0) {
+        --a;
+        std::size_t size = fixed[a] ? fixed[a]->size() : axes[a].second->size();
+        if (++at[a] < size) break;
+        at[a] = 0;
+        if (a == 0) {
+          a = axes.size() + 1;
+          break;
+        }
+      }
+      if (a == axes.size() + 1 || axes.empty()) break;
+    }
+  }
   std::vector<Point> points;
-  std::vector<std::size_t> index(axes.size(), 0);
-  while (true) {
+  for (std::size_t index = 0; index < total; ++index) {
+    if (dropped[index]) continue;
     Point p;
     for (std::size_t a = 0; a < axes.size(); ++a) {
-      p.values[axes[a].first] = (*axes[a].second)[index[a]];
-      p.origin[axes[a].first] = pointer + "/" + json_pointer_token(axes[a].first) + "/" + std::to_string(index[a]);
+      std::size_t i = (index / stride[a]) % axes[a].second->size();
+      p.values[axes[a].first] = (*axes[a].second)[i];
+      p.origin[axes[a].first] = pointer + "/" + json_pointer_token(axes[a].first) + "/" + std::to_string(i);
     }
-    if (!excluded(p.values, exclude)) points.push_back(std::move(p));
-    std::size_t a = axes.size();
-    while (a > 0 && ++index[a - 1] == axes[a - 1].second->size()) index[--a] = 0;
-    if (a == 0) return points;
+    points.push_back(std::move(p));
   }
+  return points;
 }
 
-std::vector<Point> group_point_list(const json& group, const std::string& pointer) {
+Result<std::vector<Point>> group_point_list(const json& group, const std::string& pointer, std::size_t& budget) {
   if (group.contains("grid")) {
-    return grid_points(group["grid"], group.value("exclude", json::array()), pointer + "/grid");
+    return grid_points(group["grid"], group.value("exclude", json::array()), pointer + "/grid", budget);
   }
   std::vector<Point> points;
   for (std::size_t i = 0; i < group["cases"].size(); ++i) {
@@ -297,6 +371,7 @@ Result<ExpandedCampaign> expand_campaign(const json& doc, const CampaignLimits& 
     }
   }
   ExpandedCampaign out;
+  std::size_t budget = kExpansionBudget;
   out.name = doc["name"].get<std::string>();
   json base = doc.value("base", json::object());
   std::set<std::string> seen;
@@ -304,7 +379,9 @@ Result<ExpandedCampaign> expand_campaign(const json& doc, const CampaignLimits& 
     std::string pointer = "/groups/" + std::to_string(g);
     Point overrides;
     if (groups[g].contains("overrides")) add_values(overrides, groups[g]["overrides"], pointer + "/overrides");
-    for (const Point& point : group_point_list(groups[g], pointer)) {
+    Result<std::vector<Point>> points = group_point_list(groups[g], pointer, budget);
+    if (!points) return points.status();
+    for (const Point& point : points.value()) {
       Result<ExpandedJob> job = expand_point(base, overrides, point, g);
       if (!job) return job.status();
       ++out.points;

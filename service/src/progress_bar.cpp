@@ -5,6 +5,8 @@
 #include <cmath>
 #include <cstdio>
 
+#include "request_text.h"
+
 namespace pdsfem::service {
 
 std::string progress_bar(double fraction, int width) {
@@ -25,7 +27,7 @@ std::string campaign_line(const nlohmann::json& c) {
   }
   char head[96];
   std::snprintf(head, sizeof head, "%5lld  %-20.20s ", static_cast<long long>(c.value("id", 0LL)),
-                c.value("name", std::string()).c_str());
+                printable(c.value("name", std::string()), 60).c_str());
   return head + progress_bar(c.value("progress", 0.0)) + "  " + std::to_string(c.value("jobs", 0LL)) +
          " jobs:" + counts;
 }

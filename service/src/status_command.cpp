@@ -5,6 +5,7 @@
 #include "client_defaults.h"
 #include "http_client.h"
 #include "progress_bar.h"
+#include "request_text.h"
 #include "service_commands.h"
 
 namespace pdsfem::service {
@@ -21,12 +22,13 @@ void print_job(const nlohmann::json& job) {
   const nlohmann::json& p = job["parameters"];
   std::string params;
   for (const auto& [k, v] : p.items()) {
-    if (k != "plate.size") params += " " + k + "=" + v.dump();
+    if (k != "plate.size") params += " " + printable(k, 60) + "=" + printable(v.dump(), 60);
   }
   std::printf("  job %-5lld %-15s %s eta %ss%s\n", job.value("id", 0LL), job.value("state", std::string()).c_str(),
               progress_bar(job["progress"].value("fraction", 0.0), 20).c_str(),
               number_or_dash(job["progress"]["eta_seconds"], "%.0f").c_str(), params.c_str());
-  if (job["reason"].is_string()) std::printf("            reason: %s\n", job["reason"].get<std::string>().c_str());
+  if (job["reason"].is_string())
+    std::printf("            reason: %s\n", printable(job["reason"].get<std::string>(), 300).c_str());
 }
 
 int show_campaign(ApiClient& client, long long id) {

@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <nlohmann/json.hpp>
 
 #include "job_key.h"
@@ -79,6 +80,39 @@ TEST(CampaignExpansion, GridLargerThanTheLimitIsRefusedBeforeExpansion) {
   ASSERT_FALSE(c);
   EXPECT_EQ(c.status().field(), "/groups/0");
   EXPECT_NE(c.status().message().find("10000"), std::string::npos);
+}
+
+// Issue 13 item 8: exclusions used to cost points x rules (a 4 MB campaign: 25 s of CPU before its
+// 422). Their cost is now what they remove, and it is bounded before any work starts.
+TEST(CampaignExpansion, ManyExclusionsCostWhatTheyRemoveAndAreBoundedBeforeTheWork) {
+  json values = json::array();
+  for (int i = 1; i <= 100; ++i) values.push_back(i);
+  json bad_first = values;
+  bad_first[0] = -5;
+  auto doc_with = [&](const json& velocities, int rules) {
+    json exclude = json::array();
+    for (int r = 0; r < rules; ++r) exclude.push_back({{"mesh.seed", 1 + r % 50}});
+    return campaign(json::array(
+        {json{{"grid", {{"impactor.velocity", velocities}, {"mesh.seed", values}}}, {"exclude", exclude}}}));
+  };
+  auto t0 = std::chrono::steady_clock::now();
+  Result<ExpandedCampaign> over = expand_campaign(doc_with(values, 250000));  // ~25M steps: refused
+  ASSERT_FALSE(over);
+  EXPECT_EQ(over.status().field(), "/groups/0/grid");
+  Result<ExpandedCampaign> bad = expand_campaign(doc_with(bad_first, 50000));  // within the budget
+  ASSERT_FALSE(bad);
+  EXPECT_EQ(bad.status().field(), "/groups/0/grid/impactor.velocity/0");
+  double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  EXPECT_LT(seconds, 3.0);
+  // Exclusions still remove exactly the points they name.
+  json small = campaign(json::parse(R"([{"grid":{"impactor.velocity":[100,200,300.0],"mesh.seed":[1,2]},
+      "exclude":[{"impactor.velocity":300},{"mesh.seed":2,"impactor.velocity":100},{"mesh.seed":7}]}])"));
+  Result<ExpandedCampaign> c = expand_campaign(small);
+  ASSERT_TRUE(c) << c.status().to_string();
+  ASSERT_EQ(c->jobs.size(), 3u);
+  EXPECT_DOUBLE_EQ(c->jobs[0].scene.impactor.velocity, 100);
+  EXPECT_DOUBLE_EQ(c->jobs[1].scene.impactor.velocity, 200);
+  EXPECT_DOUBLE_EQ(c->jobs[2].scene.impactor.velocity, 200);
 }
 
 TEST(CampaignExpansion, StructuralErrorsCarryTheirPointer) {
