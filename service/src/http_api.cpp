@@ -88,6 +88,25 @@ bool int_param(const httplib::Request& req, httplib::Response& res, const char* 
 // Checks the query parameters against those the route takes: each known, given once, valid UTF-8
 // without control characters. Sends the 400 and returns false otherwise.
 bool check_params(const httplib::Request& req, httplib::Response& res, const std::vector<std::string>& allowed) {
+  // httplib folds repeated identical name=value pairs into one, so duplicates are counted in the
+  // raw query string.
+  std::size_t q = req.target.find('?');
+  if (q != std::string::npos) {
+    std::set<std::string> names;
+    std::string query = req.target.substr(q + 1);
+    for (std::size_t at = 0; at <= query.size();) {
+      std::size_t amp = query.find('&', at);
+      std::string pair = query.substr(at, amp == std::string::npos ? std::string::npos : amp - at);
+      std::string name = httplib::detail::decode_url(pair.substr(0, pair.find('=')), true);
+      if (!pair.empty() && !names.insert(name).second) {
+        std::string shown = printable(name, 60);
+        send_error(res, 400, "duplicate_parameter", "query parameter '" + shown + "' is given more than once", shown);
+        return false;
+      }
+      if (amp == std::string::npos) break;
+      at = amp + 1;
+    }
+  }
   std::set<std::string> seen;
   for (const auto& [name, value] : req.params) {
     std::string shown = printable(name, 60);

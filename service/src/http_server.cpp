@@ -229,9 +229,13 @@ class Connection : public httplib::Stream {
     wrote_ = false;
     deadline_ = Clock::now() +
                 std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(limits_.request_deadline));
-    std::size_t end = 0;
+    std::size_t end = 0, scanned = 0;
     while ((end = in_.find("\r\n\r\n")) == std::string::npos) {
       if (in_.size() > limits_.max_head_bytes) return reject(431, "head_too_large", "the request head is too large");
+      for (; scanned < in_.size(); ++scanned) {  // a bare LF would leave us waiting for a CRLF CRLF
+        if (in_[scanned] == '\n' && (scanned == 0 || in_[scanned - 1] != '\r'))
+          return reject(400, "bad_request", "a bare LF in the request head");
+      }
       ssize_t n = fill(deadline_);
       if (n == 0) return in_.empty() ? Read::kClosed : reject(400, "bad_request", "the request ended in its head");
       if (n < 0) return reject(408, "request_timeout", "the request did not arrive within the deadline");
@@ -367,8 +371,7 @@ class Connection : public httplib::Stream {
       }
       if (key == "transfer-encoding") {
         ++encodings;
-        if (lower(value) != "chunked")
-          return reject(501, "not_implemented", "the only transfer coding taken is chunked");
+        if (lower(value) != "chunked") return reject(400, "bad_request", "the only transfer coding taken is chunked");
         chunked_ = true;
         continue;  // the body is de-chunked here
       }

@@ -26,3 +26,10 @@ add_test(NAME service.daemon_e2e
          COMMAND ${PDSFEM_SERVICE_PY} ${CMAKE_CURRENT_SOURCE_DIR}/daemon_e2e_test.py
                  $<TARGET_FILE:pdsfem> $<TARGET_FILE:fake_engine> ${PROJECT_SOURCE_DIR})
 set_tests_properties(service.daemon_e2e PROPERTIES TIMEOUT 300)
+
+# Issue 13: a bad-request corpus, slow and bursting clients, damaged databases, one daemon a folder
+# and a port, planted links, ranges, cancel-and-resubmit and keep-alive latency.
+add_test(NAME service.daemon_hardening
+         COMMAND ${PDSFEM_SERVICE_PY} ${CMAKE_CURRENT_SOURCE_DIR}/daemon_hardening_test.py
+                 $<TARGET_FILE:pdsfem> $<TARGET_FILE:fake_engine> ${PROJECT_SOURCE_DIR})
+set_tests_properties(service.daemon_hardening PROPERTIES TIMEOUT 300)
