@@ -7,15 +7,25 @@ info:
     JSON in and out. Errors are `{"error": {"code", "message", "field"}}`; `field` is a JSON
     pointer into the submitted campaign or the name of the offending parameter or header.
     The daemon binds 127.0.0.1 by default; bound elsewhere it requires `Authorization: Bearer
-    <token>` on every path but /health. Limits: 4 MiB bodies (413), JSON depth 32 (400), 10000
-    points per campaign counted before exclusions (422), 1000 items per page.
+    <token>` on every path but /health (the scheme name is case-insensitive). Limits: 4 MiB bodies,
+    chunked ones too (413), JSON depth 32 (400), 10000 points per campaign counted before
+    exclusions (422), 1000 items per page, 16 KiB of request head (431), 30 s for a whole request
+    (408), 512 open connections per client address and 1024 in all (503).
+    Requests are parsed strictly: a query parameter the operation does not list, one given twice,
+    or one whose value is not UTF-8 text without control characters is 400 naming it; integers are
+    decimal digits only (no sign, space, "0x" or exponent) within the ranges below; NUL and other
+    control characters in the path, the headers or a filter are 400; folded header lines, bare LF,
+    both Content-Length and Transfer-Encoding, or a transfer coding other than chunked are 400. A
+    known path asked with another method is 405 (with Allow). 500 is a failure nobody foresaw: its
+    message carries an id that the daemon's log explains; `database_damaged` says a stored record
+    failed its checksum.
 servers:
   - url: http://127.0.0.1:8737
 components:
   securitySchemes:
     bearer: {type: http, scheme: bearer}
   parameters:
-    Id: {name: id, in: path, required: true, schema: {type: integer, minimum: 1}}
+    Id: {name: id, in: path, required: true, schema: {type: integer, minimum: 1, maximum: 999999999999999999}}
     Filter:
       name: filter
       in: query
@@ -35,7 +45,7 @@ components:
     Campaign:
       name: campaign
       in: query
-      schema: {type: integer, minimum: 1}
+      schema: {type: integer, minimum: 1, maximum: 999999999999999999}
   responses:
     Error:
       description: The request was refused; the body says why.
@@ -144,11 +154,19 @@ paths:
       summary: Liveness; open without a token.
       responses:
         "200": {description: ok, content: {application/json: {schema: {type: object, properties: {status: {const: ok}, engine_version: {type: string}, uptime_seconds: {type: number}, running: {type: integer}}}}}}
+        "400": {$ref: "#/components/responses/Error"}
+        "405": {$ref: "#/components/responses/Error"}
+        "500": {$ref: "#/components/responses/Error"}
+        "503": {$ref: "#/components/responses/Error"}
   /metrics:
     get:
       summary: Prometheus text exposition (jobs by state, attempts by outcome, HTTP responses by code).
       responses:
         "200": {description: metrics, content: {text/plain: {schema: {type: string}}}}
+        "400": {$ref: "#/components/responses/Error"}
+        "401": {$ref: "#/components/responses/Error"}
+        "405": {$ref: "#/components/responses/Error"}
+        "500": {$ref: "#/components/responses/Error"}
   /api/v1/campaigns:
     post:
       summary: Submit a campaign (schemas/campaign.schema.json).
@@ -156,7 +174,8 @@ paths:
         - name: Idempotency-Key
           in: header
           description: A replay with the same key and body returns the first campaign (200); the same key with another body is 409.
-          schema: {type: string, maxLength: 200}
+          description: 1 to 200 visible ASCII characters; a replay is recognised by the parsed JSON, so whitespace and key order do not matter.
+          schema: {type: string, minLength: 1, maxLength: 200, pattern: "^[!-~]+$"}
       requestBody:
         required: true
         content:
@@ -169,23 +188,34 @@ paths:
         "409": {$ref: "#/components/responses/Error"}
         "413": {$ref: "#/components/responses/Error"}
         "422": {$ref: "#/components/responses/Error"}
+        "401": {$ref: "#/components/responses/Error"}
+        "405": {$ref: "#/components/responses/Error"}
+        "500": {$ref: "#/components/responses/Error"}
     get:
       summary: Campaigns, newest first.
       parameters:
         - {name: limit, in: query, schema: {type: integer, minimum: 1, maximum: 1000, default: 100}}
-        - {name: offset, in: query, schema: {type: integer, minimum: 0, default: 0}}
+        - {name: offset, in: query, schema: {type: integer, minimum: 0, maximum: 2147483647, default: 0}}
       responses:
         "200":
           description: a page
           content:
             application/json:
               schema: {type: object, properties: {campaigns: {type: array, items: {$ref: "#/components/schemas/Campaign"}}, next_offset: {type: [integer, "null"]}}}
+        "400": {$ref: "#/components/responses/Error"}
+        "401": {$ref: "#/components/responses/Error"}
+        "405": {$ref: "#/components/responses/Error"}
+        "500": {$ref: "#/components/responses/Error"}
   /api/v1/campaigns/{id}:
     get:
       parameters: [{$ref: "#/components/parameters/Id"}]
       responses:
         "200": {description: the campaign, content: {application/json: {schema: {$ref: "#/components/schemas/Campaign"}}}}
         "404": {$ref: "#/components/responses/Error"}
+        "400": {$ref: "#/components/responses/Error"}
+        "401": {$ref: "#/components/responses/Error"}
+        "405": {$ref: "#/components/responses/Error"}
+        "500": {$ref: "#/components/responses/Error"}
   /api/v1/campaigns/{id}/cancel:
     post:
       summary: Cancel every unfinished job of the campaign (idempotent; a job shared with another campaign is canceled there too).
@@ -193,6 +223,10 @@ paths:
       responses:
         "200": {description: the campaign after the request, content: {application/json: {schema: {$ref: "#/components/schemas/Campaign"}}}}
         "404": {$ref: "#/components/responses/Error"}
+        "400": {$ref: "#/components/responses/Error"}
+        "401": {$ref: "#/components/responses/Error"}
+        "405": {$ref: "#/components/responses/Error"}
+        "500": {$ref: "#/components/responses/Error"}
   /api/v1/jobs:
     get:
       summary: Jobs in id order, keyset pagination.
@@ -201,7 +235,7 @@ paths:
         - $ref: "#/components/parameters/State"
         - $ref: "#/components/parameters/Campaign"
         - {name: limit, in: query, schema: {type: integer, minimum: 1, maximum: 1000, default: 100}}
-        - {name: after, in: query, description: "ids greater than this", schema: {type: integer, minimum: 0, default: 0}}
+        - {name: after, in: query, description: "ids greater than this", schema: {type: integer, minimum: 0, maximum: 999999999999999999, default: 0}}
       responses:
         "200":
           description: a page
@@ -209,12 +243,19 @@ paths:
             application/json:
               schema: {type: object, properties: {jobs: {type: array, items: {$ref: "#/components/schemas/Job"}}, next_after: {type: [integer, "null"]}}}
         "400": {$ref: "#/components/responses/Error"}
+        "401": {$ref: "#/components/responses/Error"}
+        "405": {$ref: "#/components/responses/Error"}
+        "500": {$ref: "#/components/responses/Error"}
   /api/v1/jobs/{id}:
     get:
       parameters: [{$ref: "#/components/parameters/Id"}]
       responses:
         "200": {description: the job, content: {application/json: {schema: {$ref: "#/components/schemas/JobDetail"}}}}
         "404": {$ref: "#/components/responses/Error"}
+        "400": {$ref: "#/components/responses/Error"}
+        "401": {$ref: "#/components/responses/Error"}
+        "405": {$ref: "#/components/responses/Error"}
+        "500": {$ref: "#/components/responses/Error"}
   /api/v1/jobs/{id}/cancel:
     post:
       summary: QUEUED becomes CANCELED; INITIALIZING or RUNNING becomes CANCELING (SIGTERM, SIGKILL after the grace period) then CANCELED; other states stay.
@@ -222,6 +263,10 @@ paths:
       responses:
         "200": {description: the state after the request, content: {application/json: {schema: {type: object, properties: {id: {type: integer}, state: {$ref: "#/components/schemas/JobState"}}}}}}
         "404": {$ref: "#/components/responses/Error"}
+        "400": {$ref: "#/components/responses/Error"}
+        "401": {$ref: "#/components/responses/Error"}
+        "405": {$ref: "#/components/responses/Error"}
+        "500": {$ref: "#/components/responses/Error"}
   /api/v1/jobs/{id}/artifacts:
     get:
       summary: Files of the attempt that produced the result (else the newest attempt), listed by the server.
@@ -237,15 +282,26 @@ paths:
                   job: {type: integer}
                   artifacts: {type: array, items: {type: object, properties: {name: {type: string}, size: {type: integer}, content_type: {type: string}, url: {type: string}}}}
         "404": {$ref: "#/components/responses/Error"}
+        "400": {$ref: "#/components/responses/Error"}
+        "401": {$ref: "#/components/responses/Error"}
+        "405": {$ref: "#/components/responses/Error"}
+        "500": {$ref: "#/components/responses/Error"}
   /api/v1/jobs/{id}/artifacts/{name}:
     get:
       summary: One listed artifact; `name` must equal a listed name exactly (result.json, force.csv, cracks.xdmf, pictures/*.png, ...).
       parameters:
         - $ref: "#/components/parameters/Id"
         - {name: name, in: path, required: true, schema: {type: string}}
+        - {name: Range, in: header, description: "one byte range (bytes=A-B, bytes=A-, bytes=-N); several ranges or another unit are ignored (the whole file)", schema: {type: string}}
       responses:
         "200": {description: the file}
+        "206": {description: "the range, with Content-Range: bytes A-B/SIZE"}
         "404": {$ref: "#/components/responses/Error"}
+        "400": {$ref: "#/components/responses/Error"}
+        "401": {$ref: "#/components/responses/Error"}
+        "405": {$ref: "#/components/responses/Error"}
+        "416": {$ref: "#/components/responses/Error"}
+        "500": {$ref: "#/components/responses/Error"}
   /api/v1/results:
     get:
       summary: Completed jobs' parameters and results.
@@ -264,3 +320,6 @@ paths:
             text/csv:
               schema: {type: string, description: "job_id,key,impactor.diameter,impactor.edge_distance,impactor.velocity,mesh.fine_spacing,result.nodes,result.steps,result.peak_force,result.hertz_peak_force,result.contact_time,result.broken_facets,result.crack_area,result.morphology.class,result.wall_time,result.state_hash"}
         "400": {$ref: "#/components/responses/Error"}
+        "401": {$ref: "#/components/responses/Error"}
+        "405": {$ref: "#/components/responses/Error"}
+        "500": {$ref: "#/components/responses/Error"}
