@@ -17,3 +17,7 @@ target_link_libraries(bench_checkpoint PRIVATE pdsfem_engine pdsfem_warnings pds
 add_executable(bench_stability bench_stability.cpp)
 target_include_directories(bench_stability PRIVATE ${PROJECT_SOURCE_DIR}/engine/src ${PROJECT_SOURCE_DIR}/tests)
 target_link_libraries(bench_stability PRIVATE pdsfem_engine pdsfem_warnings pdsfem_fp OpenMP::OpenMP_CXX nlohmann_json::nlohmann_json)
+
+add_executable(probe_nucleation probe_nucleation.cpp)
+target_include_directories(probe_nucleation PRIVATE ${PROJECT_SOURCE_DIR}/engine/src ${PROJECT_SOURCE_DIR}/tests)
+target_link_libraries(probe_nucleation PRIVATE pdsfem_engine pdsfem_warnings pdsfem_fp OpenMP::OpenMP_CXX nlohmann_json::nlohmann_json Eigen3::Eigen)

@@ -75,6 +75,9 @@ class Simulation {
   const Scene& scene() const;
 
   struct Impl;
+  // The engine's private state (engine/src/simulation/simulation_impl.h), for the engine's own
+  // probes and tests that step its stages one by one; users have no use for it.
+  Impl& internals() { return *impl_; }
 
  private:
   explicit Simulation(std::unique_ptr<Impl> impl);

@@ -369,9 +369,16 @@ void describe_fragments(const model::Model& model, const std::vector<std::uint8_
 
 // Boxes of side s anchored at the impact point holding at least one centroid, for s from
 // box_min to box_max in four steps; the dimension is the least-squares slope of log N against
-// log(1/s).
-double sheet_dimension(const std::vector<CrackFacet>& facets, const ImpactFrame& f, double h,
+// log(1/s). Only facets in cells of at most 1.5 h count: broken coarse cells are sparse at the
+// scale h and would read as sheets (a shattered graded mesh measured 2.2 over all its facets,
+// 2.75 over its fine ones).
+double sheet_dimension(const model::Model& model, const std::vector<CrackFacet>& all, const ImpactFrame& f, double h,
                        const MorphologyThresholds& t) {
+  const std::vector<double> volume = cell_volumes(model);
+  const double max_cell = 1.5 * 1.5 * 1.5 * h * h * h;
+  std::vector<CrackFacet> facets;
+  for (const CrackFacet& c : all)
+    if (std::max(volume[model.edges[c.edge][0]], volume[model.edges[c.edge][1]]) <= max_cell) facets.push_back(c);
   if (facets.size() < 16 || h <= 0) return 0;
   double sx = 0, sy = 0, sxx = 0, sxy = 0;
   const int steps = 4;
@@ -448,7 +455,7 @@ Morphology analyse_morphology(const model::Model& model, const std::vector<std::
     out.penny_crack = find_penny(el, frame, out.spacing, t);
     out.penny = out.penny_crack.exists;
     describe_crushed_zone(model, el, frame, t, out.spacing, out);
-    out.sheet_dimension = sheet_dimension(facets, frame, out.spacing, t);
+    out.sheet_dimension = sheet_dimension(model, facets, frame, out.spacing, t);
   }
   out.crack_class = class_of(out);
   return out;

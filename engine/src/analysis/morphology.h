@@ -137,8 +137,9 @@ struct Morphology {
   double side_area = 0;  // m^2 of boundaries on the chipping wall
   Debris debris;
   CrushedZone crushed;
-  // Box-counting dimension of the facet centroids between sheet_box_min_h and sheet_box_max_h:
-  // about 2 for crack sheets, 3 for a volume of broken cells; 0 with too few facets to count.
+  // Box-counting dimension of the centroids of the facets in cells of at most 1.5 h, between
+  // sheet_box_min_h and sheet_box_max_h: about 2 for crack sheets, 3 for a volume of broken cells;
+  // 0 with fewer than 16 such facets.
   double sheet_dimension = 0;
 };
 

@@ -90,6 +90,7 @@ void Fracture::build_nucleation_region() {
     nucleation_threshold_.push_back(weakest);
   }
   tet_flag_.assign(nucleation_tets_.size(), 0);
+  edge_stamp_.assign(edges, 0);
 }
 
 Fracture::Pending Fracture::evaluate(const BoundaryRelease& r, std::int32_t edge, bool nucleating) const {
@@ -196,16 +197,18 @@ void Fracture::collect_nucleation_candidates(const double* u, const std::vector<
 #pragma omp parallel for schedule(static) if (tets > 8 * kParallelCandidates)
     for (std::int64_t i = 0; i < tets; ++i)
       tet_flag_[i] = tensile_stress_bound(m_, u, nucleation_tets_[i]) >= nucleation_threshold_[i];
+    // Each boundary once (the stamp), in tet order; the order of candidates does not matter.
+    ++stamp_;
     for (std::int64_t i = 0; i < tets; ++i) {
       if (!tet_flag_[i]) continue;
       ++outcome.flagged_tets;
       for (int k = 0; k < 6; ++k) {
         const std::int32_t id = m_.tet_edge[6 * nucleation_tets_[i] + k];
-        if (nucleable_[id] && !broken[id] && !in_front_[id]) candidates_.push_back(id);
+        if (!nucleable_[id] || broken[id] || in_front_[id] || edge_stamp_[id] == stamp_) continue;
+        edge_stamp_[id] = stamp_;
+        candidates_.push_back(id);
       }
     }
-    std::sort(candidates_.begin(), candidates_.end());
-    candidates_.erase(std::unique(candidates_.begin(), candidates_.end()), candidates_.end());
   } else {
     const std::int32_t edges = static_cast<std::int32_t>(m_.edges.size());
     for (std::int32_t e = 0; e < edges; ++e)

@@ -132,6 +132,8 @@ class Fracture {
   std::vector<double> nucleation_threshold_;   // per such tet: weakest strength of its nucleable edges
   std::vector<std::uint8_t> tet_flag_;         // per such tet: past the filter this step
   std::vector<std::int32_t> candidates_;       // scratch
+  std::vector<std::int64_t> edge_stamp_;       // per edge: the last collection that took it
+  std::int64_t stamp_ = 0;
 };
 
 // The crack front seen from a point: at each sample time, the largest distance from `origin` of the

@@ -114,11 +114,21 @@ double mode_one_release(const model::Model& m, const BoundaryRelease& r, std::in
 double tensile_stress_bound(const model::Model& m, const double* u, std::int64_t t) {
   const TetStress st = tet_stress(m, t, u);
   const double* s = st.s;
-  // Gershgorin: every eigenvalue lies within |sigma_ij| (j != i) of some sigma_ii.
-  const double r0 = s[0] + std::abs(s[1]) + std::abs(s[2]);
-  const double r1 = s[4] + std::abs(s[3]) + std::abs(s[5]);
-  const double r2 = s[8] + std::abs(s[6]) + std::abs(s[7]);
-  return std::max(r0, std::max(r1, r2));
+  // The largest eigenvalue of the symmetric stress, closed form (trigonometric solution of the
+  // characteristic cubic), padded by a relative 1e-9 of the stress scale so that its rounding can
+  // never put it below the true value: the filter only skips tets it has proven harmless.
+  const double p1 = s[1] * s[1] + s[2] * s[2] + s[5] * s[5];
+  const double q = (s[0] + s[4] + s[8]) / 3;
+  const double d0 = s[0] - q, d1 = s[4] - q, d2 = s[8] - q;
+  const double p2 = d0 * d0 + d1 * d1 + d2 * d2 + 2 * p1;
+  const double scale = std::abs(q) + std::sqrt(p2);
+  if (p2 <= 1e-30 * scale * scale) return q + 1e-9 * scale;
+  const double p = std::sqrt(p2 / 6);
+  // det((sigma - q I) / p) / 2, clamped to [-1, 1] against rounding.
+  const double b0 = d0 / p, b1 = d1 / p, b2 = d2 / p, o01 = s[1] / p, o02 = s[2] / p, o12 = s[5] / p;
+  const double det = b0 * (b1 * b2 - o12 * o12) - o01 * (o01 * b2 - o12 * o02) + o02 * (o01 * o12 - b1 * o02);
+  const double r = std::clamp(0.5 * det, -1.0, 1.0);
+  return q + 2 * p * std::cos(std::acos(r) / 3) + 1e-9 * scale;
 }
 
 void all_boundary_releases(const model::Model& m, const double* u, std::vector<BoundaryRelease>& out) {

@@ -46,7 +46,8 @@ BoundaryRelease boundary_release(const model::Model& m, const double* u, std::in
 // boundary_release's bit for bit and do not depend on the thread count.
 void all_boundary_releases(const model::Model& m, const double* u, std::vector<BoundaryRelease>& out);
 
-// An upper bound (Pa) of the largest principal stress of tet t (Gershgorin). The normal stress
+// An upper bound (Pa) of the largest principal stress of tet t (its closed-form eigenvalue, padded
+// against rounding). The normal stress
 // averaged over the tets round a boundary, sum_t a_t n.sigma_t.n / A, never exceeds the largest
 // bound among those tets, so tets below a strength cannot start a crack (the nucleation filter).
 double tensile_stress_bound(const model::Model& m, const double* u, std::int64_t t);

@@ -191,6 +191,55 @@ TEST(Morphology, EveryBoundaryBrokenGivesAShatteredResultWithoutCrashing) {
   EXPECT_NO_THROW((void)analysis::morphology_to_json(m).dump());
 }
 
+// Regression (issue: 4-6-particle debris at the wall counted as a chip). A piece of 2 x 2 x 2
+// particles cut free at the corner of the top face and the chipping wall is debris: a chip is at
+// least max(d / 2, 3 h) across.
+TEST(Morphology, SmallPieceAtTheWallIsDebrisNotAChip) {
+  Plate p = synthetic_plate(1 * um);
+  std::vector<bool> inside(static_cast<std::size_t>(p.model.nodes));
+  for (std::int64_t n = 0; n < p.model.nodes; ++n) {
+    const double* x = &p.model.position[3 * n];
+    inside[n] = std::abs(x[0] - 20.5e-6) < 1.2e-6 && x[1] > 18.5e-6 && x[2] > 39.5e-6;
+  }
+  for (std::size_t e = 0; e < p.model.edges.size(); ++e)
+    if (inside[p.model.edges[e][0]] != inside[p.model.edges[e][1]]) p.broken[e] = 1;
+  const analysis::Morphology m = analyse(p);
+  EXPECT_EQ(m.fragments, 1);
+  ASSERT_EQ(m.largest_fragments.size(), 1u);
+  EXPECT_TRUE(m.largest_fragments[0].touches_chipping_wall && m.largest_fragments[0].touches_top_face);
+  EXPECT_FALSE(m.chip.exists);
+  EXPECT_NE(m.crack_class, "chip");
+  EXPECT_EQ(m.debris.count, 1);
+  EXPECT_EQ(m.debris.particles, m.largest_fragments[0].nodes);
+  EXPECT_NEAR(m.debris.volume, m.largest_fragments[0].volume, 1e-12 * m.debris.volume);
+}
+
+// The sheet measure tells a crack surface from a volume of broken cells: a cone flank counts about
+// 2, every boundary broken within a ball of radius 9 h counts 2.41 (box counting between 2 and
+// 4 h reads a volume of this size below 3, so the measure compares, it does not give a true
+// dimension; docs/fracture.md).
+TEST(Morphology, SheetDimensionIsAboutTwoForAConeAndHigherForABrokenVolume) {
+  Plate cone = synthetic_plate(20 * um);
+  break_cone(cone, 4, 30, 10);
+  const double d_cone = analyse(cone).sheet_dimension;
+  Plate ball = synthetic_plate(20 * um);
+  for (std::size_t e = 0; e < ball.model.edges.size(); ++e) {
+    const double* a = &ball.model.position[3 * ball.model.edges[e][0]];
+    double r2 = 0;
+    for (int i = 0; i < 3; ++i) r2 += std::pow(a[i] - ball.frame.point[i] + (i == 1 ? 10e-6 : 0), 2);
+    ball.broken[e] = r2 < 9e-6 * 9e-6;
+  }
+  const analysis::Morphology m = analyse(ball);
+  std::printf("sheet dimension: cone %.2f, broken ball %.2f; crushed zone %lld boundaries, %.1f um^3, %.1f um deep\n",
+              d_cone, m.sheet_dimension, static_cast<long long>(m.crushed.boundaries), m.crushed.volume * 1e18,
+              m.crushed.depth * 1e6);
+  EXPECT_NEAR(d_cone, 2.0, 0.3);
+  EXPECT_GT(m.sheet_dimension, 2.35);  // measured 2.41
+  // The ball lies under the contact (3 um radius here): its damage there is a crushed zone.
+  EXPECT_GT(m.crushed.boundaries, 0);
+  EXPECT_GT(m.crushed.depth, 8e-6);
+}
+
 TEST(Fragments, LabelsAreDeterministicAndTheMainBodyIsTheLargest) {
   Plate p = synthetic_plate(4 * um);
   break_chip(p, 6, 4, 5);
