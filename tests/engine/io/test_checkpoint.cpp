@@ -18,6 +18,7 @@
 #include <functional>
 #include <sstream>
 
+#include "engine/parallel_paths.h"
 #include "io/checkpoint.h"
 #include "pdsfem/simulation.h"
 #include "pdsfem/version.h"
@@ -59,7 +60,7 @@ void write_text(const std::string& path, const std::string& text) {
 }
 
 std::string fresh_dir(const std::string& name) {
-  fs::path p = fs::path(testing::TempDir()) / ("pdsfem_ckpt_" + std::to_string(::getpid())) / name;
+  fs::path p = fs::path(::testing::TempDir()) / ("pdsfem_ckpt_" + std::to_string(::getpid())) / name;
   fs::remove_all(p);
   fs::create_directories(p);
   return p.string();
@@ -116,16 +117,17 @@ Child run_pdsfem(std::vector<std::string> args, const std::function<void(const j
   return c;
 }
 
-std::string scene_file(const std::string& dir) {
+std::string scene_file(const std::string& dir, const Scene& scene) {
   const std::string path = dir + "/input.json";
-  write_text(path, scene_to_json(small_scene()).dump());
+  write_text(path, scene_to_json(scene).dump());
   return path;
 }
 
 Child run_fresh(const std::string& dir, const std::function<void(const json&, pid_t)>& on_line = {},
-                const std::vector<std::pair<std::string, std::string>>& env = {}, int threads = 1) {
-  return run_pdsfem({scene_file(dir), "--out", dir, "--threads", std::to_string(threads), "--checkpoint-every-steps",
-                     std::to_string(kEvery)},
+                const std::vector<std::pair<std::string, std::string>>& env = {}, int threads = 1,
+                const Scene& scene = small_scene()) {
+  return run_pdsfem({scene_file(dir, scene), "--out", dir, "--threads", std::to_string(threads),
+                     "--checkpoint-every-steps", std::to_string(kEvery)},
                     on_line, env);
 }
 
@@ -160,13 +162,12 @@ const std::string& reference_dir() {
   return dir;
 }
 
-void expect_same_run(const std::string& dir) {
-  const std::string ref = reference_dir();
+void expect_same_run(const std::string& dir, const std::string& ref = reference_dir()) {
   json a = json::parse(read_text(ref + "/result.json"), nullptr, false);
   json b = json::parse(read_text(dir + "/result.json"), nullptr, false);
   ASSERT_FALSE(b.is_discarded()) << "no result.json in " << dir;
   EXPECT_EQ(a["state_hash"], b["state_hash"]);
-  EXPECT_EQ(comparable(a), comparable(b)) << json::diff(comparable(a), comparable(b)).dump();
+  EXPECT_TRUE(comparable(a) == comparable(b)) << json::diff(comparable(a), comparable(b)).dump();
   EXPECT_EQ(read_text(ref + "/force.csv"), read_text(dir + "/force.csv"));
   EXPECT_EQ(read_text(ref + "/energy.csv"), read_text(dir + "/energy.csv"));
 }
@@ -391,6 +392,50 @@ TEST(Resume, SigkillAtSeveralPointsResumesBitForBitFromTheLastCheckpoint) {
     ASSERT_EQ(third.exit_code, 0) << third.err;
     expect_same_run(dir);
   }
+}
+
+// The tests above resume on another thread count, but their 1,117-node scene runs every loop on
+// one thread. Here the scene is above every serial cut-off and its crack front above the candidate
+// gather's (parallel_paths.h): stopped by SIGTERM on 1 thread halfway, resumed on 2, the run must
+// end with the uninterrupted 1-thread run's result and histories, and the resumed part must have
+// taken the parallel paths.
+TEST(Resume, OnTwoThreadsAfterOneEndsBitForBitWhereTheThreadsSplitTheWork) {
+  Scene scene = testing::parallel_fracture_scene();
+  scene.output = small_scene().output;
+  const std::string ref = fresh_dir("parallel_reference");
+  Child whole = run_fresh(ref, {}, {}, 1, scene);
+  ASSERT_EQ(whole.exit_code, 0) << whole.err;
+  const json reference = json::parse(read_text(ref + "/result.json"));
+  const std::int64_t steps = reference["steps"].get<std::int64_t>();
+  testing::expect_parallel_model(reference["nodes"].get<std::int64_t>(), reference["tets"].get<std::int64_t>());
+
+  const std::string dir = fresh_dir("parallel_resume");
+  bool sent = false;
+  Child first = run_fresh(
+      dir,
+      [&](const json& j, pid_t pid) {
+        if (!sent && j.value("step", std::int64_t{0}) >= steps / 2) ::kill(pid, SIGTERM), sent = true;
+      },
+      {}, 1, scene);
+  ASSERT_EQ(first.exit_code, 3) << first.err;
+  Child second = resume(dir, 2);
+  ASSERT_EQ(second.exit_code, 0) << second.err;
+  ASSERT_FALSE(events(second, "resumed").empty());
+  const std::int64_t resumed_at = events(second, "resumed")[0]["step"].get<std::int64_t>();
+  EXPECT_GT(resumed_at, 0);
+  EXPECT_LT(resumed_at, steps - kEvery);
+  expect_same_run(dir, ref);
+
+  // The resumed part's fronts, from the newest checkpoint's break log.
+  Result<io::Checkpoint> last = io::read_checkpoint_file(io::list_checkpoints(dir).files.front().second);
+  ASSERT_TRUE(last) << last.status().to_string();
+  const testing::FrontCoverage front = testing::front_coverage(scene, last->state, resumed_at);
+  std::printf(
+      "%lld steps, resumed at %lld on 2 threads; after it the largest front had %lld candidates, %lld "
+      "steps above %lld\n",
+      static_cast<long long>(steps), static_cast<long long>(resumed_at), static_cast<long long>(front.largest_front),
+      static_cast<long long>(front.parallel_steps), static_cast<long long>(testing::kParallelCandidates));
+  EXPECT_GT(front.parallel_steps, 0);
 }
 
 TEST(Resume, FallsBackToThePreviousGoodCheckpointAndSaysWhy) {

@@ -83,13 +83,26 @@ TEST(FractureRuns, CrackFrontNeverRunsFasterThanTheRayleighWave) {
   EXPECT_LT(r["crack_front"]["max_speed"].get<double>(), c_r);
 }
 
-TEST(FractureRuns, SameStateHashForOneAndTwoThreadsWithFracture) {
-  Scene s = cracking_scene();
-  s.time.end_time = 6e-9;
-  nlohmann::json one = run(s, 1), two = run(s, 2);
-  EXPECT_GT(two["broken_facets"].get<long long>(), 100);
+// With fracture, on a mesh above every serial cut-off and with a crack front larger than the
+// candidate gather's (parallel_paths.h): the force and release sweeps, the kick and drift, the
+// candidate loop and the energy sums all split their work, and the run must still give the
+// 1-thread bits, breaks and ledger included.
+TEST(FractureRuns, SameResultBitForBitOnOneAndTwoThreadsWhereTheThreadsSplitTheWork) {
+  const Scene s = testing::parallel_fracture_scene();
+  sim::State state;
+  nlohmann::json one = run(s, 1), two = testing::run_scene(s, 2, &state);
+  print_summary(two);
+  const testing::FrontCoverage front = testing::front_coverage(s, state, 0);
+  std::printf("largest front %lld candidates; %lld of %lld steps evaluated more than %lld\n",
+              static_cast<long long>(front.largest_front), static_cast<long long>(front.parallel_steps),
+              static_cast<long long>(state.step), static_cast<long long>(testing::kParallelCandidates));
+  testing::expect_parallel_model(two["nodes"].get<std::int64_t>(), two["tets"].get<std::int64_t>());
+  EXPECT_GT(front.parallel_steps, 0);
+  EXPECT_EQ(two["threads"], 2);
   EXPECT_EQ(one["broken_facets"], two["broken_facets"]);
   EXPECT_EQ(one["state_hash"], two["state_hash"]);
+  EXPECT_TRUE(testing::comparable_result(one) == testing::comparable_result(two))
+      << nlohmann::json::diff(testing::comparable_result(one), testing::comparable_result(two)).dump();
 }
 
 // Cracks start only within fracture.nucleation_radius of the impact point; elsewhere they only

@@ -50,16 +50,29 @@ TEST(HertzImpact, PeakForceAndContactTimeAgreeWithHertzAndConverge) {
   EXPECT_LT(std::abs(peak[2] - peak[1]), std::abs(peak[1] - peak[0]));
 }
 
-TEST(Determinism, SameStateHashForOneAndTwoThreadsAndForRepeatedRuns) {
+// On a mesh above every serial cut-off (parallel_paths.h) the force sweep, the kick and drift and
+// the energy sums split their work between the threads; the block schedule and the ordered sums
+// must still give the 1-thread bits. The whole result document is compared, not only the hash.
+TEST(Determinism, SameResultBitForBitOnOneAndTwoThreadsWhereTheThreadsSplitTheWork) {
+  const Scene s = testing::parallel_elastic_scene();
+  nlohmann::json one = run(s, 1), two = run(s, 2);
+  std::printf("nodes %lld tets %lld steps %lld peak force %.4f N\n", one["nodes"].get<long long>(),
+              one["tets"].get<long long>(), one["steps"].get<long long>(), one["peak_force"].get<double>());
+  testing::expect_parallel_model(one["nodes"].get<std::int64_t>(), one["tets"].get<std::int64_t>());
+  EXPECT_EQ(two["threads"], 2);
+  EXPECT_GT(one["peak_force"].get<double>(), 0);  // the sphere is in contact
+  EXPECT_EQ(one["state_hash"], two["state_hash"]);
+  EXPECT_TRUE(testing::comparable_result(one) == testing::comparable_result(two))
+      << nlohmann::json::diff(testing::comparable_result(one), testing::comparable_result(two)).dump();
+}
+
+TEST(Determinism, RepeatedRunsGiveTheSameHashAndAnotherSeedAnother) {
   Scene s = hertz_scene(2.0e-6);
   s.time.end_time = 10e-9;
-  std::string one = run(s, 1)["state_hash"];
-  std::string two = run(s, 2)["state_hash"];
-  std::string again = run(s, 2)["state_hash"];
-  EXPECT_EQ(one, two);
-  EXPECT_EQ(two, again);
+  std::string first = run(s, 2)["state_hash"];
+  EXPECT_EQ(run(s, 2)["state_hash"], first);
   s.mesh.seed = 2;
-  EXPECT_NE(run(s, 2)["state_hash"], two);
+  EXPECT_NE(run(s, 2)["state_hash"], first);
 }
 
 TEST(StableDt, ADtAboveTheSchemeLimitIsRefusedWithTheLimit) {
