@@ -118,21 +118,51 @@ class DaemonTest(unittest.TestCase):
         self.assertEqual(db.execute("SELECT count(*) FROM results").fetchone()[0], 3)
         self.assert_no_overlap()
 
-    def test_kill9_of_the_daemon_running_the_real_engine_gives_the_uninterrupted_state_hash(self):
+    def test_kill9_of_the_daemon_running_the_real_engine_resumes_from_the_checkpoint_to_the_uninterrupted_state_hash(
+            self):
         with open(os.path.join(SOURCE, "campaigns", "smoke.json")) as f:
             campaign = json.load(f)
         campaign["base"]["output"] = {"checkpoint_interval": 0.2, "pictures": False}
         campaign["base"]["time"]["quiet_time"] = 1e-2  # run to end_time: long enough to be killed mid-run
+        campaign["base"]["time"]["end_time"] = 6e-8  # three times smoke's, so a run outlives its checkpoint
         d = self.daemon(engine="real", jobs=2)
         cid = d.submit(campaign)["campaign"]["id"]
-        d.wait_until(lambda: pids_of(self.data), what="a real run")
+
+        def checkpointed():
+            """{job id: step of the newest checkpoint its running attempt reported}"""
+            out = {}
+            for job in d.jobs(cid):
+                attempts = d.get(f"/api/v1/jobs/{job['id']}").json()["attempts"]
+                if attempts and attempts[-1]["state"] == "RUNNING" and attempts[-1]["last_checkpoint"]:
+                    name = os.path.basename(attempts[-1]["last_checkpoint"])
+                    out[job["id"]] = int(name[len("ckpt-"):-len(".h5")])
+            return out
+
+        # Killed once a run has a checkpoint, so the restart has something to resume from: a fresh
+        # restart would give the same state_hash, so the hash alone cannot tell a resume happened.
+        before = d.wait_until(checkpointed, timeout=60, what="a real run's first checkpoint")
         d.kill9()
         d2 = self.daemon(engine="real", jobs=2)
         c = d2.wait_campaign(cid, timeout=120)
         self.assertEqual(c["counts"]["COMPLETE"], 3, d2.jobs(cid))
+        resumed_jobs = 0
         for job in d2.jobs(cid):
             full = d2.get(f"/api/v1/jobs/{job['id']}").json()
             self.assertEqual([a["state"] for a in full["attempts"]].count("SUCCEEDED"), 1)
+            # A run may finish between its checkpoint and the kill; every one the kill caught
+            # after a checkpoint must resume from it.
+            if job["id"] in before and full["attempts"][0]["state"] == "LOST":
+                resumed_jobs += 1
+                # The retried attempt resumed (its own stdout.log, not the lost attempt's) at or
+                # after the checkpoint the lost attempt had reported.
+                self.assertEqual(full["attempts"][1]["mode"], "resume", full["attempts"])
+                log = d2.get(f"/api/v1/jobs/{job['id']}/artifacts/stdout.log")
+                self.assertEqual(log.status_code, 200, log.text)
+                events = [json.loads(line) for line in log.text.splitlines() if line.startswith("{")]
+                resumed = [e for e in events if e.get("event") == "resumed"]
+                self.assertEqual(len(resumed), 1, log.text[-2000:])
+                self.assertGreaterEqual(resumed[0]["step"], before[job["id"]])
+                self.assertGreater(resumed[0]["step"], 0)
             scene = os.path.join(self.tmp, f"scene-{job['id']}.json")
             with open(scene, "w") as f:
                 json.dump(full["scene"], f)
@@ -142,6 +172,7 @@ class DaemonTest(unittest.TestCase):
             self.assertEqual(run.returncode, 0, run.stderr)
             with open(os.path.join(out, "result.json")) as f:
                 self.assertEqual(full["result"]["state_hash"], json.load(f)["state_hash"])
+        self.assertGreater(resumed_jobs, 0, f"no run was killed after its checkpoint {before}")
 
     def test_kill9_of_a_run_is_retried_from_its_checkpoint(self):
         d = self.daemon(jobs=1)
