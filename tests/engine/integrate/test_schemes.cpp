@@ -143,7 +143,10 @@ TEST_P(SchemeStability, MeasuredLargestStableDtMatchesThePrediction) {
     (blows_up(m, GetParam(), mid, 2000) ? hi : lo) = mid;
   }
   std::printf("%s: largest stable dt measured/predicted = %.4f\n", table.name, lo / predicted);
-  EXPECT_NEAR(lo / predicted, 1.0, 0.05) << table.name << ": measured " << lo << " s, predicted " << predicted << " s";
+  // Eight halvings of [0.8, 1.2] resolve 0.16% of the prediction; the prediction's omega is a
+  // power-iteration estimate from below, so the measured limit may sit a step under it (0.9984
+  // for the fourth-order schemes). 0.3% is two bisection steps.
+  EXPECT_NEAR(lo / predicted, 1.0, 0.003) << table.name << ": measured " << lo << " s, predicted " << predicted << " s";
   // The element bound used to choose dt is conservative: omega_element >= omega_assembled.
   EXPECT_GE(integrate::element_frequency(m).omega_max, omega * (1 - 1e-6));
 }

@@ -120,23 +120,29 @@ TEST(PatchTest, AffineDisplacementGivesExactStrainAndNoInteriorForce) {
   for (int i = 0; i < 3; ++i)
     for (int j = 0; j < 3; ++j) sigma[i][j] = mat.mu * (a[i][j] + a[j][i]) + (i == j ? mat.lambda * tr : 0);
   const double force_scale = 1e8 * 1e-6 * 1e-6;  // sigma ~ 1e8 Pa on faces of ~1 um^2
+  double worst_interior = 0;
   for (std::int64_t n = 0; n < m.nodes; ++n) {
     const double* p = &m.position[3 * n];
     bool boundary = false;
     for (int i = 0; i < 3; ++i) boundary |= std::abs(p[i]) < 1e-15 || std::abs(p[i] - m.box[i]) < 1e-15;
     if (!boundary) {
-      for (int i = 0; i < 3; ++i) ASSERT_NEAR(f[3 * n + i], 0.0, 1e-10 * force_scale) << "interior node " << n;
+      for (int i = 0; i < 3; ++i) worst_interior = std::max(worst_interior, std::abs(f[3 * n + i]) / force_scale);
     }
   }
   // The boundary forces are the consistent tractions of sigma: for every linear field w,
   // sum_n f_n . w(x_n) = -integral sigma : grad w = -V sigma : grad w, so with w = x_j e_i:
   const double volume = m.box[0] * m.box[1] * m.box[2];
+  double worst_traction = 0;
   for (int i = 0; i < 3; ++i)
     for (int j = 0; j < 3; ++j) {
       double work = 0;
       for (std::int64_t n = 0; n < m.nodes; ++n) work += f[3 * n + i] * m.position[3 * n + j];
-      EXPECT_NEAR(work, -volume * sigma[i][j], 1e-10 * volume * 1e8) << i << j;
+      worst_traction = std::max(worst_traction, std::abs(work + volume * sigma[i][j]) / (volume * 1e8));
     }
+  std::printf("patch: interior force %.2e, traction work %.2e (relative to sigma ~ 1e8 Pa)\n", worst_interior,
+              worst_traction);
+  EXPECT_LT(worst_interior, 1e-12);
+  EXPECT_LT(worst_traction, 1e-12);
 }
 
 }  // namespace

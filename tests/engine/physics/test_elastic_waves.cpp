@@ -17,6 +17,9 @@ namespace {
 
 constexpr double kCell = 0.5e-6;
 constexpr double kPulseWidthCells = 8;
+// The README's bound. An 8-cell pulse on this lattice travels 0.18% (P) and 0.19% (S) slower
+// than the continuum speed (dispersion); the run is deterministic, so the margin is real.
+constexpr double kSpeedTolerance = 0.002;
 
 // Centroid along x of the squared `component` displacement over nodes with x > x_min.
 double centroid(const model::Model& m, const std::vector<double>& u, int component, double x_min) {
@@ -66,7 +69,7 @@ TEST(ElasticWaves, PlanePWaveTravelsAtTheLongitudinalSpeed) {
   EXPECT_NEAR(c_l, 5780, 0.005 * 5780);
   double c = pulse_speed(m, 0, c_l);
   std::printf("P pulse: %.1f m/s (c_L %.1f m/s)\n", c, c_l);
-  EXPECT_NEAR(c / c_l, 1.0, 0.02) << "measured " << c << " m/s";
+  EXPECT_NEAR(c / c_l, 1.0, kSpeedTolerance) << "measured " << c << " m/s";
 }
 
 TEST(ElasticWaves, PlaneSWaveTravelsAtTheShearSpeed) {
@@ -79,7 +82,7 @@ TEST(ElasticWaves, PlaneSWaveTravelsAtTheShearSpeed) {
   EXPECT_NEAR(c_s, 3423, 0.005 * 3423);
   double c = pulse_speed(m, 1, c_s);
   std::printf("S pulse: %.1f m/s (c_S %.1f m/s)\n", c, c_s);
-  EXPECT_NEAR(c / c_s, 1.0, 0.02) << "measured " << c << " m/s";
+  EXPECT_NEAR(c / c_s, 1.0, kSpeedTolerance) << "measured " << c << " m/s";
 }
 
 TEST(ElasticForces, SameBitsOnOneAndTwoThreads) {

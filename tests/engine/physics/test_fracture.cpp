@@ -79,7 +79,7 @@ TEST(Griffith, BrokenBoundaryReleasesExactlyTheFrozenStrainEnergy) {
     const double total_after = physics::strain_energy(m, u.data());
     const double err = std::abs((before - after) - predicted.released) / std::abs(predicted.released);
     worst = std::max(worst, err);
-    EXPECT_LT(err, 1e-10) << "edge " << e << " predicted " << predicted.released << " J, actual " << before - after;
+    EXPECT_LT(err, 1e-12) << "edge " << e << " predicted " << predicted.released << " J, actual " << before - after;
     EXPECT_NEAR(total_before - total_after, predicted.released, 1e-8 * total_before);
     ++checked;
   }

@@ -6,6 +6,7 @@
 #include <cstdlib>
 
 #include "engine/simulation/run_scene.h"
+#include "model/material.h"
 #include "pdsfem/simulation.h"
 
 namespace pdsfem {
@@ -30,6 +31,33 @@ Scene cracking_scene() {
 }
 
 nlohmann::json run(const Scene& scene, int threads = 0) { return testing::run_scene(scene, threads); }
+
+// The Rayleigh speed of the scene's glass: the root x = c_R / c_S in (0, 1) of
+// (2 - x^2)^2 = 4 sqrt(1 - x^2) sqrt(1 - k^2 x^2), k = c_S / c_L, found by bisection (the
+// difference is negative from the trivial root x = 0 up to c_R and positive at x = 1).
+double rayleigh_speed(const GlassParams& glass) {
+  const model::Material mat = model::material_of(glass);
+  const double k = mat.s_wave_speed() / mat.p_wave_speed();
+  auto residual = [k](double x) {
+    return (2 - x * x) * (2 - x * x) - 4 * std::sqrt(1 - x * x) * std::sqrt(1 - k * k * x * x);
+  };
+  double lo = 0.5, hi = 1.0;
+  for (int i = 0; i < 60; ++i) {
+    const double mid = 0.5 * (lo + hi);
+    (residual(mid) < 0 ? lo : hi) = mid;
+  }
+  return lo * mat.s_wave_speed();
+}
+
+TEST(RayleighSpeed, TableOneGlassGivesTheKnownRatio) {
+  // Viktorov's approximation x = (0.87 + 1.12 nu) / (1 + nu) is within 0.5% for 0 < nu < 0.5.
+  const GlassParams glass = Scene{}.glass;
+  const double c_s = model::material_of(glass).s_wave_speed(), nu = glass.poisson_ratio;
+  const double c_r = rayleigh_speed(glass);
+  std::printf("c_R = %.1f m/s (c_S = %.1f m/s)\n", c_r, c_s);
+  EXPECT_NEAR(c_r / c_s, (0.87 + 1.12 * nu) / (1 + nu), 0.005);
+  EXPECT_NEAR(c_r, 3135, 1);
+}
 
 void print_summary(const nlohmann::json& r) {
   const auto& e = r["energy"];
@@ -77,7 +105,7 @@ TEST(FractureRuns, CrackFrontNeverRunsFasterThanTheRayleighWave) {
   s.impactor.velocity = 100;
   nlohmann::json r = run(s);
   print_summary(r);
-  const double c_r = 3150;
+  const double c_r = rayleigh_speed(s.glass);
   EXPECT_GT(r["broken_facets"].get<long long>(), 100);
   EXPECT_GT(r["crack_front"]["max_distance"].get<double>(), 10e-6);
   EXPECT_LT(r["crack_front"]["max_speed"].get<double>(), c_r);
