@@ -9,9 +9,11 @@
 
 #include <Eigen/Sparse>
 #include <cmath>
+#include <limits>
 
 #include "engine/box_model.h"
 #include "physics/elastic_force.h"
+#include "physics/fracture.h"
 #include "physics/griffith.h"
 
 namespace pdsfem {
@@ -20,10 +22,48 @@ namespace {
 constexpr double kPi = 3.14159265358979323846;
 
 struct PlateResult {
-  double sigma_c;   // Pa, first break under increasing tension
-  double x, y;      // m, midpoint of the first boundary to break
-  double residual;  // of the static solve, relative to the largest load
+  double sigma_c;     // Pa, first break under increasing tension
+  double x, y;        // m, midpoint of the first boundary to break
+  double residual;    // of the static solve, relative to the largest load
+  std::int32_t edge;  // the first boundary to break
 };
+
+// Bisects the load factor s (displacement s u_1) for the smallest at which the engine's fracture
+// stage (a full scan, Table 1 G_c, the default compression test) breaks a boundary, to 1e-4,
+// starting from [lo, 2 lo] (0 or infinity when none within a factor 1024 of lo breaks first). A break changes the
+// model's gradients, so each trial runs on a fresh copy of the cracked plate. `edge` gets the first boundary broken at
+// the upper end.
+double first_break_load(const model::Model& m, const std::vector<std::uint8_t>& broken, const std::vector<double>& u1,
+                        double lo, std::int32_t* edge) {
+  auto breaks = [&](double s, std::int32_t* first) {
+    model::Model copy = m;
+    physics::FractureSettings settings;
+    settings.fracture_energy = Scene{}.glass.fracture_energy;
+    settings.full_scan_interval = 1;
+    physics::Fracture fracture(copy, settings);
+    fracture.restore(broken);
+    std::vector<double> u(u1.size());
+    for (std::size_t i = 0; i < u.size(); ++i) u[i] = s * u1[i];
+    std::vector<std::uint8_t> flags = broken;
+    std::vector<std::int32_t> order;
+    fracture.break_boundaries(u.data(), flags, 1, order);
+    if (!order.empty() && first) *first = order.front();
+    return !order.empty();
+  };
+  // Within 2^10 of the start either way, or the release formula is far off: report infinity.
+  const double start = lo;
+  while (breaks(lo, nullptr))
+    if ((lo *= 0.5) < start / 1024) return 0;
+  double hi = 2 * lo;
+  while (!breaks(hi, nullptr))
+    if ((lo = hi, hi *= 2) > 1024 * start) return std::numeric_limits<double>::infinity();
+  while (hi - lo > 1e-4 * hi) {
+    const double mid = 0.5 * (lo + hi);
+    (breaks(mid, nullptr) ? hi : lo) = mid;
+  }
+  breaks(hi, edge);
+  return hi;
+}
 
 // Solves K u = f on the free dofs with a sparse Cholesky factorisation. K is assembled per edge
 // (node pairs) and per node from the model's (broken) gradients:
@@ -70,7 +110,7 @@ void solve_static(const model::Model& m, const std::vector<double>& f, std::vect
 // Plate of nz x ny cells of size h in the y-z plane, one cell thick in x with rollers on both x
 // faces (plane strain; x is the fastest node index of the box mesh, which keeps the force sweep
 // local), crack of half-length a along z on the mid-cell plane y_c, remote tension sigma_1 in y.
-PlateResult plate_first_break(int nz, int ny, double h, double a, double* roughness) {
+PlateResult plate_first_break(int nz, int ny, double h, double a, double griffith_stress) {
   const std::array<double, 3> box = {h, ny * h, nz * h};
   model::Model m = testing::box_model(box, {1, ny, nz});
   testing::set_rollers(m, {0});
@@ -82,16 +122,11 @@ PlateResult plate_first_break(int nz, int ny, double h, double a, double* roughn
   }
   const double y_c = (ny / 2 + 0.5) * h, z_c = 0.5 * box[2];
   std::vector<std::uint8_t> broken(m.edges.size(), 0);
-  double crossing_area = 0;
   for (std::int32_t e = 0; e < static_cast<std::int32_t>(m.edges.size()); ++e) {
     const double ya = m.position[3 * m.edges[e][0] + 1], yb = m.position[3 * m.edges[e][1] + 1];
     const double zm = 0.5 * (m.position[3 * m.edges[e][0] + 2] + m.position[3 * m.edges[e][1] + 2]);
-    if ((ya - y_c) * (yb - y_c) >= 0) continue;
-    crossing_area += m.edge_area[e];
-    if (std::abs(zm - z_c) < a) broken[e] = 1;
+    if ((ya - y_c) * (yb - y_c) < 0 && std::abs(zm - z_c) < a) broken[e] = 1;
   }
-  // Boundary area of a cut across the whole plate per unit projected area.
-  *roughness = crossing_area / (box[0] * box[2]);
   physics::apply_broken_set(m, broken);
   // Unit remote tension: nodal forces of the traction on the top and bottom faces.
   const double sigma_1 = 1e6;
@@ -113,34 +148,41 @@ PlateResult plate_first_break(int nz, int ny, double h, double a, double* roughn
     if (m.inverse_mass_dof[i] != 0)
       residual = std::max(residual, std::abs(check[i] + f[i])), scale = std::max(scale, std::abs(f[i]));
   out.residual = residual / scale;
-  std::vector<physics::BoundaryRelease> swept;
-  physics::all_boundary_releases(m, u.data(), swept);
-  double best = 0;
-  for (std::int32_t e = 0; e < static_cast<std::int32_t>(m.edges.size()); ++e) {
-    if (broken[e] || swept[e].opening <= 0 || swept[e].tension <= 0) continue;  // the default test
-    const double r = swept[e].released / (7.8125 * m.edge_area[e]);
-    if (r > best) {
-      best = r;
-      out.x = 0.5 * (m.position[3 * m.edges[e][0] + 2] + m.position[3 * m.edges[e][1] + 2]);
-      out.y = 0.5 * (m.position[3 * m.edges[e][0] + 1] + m.position[3 * m.edges[e][1] + 1]);
-    }
-  }
-  out.sigma_c = sigma_1 / std::sqrt(best);
+  out.sigma_c = sigma_1 * first_break_load(m, broken, u, griffith_stress / sigma_1, &out.edge);
+  out.x = 0.5 * (m.position[3 * m.edges[out.edge][0] + 2] + m.position[3 * m.edges[out.edge][1] + 2]);
+  out.y = 0.5 * (m.position[3 * m.edges[out.edge][0] + 1] + m.position[3 * m.edges[out.edge][1] + 1]);
   return out;
 }
 
-// The boundaries that a planar cut breaks have more area than the plane: on this mesh 1.51 times
-// (printed as roughness), and G_c is charged per boundary area (pdsfem-notes.md section 2), so the
-// model's toughness per unit of projected crack area is roughness * G_c.
+// Dual-boundary area per unit projected area of a planar cut between two node layers of the Kuhn
+// lattice: a constant of the lattice, measured on its own 1 x 4 x 16-cell box over the middle 8
+// cells (away from the ends), not on the plate under test.
+double kuhn_cut_roughness() {
+  const double h = 1e-6;
+  model::Model m = testing::box_model({h, 4 * h, 16 * h}, {1, 4, 16});
+  double area = 0;
+  for (std::int32_t e = 0; e < static_cast<std::int32_t>(m.edges.size()); ++e) {
+    const double ya = m.position[3 * m.edges[e][0] + 1], yb = m.position[3 * m.edges[e][1] + 1];
+    const double zm = 0.5 * (m.position[3 * m.edges[e][0] + 2] + m.position[3 * m.edges[e][1] + 2]);
+    // Half-open in z: exactly 8 periods of the lattice.
+    if ((ya - 2.5 * h) * (yb - 2.5 * h) < 0 && zm > 3.99 * h && zm < 11.99 * h) area += m.edge_area[e];
+  }
+  return area / (h * 8 * h);
+}
+
+// The boundaries that a planar cut breaks have more area than the plane (kuhn_cut_roughness), and
+// G_c is charged per boundary area (pdsfem-notes.md section 2), so the model's toughness per unit
+// of projected crack area is roughness * G_c and its Griffith stress sqrt(roughness) times the
+// continuum's.
 //
 // The discrete tip matters. On the Kuhn mesh the boundaries crossing the crack plane alternate
 // between "vertical" edges (midpoints at whole cells) and diagonal ones (half cells). A crack
 // whose last broken boundary is vertical (a = n + 0.1 cells) starts to grow, at its next diagonal,
 // near Griffith with the effective toughness; one whose last is a diagonal (a = n - 0.1) needs
 // about 20-30% more. Under increasing load the first kind breaks one boundary and becomes the
-// second, so sustained growth needs the higher stress. The test asserts the 15% bound on the first
-// break of the first kind, a 35% guard on the second, and the sqrt(a) scaling with the
-// finite-width factor taken out.
+// second, so sustained growth needs the higher stress. The test asserts the first break of the
+// first kind between the lattice's Griffith stress and 15% above it, the second kind within 35%,
+// and the sqrt(a) scaling with the finite-width factor taken out.
 TEST(GriffithPlate, CrackStartsToGrowAtTheGriffithStressAndTwiceTheCrackAtOneOverRootTwo) {
   const int nz = 128, ny = 129;
   const double h = 1e-6;
@@ -149,12 +191,13 @@ TEST(GriffithPlate, CrackStartsToGrowAtTheGriffithStressAndTwiceTheCrackAtOneOve
   std::printf("Kuhn mesh 1 x %d x %d cells of %.1f um, plane strain, W = %.0f um\n", ny, nz, h * 1e6, nz * h * 1e6);
   std::printf(
       "a_um sigma_c_MPa griffith_MPa ratio ratio_width_corr ratio_eff_G tip_z_um tip_y_um residual roughness\n");
-  std::vector<double> corrected, effective_ratio;
+  const double roughness = kuhn_cut_roughness();
+  std::printf("Kuhn lattice: boundary area of a planar cut %.4f times the plane's\n", roughness);
+  std::vector<double> corrected, raw, lower;
   for (double a_cells : {8.1, 16.2, 15.9}) {
     const double a = a_cells * h;
-    double roughness = 0;
-    PlateResult r = plate_first_break(nz, ny, h, a, &roughness);
     const double theory = std::sqrt(e_plane * scene.glass.fracture_energy / (kPi * a));
+    PlateResult r = plate_first_break(nz, ny, h, a, theory);
     const double width = 1 / std::sqrt(1 / std::cos(kPi * a / (nz * h)));
     const double effective = theory * std::sqrt(roughness) * width;
     std::printf("%.1f %.2f %.2f %.4f %.4f %.4f %.2f %.2f %.1e %.4f\n", a * 1e6, r.sigma_c * 1e-6, theory * 1e-6,
@@ -165,11 +208,21 @@ TEST(GriffithPlate, CrackStartsToGrowAtTheGriffithStressAndTwiceTheCrackAtOneOve
     EXPECT_NEAR(std::abs(r.x - 0.5 * nz * h), a, 1.0 * h);
     EXPECT_NEAR(r.y, (ny / 2 + 0.5) * h, 1.0 * h);
     corrected.push_back(r.sigma_c / width);
-    effective_ratio.push_back(r.sigma_c / effective);
+    raw.push_back(r.sigma_c / theory);
+    lower.push_back(std::sqrt(roughness) * width);
   }
-  EXPECT_NEAR(effective_ratio[0], 1.0, 0.15);
-  EXPECT_NEAR(effective_ratio[1], 1.0, 0.15);
-  EXPECT_NEAR(effective_ratio[2], 1.0, 0.35);
+  // The uncorrected ratio sigma_c / sqrt(E' G_c / (pi a)) on this 1 x 129 x 128-cell plate, against
+  // bounds from the lattice and the plate's width alone. Below: the frozen-displacement release is
+  // at most the release with the displacements relaxed (minimum potential energy), and the
+  // discrete field is stiffer than the continuum's, so no boundary breaks below the Griffith stress
+  // of the lattice's toughness, sqrt(roughness) times the bare one, times the width factor. Above:
+  // 15% for a tip of the first kind, 35% for the second. A release formula that overstates dW (a
+  // dropped e:C:e / 2V term gives 0.90 of the lower bound) fails the first.
+  const double limits[3] = {1.15, 1.15, 1.35};
+  for (int k = 0; k < 3; ++k) {
+    EXPECT_GE(raw[k], lower[k]) << "crack " << k;
+    EXPECT_LE(raw[k], limits[k] * lower[k]) << "crack " << k;
+  }
   std::printf("sigma_c(2a) / sigma_c(a), finite width taken out = %.4f (1/sqrt(2) = 0.7071)\n",
               corrected[1] / corrected[0]);
   EXPECT_NEAR(corrected[1] / corrected[0], 1 / std::sqrt(2.0), 0.05 / std::sqrt(2.0));
