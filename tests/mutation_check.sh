@@ -1,0 +1,95 @@
+#!/usr/bin/env bash
+# Mutation check, run by hand (never by CI or scripts/test.sh): each mutant is one changed line
+# of the engine or service. It is applied to a scratch tree, the tree is rebuilt incrementally,
+# the tests that should see the change are run, and the mutant must make at least one of them
+# fail ("caught"). The file is restored before the next mutant. Prints a Markdown table (the one
+# in README.md "What the tests prove") and exits 1 if any mutant survived.
+#
+#   tests/mutation_check.sh                 # scratch worktree + build in $SCRATCH (default
+#                                           #   /tmp/pdsfem-mutants; the first build is slow)
+#   tests/mutation_check.sh TREE BUILD      # an existing clean checkout and its configured build
+#
+# TREE must be a git checkout with no uncommitted changes to the mutated files: they are restored
+# with `git checkout --`.
+set -euo pipefail
+
+here=$(cd "$(dirname "$0")/.." && pwd)
+if [[ $# -ge 2 ]]; then
+  tree=$(cd "$1" && pwd)
+  build=$(cd "$2" && pwd)
+else
+  scratch=${SCRATCH:-/tmp/pdsfem-mutants}
+  tree=$scratch/src
+  build=$scratch/build
+  if [[ ! -d $tree ]]; then
+    git -C "$here" worktree add --detach "$tree" HEAD >/dev/null
+  fi
+  if [[ ! -f $build/CMakeCache.txt ]]; then
+    cmake -S "$tree" -B "$build" -DCMAKE_BUILD_TYPE=Release -DPDSFEM_WERROR=ON >/dev/null
+  fi
+fi
+jobs=${JOBS:-2}
+log=${LOG:-$build/mutation_check.log}
+: >"$log"
+
+# name | file | exact line fragment | its replacement | ctest regex
+mutants=(
+  "force kernel: stress not symmetrised (vector lanes)|engine/src/physics/elastic_force.cpp|for (int j = 0; j < 3; ++j) sg[3 * i + j] = m.material.mu * (h[3 * i + j] + h[3 * j + i]);|for (int j = 0; j < 3; ++j) sg[3 * i + j] = m.material.mu * (h[3 * i + j] + h[3 * i + j]);|PatchTest|ElasticForces|ElasticWaves"
+  "force sweep: thread 1 changes a force by 1 ulp (parallel branch only)|engine/src/physics/elastic_force.cpp|  for (; t < end; ++t) tet_forces(m, t, u, f);|  for (; t < end; ++t) tet_forces(m, t, u, f); if (omp_get_thread_num() == 1 && begin < end) f[3 * m.tets[begin][0]] *= 1 + 2.3e-16;|SplitTheWork|ElasticForces"
+  "release formula: e:C:e/(2V) term dropped|engine/src/physics/griffith.cpp|  return {wss - ece / (2 * m.grad[t].volume), ws, sss};|  return {wss + 0 * ece, ws, sss};|GriffithPlate"
+  "release formula: e:C:e/(4V) instead of /(2V)|engine/src/physics/griffith.cpp|  return {wss - ece / (2 * m.grad[t].volume), ws, sss};|  return {wss - ece / (4 * m.grad[t].volume), ws, sss};|Griffith"
+  "contact exchange: sphere gets 0.9 of the momentum|engine/src/physics/sphere_contact.cpp|    double dV = (1 + e) * m / (m + big_m) * rel[i];|    double dV = 0.9 * (1 + e) * m / (m + big_m) * rel[i];|HertzImpact"
+  "integrator: Forest-Ruth middle drift 1 - 2.1 theta|engine/src/integrate/scheme.cpp|                         {true, 1 - 2 * theta},|                         {true, 1 - 2.1 * theta},|SchemeOrder"
+  "block schedule: level-l blocks half as wide as their tets need|engine/src/model/block_schedule.cpp|    block[t] = tets[t][0] >> (block_shift + level[t]);|    block[t] = tets[t][0] >> (block_shift + level[t] - 1);|BlockSchedule|SplitTheWork"
+  "daemon: a retried attempt never resumes|service/src/local_executor.cpp|      if (f != folder.string() && fs::is_directory(f) && link_tree(f, folder)) {|      if (false && f != folder.string() && fs::is_directory(f) && link_tree(f, folder)) {|service.daemon_e2e"
+)
+
+replace_line() {  # file fragment replacement: exactly one occurrence, else exit 2
+  python3 - "$@" <<'EOF'
+import sys
+path, old, new = sys.argv[1:4]
+text = open(path).read()
+if text.count(old) != 1:
+    sys.exit(f"{path}: the fragment occurs {text.count(old)} times: {old}")
+open(path, "w").write(text.replace(old, new))
+EOF
+}
+
+echo "building the unmutated tree" | tee -a "$log"
+cmake --build "$build" -j"$jobs" >>"$log" 2>&1
+
+survived=0
+rows=()
+for entry in "${mutants[@]}"; do
+  IFS='|' read -r name file old new regex_rest <<<"$entry"
+  regex=${entry#"$name|$file|$old|$new|"}
+  echo "== $name" | tee -a "$log"
+  if ! replace_line "$tree/$file" "$old" "$new" 2>>"$log"; then
+    rows+=("| $name | \`$file\` | \`$regex\` | not applied (line changed) |")
+    survived=1
+    continue
+  fi
+  verdict=caught
+  if ! cmake --build "$build" -j"$jobs" >>"$log" 2>&1; then
+    verdict="caught (does not build)"
+  else
+    failed=$(cd "$build" && ctest -R "$regex" 2>&1 | tee -a "$log" | grep -c '\*\*\*Failed\|\*\*\*Timeout\|\*\*\*Exception\|Not Run' || true)
+    if [[ $failed -eq 0 ]]; then
+      verdict=SURVIVED
+      survived=1
+    else
+      verdict="caught ($failed failed)"
+    fi
+  fi
+  git -C "$tree" checkout -- "$file"
+  rows+=("| $name | \`$file\` | \`$regex\` | $verdict |")
+done
+cmake --build "$build" -j"$jobs" >>"$log" 2>&1
+
+echo
+echo "| mutant | file | tests run (ctest -R) | result |"
+echo "|---|---|---|---|"
+printf '%s\n' "${rows[@]}"
+echo
+echo "log: $log"
+exit $survived
