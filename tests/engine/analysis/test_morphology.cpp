@@ -191,13 +191,20 @@ TEST(Morphology, EveryBoundaryBrokenGivesAShatteredResultWithoutCrashing) {
   EXPECT_NO_THROW((void)analysis::morphology_to_json(m).dump());
 }
 
-TEST(Fragments, LabelsAreDeterministicAndTheMainBodyIsTheLargest) {
+// The labels follow the broken set: every particle inside the cut-out chip is in fragment 1, every
+// other in the main body 0 (the larger), each fragment's volume is that of its particles.
+TEST(Fragments, LabelsFollowTheBrokenSetWithTheMainBodyFirst) {
   Plate p = synthetic_plate(4 * um);
-  break_chip(p, 6, 4, 5);
+  const std::vector<bool> inside = break_chip(p, 6, 4, 5);
   const analysis::Fragments a = analysis::find_fragments(p.model, p.broken);
-  const analysis::Fragments b = analysis::find_fragments(p.model, p.broken);
-  EXPECT_EQ(a.component, b.component);
   ASSERT_EQ(a.list.size(), 2u);
+  std::int64_t chip_nodes = 0;
+  for (std::int64_t n = 0; n < p.model.nodes; ++n) {
+    ASSERT_EQ(a.component[n], inside[n] ? 1 : 0) << "node " << n;
+    chip_nodes += inside[n];
+  }
+  EXPECT_EQ(a.list[1].nodes, chip_nodes);
+  EXPECT_GT(chip_nodes, 0);
   EXPECT_GT(a.list[0].volume, a.list[1].volume);
   EXPECT_EQ(a.list[0].first_node, 0);
   double total = 0;

@@ -66,9 +66,16 @@ TEST(BarycentricDual, BoundaryAreaIsTheSumOfItsFacets) {
   }
 }
 
-TEST(Model, LumpedMassesSumToThePlateMass) {
+// Each particle is a barycentric dual cell: it holds a quarter of every tet it is a corner of, so
+// its lumped mass is rho sum V_t / 4 over those tets, and the masses add up to the plate's.
+TEST(Model, LumpedMassOfEachNodeIsAQuarterOfItsTetsAndTheyAddUpToThePlate) {
   model::Model m = jittered_model(3);
-  double plate = 3e-6 * 2e-6 * 2e-6 * Scene{}.glass.density;
+  const double rho = Scene{}.glass.density;
+  std::vector<double> expected(m.nodes, 0.0);
+  for (std::size_t t = 0; t < m.tets.size(); ++t)
+    for (int k = 0; k < 4; ++k) expected[m.tets[t][k]] += 0.25 * rho * m.grad[t].volume;
+  for (std::int64_t n = 0; n < m.nodes; ++n) ASSERT_NEAR(m.mass[n], expected[n], 1e-12 * expected[n]) << "node " << n;
+  double plate = 3e-6 * 2e-6 * 2e-6 * rho;
   EXPECT_NEAR(m.total_mass(), plate, 1e-12 * plate);
 }
 

@@ -7,6 +7,7 @@
 #include <cmath>
 
 #include "engine/box_model.h"
+#include "engine/parallel_paths.h"
 #include "integrate/scheme.h"
 #include "integrate/stable_dt.h"
 #include "integrate/stepper.h"
@@ -233,11 +234,19 @@ TEST(Griffith, BreakOrderIsTheSameForOneAndTwoThreads) {
     physics::BreakOutcome first = fracture.break_boundaries(u.data(), broken, 1, order);
     physics::Fracture front_only(m, {7.8125, 0, ContactModel::kPaper, 1.0});
     front_only.restore(broken);
+    const std::int64_t front = front_only.front_size();
+    // At the same displacement no front boundary passes (the breaks relieved them); at 1.5 times
+    // it the front-only step, a gather above the parallel cut-off, breaks more.
+    for (double& x : u) x *= 1.5;
     physics::BreakOutcome second = front_only.break_boundaries(u.data(), broken, 2, order);
     std::printf("%d threads: %lld breaks in the full scan, %lld more from the front of %lld\n", threads,
                 static_cast<long long>(first.breaks), static_cast<long long>(second.breaks),
-                static_cast<long long>(front_only.front_size()));
+                static_cast<long long>(front));
+    EXPECT_GT(m.nodes, testing::kParallelNodes);
+    EXPECT_GT(front, testing::kParallelCandidates);
+    EXPECT_LE(5 * front, static_cast<std::int64_t>(m.tets.size()));  // the gather, not the sweep
     EXPECT_GT(first.breaks, 10);
+    EXPECT_GT(second.breaks, 0);
     orders.push_back(order);
   }
   omp_set_num_threads(2);

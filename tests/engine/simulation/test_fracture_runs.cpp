@@ -7,6 +7,7 @@
 
 #include "engine/simulation/run_scene.h"
 #include "model/material.h"
+#include "model/model.h"
 #include "pdsfem/simulation.h"
 
 namespace pdsfem {
@@ -85,12 +86,24 @@ void print_summary(const nlohmann::json& r) {
 TEST(FractureRuns, EnergyLedgerClosesWithinOnePercentInAnImpactThatFractures) {
   Scene scene = cracking_scene();
   scene.fracture.compression_test = CompressionTest::kOpening;
-  nlohmann::json r = run(scene);
+  sim::State state;
+  nlohmann::json r = testing::run_scene(scene, 0, &state);
   print_summary(r);
   const auto& e = r["energy"];
   EXPECT_GT(r["broken_facets"].get<long long>(), 1000);
   EXPECT_GT(e["fracture"].get<double>(), 0.01 * e["initial"].get<double>());
-  EXPECT_NEAR(e["fracture"].get<double>(), 7.8125 * r["crack_area"].get<double>(), 1e-9 * e["fracture"].get<double>());
+  // The fracture account is G_c times the area of the boundaries the final state has broken,
+  // summed here from the model's areas, not from the run's own counter.
+  Result<Mesh> mesh = build_mesh(scene);
+  ASSERT_TRUE(mesh.is_ok());
+  const model::Model m = model::build_model(scene, *mesh);
+  double area = 0;
+  std::int64_t count = 0;
+  for (std::size_t k = 0; k < state.broken.size(); ++k)
+    if (state.broken[k]) area += m.edge_area[k], ++count;
+  EXPECT_EQ(count, r["broken_facets"].get<std::int64_t>());
+  EXPECT_NEAR(r["crack_area"].get<double>(), area, 1e-12 * area);
+  EXPECT_NEAR(e["fracture"].get<double>(), scene.glass.fracture_energy * area, 1e-12 * e["fracture"].get<double>());
   EXPECT_LT(e["relative_error"].get<double>(), 0.01);
   std::printf("break loss %.1f%% of the initial energy\n",
               100 * e["break_loss"].get<double>() / e["initial"].get<double>());
