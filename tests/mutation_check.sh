@@ -35,7 +35,7 @@ log=${LOG:-$build/mutation_check.log}
 # name | file | exact line fragment | its replacement | ctest regex
 mutants=(
   "force kernel: stress not symmetrised (vector lanes)|engine/src/physics/elastic_force.cpp|for (int j = 0; j < 3; ++j) sg[3 * i + j] = m.material.mu * (h[3 * i + j] + h[3 * j + i]);|for (int j = 0; j < 3; ++j) sg[3 * i + j] = m.material.mu * (h[3 * i + j] + h[3 * i + j]);|PatchTest|ElasticForces|ElasticWaves"
-  "force sweep: thread 1 changes a force by 1 ulp (parallel branch only)|engine/src/physics/elastic_force.cpp|  for (; t < end; ++t) tet_forces(m, t, u, f);|  for (; t < end; ++t) tet_forces(m, t, u, f); if (omp_get_thread_num() == 1 && begin < end) f[3 * m.tets[begin][0]] *= 1 + 2.3e-16;|SplitTheWork|ElasticForces"
+  "force sweep: thread 1 changes a force by 1 ulp (parallel branch only)|engine/src/physics/elastic_force.cpp|  for (; t < end; ++t) tet_forces(m, t, u, f);|  for (; t < end; ++t) { tet_forces(m, t, u, f); } if (omp_get_thread_num() == 1 && begin < end) f[3 * m.tets[begin][0]] *= 1 + 2.3e-16;|SplitTheWork|ElasticForces"
   "release formula: e:C:e/(2V) term dropped|engine/src/physics/griffith.cpp|  return {wss - ece / (2 * m.grad[t].volume), ws, sss};|  return {wss + 0 * ece, ws, sss};|GriffithPlate"
   "release formula: e:C:e/(4V) instead of /(2V)|engine/src/physics/griffith.cpp|  return {wss - ece / (2 * m.grad[t].volume), ws, sss};|  return {wss - ece / (4 * m.grad[t].volume), ws, sss};|Griffith"
   "contact exchange: sphere gets 0.9 of the momentum|engine/src/physics/sphere_contact.cpp|    double dV = (1 + e) * m / (m + big_m) * rel[i];|    double dV = 0.9 * (1 + e) * m / (m + big_m) * rel[i];|HertzImpact"
@@ -69,9 +69,10 @@ for entry in "${mutants[@]}"; do
     survived=1
     continue
   fi
-  verdict=caught
+  # A mutant that does not build tells nothing about the tests: it counts as not caught.
   if ! cmake --build "$build" -j"$jobs" >>"$log" 2>&1; then
-    verdict="caught (does not build)"
+    verdict="NOT RUN (does not build)"
+    survived=1
   else
     failed=$(cd "$build" && ctest -R "$regex" 2>&1 | tee -a "$log" | grep -c '\*\*\*Failed\|\*\*\*Timeout\|\*\*\*Exception\|Not Run' || true)
     if [[ $failed -eq 0 ]]; then
