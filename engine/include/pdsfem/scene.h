@@ -51,9 +51,12 @@ struct MeshParams {
 // tangential impulse of at most friction times the normal one that never reverses the sliding.
 enum class ContactModel { kPaper, kFrictionless, kCoulomb };
 enum class CompressionTest { kOpening, kNormalStress };
-// What must reach G_c A: kModeI, the release of the boundary's opening alone ([u].n n) and the
-// whole release as well (so no break creates energy); kTotal, the whole release (shear included).
-enum class ReleaseMode { kModeI, kTotal };
+// What must reach G_c A. kPrincipal (default): the release of the jump's part along the largest
+// principal direction of the boundary's averaged stress, ([u].m) m, the opening the tension
+// drives; kModeI: the release of the opening along the boundary's own normal, ([u].n) n, which a
+// planar crack through a lattice pays for on every tilted boundary (docs/fracture.md); with both,
+// the whole release as well, so that no break creates energy. kTotal: the whole release.
+enum class ReleaseMode { kModeI, kTotal, kPrincipal };
 
 struct ContactParams {
   ContactModel model = ContactModel::kFrictionless;
@@ -63,7 +66,7 @@ struct ContactParams {
 
 struct FractureParams {
   bool enabled = true;
-  ReleaseMode release = ReleaseMode::kModeI;
+  ReleaseMode release = ReleaseMode::kPrincipal;
   // m from the impact point within which a crack may start away from existing cracks; empty:
   // mesh.fine_radius. Outside it cracks only grow from their fronts. Griffith on a boundary of size
   // h acts like a flaw of size h, so coarse graded cells would start spurious cracks.

@@ -91,8 +91,8 @@ void read_scene(io::JsonReader& r, Scene& s) {
   r.object("contact", [&](io::JsonReader& c) { read_contact(c, s.contact); });
   r.object("fracture", [&](io::JsonReader& c) {
     c.boolean("enabled", s.fracture.enabled);
-    c.choice("release", "\"mode_I\", \"total\"", [&](const std::string& v) {
-      for (ReleaseMode m : {ReleaseMode::kModeI, ReleaseMode::kTotal}) {
+    c.choice("release", "\"mode_I\", \"principal\", \"total\"", [&](const std::string& v) {
+      for (ReleaseMode m : {ReleaseMode::kModeI, ReleaseMode::kPrincipal, ReleaseMode::kTotal}) {
         if (v == release_mode_name(m)) {
           s.fracture.release = m;
           return true;
@@ -154,7 +154,17 @@ const char* contact_model_name(ContactModel model) {
   return "?";
 }
 
-const char* release_mode_name(ReleaseMode mode) { return mode == ReleaseMode::kModeI ? "mode_I" : "total"; }
+const char* release_mode_name(ReleaseMode mode) {
+  switch (mode) {
+    case ReleaseMode::kModeI:
+      return "mode_I";
+    case ReleaseMode::kTotal:
+      return "total";
+    case ReleaseMode::kPrincipal:
+      return "principal";
+  }
+  return "?";
+}
 
 double rayleigh_speed(const GlassParams& g) {
   // Bisection of (2 - x)^2 = 4 sqrt(1 - x k) sqrt(1 - x), x = (c/c_S)^2, k = (c_S/c_L)^2, on (0, 1).

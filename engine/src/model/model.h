@@ -66,6 +66,9 @@ struct Model {
   std::vector<std::array<double, 3>> edge_normal;
   std::vector<double> edge_projected_area;
   std::vector<double> edge_normal_stiffness;
+  // Q = sum_t [lambda s_t (x) s_t + mu (|s_t|^2 I + s_t (x) s_t)] / V_t (N/m; xx, yy, zz, yz, xz, xy):
+  // a jump alpha m across the boundary stores alpha^2 m.Q.m / 2 in its tets (k_n = n.Q.n).
+  std::vector<std::array<double, 6>> edge_opening_stiffness;
   // Edge id of each tet-local edge (6 * tet + local edge).
   std::vector<std::int32_t> tet_edge;
 

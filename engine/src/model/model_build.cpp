@@ -27,6 +27,7 @@ void boundary_normals(Model& m) {
   m.edge_normal.assign(edges, {0, 0, 0});
   m.edge_projected_area.assign(edges, 0);
   m.edge_normal_stiffness.assign(edges, 0);
+  m.edge_opening_stiffness.assign(edges, {0, 0, 0, 0, 0, 0});
   for (std::size_t e = 0; e < edges; ++e) {
     double sum[3] = {0, 0, 0};
     for (std::int64_t k = m.edge_facet_begin[e]; k < m.edge_facet_begin[e + 1]; ++k) {
@@ -45,6 +46,11 @@ void boundary_normals(Model& m) {
       const double ns = n[0] * s[0] + n[1] * s[1] + n[2] * s[2];
       const double ss = s[0] * s[0] + s[1] * s[1] + s[2] * s[2];
       k_n += (m.material.lambda * ns * ns + m.material.mu * (ss + ns * ns)) / m.grad[t].volume;
+      const double c = (m.material.lambda + m.material.mu) / m.grad[t].volume,
+                   d = m.material.mu * ss / m.grad[t].volume;
+      auto& q = m.edge_opening_stiffness[e];
+      q[0] += c * s[0] * s[0] + d, q[1] += c * s[1] * s[1] + d, q[2] += c * s[2] * s[2] + d;
+      q[3] += c * s[1] * s[2], q[4] += c * s[0] * s[2], q[5] += c * s[0] * s[1];
     }
     m.edge_normal[e] = n;
     m.edge_projected_area[e] = len;

@@ -93,7 +93,8 @@ void Fracture::build_nucleation_region() {
   edge_stamp_.assign(edges, 0);
 }
 
-Fracture::Pending Fracture::evaluate(const BoundaryRelease& r, std::int32_t edge, bool nucleating) const {
+Fracture::Pending Fracture::evaluate(const BoundaryRelease& r, std::int32_t edge, bool nucleating,
+                                     const double* u) const {
   Pending p{-1, r.released, edge, nucleating};
   if (r.opening <= 0) return p;
   if (settings_.compression_test == CompressionTest::kNormalStress && r.tension <= 0) return p;
@@ -101,7 +102,13 @@ Fracture::Pending Fracture::evaluate(const BoundaryRelease& r, std::int32_t edge
   if (nucleating && settings_.tensile_strength > 0 && r.normal_stress_area < strength(edge) * area) return p;
   const double needed = settings_.fracture_energy * area;
   const double total = r.released / needed;
-  p.ratio = settings_.release == ReleaseMode::kTotal ? total : std::min(mode_one_release(m_, r, edge) / needed, total);
+  if (settings_.release == ReleaseMode::kTotal || total < 1) {
+    p.ratio = total;
+  } else {
+    const double opening =
+        settings_.release == ReleaseMode::kModeI ? mode_one_release(m_, r, edge) : principal_release(m_, r, edge, u);
+    p.ratio = std::min(opening / needed, total);
+  }
   return p;
 }
 
@@ -179,11 +186,11 @@ void Fracture::evaluate_candidates(const double* u, bool nucleating, std::vector
   // past a fifth of the tets' worth of candidates the sweep is cheaper. Same bits either way.
   if (5 * n > static_cast<std::int64_t>(m_.tets.size())) {
     all_boundary_releases(m_, u, scan_);
-    for (std::int64_t i = 0; i < n; ++i) r[i] = evaluate(scan_[candidates_[i]], candidates_[i], nucleating);
+    for (std::int64_t i = 0; i < n; ++i) r[i] = evaluate(scan_[candidates_[i]], candidates_[i], nucleating, u);
   } else {
 #pragma omp parallel for schedule(dynamic, 256) if (n > kParallelCandidates)
     for (std::int64_t i = 0; i < n; ++i)
-      r[i] = evaluate(boundary_release(m_, u, candidates_[i]), candidates_[i], nucleating);
+      r[i] = evaluate(boundary_release(m_, u, candidates_[i]), candidates_[i], nucleating, u);
   }
   for (const Pending& p : r)
     if (p.ratio >= 1) out.push_back(p);
@@ -262,7 +269,7 @@ BreakOutcome Fracture::break_boundaries(const double* u, std::vector<std::uint8_
       if (it == current.end()) continue;
       queue.erase({it->second.ratio, id});
       out.evaluated += 1;
-      const Pending again = evaluate(boundary_release(m_, u, id), id, it->second.nucleating);
+      const Pending again = evaluate(boundary_release(m_, u, id), id, it->second.nucleating, u);
       if (again.ratio >= 1) {
         it->second = again;
         queue.insert({again.ratio, id});

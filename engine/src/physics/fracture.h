@@ -2,9 +2,11 @@
 // collisions of the two particles of every broken boundary whose gap has closed.
 //
 // Criterion (docs/fracture.md). No boundary in compression breaks (opening [u].S > 0 and, by
-// default, tensile normal stress). The release that must reach G_c A is, by default, the
-// opening-mode one dW_I (the jump [u].n n alone: glass breaks in mode I, shear alone does not break
-// it), and the whole release dW as well, so that no break creates energy.
+// default, tensile normal stress). The release that must reach G_c A is, by default, that of the
+// jump's part along the largest principal direction m of the boundary's averaged stress,
+// ([u].m) m: glass opens against its largest tension and shear alone does not break it (or, with
+// ReleaseMode::kModeI, along the boundary's own normal); the whole release dW must reach it as
+// well, so that no break creates energy.
 //   Crack front: the intact boundaries that share a tet with a broken one. They grow by the
 //   energy condition once a crack running at max_crack_speed from a broken neighbour could have
 //   reached them (midpoint distance / speed after it broke; at least the next step).
@@ -43,7 +45,7 @@ namespace pdsfem::physics {
 
 struct FractureSettings {
   double fracture_energy = 7.8125;  // G_c, J/m^2 of broken boundary area
-  ReleaseMode release = ReleaseMode::kModeI;
+  ReleaseMode release = ReleaseMode::kPrincipal;
   CompressionTest compression_test = CompressionTest::kNormalStress;
   double tensile_strength = 0;  // Pa, median strength of nucleating boundaries; 0: energy alone
   double weibull_modulus = 0;   // 0: every boundary has tensile_strength
@@ -116,7 +118,7 @@ class Fracture {
   // Puts the intact boundaries sharing a tet with `edge` on the front and lowers their ready step.
   void add_neighbours_to_front(std::int32_t edge, const std::vector<std::uint8_t>& broken, std::int64_t step);
   // The criterion's ratio (>= 1 passes; -1 in compression or below strength) and the release.
-  Pending evaluate(const BoundaryRelease& release, std::int32_t edge, bool nucleating) const;
+  Pending evaluate(const BoundaryRelease& release, std::int32_t edge, bool nucleating, const double* u) const;
 
   model::Model& m_;
   FractureSettings settings_;

@@ -5,6 +5,7 @@
 
 #include <omp.h>
 
+#include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
 
@@ -53,16 +54,22 @@ inline BoundaryRelease facet_release(const model::Model& m, std::int64_t t, int 
   const double ss = s[0] * s[0] + s[1] * s[1] + s[2] * s[2];
   // e:C:e = lambda (w.s)^2 + mu (|w|^2 |s|^2 + (w.s)^2) for e = sym(w (x) s).
   const double ece = m.material.lambda * ws * ws + m.material.mu * (ww * ss + ws * ws);
-  double sss = 0, nss = 0, nsn = 0;
+  double sss = 0, nss = 0, nsn = 0, ts[3];
   const auto& n = m.edge_normal[edge];
   for (int i = 0; i < 3; ++i) {
-    sss += s[i] * (sg[3 * i] * s[0] + sg[3 * i + 1] * s[1] + sg[3 * i + 2] * s[2]);
-    nss += n[i] * (sg[3 * i] * s[0] + sg[3 * i + 1] * s[1] + sg[3 * i + 2] * s[2]);
+    ts[i] = sg[3 * i] * s[0] + sg[3 * i + 1] * s[1] + sg[3 * i + 2] * s[2];
+    sss += s[i] * ts[i];
+    nss += n[i] * ts[i];
     nsn += n[i] * (sg[3 * i] * n[0] + sg[3 * i + 1] * n[1] + sg[3 * i + 2] * n[2]);
   }
-  // n is oriented from the boundary's a to b, s from the tet's local first node: the one odd term.
+  // n is oriented from the boundary's a to b, s from the tet's local first node: the odd terms.
   const double sign = tet[model::kTetEdges[e][0]] == m.edges[edge][0] ? 1.0 : -1.0;
-  return {wss - ece / (2 * m.grad[t].volume), ws, sss, sign * nss, m.facet_area[6 * t + e] * nsn};
+  const double a = m.facet_area[6 * t + e];
+  BoundaryRelease r{wss - ece / (2 * m.grad[t].volume), ws, sss, sign * nss, a * nsn};
+  for (int i = 0; i < 3; ++i) r.traction[i] = sign * ts[i];
+  r.stress_area[0] = a * sg[0], r.stress_area[1] = a * sg[4], r.stress_area[2] = a * sg[8];
+  r.stress_area[3] = a * sg[5], r.stress_area[4] = a * sg[2], r.stress_area[5] = a * sg[1];
+  return r;
 }
 
 inline void accumulate(BoundaryRelease& sum, const BoundaryRelease& r) {
@@ -71,6 +78,8 @@ inline void accumulate(BoundaryRelease& sum, const BoundaryRelease& r) {
   sum.tension += r.tension;
   sum.normal_force += r.normal_force;
   sum.normal_stress_area += r.normal_stress_area;
+  for (int i = 0; i < 3; ++i) sum.traction[i] += r.traction[i];
+  for (int i = 0; i < 6; ++i) sum.stress_area[i] += r.stress_area[i];
 }
 
 void sweep_releases(const model::Model& m, const double* u, BoundaryRelease* out) {
@@ -109,6 +118,21 @@ BoundaryRelease boundary_release(const model::Model& m, const double* u, std::in
 double mode_one_release(const model::Model& m, const BoundaryRelease& r, std::int32_t edge) {
   const double alpha = r.opening / m.edge_projected_area[edge];
   return alpha * r.normal_force - 0.5 * alpha * alpha * m.edge_normal_stiffness[edge];
+}
+
+double principal_release(const model::Model& m, const BoundaryRelease& r, std::int32_t edge, const double* u) {
+  const double* sa = r.stress_area;
+  Eigen::Matrix3d sigma;
+  sigma << sa[0], sa[5], sa[4], sa[5], sa[1], sa[3], sa[4], sa[3], sa[2];
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(sigma);
+  const Eigen::Vector3d dir = eig.eigenvectors().col(2);  // eigenvalues ascend
+  const std::int32_t a = m.edges[edge][0], b = m.edges[edge][1];
+  double alpha = 0, drive = 0;
+  for (int i = 0; i < 3; ++i) alpha += (u[3 * b + i] - u[3 * a + i]) * dir[i], drive += dir[i] * r.traction[i];
+  const auto& q = m.edge_opening_stiffness[edge];
+  const double x = dir[0], y = dir[1], z = dir[2];
+  const double mqm = q[0] * x * x + q[1] * y * y + q[2] * z * z + 2 * (q[3] * y * z + q[4] * x * z + q[5] * x * y);
+  return alpha * drive - 0.5 * alpha * alpha * mqm;
 }
 
 double tensile_stress_bound(const model::Model& m, const double* u, std::int64_t t) {

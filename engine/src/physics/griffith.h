@@ -27,16 +27,23 @@ namespace pdsfem::physics {
 //   dW_I = alpha normal_force - alpha^2 k_n / 2   (mode_one_release below),
 // and the normal stress averaged over the tets round the boundary is normal_stress_area / A.
 struct BoundaryRelease {
-  double released = 0;            // J, strain energy released by breaking the boundary at frozen u
-  double opening = 0;             // m^3, [u].S: positive when the two particles move apart
-  double tension = 0;             // N m^2, sum of s_t.sigma_t.s_t: positive when the normal stress is tensile
-  double normal_force = 0;        // N, sum of n.sigma_t.s_t (n the boundary's normal, s_t from a to b)
-  double normal_stress_area = 0;  // N, sum of a_t n.sigma_t.n (a_t the facet's area)
+  double released = 0;             // J, strain energy released by breaking the boundary at frozen u
+  double opening = 0;              // m^3, [u].S: positive when the two particles move apart
+  double tension = 0;              // N m^2, sum of s_t.sigma_t.s_t: positive when the normal stress is tensile
+  double normal_force = 0;         // N, sum of n.sigma_t.s_t (n the boundary's normal, s_t from a to b)
+  double normal_stress_area = 0;   // N, sum of a_t n.sigma_t.n (a_t the facet's area)
+  double traction[3] = {0, 0, 0};  // N, sum of sigma_t.s_t (s_t from a to b)
+  double stress_area[6] = {0, 0, 0, 0, 0, 0};  // N m^0: sum of a_t sigma_t (xx, yy, zz, yz, xz, xy), Pa m^2
 };
 
 // dW_I of a boundary (J): the strain energy that breaking it releases when only the normal part of
 // [u] is let go. Both it and the whole release are at most the strain energy of its tets.
 double mode_one_release(const model::Model& m, const BoundaryRelease& r, std::int32_t edge);
+
+// The release of the jump's part along the largest principal direction m of the boundary's
+// averaged stress, ([u].m) m: the opening that the tensile stress drives, whatever the tilt of
+// the boundary itself (a planar crack through a lattice breaks boundaries tilted to its plane).
+double principal_release(const model::Model& m, const BoundaryRelease& r, std::int32_t edge, const double* u);
 
 // Release of one boundary: the tets around the edge, in the model's CSR order (increasing tet).
 BoundaryRelease boundary_release(const model::Model& m, const double* u, std::int32_t edge);

@@ -66,9 +66,16 @@ TEST(BarycentricDual, BoundaryAreaIsTheSumOfItsFacets) {
   }
 }
 
-TEST(Model, LumpedMassesSumToThePlateMass) {
+// Each particle is a barycentric dual cell: it holds a quarter of every tet it is a corner of, so
+// its lumped mass is rho sum V_t / 4 over those tets, and the masses add up to the plate's.
+TEST(Model, LumpedMassOfEachNodeIsAQuarterOfItsTetsAndTheyAddUpToThePlate) {
   model::Model m = jittered_model(3);
-  double plate = 3e-6 * 2e-6 * 2e-6 * Scene{}.glass.density;
+  const double rho = Scene{}.glass.density;
+  std::vector<double> expected(m.nodes, 0.0);
+  for (std::size_t t = 0; t < m.tets.size(); ++t)
+    for (int k = 0; k < 4; ++k) expected[m.tets[t][k]] += 0.25 * rho * m.grad[t].volume;
+  for (std::int64_t n = 0; n < m.nodes; ++n) ASSERT_NEAR(m.mass[n], expected[n], 1e-12 * expected[n]) << "node " << n;
+  double plate = 3e-6 * 2e-6 * 2e-6 * rho;
   EXPECT_NEAR(m.total_mass(), plate, 1e-12 * plate);
 }
 
@@ -120,23 +127,29 @@ TEST(PatchTest, AffineDisplacementGivesExactStrainAndNoInteriorForce) {
   for (int i = 0; i < 3; ++i)
     for (int j = 0; j < 3; ++j) sigma[i][j] = mat.mu * (a[i][j] + a[j][i]) + (i == j ? mat.lambda * tr : 0);
   const double force_scale = 1e8 * 1e-6 * 1e-6;  // sigma ~ 1e8 Pa on faces of ~1 um^2
+  double worst_interior = 0;
   for (std::int64_t n = 0; n < m.nodes; ++n) {
     const double* p = &m.position[3 * n];
     bool boundary = false;
     for (int i = 0; i < 3; ++i) boundary |= std::abs(p[i]) < 1e-15 || std::abs(p[i] - m.box[i]) < 1e-15;
     if (!boundary) {
-      for (int i = 0; i < 3; ++i) ASSERT_NEAR(f[3 * n + i], 0.0, 1e-10 * force_scale) << "interior node " << n;
+      for (int i = 0; i < 3; ++i) worst_interior = std::max(worst_interior, std::abs(f[3 * n + i]) / force_scale);
     }
   }
   // The boundary forces are the consistent tractions of sigma: for every linear field w,
   // sum_n f_n . w(x_n) = -integral sigma : grad w = -V sigma : grad w, so with w = x_j e_i:
   const double volume = m.box[0] * m.box[1] * m.box[2];
+  double worst_traction = 0;
   for (int i = 0; i < 3; ++i)
     for (int j = 0; j < 3; ++j) {
       double work = 0;
       for (std::int64_t n = 0; n < m.nodes; ++n) work += f[3 * n + i] * m.position[3 * n + j];
-      EXPECT_NEAR(work, -volume * sigma[i][j], 1e-10 * volume * 1e8) << i << j;
+      worst_traction = std::max(worst_traction, std::abs(work + volume * sigma[i][j]) / (volume * 1e8));
     }
+  std::printf("patch: interior force %.2e, traction work %.2e (relative to sigma ~ 1e8 Pa)\n", worst_interior,
+              worst_traction);
+  EXPECT_LT(worst_interior, 1e-12);
+  EXPECT_LT(worst_traction, 1e-12);
 }
 
 }  // namespace

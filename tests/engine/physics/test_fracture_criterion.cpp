@@ -99,14 +99,15 @@ double alignment(const model::Model& m, std::int32_t edge, const std::array<doub
 }
 
 // With the coupled criterion (default) and with the energy condition alone (what crack-front
-// boundaries obey), mode I breaks a pure-shear field on the planes facing sigma_1 at the uniaxial
-// stress; the whole release ("total") lets shear break boundaries earlier, at other orientations.
+// boundaries obey), the opening releases ("principal", the default, and "mode_I") break a
+// pure-shear field on the planes facing sigma_1 at the uniaxial stress; the whole release
+// ("total") lets shear break boundaries earlier, at other orientations.
 TEST(FractureCriterion, PureShearBreaksPlanesNormalToTheLargestPrincipalStressAtTheTensileStress) {
   const model::Model m = jittered_cube(1e-6);
   const Field uniaxial = principal_field(kAxes, {1, 0, 0});
   const Field shear = principal_field(kAxes, {1, -1, 0});
   for (double strength : {Scene{}.glass.tensile_strength, 0.0}) {
-    for (ReleaseMode release : {ReleaseMode::kModeI, ReleaseMode::kTotal}) {
+    for (ReleaseMode release : {ReleaseMode::kPrincipal, ReleaseMode::kModeI, ReleaseMode::kTotal}) {
       physics::FractureSettings s = default_settings();
       s.release = release;
       s.tensile_strength = strength;
@@ -119,7 +120,7 @@ TEST(FractureCriterion, PureShearBreaksPlanesNormalToTheLargestPrincipalStressAt
           "%zu breaks at 1.02x, %.0f%% within 37 deg of sigma_1\n",
           strength * 1e-9, release_mode_name(release), uni.scale * 1e-9, sh.scale * 1e-9, sh.scale / uni.scale,
           sh.order.size(), 100 * aligned);
-      if (release == ReleaseMode::kModeI) {
+      if (release != ReleaseMode::kTotal) {
         EXPECT_NEAR(sh.scale / uni.scale, 1.0, 0.15);
         EXPECT_EQ(aligned, 1.0) << "a boundary not facing sigma_1 broke under shear";
         // Shear below the uniaxial first-break stress breaks nothing.

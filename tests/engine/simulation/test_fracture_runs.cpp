@@ -10,6 +10,8 @@
 #include <cstdlib>
 
 #include "engine/simulation/run_scene.h"
+#include "model/material.h"
+#include "model/model.h"
 #include "pdsfem/simulation.h"
 
 namespace pdsfem {
@@ -43,6 +45,16 @@ Scene energy_only(Scene s) {
 
 nlohmann::json run(const Scene& scene, int threads = 0) { return testing::run_scene(scene, threads); }
 
+TEST(RayleighSpeed, TableOneGlassGivesTheKnownRatio) {
+  // Viktorov's approximation x = (0.87 + 1.12 nu) / (1 + nu) is within 0.5% for 0 < nu < 0.5.
+  const GlassParams glass = Scene{}.glass;
+  const double c_s = model::material_of(glass).s_wave_speed(), nu = glass.poisson_ratio;
+  const double c_r = rayleigh_speed(glass);
+  std::printf("c_R = %.1f m/s (c_S = %.1f m/s)\n", c_r, c_s);
+  EXPECT_NEAR(c_r / c_s, (0.87 + 1.12 * nu) / (1 + nu), 0.005);
+  EXPECT_NEAR(c_r, 3135, 1);
+}
+
 void print_summary(const nlohmann::json& r) {
   const auto& e = r["energy"];
   std::printf("nodes %lld steps %lld broken %lld crack_area %.3e m^2 wall %.1f s\n", r["nodes"].get<long long>(),
@@ -67,12 +79,25 @@ void print_summary(const nlohmann::json& r) {
 // condition alone breaks enough in 20 ns for the fracture account to exceed the 1% tolerance (the
 // default criterion books 0.04% there, too little for the check to see a missing term).
 TEST(FractureRuns, EnergyLedgerClosesWithinOnePercentInAnImpactThatFractures) {
-  nlohmann::json r = run(energy_only(cracking_scene()));
+  const Scene scene = energy_only(cracking_scene());
+  sim::State state;
+  nlohmann::json r = testing::run_scene(scene, 0, &state);
   print_summary(r);
   const auto& e = r["energy"];
   EXPECT_GT(r["broken_facets"].get<long long>(), 1000);
   EXPECT_GT(e["fracture"].get<double>(), 0.01 * e["initial"].get<double>());
-  EXPECT_NEAR(e["fracture"].get<double>(), 7.8125 * r["crack_area"].get<double>(), 1e-9 * e["fracture"].get<double>());
+  // The fracture account is G_c times the area of the boundaries the final state has broken,
+  // summed here from the model's areas, not from the run's own counter.
+  Result<Mesh> mesh = build_mesh(scene);
+  ASSERT_TRUE(mesh.is_ok());
+  const model::Model m = model::build_model(scene, *mesh);
+  double area = 0;
+  std::int64_t count = 0;
+  for (std::size_t k = 0; k < state.broken.size(); ++k)
+    if (state.broken[k]) area += m.edge_area[k], ++count;
+  EXPECT_EQ(count, r["broken_facets"].get<std::int64_t>());
+  EXPECT_NEAR(r["crack_area"].get<double>(), area, 1e-12 * area);
+  EXPECT_NEAR(e["fracture"].get<double>(), scene.glass.fracture_energy * area, 1e-12 * e["fracture"].get<double>());
   EXPECT_LT(e["relative_error"].get<double>(), 0.01);
   std::printf("break loss %.1f%% of the initial energy\n",
               100 * e["break_loss"].get<double>() / e["initial"].get<double>());
@@ -97,13 +122,35 @@ TEST(FractureRuns, CrackFrontNeverRunsFasterThanTheRayleighWave) {
   EXPECT_GT(unlimited["crack_front"]["max_speed"].get<double>(), c_r) << "the check cannot see a fast front";
 }
 
-TEST(FractureRuns, SameStateHashForOneAndTwoThreadsWithFracture) {
-  Scene s = energy_only(cracking_scene());
-  s.time.end_time = 6e-9;
-  nlohmann::json one = run(s, 1), two = run(s, 2);
-  EXPECT_GT(two["broken_facets"].get<long long>(), 100);
-  EXPECT_EQ(one["broken_facets"], two["broken_facets"]);
-  EXPECT_EQ(one["state_hash"], two["state_hash"]);
+// With fracture, on a mesh above every serial cut-off and with a crack front larger than the
+// candidate gather's (parallel_paths.h): the force and release sweeps, the kick and drift, the
+// candidate loop and the energy sums all split their work, and the run must still give the
+// 1-thread bits, breaks and ledger included.
+TEST(FractureRuns, SameResultBitForBitOnOneAndTwoThreadsWhereTheThreadsSplitTheWork) {
+  // The energy condition alone evaluates every boundary each step (the parallel sweep) and grows
+  // a large front (the parallel gather); the default criterion runs the parallel nucleation filter.
+  Scene by_default = testing::parallel_fracture_scene();
+  by_default.glass = Scene{}.glass;
+  by_default.fracture = Scene{}.fracture;
+  for (const Scene& s : {testing::parallel_fracture_scene(), by_default}) {
+    sim::State state;
+    nlohmann::json one = run(s, 1), two = testing::run_scene(s, 2, &state);
+    print_summary(two);
+    const testing::FrontCoverage front = testing::front_coverage(s, state, 0);
+    std::printf("largest front %lld candidates; %lld of %lld steps held more than %lld\n",
+                static_cast<long long>(front.largest_front), static_cast<long long>(front.parallel_steps),
+                static_cast<long long>(state.step), static_cast<long long>(testing::kParallelCandidates));
+    testing::expect_parallel_model(two["nodes"].get<std::int64_t>(), two["tets"].get<std::int64_t>());
+    if (s.glass.tensile_strength == 0) {
+      EXPECT_GT(front.parallel_steps, 0);
+    }
+    EXPECT_GT(two["broken_facets"].get<long long>(), 10);
+    EXPECT_EQ(two["threads"], 2);
+    EXPECT_EQ(one["broken_facets"], two["broken_facets"]);
+    EXPECT_EQ(one["state_hash"], two["state_hash"]);
+    EXPECT_TRUE(testing::comparable_result(one) == testing::comparable_result(two))
+        << nlohmann::json::diff(testing::comparable_result(one), testing::comparable_result(two)).dump();
+  }
 }
 
 // Cracks start only within fracture.nucleation_radius of the impact point; elsewhere they only
