@@ -40,10 +40,12 @@ struct MeshParams {
   double fine_spacing = 0.6e-6;    // m, (volume per node)^(1/3) near the impact point
   double coarse_spacing = 9.6e-6;  // m, the same far from it
   double fine_radius = 15e-6;      // m, radius around the impact point kept at fine spacing
-  double grading = 0.3;            // spacing growth per unit distance past fine_radius (m/m)
-  std::uint64_t seed = 1;          // jitter of the point set
-  double jitter = 0.15;            // jitter amplitude as a fraction of the local lattice cell
-  double max_nodes = 30e6;         // refuse scenes whose estimated node count is larger
+  // JSON "auto": fine_radius = auto_fine_radius(scene), set by the parser and Simulation::create.
+  bool fine_radius_auto = false;
+  double grading = 0.3;     // spacing growth per unit distance past fine_radius (m/m)
+  std::uint64_t seed = 1;   // jitter of the point set
+  double jitter = 0.15;     // jitter amplitude as a fraction of the local lattice cell
+  double max_nodes = 30e6;  // refuse scenes whose estimated node count is larger
 };
 
 // kPaper: the study's exchange on the whole relative velocity (reverses its tangential part);
@@ -135,6 +137,13 @@ const char* scheme_name(Scheme scheme);
 const char* contact_model_name(ContactModel model);
 const char* compression_test_name(CompressionTest test);
 const char* release_mode_name(ReleaseMode mode);
+
+// The fine region that "mesh.fine_radius": "auto" gives (m): 5 Hertz contact radii at the peak
+// (Eq. 16's delta_max, a = sqrt(R delta_max)), the reach of the cone crack of docs/fracture.md
+// (phi 25 um, 200 m/s: flank end 4.9 a from the impact point), and at least 4 fine spacings.
+double auto_fine_radius(const Scene& scene);
+// Sets mesh.fine_radius from the rule when mesh.fine_radius_auto.
+void resolve_auto_fields(Scene& scene);
 
 // Rayleigh wave speed (m/s) of the glass: the root of the Rayleigh equation for its E, nu, rho.
 double rayleigh_speed(const GlassParams& glass);

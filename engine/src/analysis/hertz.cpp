@@ -1,5 +1,6 @@
 #include "analysis/hertz.h"
 
+#include <algorithm>
 #include <cmath>
 
 namespace pdsfem::analysis {
@@ -16,6 +17,23 @@ HertzImpact hertz_impact(const Scene& scene) {
   h.contact_radius = std::sqrt(g.radius * h.max_approach);
   return h;
 }
+
+}  // namespace pdsfem::analysis
+
+namespace pdsfem {
+
+// Here rather than in io/: the rule is Hertz's, and the parser only calls it.
+double auto_fine_radius(const Scene& scene) {
+  return std::max(5 * analysis::hertz_impact(scene).contact_radius, 4 * scene.mesh.fine_spacing);
+}
+
+void resolve_auto_fields(Scene& scene) {
+  if (scene.mesh.fine_radius_auto) scene.mesh.fine_radius = auto_fine_radius(scene);
+}
+
+}  // namespace pdsfem
+
+namespace pdsfem::analysis {
 
 double hertz_force(const HertzImpact& h, double t) {
   if (t < 0 || t > h.contact_time) return 0;

@@ -85,6 +85,19 @@ void JsonReader::number(const char* key, double& out, double min, double max, bo
   out = x;
 }
 
+void JsonReader::number_or_word(const char* key, double& out, double min, double max, const char* word, bool& is_word) {
+  const nlohmann::json* v = find(key);
+  if (!v) return;
+  if (v->is_string() && v->get<std::string>() == word) {
+    is_word = true;
+    return;
+  }
+  if (!v->is_number())
+    return fail(key, range_rule(min, max, false) + " or \"" + word + "\", got " + describe_value(*v));
+  is_word = false;
+  number(key, out, min, max, false);
+}
+
 void JsonReader::optional_number(const char* key, std::optional<double>& out, double min, double max, bool min_open) {
   const nlohmann::json* v = find(key);
   if (!v) return;

@@ -29,6 +29,8 @@ class JsonReader {
   void choice(const char* key, const std::string& allowed, const std::function<bool(const std::string&)>& choose);
   // A nullable number: null clears `out`. The minimum is excluded unless min_open is false.
   void optional_number(const char* key, std::optional<double>& out, double min, double max, bool min_open = true);
+  // A number in [min, max], or the string `word` (sets is_word and leaves `out`).
+  void number_or_word(const char* key, double& out, double min, double max, const char* word, bool& is_word);
   // A nested object handled by `read`.
   void object(const char* key, const std::function<void(JsonReader&)>& read);
   // A fixed-length array of numbers.

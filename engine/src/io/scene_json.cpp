@@ -34,7 +34,7 @@ void read_impactor(io::JsonReader& r, ImpactorParams& p) {
 void read_mesh(io::JsonReader& r, MeshParams& m) {
   r.number("fine_spacing", m.fine_spacing, 0, 1, true);
   r.number("coarse_spacing", m.coarse_spacing, 0, 1, true);
-  r.number("fine_radius", m.fine_radius, 0, 1);
+  r.number_or_word("fine_radius", m.fine_radius, 0, 1, "auto", m.fine_radius_auto);
   r.number("grading", m.grading, 0, 10, true);
   std::int64_t seed = static_cast<std::int64_t>(m.seed);
   r.integer("seed", seed, 0, std::numeric_limits<std::int64_t>::max());
@@ -231,6 +231,7 @@ Result<Scene> scene_from_json(const nlohmann::json& doc) {
   if (!reader.failed()) read_scene(reader, scene);
   Status status = reader.finish();
   if (!status.is_ok()) return status;
+  resolve_auto_fields(scene);
   status = validate_scene(scene);
   if (!status.is_ok()) return status;
   return scene;
@@ -271,7 +272,7 @@ nlohmann::json scene_to_json(const Scene& s) {
       {"mesh",
        {{"fine_spacing", s.mesh.fine_spacing},
         {"coarse_spacing", s.mesh.coarse_spacing},
-        {"fine_radius", s.mesh.fine_radius},
+        {"fine_radius", s.mesh.fine_radius_auto ? json("auto") : json(s.mesh.fine_radius)},
         {"grading", s.mesh.grading},
         {"seed", s.mesh.seed},
         {"jitter", s.mesh.jitter},

@@ -90,6 +90,7 @@ nlohmann::json Simulation::result() const {
       {"tets", s.model.tets.size()},
       {"facets", s.model.edges.size()},
       {"mesh_quality", quality},
+      {"mesh_fine_radius", s.scene.mesh.fine_radius},
       {"scheme", s.scheme->name},
       {"contact_model", contact_model_name(s.scene.contact.model)},
       {"steps", s.state.step},

@@ -69,7 +69,9 @@ physics::FractureSettings fracture_settings(const Scene& scene, const Simulation
 Simulation::Simulation(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
 Simulation::~Simulation() = default;
 
-Result<std::unique_ptr<Simulation>> Simulation::create(const Scene& scene, const SimulationOptions& options) {
+Result<std::unique_ptr<Simulation>> Simulation::create(const Scene& given, const SimulationOptions& options) {
+  Scene scene = given;
+  resolve_auto_fields(scene);
   Status valid = validate_scene(scene);
   if (!valid) return valid;
   auto impl = std::make_unique<Impl>();

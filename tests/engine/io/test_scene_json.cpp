@@ -171,6 +171,26 @@ TEST(SceneSchema, DefaultsAndKeysMatchTheStruct) {
   EXPECT_GE(leaves, 30);
 }
 
+// "mesh.fine_radius": "auto" is 5 Hertz contact radii of the scene's own impact (Eq. 16, computed
+// here from Table 1), stays "auto" in the canonical text (so the job key names the rule), and
+// follows the velocity.
+TEST(SceneParser, FineRadiusAutoIsFiveHertzContactRadii) {
+  for (double v : {100.0, 300.0}) {
+    Result<Scene> s =
+        scene_from_text(R"({"mesh": {"fine_radius": "auto"}, "impactor": {"velocity": )" + std::to_string(v) + "}}");
+    ASSERT_TRUE(s.is_ok()) << s.status().to_string();
+    const double R = 12.5e-6, M = 7874.0 * 4.0 / 3.0 * M_PI * R * R * R;
+    const double k = 4.0 / 3.0 * 71.9e9 / (1 - 0.23 * 0.23) * std::sqrt(R);
+    const double delta = std::pow(5 * M * v * v / (4 * k), 0.4);
+    EXPECT_NEAR(s->mesh.fine_radius, 5 * std::sqrt(R * delta), 1e-12);
+    EXPECT_TRUE(s->mesh.fine_radius_auto);
+    EXPECT_EQ(scene_to_json(*s)["mesh"]["fine_radius"], "auto");
+    Result<Scene> again = scene_from_text(canonical_scene_text(*s));
+    ASSERT_TRUE(again.is_ok());
+    EXPECT_EQ(again->mesh.fine_radius, s->mesh.fine_radius);
+  }
+}
+
 TEST(SceneParser, IntegralFloatsAreIntegers) {
   Result<Scene> s = scene_from_text(R"({"mesh": {"seed": 7.0}, "output": {"keep_checkpoints": 1e1}})");
   ASSERT_TRUE(s.is_ok()) << s.status().to_string();
