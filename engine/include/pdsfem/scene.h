@@ -59,6 +59,10 @@ enum class CompressionTest { kOpening, kNormalStress };
 // planar crack through a lattice pays for on every tilted boundary (docs/fracture.md); with both,
 // the whole release as well, so that no break creates energy. kTotal: the whole release.
 enum class ReleaseMode { kModeI, kTotal, kPrincipal };
+// Which intact boundaries a break puts on the crack front (grown by the energy condition alone):
+// kEdge, those sharing a tet with it; kNodes, those of every tet holding either of its particles
+// (about two cells wide).
+enum class FrontReach { kEdge, kNodes };
 
 struct ContactParams {
   ContactModel model = ContactModel::kFrictionless;
@@ -81,6 +85,7 @@ struct FractureParams {
   // glass.tensile_strength * (-ln(1 - q_e) / ln 2)^(1/m), q_e uniform, so the median is the
   // strength; 0: every boundary has glass.tensile_strength.
   double weibull_modulus = 0;
+  FrontReach front_reach = FrontReach::kEdge;
   // m/s: a crack-front boundary may break only once a crack running at this speed from a broken
   // neighbour could have reached it (midpoint distance / speed after that neighbour broke).
   // Empty: the glass's Rayleigh speed. 0: no limit (only the one-ring-per-step rule).
@@ -137,6 +142,7 @@ const char* scheme_name(Scheme scheme);
 const char* contact_model_name(ContactModel model);
 const char* compression_test_name(CompressionTest test);
 const char* release_mode_name(ReleaseMode mode);
+const char* front_reach_name(FrontReach reach);
 
 // The fine region that "mesh.fine_radius": "auto" gives (m): 5 Hertz contact radii at the peak
 // (Eq. 16's delta_max, a = sqrt(R delta_max)), the reach of the cone crack of docs/fracture.md

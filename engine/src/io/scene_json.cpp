@@ -111,6 +111,15 @@ void read_scene(io::JsonReader& r, Scene& s) {
       return false;
     });
     c.number("weibull_modulus", s.fracture.weibull_modulus, 0, 1000);
+    c.choice("front_reach", "\"edge\", \"nodes\"", [&](const std::string& v) {
+      for (FrontReach f : {FrontReach::kEdge, FrontReach::kNodes}) {
+        if (v == front_reach_name(f)) {
+          s.fracture.front_reach = f;
+          return true;
+        }
+      }
+      return false;
+    });
     c.optional_number("max_crack_speed", s.fracture.max_crack_speed, 0, 1e5, false);
   });
   r.object("time", [&](io::JsonReader& c) { read_time(c, s.time); });
@@ -153,6 +162,8 @@ const char* contact_model_name(ContactModel model) {
   }
   return "?";
 }
+
+const char* front_reach_name(FrontReach reach) { return reach == FrontReach::kEdge ? "edge" : "nodes"; }
 
 const char* release_mode_name(ReleaseMode mode) {
   switch (mode) {
@@ -287,6 +298,7 @@ nlohmann::json scene_to_json(const Scene& s) {
         {"nucleation_radius", s.fracture.nucleation_radius ? json(*s.fracture.nucleation_radius) : json(nullptr)},
         {"compression_test", compression_test_name(s.fracture.compression_test)},
         {"weibull_modulus", s.fracture.weibull_modulus},
+        {"front_reach", front_reach_name(s.fracture.front_reach)},
         {"max_crack_speed", s.fracture.max_crack_speed ? json(*s.fracture.max_crack_speed) : json(nullptr)}}},
       {"time",
        {{"scheme", scheme_name(s.time.scheme)},

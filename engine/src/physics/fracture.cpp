@@ -64,6 +64,16 @@ Fracture::Fracture(model::Model& m, const FractureSettings& settings) : m_(m), s
     }
   }
   build_nucleation_region();
+  if (settings_.front_reach == FrontReach::kNodes) {
+    node_tet_begin_.assign(m.nodes + 1, 0);
+    for (const auto& tet : m.tets)
+      for (std::int32_t n : tet) ++node_tet_begin_[n + 1];
+    for (std::int64_t n = 0; n < m.nodes; ++n) node_tet_begin_[n + 1] += node_tet_begin_[n];
+    node_tets_.resize(node_tet_begin_.back());
+    std::vector<std::int64_t> fill(node_tet_begin_.begin(), node_tet_begin_.end() - 1);
+    for (std::int64_t t = 0; t < static_cast<std::int64_t>(m.tets.size()); ++t)
+      for (std::int32_t n : m.tets[t]) node_tets_[fill[n]++] = t;
+  }
 }
 
 void Fracture::build_nucleation_region() {
@@ -132,8 +142,7 @@ void Fracture::restore(const std::vector<std::uint8_t>& broken, const std::vecto
 void Fracture::add_neighbours_to_front(std::int32_t edge, const std::vector<std::uint8_t>& broken, std::int64_t step) {
   const auto from = midpoint(m_, edge);
   const double reach_per_step = settings_.max_crack_speed * settings_.dt;  // m a crack runs in a step
-  for (std::int64_t k = m_.edge_facet_begin[edge]; k < m_.edge_facet_begin[edge + 1]; ++k) {
-    const std::int64_t t = m_.edge_facets[k] / 6;
+  auto add_tet = [&](std::int64_t t) {
     for (int e = 0; e < 6; ++e) {
       const std::int32_t id = m_.tet_edge[6 * t + e];
       if (broken[id]) continue;
@@ -149,6 +158,13 @@ void Fracture::add_neighbours_to_front(std::int32_t edge, const std::vector<std:
       in_front_[id] = 1;
       front_.push_back(id);
     }
+  };
+  if (settings_.front_reach == FrontReach::kNodes) {
+    for (std::int32_t n : m_.edges[edge])
+      for (std::int64_t k = node_tet_begin_[n]; k < node_tet_begin_[n + 1]; ++k) add_tet(node_tets_[k]);
+  } else {
+    for (std::int64_t k = m_.edge_facet_begin[edge]; k < m_.edge_facet_begin[edge + 1]; ++k)
+      add_tet(m_.edge_facets[k] / 6);
   }
 }
 

@@ -49,9 +49,10 @@ struct FractureSettings {
   CompressionTest compression_test = CompressionTest::kNormalStress;
   double tensile_strength = 0;  // Pa, median strength of nucleating boundaries; 0: energy alone
   double weibull_modulus = 0;   // 0: every boundary has tensile_strength
-  std::uint64_t seed = 1;       // of the Weibull strengths
-  double max_crack_speed = 0;   // m/s; 0: no limit beyond one ring of boundaries per step
-  double dt = 0;                // s, the run's time step (for max_crack_speed)
+  FrontReach front_reach = FrontReach::kEdge;
+  std::uint64_t seed = 1;      // of the Weibull strengths
+  double max_crack_speed = 0;  // m/s; 0: no limit beyond one ring of boundaries per step
+  double dt = 0;               // s, the run's time step (for max_crack_speed)
   ContactModel collision_model = ContactModel::kFrictionless;
   double friction = 0;       // mu of the Coulomb crack-face model
   double restitution = 1.0;  // e_gls
@@ -129,12 +130,13 @@ class Fracture {
   std::vector<double> strength_;        // per edge, Pa (empty: uniform)
   // Step from which each front boundary may break (INT64_MAX: no broken neighbour yet).
   std::vector<std::int64_t> ready_step_;
-  std::vector<std::uint8_t> nucleable_;        // per edge: within nucleation_radius
-  std::vector<std::int64_t> nucleation_tets_;  // tets holding a nucleable edge, increasing
-  std::vector<double> nucleation_threshold_;   // per such tet: weakest strength of its nucleable edges
-  std::vector<std::uint8_t> tet_flag_;         // per such tet: past the filter this step
-  std::vector<std::int32_t> candidates_;       // scratch
-  std::vector<std::int64_t> edge_stamp_;       // per edge: the last collection that took it
+  std::vector<std::uint8_t> nucleable_;                   // per edge: within nucleation_radius
+  std::vector<std::int64_t> nucleation_tets_;             // tets holding a nucleable edge, increasing
+  std::vector<double> nucleation_threshold_;              // per such tet: weakest strength of its nucleable edges
+  std::vector<std::uint8_t> tet_flag_;                    // per such tet: past the filter this step
+  std::vector<std::int32_t> candidates_;                  // scratch
+  std::vector<std::int64_t> node_tet_begin_, node_tets_;  // tets around each node (FrontReach::kNodes)
+  std::vector<std::int64_t> edge_stamp_;                  // per edge: the last collection that took it
   std::int64_t stamp_ = 0;
 };
 

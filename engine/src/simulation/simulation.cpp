@@ -53,6 +53,7 @@ physics::FractureSettings fracture_settings(const Scene& scene, const Simulation
   f.compression_test = scene.fracture.compression_test;
   f.tensile_strength = scene.glass.tensile_strength;
   f.weibull_modulus = scene.fracture.weibull_modulus;
+  f.front_reach = scene.fracture.front_reach;
   f.seed = scene.mesh.seed;
   f.max_crack_speed = scene.fracture.max_crack_speed.value_or(rayleigh_speed(scene.glass));
   f.dt = s.dt;

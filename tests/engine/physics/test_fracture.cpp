@@ -268,6 +268,29 @@ TEST(Griffith, BreakOrderIsTheSameForOneAndTwoThreads) {
   EXPECT_EQ(orders[0], orders[1]);
 }
 
+// fracture.front_reach "nodes" puts on the front every boundary of the tets around the broken
+// boundary's two particles: a superset of "edge" (the tets around the boundary itself), about two
+// cells wide.
+TEST(Griffith, NodesFrontReachHoldsTheEdgeFrontAndMore) {
+  model::Model m = testing::box_model({6 * kCell, 6 * kCell, 6 * kCell}, {6, 6, 6});
+  std::vector<std::uint8_t> broken(m.edges.size(), 0);
+  const std::int32_t e = static_cast<std::int32_t>(m.edges.size() / 2);
+  broken[e] = 1;
+  std::int64_t sizes[2];
+  for (FrontReach reach : {FrontReach::kEdge, FrontReach::kNodes}) {
+    model::Model copy = m;
+    physics::FractureSettings s = energy_settings(7.8125, false, ContactModel::kFrictionless, 1.0);
+    s.front_reach = reach;
+    physics::Fracture fracture(copy, s);
+    fracture.restore(broken);
+    sizes[static_cast<int>(reach)] = fracture.front_size();
+  }
+  std::printf("front of one broken boundary: %lld (edge), %lld (nodes)\n", static_cast<long long>(sizes[0]),
+              static_cast<long long>(sizes[1]));
+  EXPECT_GT(sizes[0], 0);
+  EXPECT_GT(sizes[1], 2 * sizes[0]);
+}
+
 TEST(CrackFaces, BrokenFacesDoNotPassThroughEachOtherUnderCompression) {
   const std::array<double, 3> box = {6 * kCell, 6 * kCell, 4 * kCell};
   const double y_cut = 0.5 * box[1] + 0.5 * kCell;
