@@ -80,11 +80,12 @@ class GrowingPool : public httplib::TaskQueue {
   std::condition_variable cond_;
 };
 
-std::string peer_address(int sock, int& port) {
+// The numeric address and port of one end of a socket: `which` is getpeername or getsockname.
+std::string socket_address(int sock, int& port, int (*which)(int, sockaddr*, socklen_t*)) {
   sockaddr_storage addr{};
   socklen_t len = sizeof addr;
   port = -1;
-  if (::getpeername(sock, reinterpret_cast<sockaddr*>(&addr), &len) != 0) return {};
+  if (which(sock, reinterpret_cast<sockaddr*>(&addr), &len) != 0) return {};
   char host[NI_MAXHOST] = {}, serv[NI_MAXSERV] = {};
   if (::getnameinfo(reinterpret_cast<sockaddr*>(&addr), len, host, sizeof host, serv, sizeof serv,
                     NI_NUMERICHOST | NI_NUMERICSERV) != 0)
@@ -93,18 +94,9 @@ std::string peer_address(int sock, int& port) {
   return host;
 }
 
-std::string local_address(int sock, int& port) {
-  sockaddr_storage addr{};
-  socklen_t len = sizeof addr;
-  port = -1;
-  if (::getsockname(sock, reinterpret_cast<sockaddr*>(&addr), &len) != 0) return {};
-  char host[NI_MAXHOST] = {}, serv[NI_MAXSERV] = {};
-  if (::getnameinfo(reinterpret_cast<sockaddr*>(&addr), len, host, sizeof host, serv, sizeof serv,
-                    NI_NUMERICHOST | NI_NUMERICSERV) != 0)
-    return {};
-  port = std::atoi(serv);
-  return host;
-}
+std::string peer_address(int sock, int& port) { return socket_address(sock, port, ::getpeername); }
+
+std::string local_address(int sock, int& port) { return socket_address(sock, port, ::getsockname); }
 
 bool is_tchar(unsigned char c) { return std::isalnum(c) || std::strchr("!#$%&'*+-.^_`|~", c) != nullptr; }
 
