@@ -8,6 +8,7 @@
 
 #include <cmath>
 #include <cstdlib>
+#include <limits>
 
 #include "engine/simulation/run_scene.h"
 #include "model/material.h"
@@ -103,23 +104,134 @@ TEST(FractureRuns, EnergyLedgerClosesWithinOnePercentInAnImpactThatFractures) {
               100 * e["break_loss"].get<double>() / e["initial"].get<double>());
 }
 
-// The crack front (the farthest broken boundary from the impact point) over 2 ns windows, with
-// cracks allowed to start only within 3 um of the impact point, so that everything beyond is
-// growth from a front. With fracture.max_crack_speed at its default (the Rayleigh speed) no front
-// outruns it; without the limit the same run's front runs faster than the P wave.
+// The speed limit, checked break by break from the log, independently of the engine's front:
+// each break that some earlier break could have reached (shares a tet with it, or, with
+// front_reach "nodes", lies in a tet round either of its particles) broke no sooner than a crack
+// running at `speed` from one of them could have got there (midpoint distance / (speed dt),
+// rounded up, at least one step); every other break started a crack, inside the nucleation radius.
+struct FrontCausality {
+  std::int64_t grown = 0, started = 0;
+  std::int64_t too_soon = 0;         // grown breaks that beat every crack from an earlier break
+  std::int64_t started_outside = 0;  // started cracks beyond the nucleation radius
+  double longest_link = 0;           // m: largest midpoint distance from a break to the one that let it grow
+  // The largest single step of the farthest break's distance from the impact point, and how many
+  // steps that break had been ready for when it broke.
+  double largest_jump = 0;
+  std::int64_t largest_jump_waited = 0;
+};
+
+FrontCausality front_causality(const Scene& scene, const sim::State& state, double dt, double speed) {
+  Result<Mesh> mesh = build_mesh(scene);
+  EXPECT_TRUE(mesh.is_ok());
+  const model::Model m = model::build_model(scene, *mesh);
+  const auto mid = [&](std::int32_t e, int i) {
+    return 0.5 * (m.position[3 * m.edges[e][0] + i] + m.position[3 * m.edges[e][1] + i]);
+  };
+  const auto distance = [&](std::int32_t a, std::int32_t b) {
+    double d2 = 0;
+    for (int i = 0; i < 3; ++i) d2 += (mid(a, i) - mid(b, i)) * (mid(a, i) - mid(b, i));
+    return std::sqrt(d2);
+  };
+  std::vector<std::vector<std::int64_t>> node_tets(m.nodes);
+  for (std::size_t t = 0; t < m.tets.size(); ++t)
+    for (std::int32_t n : m.tets[t]) node_tets[n].push_back(static_cast<std::int64_t>(t));
+  const auto reach = [&](std::int32_t e) {
+    std::vector<std::int32_t> out;
+    std::vector<std::int64_t> tets;
+    if (scene.fracture.front_reach == FrontReach::kNodes) {
+      for (std::int32_t n : m.edges[e]) tets.insert(tets.end(), node_tets[n].begin(), node_tets[n].end());
+    } else {
+      for (std::int64_t k = m.edge_facet_begin[e]; k < m.edge_facet_begin[e + 1]; ++k)
+        tets.push_back(m.edge_facets[k] / 6);
+    }
+    for (std::int64_t t : tets)
+      for (int k = 0; k < 6; ++k) out.push_back(m.tet_edge[6 * t + k]);
+    return out;
+  };
+  const double R = scene.fracture.nucleation_radius.value_or(scene.mesh.fine_radius);
+  const auto origin = impact_geometry(scene).impact_point;
+  constexpr std::int64_t kNone = std::numeric_limits<std::int64_t>::max();
+  std::vector<std::int64_t> ready(m.edges.size(), kNone);  // from the breaks of earlier steps
+  std::vector<std::int32_t> parent(m.edges.size(), -1);
+  FrontCausality c;
+  double farthest = 0;
+  const std::size_t n = state.break_edge.size();
+  for (std::size_t i = 0; i < n;) {
+    std::size_t end = i;  // the breaks of one step
+    while (end < n && state.break_step[end] == state.break_step[i]) ++end;
+    for (std::size_t k = i; k < end; ++k) {
+      const std::int32_t e = state.break_edge[k];
+      double d2 = 0;
+      for (int j = 0; j < 3; ++j) d2 += (mid(e, j) - origin[j]) * (mid(e, j) - origin[j]);
+      if (std::sqrt(d2) - farthest > c.largest_jump) {
+        c.largest_jump = std::sqrt(d2) - farthest;
+        c.largest_jump_waited = ready[e] == kNone ? -1 : state.break_step[k] - ready[e];
+      }
+      farthest = std::max(farthest, std::sqrt(d2));
+      if (ready[e] == kNone) {
+        ++c.started;
+        c.started_outside += std::sqrt(d2) > R ? 1 : 0;
+      } else {
+        ++c.grown;
+        c.too_soon += state.break_step[k] < ready[e] ? 1 : 0;
+        c.longest_link = std::max(c.longest_link, distance(e, parent[e]));
+      }
+    }
+    for (std::size_t k = i; k < end; ++k) {
+      const std::int32_t p = state.break_edge[k];
+      for (std::int32_t e : reach(p)) {
+        const std::int64_t at =
+            state.break_step[k] +
+            std::max<std::int64_t>(1, static_cast<std::int64_t>(std::ceil(distance(p, e) / (speed * dt))));
+        if (at < ready[e]) ready[e] = at, parent[e] = p;
+      }
+    }
+    i = end;
+  }
+  std::printf(
+      "causality at %.0f m/s: %lld grown (%lld too soon), %lld started (%lld outside %.1f um), longest link %.2f um, "
+      "largest jump of the farthest break %.2f um after %lld ready steps\n",
+      speed, static_cast<long long>(c.grown), static_cast<long long>(c.too_soon), static_cast<long long>(c.started),
+      static_cast<long long>(c.started_outside), R * 1e6, c.longest_link * 1e6, c.largest_jump * 1e6,
+      static_cast<long long>(c.largest_jump_waited));
+  return c;
+}
+
+// The crack front with cracks allowed to start only within 3 um of the impact point, so that
+// everything beyond is growth. With fracture.max_crack_speed at its default (the Rayleigh speed)
+// every break obeys the limit, checked break by break from the log, for either front reach;
+// without the limit the same runs' breaks beat it by the thousand.
+//   The farthest-break measure (result crack_front.max_speed, over 2 ns windows) is not the limit:
+// a boundary that has been ready for many steps and breaks late moves the farthest distance by
+// its whole link at once. With the one-tet front it stays below c_R here; with the two-cell front
+// ("nodes") a 2.4 um jump by a boundary ready for 68 steps takes it to 3,366 m/s (docs/fracture.md).
 TEST(FractureRuns, CrackFrontNeverRunsFasterThanTheRayleighWave) {
   Scene s = energy_only(cracking_scene());
   s.fracture.nucleation_radius = 3e-6;
   const double c_r = rayleigh_speed(s.glass);
-  nlohmann::json r = run(s);
-  print_summary(r);
-  EXPECT_GT(r["broken_facets"].get<long long>(), 100);
-  EXPECT_GT(r["crack_front"]["max_distance"].get<double>(), 8e-6);
-  EXPECT_LE(r["crack_front"]["max_speed"].get<double>(), c_r);
-  s.fracture.max_crack_speed = 0;
-  nlohmann::json unlimited = run(s);
-  print_summary(unlimited);
-  EXPECT_GT(unlimited["crack_front"]["max_speed"].get<double>(), c_r) << "the check cannot see a fast front";
+  for (FrontReach reach : {FrontReach::kEdge, FrontReach::kNodes}) {
+    s.fracture.front_reach = reach;
+    s.fracture.max_crack_speed.reset();
+    sim::State state;
+    nlohmann::json r = testing::run_scene(s, 0, &state);
+    print_summary(r);
+    const double dt = r["dt"].get<double>();
+    const FrontCausality c = front_causality(s, state, dt, c_r);
+    EXPECT_GT(r["broken_facets"].get<long long>(), 100);
+    EXPECT_GT(c.grown, 10 * c.started);
+    EXPECT_EQ(c.too_soon, 0);
+    EXPECT_EQ(c.started_outside, 0);
+    EXPECT_GT(r["crack_front"]["max_distance"].get<double>(), 8e-6);
+    s.fracture.max_crack_speed = 0;
+    sim::State fast;
+    nlohmann::json unlimited = testing::run_scene(s, 0, &fast);
+    print_summary(unlimited);
+    EXPECT_GT(front_causality(s, fast, dt, c_r).too_soon, 100) << "the check cannot see a break that beats the limit";
+    if (reach == FrontReach::kEdge) {
+      EXPECT_LE(r["crack_front"]["max_speed"].get<double>(), c_r);
+      EXPECT_GT(unlimited["crack_front"]["max_speed"].get<double>(), c_r) << "the check cannot see a fast front";
+    }
+  }
 }
 
 // With fracture, on a mesh above every serial cut-off and with a crack front larger than the
