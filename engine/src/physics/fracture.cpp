@@ -64,6 +64,7 @@ Fracture::Fracture(model::Model& m, const FractureSettings& settings) : m_(m), s
     }
   }
   build_nucleation_region();
+  bound_terms_ = release_bound_terms(m);
   if (settings_.front_reach == FrontReach::kNodes) {
     node_tet_begin_.assign(m.nodes + 1, 0);
     for (const auto& tet : m.tets)
@@ -122,6 +123,19 @@ Fracture::Pending Fracture::evaluate(const BoundaryRelease& r, std::int32_t edge
   return p;
 }
 
+BoundaryRelease Fracture::boundary_release_now(std::int32_t edge, const double* u) {
+  want_boundary_tets(m_, edge, stresses_);
+  stresses_.compute_wanted(m_, u);
+  return boundary_release(m_, u, edge, stresses_);
+}
+
+bool Fracture::rejected_cheaply(const double* u, std::int32_t edge, bool nucleating) const {
+  // evaluate()'s first two tests, each on a term of the release with the release's own bits.
+  if (boundary_opening(m_, u, edge) <= 0) return true;
+  return nucleating && settings_.tensile_strength > 0 &&
+         boundary_normal_stress_area(m_, edge, stresses_) < strength(edge) * m_.edge_area[edge];
+}
+
 void Fracture::restore(const std::vector<std::uint8_t>& broken, const std::vector<std::int64_t>& break_step,
                        const std::vector<std::int32_t>& break_edge) {
   apply_broken_set(m_, broken);
@@ -168,16 +182,19 @@ void Fracture::add_neighbours_to_front(std::int32_t edge, const std::vector<std:
   }
 }
 
-void Fracture::apply_break(std::int32_t edge, std::vector<std::uint8_t>& broken, std::int64_t step) {
+void Fracture::apply_break(std::int32_t edge, std::vector<std::uint8_t>& broken, std::int64_t step, const double* u) {
   broken[edge] = 1;
-  for (std::int64_t k = m_.edge_facet_begin[edge]; k < m_.edge_facet_begin[edge + 1]; ++k)
-    set_broken_tet_gradient(m_, broken, m_.edge_facets[k] / 6);
+  for (std::int64_t k = m_.edge_facet_begin[edge]; k < m_.edge_facet_begin[edge + 1]; ++k) {
+    const std::int64_t t = m_.edge_facets[k] / 6;
+    set_broken_tet_gradient(m_, broken, t);
+    stresses_.refresh(m_, u, t);  // a booked tet's stress follows its new gradient
+  }
   faces_.push_back({edge, boundary_normal(m_, edge)});
   add_neighbours_to_front(edge, broken, step);
 }
 
 void Fracture::collect_front_candidates(const double* u, const std::vector<std::uint8_t>& broken, std::int64_t step,
-                                        std::vector<Pending>& out) {
+                                        std::vector<Pending>& out, BreakOutcome& outcome) {
   // Drop boundaries that broke since the last call; the front's order does not matter (the
   // passing ones are sorted below).
   std::size_t kept = 0;
@@ -192,24 +209,39 @@ void Fracture::collect_front_candidates(const double* u, const std::vector<std::
   candidates_.clear();
   for (std::int32_t id : front_)
     if (ready_step_[id] <= step) candidates_.push_back(id);
-  evaluate_candidates(u, false, out);
+  outcome.bounded += evaluate_candidates(u, false, out);
 }
 
-void Fracture::evaluate_candidates(const double* u, bool nucleating, std::vector<Pending>& out) {
+std::int64_t Fracture::evaluate_candidates(const double* u, bool nucleating, std::vector<Pending>& out) {
   const std::int64_t n = static_cast<std::int64_t>(candidates_.size());
   std::vector<Pending> r(n);
-  // A gather costs one tet stress per tet around each candidate (about 5), a sweep one per tet:
-  // past a fifth of the tets' worth of candidates the sweep is cheaper. Same bits either way.
-  if (5 * n > static_cast<std::int64_t>(m_.tets.size())) {
-    all_boundary_releases(m_, u, scan_);
-    for (std::int64_t i = 0; i < n; ++i) r[i] = evaluate(scan_[candidates_[i]], candidates_[i], nucleating, u);
-  } else {
-#pragma omp parallel for schedule(dynamic, 256) if (n > kParallelCandidates)
-    for (std::int64_t i = 0; i < n; ++i)
-      r[i] = evaluate(boundary_release(m_, u, candidates_[i]), candidates_[i], nucleating, u);
+  std::int64_t bounded = 0;
+  // Each candidate's tets once (the step's stress cache), then per candidate the bound, and the
+  // release only where the bound does not settle it: never more work than a sweep of every tet and
+  // edge, and far less on a front in a crack's wake.
+  for (std::int32_t id : candidates_) want_boundary_tets(m_, id, stresses_);
+  stresses_.compute_wanted(m_, u);
+  {
+    // Most of a large front is in the relaxed wake of the crack: its tets hold less strain energy
+    // than G_c A, which the bound proves without the release (the same decisions, tested).
+    const double fail = 1 - 1e-12;
+#pragma omp parallel for schedule(dynamic, 256) reduction(+ : bounded) if (n > kParallelCandidates)
+    for (std::int64_t i = 0; i < n; ++i) {
+      const std::int32_t id = candidates_[i];
+      const double needed = fail * settings_.fracture_energy * m_.edge_area[id];
+      if (!settings_.unbounded_release && release_upper_bound(m_, u, id, stresses_, bound_terms_[id]) < needed) {
+        r[i] = Pending{-1, 0, id, nucleating};
+        bounded += 1;
+      } else if (!settings_.unbounded_release && rejected_cheaply(u, id, nucleating)) {
+        r[i] = Pending{-1, 0, id, nucleating};
+      } else {
+        r[i] = evaluate(boundary_release(m_, u, id, stresses_), id, nucleating, u);
+      }
+    }
   }
   for (const Pending& p : r)
     if (p.ratio >= 1) out.push_back(p);
+  return bounded;
 }
 
 void Fracture::collect_nucleation_candidates(const double* u, const std::vector<std::uint8_t>& broken,
@@ -219,7 +251,7 @@ void Fracture::collect_nucleation_candidates(const double* u, const std::vector<
     const std::int64_t tets = static_cast<std::int64_t>(nucleation_tets_.size());
 #pragma omp parallel for schedule(static) if (tets > 8 * kParallelCandidates)
     for (std::int64_t i = 0; i < tets; ++i)
-      tet_flag_[i] = tensile_stress_bound(m_, u, nucleation_tets_[i]) >= nucleation_threshold_[i];
+      tet_flag_[i] = tensile_stress_may_reach(m_, u, nucleation_tets_[i], nucleation_threshold_[i]);
     // Each boundary once (the stamp), in tet order; the order of candidates does not matter.
     ++stamp_;
     for (std::int64_t i = 0; i < tets; ++i) {
@@ -238,14 +270,15 @@ void Fracture::collect_nucleation_candidates(const double* u, const std::vector<
       if (nucleable_[e] && !broken[e] && !in_front_[e]) candidates_.push_back(e);
   }
   outcome.nucleating = static_cast<std::int64_t>(candidates_.size());
-  evaluate_candidates(u, true, out);
+  outcome.bounded += evaluate_candidates(u, true, out);
 }
 
 BreakOutcome Fracture::break_boundaries(const double* u, std::vector<std::uint8_t>& broken, std::int64_t step,
                                         std::vector<std::int32_t>& order) {
   BreakOutcome out;
   std::vector<Pending> passing;
-  collect_front_candidates(u, broken, step, passing);
+  stresses_.begin_step(static_cast<std::int64_t>(m_.tets.size()));
+  collect_front_candidates(u, broken, step, passing, out);
   out.evaluated = static_cast<std::int64_t>(candidates_.size());
   collect_nucleation_candidates(u, broken, passing, out);
   out.evaluated += out.nucleating;
@@ -266,7 +299,7 @@ BreakOutcome Fracture::break_boundaries(const double* u, std::vector<std::uint8_
     const Pending chosen = current.at(edge);
     current.erase(edge);
     const double area = m_.edge_area[edge];
-    apply_break(edge, broken, step);
+    apply_break(edge, broken, step, u);
     order.push_back(edge);
     out.breaks += 1;
     out.area += area;
@@ -285,7 +318,7 @@ BreakOutcome Fracture::break_boundaries(const double* u, std::vector<std::uint8_
       if (it == current.end()) continue;
       queue.erase({it->second.ratio, id});
       out.evaluated += 1;
-      const Pending again = evaluate(boundary_release(m_, u, id), id, it->second.nucleating, u);
+      const Pending again = evaluate(boundary_release_now(id, u), id, it->second.nucleating, u);
       if (again.ratio >= 1) {
         it->second = again;
         queue.insert({again.ratio, id});

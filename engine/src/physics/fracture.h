@@ -62,6 +62,9 @@ struct FractureSettings {
   // Test switch: evaluate every nucleating boundary exactly each step instead of filtering by the
   // tets' stress bound (the filter must give the same breaks).
   bool unfiltered_nucleation = false;
+  // Test switch: evaluate every candidate's release instead of skipping those whose tets hold
+  // less strain energy than G_c A (release_upper_bound; must give the same breaks).
+  bool unbounded_release = false;
 };
 
 struct BreakOutcome {
@@ -72,6 +75,7 @@ struct BreakOutcome {
   std::int64_t evaluated = 0;     // boundary evaluations (candidates plus re-evaluations)
   std::int64_t nucleating = 0;    // of them, boundaries evaluated as nucleation candidates
   std::int64_t flagged_tets = 0;  // tets past the nucleation filter
+  std::int64_t bounded = 0;       // candidates the release bound settled without their release
 };
 
 struct CollisionOutcome {
@@ -109,13 +113,19 @@ class Fracture {
     std::array<double, 3> normal;
   };
   void collect_front_candidates(const double* u, const std::vector<std::uint8_t>& broken, std::int64_t step,
-                                std::vector<Pending>& out);
+                                std::vector<Pending>& out, BreakOutcome& outcome);
   void collect_nucleation_candidates(const double* u, const std::vector<std::uint8_t>& broken,
                                      std::vector<Pending>& out, BreakOutcome& outcome);
   // Evaluates candidates_ (by gathers, or one sweep when they are many) and appends those that pass.
-  void evaluate_candidates(const double* u, bool nucleating, std::vector<Pending>& out);
+  // Returns how many the release bound settled.
+  std::int64_t evaluate_candidates(const double* u, bool nucleating, std::vector<Pending>& out);
   void build_nucleation_region();
-  void apply_break(std::int32_t edge, std::vector<std::uint8_t>& broken, std::int64_t step);
+  void apply_break(std::int32_t edge, std::vector<std::uint8_t>& broken, std::int64_t step, const double* u);
+  // Whether evaluate() would refuse the boundary for not opening or, nucleating, for its normal
+  // stress below its strength: decided from those two terms alone (the same bits as the release's).
+  bool rejected_cheaply(const double* u, std::int32_t edge, bool nucleating) const;
+  // The release of one boundary from this step's stresses (computing its tets' if not yet booked).
+  BoundaryRelease boundary_release_now(std::int32_t edge, const double* u);
   // Puts the intact boundaries sharing a tet with `edge` on the front and lowers their ready step.
   void add_neighbours_to_front(std::int32_t edge, const std::vector<std::uint8_t>& broken, std::int64_t step);
   // The criterion's ratio (>= 1 passes; -1 in compression or below strength) and the release.
@@ -126,7 +136,6 @@ class Fracture {
   std::vector<std::int32_t> front_;     // intact boundaries next to broken ones (any order)
   std::vector<std::uint8_t> in_front_;  // per edge
   std::vector<BrokenFace> faces_;       // broken boundaries, sorted by edge id
-  std::vector<BoundaryRelease> scan_;   // whole-mesh sweep buffer, per edge
   std::vector<double> strength_;        // per edge, Pa (empty: uniform)
   // Step from which each front boundary may break (INT64_MAX: no broken neighbour yet).
   std::vector<std::int64_t> ready_step_;
@@ -135,6 +144,8 @@ class Fracture {
   std::vector<double> nucleation_threshold_;              // per such tet: weakest strength of its nucleable edges
   std::vector<std::uint8_t> tet_flag_;                    // per such tet: past the filter this step
   std::vector<std::int32_t> candidates_;                  // scratch
+  TetStressCache stresses_;                               // this step's tet stresses
+  std::vector<ReleaseBoundTerms> bound_terms_;            // per edge, for release_upper_bound
   std::vector<std::int64_t> node_tet_begin_, node_tets_;  // tets around each node (FrontReach::kNodes)
   std::vector<std::int64_t> edge_stamp_;                  // per edge: the last collection that took it
   std::int64_t stamp_ = 0;

@@ -10,13 +10,8 @@
 #include <cmath>
 
 namespace pdsfem::physics {
-namespace {
 
-struct TetStress {
-  double s[9];  // stress, row-major, Pa
-};
-
-TetStress tet_stress(const model::Model& m, std::int64_t t, const double* u) {
+TetStress tet_stress(const model::Model& m, const double* u, std::int64_t t) {
   const auto& tet = m.tets[t];
   const auto& g = m.grad[t];
   const double* u0 = u + 3 * tet[0];
@@ -37,8 +32,29 @@ TetStress tet_stress(const model::Model& m, std::int64_t t, const double* u) {
   return out;
 }
 
+namespace {
+
 // The release and opening of local edge e of tet t, given the tet's stress; `edge` is its model
 // edge.
+// w.s of local edge e of tet t: [u].s_t, the same whichever way the tet orients the edge.
+inline double facet_opening(const model::Model& m, std::int64_t t, int e, const double* u) {
+  const auto& tet = m.tets[t];
+  const double* ua = u + 3 * tet[model::kTetEdges[e][0]];
+  const double* ub = u + 3 * tet[model::kTetEdges[e][1]];
+  const double w[3] = {ub[0] - ua[0], ub[1] - ua[1], ub[2] - ua[2]};
+  const auto& s = m.facet_vector[6 * t + e];
+  return w[0] * s[0] + w[1] * s[1] + w[2] * s[2];
+}
+
+// a_t n.sigma_t.n of local edge e of tet t for the boundary normal n.
+inline double facet_normal_stress_area(const model::Model& m, std::int64_t t, int e, const std::array<double, 3>& n,
+                                       const TetStress& st) {
+  const double* sg = st.s;
+  double nsn = 0;
+  for (int i = 0; i < 3; ++i) nsn += n[i] * (sg[3 * i] * n[0] + sg[3 * i + 1] * n[1] + sg[3 * i + 2] * n[2]);
+  return m.facet_area[6 * t + e] * nsn;
+}
+
 inline BoundaryRelease facet_release(const model::Model& m, std::int64_t t, int e, std::int32_t edge,
                                      const TetStress& st, const double* u) {
   const auto& tet = m.tets[t];
@@ -49,23 +65,22 @@ inline BoundaryRelease facet_release(const model::Model& m, std::int64_t t, int 
   const double* sg = st.s;
   double wss = 0;
   for (int i = 0; i < 3; ++i) wss += w[i] * (sg[3 * i] * s[0] + sg[3 * i + 1] * s[1] + sg[3 * i + 2] * s[2]);
-  const double ws = w[0] * s[0] + w[1] * s[1] + w[2] * s[2];
+  const double ws = facet_opening(m, t, e, u);  // the same bits as boundary_opening's terms
   const double ww = w[0] * w[0] + w[1] * w[1] + w[2] * w[2];
   const double ss = s[0] * s[0] + s[1] * s[1] + s[2] * s[2];
   // e:C:e = lambda (w.s)^2 + mu (|w|^2 |s|^2 + (w.s)^2) for e = sym(w (x) s).
   const double ece = m.material.lambda * ws * ws + m.material.mu * (ww * ss + ws * ws);
-  double sss = 0, nss = 0, nsn = 0, ts[3];
+  double sss = 0, nss = 0, ts[3];
   const auto& n = m.edge_normal[edge];
   for (int i = 0; i < 3; ++i) {
     ts[i] = sg[3 * i] * s[0] + sg[3 * i + 1] * s[1] + sg[3 * i + 2] * s[2];
     sss += s[i] * ts[i];
     nss += n[i] * ts[i];
-    nsn += n[i] * (sg[3 * i] * n[0] + sg[3 * i + 1] * n[1] + sg[3 * i + 2] * n[2]);
   }
   // n is oriented from the boundary's a to b, s from the tet's local first node: the odd terms.
   const double sign = tet[model::kTetEdges[e][0]] == m.edges[edge][0] ? 1.0 : -1.0;
   const double a = m.facet_area[6 * t + e];
-  BoundaryRelease r{wss - ece / (2 * m.grad[t].volume), ws, sss, sign * nss, a * nsn};
+  BoundaryRelease r{wss - ece / (2 * m.grad[t].volume), ws, sss, sign * nss, facet_normal_stress_area(m, t, e, n, st)};
   for (int i = 0; i < 3; ++i) r.traction[i] = sign * ts[i];
   r.stress_area[0] = a * sg[0], r.stress_area[1] = a * sg[4], r.stress_area[2] = a * sg[8];
   r.stress_area[3] = a * sg[5], r.stress_area[4] = a * sg[2], r.stress_area[5] = a * sg[1];
@@ -94,7 +109,7 @@ void sweep_releases(const model::Model& m, const double* u, BoundaryRelease* out
 #pragma omp for schedule(dynamic, 1)
     for (std::int64_t b = 0; b < blocks; ++b)
       for (std::int64_t t = begins[b]; t < begins[b + 1]; ++t) {
-        const TetStress st = tet_stress(m, t, u);
+        const TetStress st = tet_stress(m, u, t);
         for (int e = 0; e < 6; ++e) {
           const std::int32_t edge = m.tet_edge[6 * t + e];
           accumulate(out[edge], facet_release(m, t, e, edge, st, u));
@@ -110,9 +125,102 @@ BoundaryRelease boundary_release(const model::Model& m, const double* u, std::in
   for (std::int64_t k = m.edge_facet_begin[edge]; k < m.edge_facet_begin[edge + 1]; ++k) {
     const std::int64_t slot = m.edge_facets[k];
     const std::int64_t t = slot / 6;
-    accumulate(sum, facet_release(m, t, static_cast<int>(slot % 6), edge, tet_stress(m, t, u), u));
+    accumulate(sum, facet_release(m, t, static_cast<int>(slot % 6), edge, tet_stress(m, u, t), u));
   }
   return sum;
+}
+
+BoundaryRelease boundary_release(const model::Model& m, const double* u, std::int32_t edge,
+                                 const TetStressCache& stresses) {
+  BoundaryRelease sum;
+  for (std::int64_t k = m.edge_facet_begin[edge]; k < m.edge_facet_begin[edge + 1]; ++k) {
+    const std::int64_t slot = m.edge_facets[k];
+    const std::int64_t t = slot / 6;
+    accumulate(sum, facet_release(m, t, static_cast<int>(slot % 6), edge, stresses.at(t), u));
+  }
+  return sum;
+}
+
+double boundary_opening(const model::Model& m, const double* u, std::int32_t edge) {
+  double sum = 0;
+  for (std::int64_t k = m.edge_facet_begin[edge]; k < m.edge_facet_begin[edge + 1]; ++k)
+    sum += facet_opening(m, m.edge_facets[k] / 6, static_cast<int>(m.edge_facets[k] % 6), u);
+  return sum;
+}
+
+double boundary_normal_stress_area(const model::Model& m, std::int32_t edge, const TetStressCache& stresses) {
+  double sum = 0;
+  for (std::int64_t k = m.edge_facet_begin[edge]; k < m.edge_facet_begin[edge + 1]; ++k) {
+    const std::int64_t t = m.edge_facets[k] / 6;
+    sum += facet_normal_stress_area(m, t, static_cast<int>(m.edge_facets[k] % 6), m.edge_normal[edge], stresses.at(t));
+  }
+  return sum;
+}
+
+void want_boundary_tets(const model::Model& m, std::int32_t edge, TetStressCache& stresses) {
+  for (std::int64_t k = m.edge_facet_begin[edge]; k < m.edge_facet_begin[edge + 1]; ++k)
+    stresses.want(m.edge_facets[k] / 6);
+}
+
+std::vector<ReleaseBoundTerms> release_bound_terms(const model::Model& m) {
+  std::vector<ReleaseBoundTerms> out(m.edges.size(), {0, 0});
+  for (std::size_t e = 0; e < m.edges.size(); ++e)
+    for (std::int64_t k = m.edge_facet_begin[e]; k < m.edge_facet_begin[e + 1]; ++k) {
+      const auto& sv = m.facet_vector[m.edge_facets[k]];
+      const double s2 = sv[0] * sv[0] + sv[1] * sv[1] + sv[2] * sv[2];
+      out[e].facet_norm_sum += std::sqrt(s2);
+      out[e].facet_stiffness_sum += s2 / (2 * m.grad[m.edge_facets[k] / 6].volume);
+    }
+  return out;
+}
+
+double release_upper_bound(const model::Model& m, const double* u, std::int32_t edge, const TetStressCache& stresses,
+                           const ReleaseBoundTerms& terms) {
+  const double* ua = u + 3 * m.edges[edge][0];
+  const double* ub = u + 3 * m.edges[edge][1];
+  const double w = std::sqrt((ub[0] - ua[0]) * (ub[0] - ua[0]) + (ub[1] - ua[1]) * (ub[1] - ua[1]) +
+                             (ub[2] - ua[2]) * (ub[2] - ua[2]));
+  double energy = 0, stress = 0;
+  for (std::int64_t k = m.edge_facet_begin[edge]; k < m.edge_facet_begin[edge + 1]; ++k) {
+    const std::int64_t t = m.edge_facets[k] / 6;
+    energy += stresses.energy(t);
+    stress = std::max(stress, stresses.stress_norm(t));
+  }
+  const double magnitude =
+      w * (stress * terms.facet_norm_sum + (m.material.lambda + 2 * m.material.mu) * w * terms.facet_stiffness_sum);
+  // The release's rounding is a few units of 1e-16 of `magnitude`, the energies' a few of 1e-16 of
+  // theirs: pads of 1e-12 and 1e-13 bound both many times over.
+  return energy * (1 + 1e-12) + 1e-13 * magnitude;
+}
+
+TetStressCache::Entry TetStressCache::entry(const model::Model& m, const double* u, std::int64_t t) {
+  Entry e{tet_stress(m, u, t), 0, 0};
+  const double* s = e.stress.s;
+  double ss = 0;
+  for (int i = 0; i < 9; ++i) ss += s[i] * s[i];
+  const double tr = s[0] + s[4] + s[8];
+  const double lambda = m.material.lambda, mu = m.material.mu;
+  // sigma:C^-1:sigma = (|sigma|^2 - lambda tr^2 / (3 lambda + 2 mu)) / (2 mu), >= 0 for mu, lambda > 0.
+  e.energy = std::max(0.0, m.grad[t].volume * (ss - lambda * tr * tr / (3 * lambda + 2 * mu)) / (4 * mu));
+  e.norm = std::sqrt(ss);
+  return e;
+}
+
+void TetStressCache::begin_step(std::int64_t tets) {
+  if (static_cast<std::int64_t>(stamp_.size()) != tets) {
+    stamp_.assign(tets, 0);
+    slot_.assign(tets, 0);
+  }
+  ++generation_;
+  stress_.clear();
+  wanted_.clear();
+}
+
+void TetStressCache::compute_wanted(const model::Model& m, const double* u) {
+  const std::int64_t n = static_cast<std::int64_t>(wanted_.size());
+#pragma omp parallel for schedule(static) if (n > 4096 && !omp_in_parallel())
+  for (std::int64_t i = 0; i < n; ++i) stress_[slot_[wanted_[i]]] = entry(m, u, wanted_[i]);
+  wanted_.clear();
 }
 
 double mode_one_release(const model::Model& m, const BoundaryRelease& r, std::int32_t edge) {
@@ -135,8 +243,9 @@ double principal_release(const model::Model& m, const BoundaryRelease& r, std::i
   return alpha * drive - 0.5 * alpha * alpha * mqm;
 }
 
-double tensile_stress_bound(const model::Model& m, const double* u, std::int64_t t) {
-  const TetStress st = tet_stress(m, t, u);
+namespace {
+
+double largest_principal_bound(const TetStress& st) {
   const double* s = st.s;
   // The largest eigenvalue of the symmetric stress, closed form (trigonometric solution of the
   // characteristic cubic), padded by a relative 1e-9 of the stress scale so that its rounding can
@@ -153,6 +262,29 @@ double tensile_stress_bound(const model::Model& m, const double* u, std::int64_t
   const double det = b0 * (b1 * b2 - o12 * o12) - o01 * (o01 * b2 - o12 * o02) + o02 * (o01 * o12 - b1 * o02);
   const double r = std::clamp(0.5 * det, -1.0, 1.0);
   return q + 2 * p * std::cos(std::acos(r) / 3) + 1e-9 * scale;
+}
+
+}  // namespace
+
+double tensile_stress_bound(const model::Model& m, const double* u, std::int64_t t) {
+  return largest_principal_bound(tet_stress(m, u, t));
+}
+
+bool tensile_stress_may_reach(const model::Model& m, const double* u, std::int64_t t, double threshold) {
+  const TetStress st = tet_stress(m, u, t);
+  const double* s = st.s;
+  // The deviator's eigenvalues d_i sum to 0 with sum d_i^2 = |dev|^2, so d_max <= sqrt(2/3) |dev|.
+  // Padded like the exact bound (and by 1e-9 more): below the threshold it proves the exact bound is too.
+  const double q = (s[0] + s[4] + s[8]) / 3;
+  const double d0 = s[0] - q, d1 = s[4] - q, d2 = s[8] - q;
+  const double dev = std::sqrt(d0 * d0 + d1 * d1 + d2 * d2 + 2 * (s[1] * s[1] + s[2] * s[2] + s[5] * s[5]));
+  const double pad = 2e-9 * (std::abs(q) + dev);
+  if (q + std::sqrt(2.0 / 3.0) * dev + pad < threshold) return false;
+  // Gershgorin: lambda_max <= max_i (sigma_ii + sum_j |sigma_ij|); its terms are below |q| + dev.
+  const double g0 = s[0] + std::abs(s[1]) + std::abs(s[2]), g1 = s[4] + std::abs(s[1]) + std::abs(s[5]),
+               g2 = s[8] + std::abs(s[2]) + std::abs(s[5]);
+  if (std::max(g0, std::max(g1, g2)) + pad < threshold) return false;
+  return largest_principal_bound(st) >= threshold;
 }
 
 void all_boundary_releases(const model::Model& m, const double* u, std::vector<BoundaryRelease>& out) {

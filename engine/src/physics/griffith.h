@@ -45,8 +45,76 @@ double mode_one_release(const model::Model& m, const BoundaryRelease& r, std::in
 // the boundary itself (a planar crack through a lattice breaks boundaries tilted to its plane).
 double principal_release(const model::Model& m, const BoundaryRelease& r, std::int32_t edge, const double* u);
 
+// Stress of one tet at displacements u (Pa, row-major 3 x 3, exactly symmetric).
+struct TetStress {
+  double s[9];
+};
+TetStress tet_stress(const model::Model& m, const double* u, std::int64_t t);
+
+// The stresses the fracture stage reads in one step, each tet's computed once: a boundary shares
+// its tets with about 30 others, and the candidates of a step share most of theirs. Each step
+// (begin_step) forgets the last; `want` books a tet (serial), `compute_wanted` computes the booked
+// ones (in parallel), `refresh` recomputes a booked tet whose gradient a break has changed. The
+// values are tet_stress's, so every release computed from them has the same bits as without.
+class TetStressCache {
+ public:
+  void begin_step(std::int64_t tets);
+  void want(std::int64_t t) {
+    if (stamp_[t] == generation_) return;
+    stamp_[t] = generation_;
+    slot_[t] = static_cast<std::int32_t>(stress_.size());
+    stress_.emplace_back();
+    wanted_.push_back(t);
+  }
+  bool has(std::int64_t t) const { return stamp_[t] == generation_; }
+  void compute_wanted(const model::Model& m, const double* u);
+  void refresh(const model::Model& m, const double* u, std::int64_t t) {
+    if (has(t)) stress_[slot_[t]] = entry(m, u, t);
+  }
+  const TetStress& at(std::int64_t t) const { return stress_[slot_[t]].stress; }
+  // The tet's strain energy V sigma:C^-1:sigma / 2 (J) and |sigma| (Frobenius, Pa).
+  double energy(std::int64_t t) const { return stress_[slot_[t]].energy; }
+  double stress_norm(std::int64_t t) const { return stress_[slot_[t]].norm; }
+  std::int64_t size() const { return static_cast<std::int64_t>(stress_.size()); }
+
+ private:
+  struct Entry {
+    TetStress stress;
+    double energy, norm;
+  };
+  static Entry entry(const model::Model& m, const double* u, std::int64_t t);
+  std::uint64_t generation_ = 0;
+  std::vector<std::uint64_t> stamp_;  // per tet: the generation that booked it
+  std::vector<std::int32_t> slot_;    // per tet: its place in stress_ (when booked)
+  std::vector<Entry> stress_;
+  std::vector<std::int64_t> wanted_;  // booked but not yet computed
+};
+
 // Release of one boundary: the tets around the edge, in the model's CSR order (increasing tet).
 BoundaryRelease boundary_release(const model::Model& m, const double* u, std::int32_t edge);
+// The same from the cached stresses of its tets (all booked and computed).
+BoundaryRelease boundary_release(const model::Model& m, const double* u, std::int32_t edge,
+                                 const TetStressCache& stresses);
+// An upper bound (J) of boundary_release(...).released as computed, rounding included: breaking a
+// boundary at frozen displacements leaves each of its tets with strain energy >= 0, so it releases
+// at most the sum of their energies, plus a pad for the rounding of the release's own terms (each
+// at most |[u]| |s_t| (|sigma_t| + (lambda + 2 mu) |[u]| |s_t| / (2 V_t))). Far cheaper than the
+// release: a boundary whose bound is below G_c A cannot pass, whatever the release mode. `terms`
+// holds each edge's sums of |s_t| and |s_t|^2 / (2 V_t) over its tets (release_bound_terms).
+struct ReleaseBoundTerms {
+  double facet_norm_sum;       // m^2
+  double facet_stiffness_sum;  // m, sum of |s_t|^2 / (2 V_t)
+};
+std::vector<ReleaseBoundTerms> release_bound_terms(const model::Model& m);
+double release_upper_bound(const model::Model& m, const double* u, std::int32_t edge, const TetStressCache& stresses,
+                           const ReleaseBoundTerms& terms);
+// Two terms of boundary_release(m, u, edge, stresses) alone, with the same bits (the same
+// per-tet arithmetic, summed in the same order), for the criterion's cheap rejections: the opening
+// [u].S and the sum of a_t n.sigma_t.n.
+double boundary_opening(const model::Model& m, const double* u, std::int32_t edge);
+double boundary_normal_stress_area(const model::Model& m, std::int32_t edge, const TetStressCache& stresses);
+// Books every tet around the edge.
+void want_boundary_tets(const model::Model& m, std::int32_t edge, TetStressCache& stresses);
 
 // Release of every boundary (intact or not) into out[edge]: one sweep over the tets in the block
 // schedule, accumulating each edge's tets in increasing tet order, so the values equal
@@ -58,6 +126,9 @@ void all_boundary_releases(const model::Model& m, const double* u, std::vector<B
 // averaged over the tets round a boundary, sum_t a_t n.sigma_t.n / A, never exceeds the largest
 // bound among those tets, so tets below a strength cannot start a crack (the nucleation filter).
 double tensile_stress_bound(const model::Model& m, const double* u, std::int64_t t);
+// Whether tensile_stress_bound(m, u, t) >= threshold, the same answer, but most tets are settled
+// by the trigonometry-free bound lambda_max <= mean + sqrt(2/3) |deviator| first.
+bool tensile_stress_may_reach(const model::Model& m, const double* u, std::int64_t t, double threshold);
 
 // Unit normal n = S / |S| of a boundary (reference configuration), oriented from a to b.
 std::array<double, 3> boundary_normal(const model::Model& m, std::int32_t edge);

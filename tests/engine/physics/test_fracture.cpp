@@ -103,6 +103,44 @@ TEST(Griffith, BrokenBoundaryReleasesExactlyTheFrozenStrainEnergy) {
   EXPECT_GT(checked, 50);
 }
 
+// The per-step stress cache gives the gather's release bit for bit, also on tets whose gradients
+// breaks have changed, and the release bound lies above every boundary's release as computed,
+// also where a crack has opened far beyond the strain of the field (large |[u]|).
+TEST(Griffith, StressCacheGivesTheGatherBitsAndTheReleaseBoundHoldsEverywhere) {
+  model::Model m = testing::box_model({6 * kCell, 5 * kCell, 4 * kCell}, {6, 5, 4});
+  std::vector<double> u = wavy_field(m);
+  std::vector<std::uint8_t> broken(m.edges.size(), 0);
+  for (std::int32_t e = 0; e < static_cast<std::int32_t>(m.edges.size()); e += 11) break_edge(m, broken, e);
+  // Open the broken boundaries' second particles by 100x the field's displacement.
+  for (std::int32_t e = 0; e < static_cast<std::int32_t>(m.edges.size()); e += 11)
+    for (int i = 0; i < 3; ++i) u[3 * m.edges[e][1] + i] *= 100;
+  const std::vector<physics::ReleaseBoundTerms> terms = physics::release_bound_terms(m);
+  physics::TetStressCache cache;
+  cache.begin_step(static_cast<std::int64_t>(m.tets.size()));
+  std::int64_t checked = 0, below = 0;
+  double tightest = std::numeric_limits<double>::infinity();
+  for (std::int32_t e = 0; e < static_cast<std::int32_t>(m.edges.size()); ++e) {
+    if (broken[e]) continue;
+    physics::want_boundary_tets(m, e, cache);
+    cache.compute_wanted(m, u.data());
+    const physics::BoundaryRelease gather = physics::boundary_release(m, u.data(), e);
+    const physics::BoundaryRelease cached = physics::boundary_release(m, u.data(), e, cache);
+    EXPECT_EQ(gather.released, cached.released);
+    EXPECT_EQ(gather.opening, cached.opening);
+    EXPECT_EQ(gather.normal_stress_area, cached.normal_stress_area);
+    const double bound = physics::release_upper_bound(m, u.data(), e, cache, terms[e]);
+    EXPECT_GE(bound, gather.released) << "edge " << e;
+    EXPECT_NEAR(bound, energy_around(m, e, u.data()), 1e-6 * bound) << "edge " << e;
+    tightest = std::min(tightest, (bound - gather.released) / bound);
+    below += gather.released < 0.5 * bound ? 1 : 0;
+    ++checked;
+  }
+  std::printf("%lld boundaries: smallest margin of the bound %.2e; %lld release less than half of it\n",
+              static_cast<long long>(checked), tightest, static_cast<long long>(below));
+  EXPECT_GT(checked, 500);
+  EXPECT_GE(tightest, 0);
+}
+
 TEST(Griffith, TranslationsGiveZeroStrainAfterBreaks) {
   model::Model m = testing::box_model({5 * kCell, 5 * kCell, 5 * kCell}, {5, 5, 5});
   std::vector<std::uint8_t> broken(m.edges.size(), 0);

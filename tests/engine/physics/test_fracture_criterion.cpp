@@ -190,5 +190,45 @@ TEST(FractureCriterion, NucleationFilterGivesTheSameBreaksAsEvaluatingEveryBound
   EXPECT_LT(flagged, skipped_possible / 2);
 }
 
+// The release bound (a boundary whose tets hold less strain energy than G_c A cannot pass, so its
+// release is not computed) gives exactly the breaks of computing every candidate's release, in the
+// growing field above, while settling the candidates near its neutral plane (a real crack's
+// relaxed wake is where it settles most: bench_fracture).
+TEST(FractureCriterion, ReleaseBoundGivesTheSameBreaksAsComputingEveryRelease) {
+  const model::Model m = jittered_cube(1e-6);
+  std::vector<std::vector<std::int32_t>> orders;
+  std::int64_t bounded = 0, evaluated = 0;
+  for (bool unbounded : {false, true}) {
+    model::Model copy = m;
+    physics::FractureSettings s = default_settings();
+    s.unbounded_release = unbounded;
+    physics::Fracture fracture(copy, s);
+    std::vector<std::uint8_t> broken(copy.edges.size(), 0);
+    std::vector<std::int32_t> order;
+    std::vector<double> u(3 * copy.nodes);
+    for (int step = 1; step <= 8; ++step) {
+      const double k = 1.2e-2 * std::min(step, 5) / kSide;
+      for (std::int64_t n = 0; n < copy.nodes; ++n) {
+        const double* x = &copy.position[3 * n];
+        u[3 * n] = -k * x[0] * (x[1] - 0.5 * kSide) + 0.2 * k * x[1] * x[2];
+        u[3 * n + 1] = 0.5 * k * x[0] * x[0];
+        u[3 * n + 2] = -0.2 * k * x[1] * x[0];
+      }
+      physics::BreakOutcome out = fracture.break_boundaries(u.data(), broken, step, order);
+      if (unbounded) {
+        EXPECT_EQ(out.bounded, 0);
+      } else {
+        bounded += out.bounded, evaluated += out.evaluated;
+      }
+    }
+    orders.push_back(order);
+  }
+  std::printf("%zu breaks; the bound settled %lld of %lld evaluations\n", orders[0].size(),
+              static_cast<long long>(bounded), static_cast<long long>(evaluated));
+  EXPECT_GT(orders[0].size(), 20u);
+  EXPECT_EQ(orders[0], orders[1]);
+  EXPECT_GT(bounded, 50);
+}
+
 }  // namespace
 }  // namespace pdsfem

@@ -235,12 +235,12 @@ TEST(FractureRuns, CrackFrontNeverRunsFasterThanTheRayleighWave) {
 }
 
 // With fracture, on a mesh above every serial cut-off and with a crack front larger than the
-// candidate gather's (parallel_paths.h): the force and release sweeps, the kick and drift, the
-// candidate loop and the energy sums all split their work, and the run must still give the
-// 1-thread bits, breaks and ledger included.
+// candidate gather's (parallel_paths.h): the force sweep, the kick and drift, the candidates'
+// stresses and releases and the energy sums all split their work, and the run must still give
+// the 1-thread bits, breaks and ledger included.
 TEST(FractureRuns, SameResultBitForBitOnOneAndTwoThreadsWhereTheThreadsSplitTheWork) {
-  // The energy condition alone evaluates every boundary each step (the parallel sweep) and grows
-  // a large front (the parallel gather); the default criterion runs the parallel nucleation filter.
+  // The energy condition alone evaluates every boundary each step (the parallel stress cache and
+  // releases) and grows a large front; the default criterion runs the parallel nucleation filter.
   Scene by_default = testing::parallel_fracture_scene();
   by_default.glass = Scene{}.glass;
   by_default.fracture = Scene{}.fracture;
