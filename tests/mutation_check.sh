@@ -36,8 +36,9 @@ log=${LOG:-$build/mutation_check.log}
 mutants=(
   "force kernel: stress not symmetrised (vector lanes)|engine/src/physics/elastic_force.cpp|for (int j = 0; j < 3; ++j) sg[3 * i + j] = m.material.mu * (h[3 * i + j] + h[3 * j + i]);|for (int j = 0; j < 3; ++j) sg[3 * i + j] = m.material.mu * (h[3 * i + j] + h[3 * i + j]);|PatchTest|ElasticForces|ElasticWaves"
   "force sweep: thread 1 changes a force by 1 ulp (parallel branch only)|engine/src/physics/elastic_force.cpp|  for (; t < end; ++t) tet_forces(m, t, u, f);|  for (; t < end; ++t) { tet_forces(m, t, u, f); } if (omp_get_thread_num() == 1 && begin < end) f[3 * m.tets[begin][0]] *= 1 + 2.3e-16;|SplitTheWork|ElasticForces"
-  "release formula: e:C:e/(2V) term dropped|engine/src/physics/griffith.cpp|  return {wss - ece / (2 * m.grad[t].volume), ws, sss};|  return {wss + 0 * ece, ws, sss};|GriffithPlate"
-  "release formula: e:C:e/(4V) instead of /(2V)|engine/src/physics/griffith.cpp|  return {wss - ece / (2 * m.grad[t].volume), ws, sss};|  return {wss - ece / (4 * m.grad[t].volume), ws, sss};|Griffith"
+  "release formula: e:C:e/(2V) term dropped|engine/src/physics/griffith.cpp|  BoundaryRelease r{wss - ece / (2 * m.grad[t].volume), ws, sss,|  BoundaryRelease r{wss + 0 * ece, ws, sss,|GriffithPlate"
+  "release formula: e:C:e/(4V) instead of /(2V)|engine/src/physics/griffith.cpp|  BoundaryRelease r{wss - ece / (2 * m.grad[t].volume), ws, sss,|  BoundaryRelease r{wss - ece / (4 * m.grad[t].volume), ws, sss,|Griffith"
+  "release bound: the tets' energies halved (skips boundaries that pass)|engine/src/physics/griffith.cpp|  return energy * (1 + 1e-12) + 1e-13 * magnitude;|  return 0.5 * energy + 1e-13 * magnitude;|StressCache|ReleaseBound"
   "contact exchange: sphere gets 0.9 of the momentum|engine/src/physics/sphere_contact.cpp|    double dV = (1 + e) * m / (m + big_m) * rel[i];|    double dV = 0.9 * (1 + e) * m / (m + big_m) * rel[i];|HertzImpact"
   "integrator: Forest-Ruth middle drift 1 - 2.1 theta|engine/src/integrate/scheme.cpp|                         {true, 1 - 2 * theta},|                         {true, 1 - 2.1 * theta},|SchemeOrder"
   "block schedule: level-l blocks half as wide as their tets need|engine/src/model/block_schedule.cpp|    block[t] = tets[t][0] >> (block_shift + level[t]);|    block[t] = tets[t][0] >> (block_shift + level[t] - 1);|BlockSchedule|SplitTheWork"
