@@ -63,6 +63,12 @@ enum class ReleaseMode { kModeI, kTotal, kPrincipal };
 // kEdge, those sharing a tet with it; kNodes, those of every tet holding either of its particles
 // (about two cells wide).
 enum class FrontReach { kEdge, kNodes };
+// What a broken boundary whose particles have closed on each other does. kCollide (default, the
+// study's): they exchange momentum when they meet (contact.model, glass_restitution). kCarry: a
+// closed boundary carries compression again, through the normal stiffness it had before it broke
+// (a spring on the normal gap that acts only while the gap is negative; conservative, in the
+// ledger's strain energy), and no momentum is exchanged.
+enum class ClosedFaces { kCollide, kCarry };
 
 struct ContactParams {
   ContactModel model = ContactModel::kFrictionless;
@@ -86,6 +92,7 @@ struct FractureParams {
   // strength; 0: every boundary has glass.tensile_strength.
   double weibull_modulus = 0;
   FrontReach front_reach = FrontReach::kEdge;
+  ClosedFaces closed_faces = ClosedFaces::kCollide;
   // m/s: a crack-front boundary may break only once a crack running at this speed from a broken
   // neighbour could have reached it (midpoint distance / speed after that neighbour broke).
   // Empty: the glass's Rayleigh speed. 0: no limit (only the one-ring-per-step rule).
@@ -143,6 +150,7 @@ const char* contact_model_name(ContactModel model);
 const char* compression_test_name(CompressionTest test);
 const char* release_mode_name(ReleaseMode mode);
 const char* front_reach_name(FrontReach reach);
+const char* closed_faces_name(ClosedFaces faces);
 
 // The fine region that "mesh.fine_radius": "auto" gives (m): 5 Hertz contact radii at the peak
 // (Eq. 16's delta_max, a = sqrt(R delta_max)), the reach of the cone crack of docs/fracture.md

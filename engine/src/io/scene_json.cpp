@@ -120,6 +120,15 @@ void read_scene(io::JsonReader& r, Scene& s) {
       }
       return false;
     });
+    c.choice("closed_faces", "\"collide\", \"carry\"", [&](const std::string& v) {
+      for (ClosedFaces f : {ClosedFaces::kCollide, ClosedFaces::kCarry}) {
+        if (v == closed_faces_name(f)) {
+          s.fracture.closed_faces = f;
+          return true;
+        }
+      }
+      return false;
+    });
     c.optional_number("max_crack_speed", s.fracture.max_crack_speed, 0, 1e5, false);
   });
   r.object("time", [&](io::JsonReader& c) { read_time(c, s.time); });
@@ -164,6 +173,8 @@ const char* contact_model_name(ContactModel model) {
 }
 
 const char* front_reach_name(FrontReach reach) { return reach == FrontReach::kEdge ? "edge" : "nodes"; }
+
+const char* closed_faces_name(ClosedFaces faces) { return faces == ClosedFaces::kCollide ? "collide" : "carry"; }
 
 const char* release_mode_name(ReleaseMode mode) {
   switch (mode) {
@@ -299,6 +310,7 @@ nlohmann::json scene_to_json(const Scene& s) {
         {"compression_test", compression_test_name(s.fracture.compression_test)},
         {"weibull_modulus", s.fracture.weibull_modulus},
         {"front_reach", front_reach_name(s.fracture.front_reach)},
+        {"closed_faces", closed_faces_name(s.fracture.closed_faces)},
         {"max_crack_speed", s.fracture.max_crack_speed ? json(*s.fracture.max_crack_speed) : json(nullptr)}}},
       {"time",
        {{"scheme", scheme_name(s.time.scheme)},

@@ -335,8 +335,48 @@ BreakOutcome Fracture::break_boundaries(const double* u, std::vector<std::uint8_
   return out;
 }
 
+namespace {
+
+// The normal gap (u_b - u_a).n of a broken boundary.
+double normal_gap(const model::Model& m, std::int32_t edge, const std::array<double, 3>& n, const double* u) {
+  const std::int64_t a = m.edges[edge][0], b = m.edges[edge][1];
+  double gap = 0;
+  for (int i = 0; i < 3; ++i) gap += (u[3 * b + i] - u[3 * a + i]) * n[i];
+  return gap;
+}
+
+}  // namespace
+
+std::int64_t Fracture::add_closure_forces(const double* u, double* f) const {
+  if (!faces_carry()) return 0;
+  std::int64_t closed = 0;
+  for (const BrokenFace& face : faces_) {
+    const double gap = normal_gap(m_, face.edge, face.normal, u);
+    if (gap >= 0) continue;
+    const double push = m_.edge_normal_stiffness[face.edge] * gap;  // N, < 0
+    const std::int64_t a = m_.edges[face.edge][0], b = m_.edges[face.edge][1];
+    for (int i = 0; i < 3; ++i) {
+      f[3 * b + i] -= push * face.normal[i];
+      f[3 * a + i] += push * face.normal[i];
+    }
+    closed += 1;
+  }
+  return closed;
+}
+
+double Fracture::closure_energy(const double* u) const {
+  if (!faces_carry()) return 0;
+  double energy = 0;
+  for (const BrokenFace& face : faces_) {
+    const double gap = normal_gap(m_, face.edge, face.normal, u);
+    if (gap < 0) energy += 0.5 * m_.edge_normal_stiffness[face.edge] * gap * gap;
+  }
+  return energy;
+}
+
 CollisionOutcome Fracture::collide(const double* u, double* v) const {
   CollisionOutcome out;
+  if (faces_carry()) return out;
   const double e = settings_.restitution;
   const double* w = m_.inverse_mass_dof.data();
   for (const BrokenFace& face : faces_) {

@@ -50,6 +50,7 @@ struct FractureSettings {
   double tensile_strength = 0;  // Pa, median strength of nucleating boundaries; 0: energy alone
   double weibull_modulus = 0;   // 0: every boundary has tensile_strength
   FrontReach front_reach = FrontReach::kEdge;
+  ClosedFaces closed_faces = ClosedFaces::kCollide;
   std::uint64_t seed = 1;      // of the Weibull strengths
   double max_crack_speed = 0;  // m/s; 0: no limit beyond one ring of boundaries per step
   double dt = 0;               // s, the run's time step (for max_crack_speed)
@@ -99,8 +100,17 @@ class Fracture {
   BreakOutcome break_boundaries(const double* u, std::vector<std::uint8_t>& broken, std::int64_t step,
                                 std::vector<std::int32_t>& order);
 
-  // Crack-face collisions; changes v only.
+  // Crack-face collisions; changes v only. None with ClosedFaces::kCarry.
   CollisionOutcome collide(const double* u, double* v) const;
+
+  // ClosedFaces::kCarry: each broken boundary (a, b) whose normal gap g = (u_b - u_a).n is negative
+  // pushes its particles apart with the normal stiffness k_n it had intact (edge_normal_stiffness):
+  // force -k_n g n on b and +k_n g n on a, the gradient of the energy k_n g^2 / 2. Adds to f in
+  // increasing edge id (the same bits for any thread count) and returns how many faces are closed.
+  std::int64_t add_closure_forces(const double* u, double* f) const;
+  // The closed faces' energy, sum of k_n g^2 / 2 (J): strain energy for the ledger.
+  double closure_energy(const double* u) const;
+  bool faces_carry() const { return settings_.closed_faces == ClosedFaces::kCarry; }
 
   std::int64_t front_size() const { return static_cast<std::int64_t>(front_.size()); }
   // Tensile strength of a boundary (Pa): the Weibull draw, or the uniform strength.

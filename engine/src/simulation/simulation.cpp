@@ -54,6 +54,7 @@ physics::FractureSettings fracture_settings(const Scene& scene, const Simulation
   f.tensile_strength = scene.glass.tensile_strength;
   f.weibull_modulus = scene.fracture.weibull_modulus;
   f.front_reach = scene.fracture.front_reach;
+  f.closed_faces = scene.fracture.closed_faces;
   f.seed = scene.mesh.seed;
   f.max_crack_speed = scene.fracture.max_crack_speed.value_or(rayleigh_speed(scene.glass));
   f.dt = s.dt;
@@ -126,6 +127,7 @@ void Simulation::Impl::set_sphere(const physics::Sphere& s) {
 void Simulation::Impl::compute_forces() {
   const auto t0 = Clock::now();
   physics::elastic_forces(model, state.u.data(), state.f.data());
+  if (fracture) fracture->add_closure_forces(state.u.data(), state.f.data());
   state.forces_valid = true;
   seconds.forces += seconds_since(t0);
 }
@@ -187,6 +189,7 @@ void Simulation::Impl::sample_energy() {
   const auto& V = state.sphere.velocity;
   double sphere_kinetic = 0.5 * impact.mass * (V[0] * V[0] + V[1] * V[1] + V[2] * V[2]);
   double strain = physics::strain_energy(model, state.u.data());
+  if (fracture) strain += fracture->closure_energy(state.u.data());
   state.energy_history.push_back(
       {state.time, kinetic, sphere_kinetic, strain, state.fracture_energy, state.contact_loss, state.break_loss});
 }

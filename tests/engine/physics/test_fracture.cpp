@@ -380,6 +380,92 @@ TEST(CrackFaces, BrokenFacesDoNotPassThroughEachOtherUnderCompression) {
   }
 }
 
+// fracture.closed_faces "carry": the two halves of a cut box driven into each other at 2 m/s.
+// The closed faces push back with the normal stiffness the boundaries had intact: the halves do
+// not pass through, bounce apart, and the energy (kinetic + strain + the faces' k_n g^2 / 2) is
+// conserved as the scheme conserves it; no momentum is exchanged; the faces' forces are the
+// gradient of their energy and sum to zero.
+TEST(CrackFaces, ClosedFacesCarryCompressionConservatively) {
+  const std::array<double, 3> box = {6 * kCell, 6 * kCell, 4 * kCell};
+  const double y_cut = 0.5 * box[1] + 0.5 * kCell;
+  model::Model m = testing::box_model(box, {6, 6, 4});
+  testing::set_rollers(m, {});
+  std::vector<std::uint8_t> broken(m.edges.size(), 0);
+  for (std::int32_t e : edges_crossing(m, y_cut)) break_edge(m, broken, e);
+  physics::FractureSettings settings = energy_settings(7.8125, false, ContactModel::kFrictionless, 1.0);
+  settings.closed_faces = ClosedFaces::kCarry;
+  physics::Fracture fracture(m, settings);
+  fracture.restore(broken);
+  const auto& scheme = integrate::scheme_table(Scheme::kLeapfrog);
+  const double omega = integrate::element_frequency(m).omega_max;
+  // The stiffest face spring alone, k_n (1/m_a + 1/m_b), against the elements' bound.
+  double spring = 0;
+  for (std::int32_t e : edges_crossing(m, y_cut))
+    spring = std::max(spring,
+                      std::sqrt(m.edge_normal_stiffness[e] * (1 / m.mass[m.edges[e][0]] + 1 / m.mass[m.edges[e][1]])));
+  std::printf("stiffest face spring %.3g rad/s, element bound %.3g rad/s\n", spring, omega);
+  EXPECT_LT(spring, omega);
+  std::vector<double> drift;
+  for (double fraction : {0.5, 0.25}) {
+    std::vector<double> u(3 * m.nodes, 0.0), v(3 * m.nodes, 0.0), f(3 * m.nodes);
+    for (std::int64_t n = 0; n < m.nodes; ++n) v[3 * n + 1] = m.position[3 * n + 1] > y_cut ? -1.0 : 1.0;
+    const auto energy = [&] {
+      double k = 0;
+      for (std::int64_t n = 0; n < m.nodes; ++n)
+        for (int i = 0; i < 3; ++i) k += 0.5 * m.mass[n] * v[3 * n + i] * v[3 * n + i];
+      return k + physics::strain_energy(m, u.data()) + fracture.closure_energy(u.data());
+    };
+    const double e0 = energy(), dt = fraction * scheme.stability_limit / omega;
+    const int steps = static_cast<int>(std::lround(200 / fraction));
+    bool valid = false;
+    double min_gap = 0, worst = 0;
+    std::int64_t closed_steps = 0;
+    for (int step = 0; step < steps; ++step) {
+      std::int64_t closed = 0;
+      integrate::advance(scheme, dt, m, {u.data(), v.data(), f.data(), &valid}, [&] {
+        physics::elastic_forces(m, u.data(), f.data());
+        closed = fracture.add_closure_forces(u.data(), f.data());
+      });
+      closed_steps += closed > 0 ? 1 : 0;
+      EXPECT_EQ(fracture.collide(u.data(), v.data()).collisions, 0);
+      worst = std::max(worst, std::abs(energy() - e0) / e0);
+      for (std::int32_t e : edges_crossing(m, y_cut)) {
+        const auto n = physics::boundary_normal(m, e);
+        double gap = 0;
+        for (int i = 0; i < 3; ++i) gap += (u[3 * m.edges[e][1] + i] - u[3 * m.edges[e][0] + i]) * n[i];
+        min_gap = std::min(min_gap, gap);
+      }
+    }
+    double top_momentum = 0, top_mass = 0;
+    for (std::int64_t n = 0; n < m.nodes; ++n)
+      if (m.position[3 * n + 1] > y_cut) top_momentum += m.mass[n] * v[3 * n + 1], top_mass += m.mass[n];
+    std::printf(
+        "carry, dt = %.2f of the limit: min gap %.3e m, closed on %lld of %d steps, largest energy error "
+        "%.2e, top half's mean vy %.3f m/s\n",
+        fraction, min_gap, static_cast<long long>(closed_steps), steps, worst, top_momentum / top_mass);
+    EXPECT_GT(closed_steps, 10);
+    EXPECT_GT(min_gap, -1e-3 * kCell);  // without the faces the halves pass by 0.03 cells in 400 steps
+    EXPECT_GT(top_momentum / top_mass, 0.5);
+    drift.push_back(worst);
+  }
+  // A bounded second-order error (the scheme's), not a growing one: halving dt quarters it.
+  EXPECT_LT(drift[0], 5e-3);
+  EXPECT_LT(drift[1], 0.3 * drift[0]);
+  // The faces' forces: minus the gradient of their energy (central differences), summing to zero.
+  std::vector<double> u(3 * m.nodes, 0.0), g(3 * m.nodes, 0.0), d(3 * m.nodes);
+  for (std::int64_t i = 0; i < 3 * m.nodes; ++i) d[i] = std::sin(1.7 * static_cast<double>(i) + 0.3);
+  for (std::int64_t n = 0; n < m.nodes; ++n) u[3 * n + 1] = (m.position[3 * n + 1] > y_cut ? -1e-3 : 1e-3) * kCell;
+  ASSERT_GT(fracture.add_closure_forces(u.data(), g.data()), 0);
+  double fd = 0, sum[3] = {0, 0, 0}, scale = 0;
+  for (std::int64_t i = 0; i < 3 * m.nodes; ++i) fd += g[i] * d[i], sum[i % 3] += g[i], scale += std::abs(g[i]);
+  const double h = 1e-6 * kCell;
+  std::vector<double> up = u, down = u;
+  for (std::int64_t i = 0; i < 3 * m.nodes; ++i) up[i] += h * d[i], down[i] -= h * d[i];
+  const double slope = (fracture.closure_energy(up.data()) - fracture.closure_energy(down.data())) / (2 * h);
+  EXPECT_NEAR(fd, -slope, 1e-6 * std::abs(slope));
+  for (double x : sum) EXPECT_LT(std::abs(x), 1e-12 * scale);
+}
+
 TEST(CrackFaces, ZeroRestitutionStopsTheApproachAndBooksTheLoss) {
   model::Model m = testing::box_model({2 * kCell, 2 * kCell, 2 * kCell}, {2, 2, 2});
   testing::set_rollers(m, {});
