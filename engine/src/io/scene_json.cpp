@@ -2,9 +2,12 @@
 // emits every field so the canonical text names the scene completely (it keys the daemon's jobs).
 #include <cmath>
 #include <fstream>
+#include <initializer_list>
 #include <limits>
 #include <nlohmann/json.hpp>
 #include <sstream>
+#include <string>
+#include <vector>
 
 #include "io/json_reader.h"
 #include "pdsfem/mesh.h"
@@ -43,30 +46,33 @@ void read_mesh(io::JsonReader& r, MeshParams& m) {
   r.number("max_nodes", m.max_nodes, 1, 2e9);
 }
 
-void read_contact(io::JsonReader& r, ContactParams& c) {
-  r.choice("model", "\"frictionless\", \"coulomb\", \"paper\"", [&](const std::string& s) {
-    for (ContactModel k : {ContactModel::kFrictionless, ContactModel::kCoulomb, ContactModel::kPaper}) {
-      if (s == contact_model_name(k)) {
-        c.model = k;
+// Reads `key` as the name of one of `values` (named by `name`) into `out`; a bad value's error
+// lists the names.
+template <typename E>
+void choose_one(io::JsonReader& r, const char* key, std::initializer_list<E> values, const char* (*name)(E), E& out) {
+  std::string listed;
+  for (E v : values) listed += (listed.empty() ? "\"" : ", \"") + std::string(name(v)) + "\"";
+  const std::vector<E> options(values);
+  r.choice(key, listed, [&](const std::string& text) {
+    for (E v : options)
+      if (text == name(v)) {
+        out = v;
         return true;
       }
-    }
     return false;
   });
+}
+
+void read_contact(io::JsonReader& r, ContactParams& c) {
+  choose_one(r, "model", {ContactModel::kFrictionless, ContactModel::kCoulomb, ContactModel::kPaper},
+             contact_model_name, c.model);
   r.number("friction", c.friction, 0, 10);
   r.number("glass_restitution", c.glass_restitution, 0, 1);
 }
 
 void read_time(io::JsonReader& r, TimeParams& t) {
-  r.choice("scheme", "\"leapfrog\", \"forest_ruth\", \"pefrl\", \"bilateral\"", [&](const std::string& s) {
-    for (Scheme k : {Scheme::kLeapfrog, Scheme::kForestRuth, Scheme::kPefrl, Scheme::kBilateral}) {
-      if (s == scheme_name(k)) {
-        t.scheme = k;
-        return true;
-      }
-    }
-    return false;
-  });
+  choose_one(r, "scheme", {Scheme::kLeapfrog, Scheme::kForestRuth, Scheme::kPefrl, Scheme::kBilateral}, scheme_name,
+             t.scheme);
   r.optional_number("dt", t.dt, 0, 1e-3);
   r.number("safety", t.safety, 0, 1, true);
   r.boolean("allow_unstable_dt", t.allow_unstable_dt);
@@ -91,44 +97,15 @@ void read_scene(io::JsonReader& r, Scene& s) {
   r.object("contact", [&](io::JsonReader& c) { read_contact(c, s.contact); });
   r.object("fracture", [&](io::JsonReader& c) {
     c.boolean("enabled", s.fracture.enabled);
-    c.choice("release", "\"mode_I\", \"principal\", \"total\"", [&](const std::string& v) {
-      for (ReleaseMode m : {ReleaseMode::kModeI, ReleaseMode::kPrincipal, ReleaseMode::kTotal}) {
-        if (v == release_mode_name(m)) {
-          s.fracture.release = m;
-          return true;
-        }
-      }
-      return false;
-    });
+    choose_one(c, "release", {ReleaseMode::kModeI, ReleaseMode::kPrincipal, ReleaseMode::kTotal}, release_mode_name,
+               s.fracture.release);
     c.optional_number("nucleation_radius", s.fracture.nucleation_radius, 0, 1);
-    c.choice("compression_test", "\"opening\", \"normal_stress\"", [&](const std::string& v) {
-      for (CompressionTest t : {CompressionTest::kOpening, CompressionTest::kNormalStress}) {
-        if (v == compression_test_name(t)) {
-          s.fracture.compression_test = t;
-          return true;
-        }
-      }
-      return false;
-    });
+    choose_one(c, "compression_test", {CompressionTest::kOpening, CompressionTest::kNormalStress},
+               compression_test_name, s.fracture.compression_test);
     c.number("weibull_modulus", s.fracture.weibull_modulus, 0, 1000);
-    c.choice("front_reach", "\"edge\", \"nodes\"", [&](const std::string& v) {
-      for (FrontReach f : {FrontReach::kEdge, FrontReach::kNodes}) {
-        if (v == front_reach_name(f)) {
-          s.fracture.front_reach = f;
-          return true;
-        }
-      }
-      return false;
-    });
-    c.choice("closed_faces", "\"collide\", \"carry\"", [&](const std::string& v) {
-      for (ClosedFaces f : {ClosedFaces::kCollide, ClosedFaces::kCarry}) {
-        if (v == closed_faces_name(f)) {
-          s.fracture.closed_faces = f;
-          return true;
-        }
-      }
-      return false;
-    });
+    choose_one(c, "front_reach", {FrontReach::kEdge, FrontReach::kNodes}, front_reach_name, s.fracture.front_reach);
+    choose_one(c, "closed_faces", {ClosedFaces::kCollide, ClosedFaces::kCarry}, closed_faces_name,
+               s.fracture.closed_faces);
     c.optional_number("max_crack_speed", s.fracture.max_crack_speed, 0, 1e5, false);
   });
   r.object("time", [&](io::JsonReader& c) { read_time(c, s.time); });

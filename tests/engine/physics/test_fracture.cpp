@@ -71,6 +71,18 @@ std::vector<std::int32_t> edges_crossing(const model::Model& m, double y_cut) {
   return out;
 }
 
+// The smallest normal gap (u_b - u_a).n over the boundaries crossing y = y_cut.
+double smallest_gap(const model::Model& m, double y_cut, const std::vector<double>& u) {
+  double smallest = std::numeric_limits<double>::infinity();
+  for (std::int32_t e : edges_crossing(m, y_cut)) {
+    const auto n = physics::boundary_normal(m, e);
+    double gap = 0;
+    for (int i = 0; i < 3; ++i) gap += (u[3 * m.edges[e][1] + i] - u[3 * m.edges[e][0] + i]) * n[i];
+    smallest = std::min(smallest, gap);
+  }
+  return smallest;
+}
+
 TEST(Griffith, BrokenBoundaryReleasesExactlyTheFrozenStrainEnergy) {
   model::Model m = testing::box_model({6 * kCell, 5 * kCell, 4 * kCell}, {6, 5, 4});
   std::vector<double> u = wavy_field(m);
@@ -353,12 +365,7 @@ TEST(CrackFaces, BrokenFacesDoNotPassThroughEachOtherUnderCompression) {
         collisions += c.collisions;
         loss += c.energy_loss;
       }
-      for (std::int32_t e : edges_crossing(m, y_cut)) {
-        const auto n = physics::boundary_normal(m, e);
-        double gap = 0;
-        for (int i = 0; i < 3; ++i) gap += (u[3 * m.edges[e][1] + i] - u[3 * m.edges[e][0] + i]) * n[i];
-        min_gap = std::min(min_gap, gap);
-      }
+      min_gap = std::min(min_gap, smallest_gap(m, y_cut, u));
     });
     double top_momentum = 0, top_mass = 0;
     for (std::int64_t n = 0; n < m.nodes; ++n)
@@ -429,12 +436,7 @@ TEST(CrackFaces, ClosedFacesCarryCompressionConservatively) {
       closed_steps += closed > 0 ? 1 : 0;
       EXPECT_EQ(fracture.collide(u.data(), v.data()).collisions, 0);
       worst = std::max(worst, std::abs(energy() - e0) / e0);
-      for (std::int32_t e : edges_crossing(m, y_cut)) {
-        const auto n = physics::boundary_normal(m, e);
-        double gap = 0;
-        for (int i = 0; i < 3; ++i) gap += (u[3 * m.edges[e][1] + i] - u[3 * m.edges[e][0] + i]) * n[i];
-        min_gap = std::min(min_gap, gap);
-      }
+      min_gap = std::min(min_gap, smallest_gap(m, y_cut, u));
     }
     double top_momentum = 0, top_mass = 0;
     for (std::int64_t n = 0; n < m.nodes; ++n)
