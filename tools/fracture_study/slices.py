@@ -1,12 +1,15 @@
 #!/usr/bin/env python3
-"""slices.py OUT.png RUN [RUN...]: crack triangles cut by thin slabs through the impact point
-(the slab x = X/2 seen as y-z, and the slab z = Z - d - 3 um seen as x-y), one row per run."""
+"""slices.py OUT.png RUN[=LABEL] [RUN[=LABEL]...]: crack triangles cut by thin slabs through the
+impact point (the slab x = X/2 seen as y-z, and the slab z = Z - d - 3 um seen as x-y), one row per
+run, titled by LABEL (default: the run folder's name)."""
 import json, sys, h5py, numpy as np, matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 out_png, runs = sys.argv[1], sys.argv[2:]
 fig, axes = plt.subplots(len(runs), 2, figsize=(10, 3.2 * len(runs)), squeeze=False)
-for row, run in zip(axes, runs):
+for row, arg in zip(axes, runs):
+    run, _, label = arg.partition("=")
+    label = label or run.rstrip("/").split("/")[-1]
     r = json.load(open(f"{run}/out/result.json")); sc = r["scene"]
     X, Y, Z = sc["plate"]["size"]; d = sc["impactor"]["edge_distance"]; h = sc["mesh"]["fine_spacing"]
     f = h5py.File(f"{run}/out/cracks.h5"); P = f["points"][:]; T = f["triangles"][:]
@@ -14,10 +17,10 @@ for row, run in zip(axes, runs):
     w = 0.5 * h * 1e6
     a = c[np.abs(c[:, 0] - X / 2 * 1e6) < w]
     row[0].scatter(a[:, 2], a[:, 1], s=1, c="k"); row[0].set_xlim(Z * 1e6 - 30, Z * 1e6 + 1); row[0].set_ylim(Y * 1e6 - 25, Y * 1e6 + 1)
-    row[0].set_aspect("equal"); row[0].set_xlabel("z (um)"); row[0].set_ylabel("y (um)")
-    row[0].set_title(f"{run.rstrip('/').split('/')[-1]}: slab |x - X/2| < h/2", fontsize=9)
+    row[0].set_aspect("equal"); row[0].set_xlabel("z (um), slab |x - X/2| < h/2"); row[0].set_ylabel("y (um)")
+    row[0].set_title(label, fontsize=9, loc="left")
     zc = (Z - d) * 1e6 - 3
     b = c[np.abs(c[:, 2] - zc) < w]
     row[1].scatter(b[:, 0], b[:, 1], s=1, c="k"); row[1].set_xlim(X / 2 * 1e6 - 25, X / 2 * 1e6 + 25); row[1].set_ylim(Y * 1e6 - 25, Y * 1e6 + 1)
-    row[1].set_aspect("equal"); row[1].set_xlabel("x (um)"); row[1].set_title(f"slab |z - (Z - d - 3 um)| < h/2", fontsize=9)
+    row[1].set_aspect("equal"); row[1].set_xlabel("x (um), slab |z - (Z - d - 3 um)| < h/2")
 fig.tight_layout(); fig.savefig(out_png, dpi=80)

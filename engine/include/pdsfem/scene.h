@@ -63,11 +63,12 @@ enum class ReleaseMode { kModeI, kTotal, kPrincipal };
 // kEdge, those sharing a tet with it; kNodes, those of every tet holding either of its particles
 // (about two cells wide).
 enum class FrontReach { kEdge, kNodes };
-// What a broken boundary whose particles have closed on each other does. kCollide (default, the
-// study's): they exchange momentum when they meet (contact.model, glass_restitution). kCarry: a
-// closed boundary carries compression again, through the normal stiffness it had before it broke
-// (a spring on the normal gap that acts only while the gap is negative; conservative, in the
-// ledger's strain energy), and no momentum is exchanged.
+// What a broken boundary whose particles have closed on each other does. kCarry (default): it
+// carries compression again, through the normal stiffness it had before it broke (a spring on the
+// normal gap that acts only while the gap is negative; conservative, in the ledger's strain
+// energy), and no momentum is exchanged: a closed crack in glass transmits compression, and
+// without it the contact zone crushes into debris (docs/fracture.md section 13). kCollide (the
+// study's): the particles exchange momentum when they meet (contact.model, glass_restitution).
 enum class ClosedFaces { kCollide, kCarry };
 
 struct ContactParams {
@@ -92,7 +93,7 @@ struct FractureParams {
   // strength; 0: every boundary has glass.tensile_strength.
   double weibull_modulus = 0;
   FrontReach front_reach = FrontReach::kEdge;
-  ClosedFaces closed_faces = ClosedFaces::kCollide;
+  ClosedFaces closed_faces = ClosedFaces::kCarry;
   // m/s: a crack-front boundary may break only once a crack running at this speed from a broken
   // neighbour could have reached it (midpoint distance / speed after that neighbour broke).
   // Empty: the glass's Rayleigh speed. 0: no limit (only the one-ring-per-step rule).

@@ -50,7 +50,7 @@ struct FractureSettings {
   double tensile_strength = 0;  // Pa, median strength of nucleating boundaries; 0: energy alone
   double weibull_modulus = 0;   // 0: every boundary has tensile_strength
   FrontReach front_reach = FrontReach::kEdge;
-  ClosedFaces closed_faces = ClosedFaces::kCollide;
+  ClosedFaces closed_faces = ClosedFaces::kCarry;
   std::uint64_t seed = 1;      // of the Weibull strengths
   double max_crack_speed = 0;  // m/s; 0: no limit beyond one ring of boundaries per step
   double dt = 0;               // s, the run's time step (for max_crack_speed)

@@ -30,6 +30,7 @@ physics::FractureSettings energy_settings(double fracture_energy, bool anywhere,
   s.release = ReleaseMode::kTotal;
   s.collision_model = collisions;
   s.restitution = restitution;
+  s.closed_faces = ClosedFaces::kCollide;  // the collision tests: the study's exchange
   s.impact_point = {-1, -1, -1};
   s.nucleation_radius = anywhere ? std::numeric_limits<double>::infinity() : 0.0;
   return s;
