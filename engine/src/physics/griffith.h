@@ -126,8 +126,12 @@ void all_boundary_releases(const model::Model& m, const double* u, std::vector<B
 // averaged over the tets round a boundary, sum_t a_t n.sigma_t.n / A, never exceeds the largest
 // bound among those tets, so tets below a strength cannot start a crack (the nucleation filter).
 double tensile_stress_bound(const model::Model& m, const double* u, std::int64_t t);
-// Whether tensile_stress_bound(m, u, t) >= threshold, the same answer, but most tets are settled
-// by the trigonometry-free bound lambda_max <= mean + sqrt(2/3) |deviator| first.
+// Whether the largest principal stress of tet t may reach `threshold`: false only where an upper
+// bound proves it below. The trigonometry-free bounds mean + sqrt(2/3) |deviator| and Gershgorin
+// settle most tets; the rest get tensile_stress_bound. Every one of them is an upper bound, so the
+// nucleation filter stays exact (the same breaks), but the answer can differ from
+// tensile_stress_bound's alone where the closed form is ill-conditioned (two equal largest
+// eigenvalues: it overshoots by ~1e-8 of the stress), which changes only the flagged-tet count.
 bool tensile_stress_may_reach(const model::Model& m, const double* u, std::int64_t t, double threshold);
 
 // Unit normal n = S / |S| of a boundary (reference configuration), oriented from a to b.

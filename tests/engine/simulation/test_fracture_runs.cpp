@@ -183,7 +183,7 @@ FrontCausality front_causality(const Scene& scene, const sim::State& state, doub
       farthest = std::max(farthest, std::sqrt(d2));
       if (ready[e] == kNone) {
         ++c.started;
-        c.started_outside += std::sqrt(d2) > R ? 1 : 0;
+        c.started_outside += d2 > R * R ? 1 : 0;  // the engine's own test of the radius
       } else {
         ++c.grown;
         c.too_soon += state.break_step[k] < ready[e] ? 1 : 0;
