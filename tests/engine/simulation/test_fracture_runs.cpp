@@ -104,17 +104,23 @@ TEST(FractureRuns, EnergyLedgerClosesWithinOnePercentInAnImpactThatFractures) {
               100 * e["break_loss"].get<double>() / e["initial"].get<double>());
 }
 
-// With fracture.closed_faces "carry" the closed faces' springs are in the ledger's strain energy
-// and exchange no momentum: the ledger still closes within 1% while thousands of boundaries break.
-TEST(FractureRuns, EnergyLedgerClosesWhenClosedFacesCarryCompression) {
-  Scene scene = energy_only(cracking_scene());
-  scene.fracture.closed_faces = ClosedFaces::kCarry;
-  nlohmann::json r = run(scene);
-  print_summary(r);
-  EXPECT_GT(r["broken_facets"].get<long long>(), 1000);
-  // The sphere's frictionless e = 1 exchange loses only rounding, and no face collides.
-  EXPECT_LT(std::abs(r["energy"]["contact_loss"].get<double>()), 1e-12 * r["energy"]["initial"].get<double>());
-  EXPECT_LT(r["energy"]["relative_error"].get<double>(), 0.01);
+// Both treatments of closed faces keep the ledger closed within 1% while thousands of boundaries
+// break: "carry" (the default) books the faces' springs as strain energy and exchanges no
+// momentum, "collide" (the study's) books its exchanges as contact loss.
+TEST(FractureRuns, EnergyLedgerClosesWhetherClosedFacesCarryOrCollide) {
+  for (ClosedFaces faces : {ClosedFaces::kCarry, ClosedFaces::kCollide}) {
+    Scene scene = energy_only(cracking_scene());
+    scene.fracture.closed_faces = faces;
+    nlohmann::json r = run(scene);
+    std::printf("closed faces %s: ", closed_faces_name(faces));
+    print_summary(r);
+    EXPECT_GT(r["broken_facets"].get<long long>(), 1000);
+    if (faces == ClosedFaces::kCarry) {
+      // The sphere's frictionless e = 1 exchange loses only rounding, and no face collides.
+      EXPECT_LT(std::abs(r["energy"]["contact_loss"].get<double>()), 1e-12 * r["energy"]["initial"].get<double>());
+    }
+    EXPECT_LT(r["energy"]["relative_error"].get<double>(), 0.01);
+  }
 }
 
 // The speed limit, checked break by break from the log, independently of the engine's front:
