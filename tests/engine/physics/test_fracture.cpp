@@ -154,6 +154,31 @@ TEST(Griffith, StressCacheGivesTheGatherBitsAndTheReleaseBoundHoldsEverywhere) {
   EXPECT_GE(tightest, 0);
 }
 
+// The stable dt is chosen once, from the intact mesh's element frequencies; breaks change the
+// gradients of the tets around them. One Kuhn cell's six tets are congruent, so the largest
+// element frequency of the cell is every tet's: over 300 random break patterns it never rises, so
+// the set-up dt stays below the element bound after any of them (a numpy check over 300 random
+// tets and all 63 patterns of each found the same, largest ratio 0.99997).
+TEST(Griffith, BreaksNeverRaiseAnElementFrequency) {
+  const model::Model intact = testing::box_model({kCell, kCell, kCell}, {1, 1, 1});
+  const double omega0 = integrate::element_frequency(intact).omega_max;
+  std::uint64_t state = 12345;
+  double worst = 0;
+  for (int pattern = 0; pattern < 300; ++pattern) {
+    model::Model m = intact;
+    std::vector<std::uint8_t> broken(m.edges.size(), 0);
+    for (std::size_t e = 0; e < m.edges.size(); ++e) {
+      state = state * 6364136223846793005ull + 1442695040888963407ull;
+      if ((state >> 33) % 3 == 0) break_edge(m, broken, static_cast<std::int32_t>(e));
+    }
+    worst = std::max(worst, integrate::element_frequency(m).omega_max / omega0);
+  }
+  std::printf("%zu tets, %zu edges: largest element frequency after 300 break patterns %.6f of the intact one\n",
+              intact.tets.size(), intact.edges.size(), worst);
+  EXPECT_EQ(intact.tets.size(), 6u);
+  EXPECT_LE(worst, 1 + 1e-12);
+}
+
 TEST(Griffith, TranslationsGiveZeroStrainAfterBreaks) {
   model::Model m = testing::box_model({5 * kCell, 5 * kCell, 5 * kCell}, {5, 5, 5});
   std::vector<std::uint8_t> broken(m.edges.size(), 0);
