@@ -154,6 +154,9 @@ int main(int argc, char** argv) {
   std::int64_t nucleations = 0;
   double force_peak = 0;
   while (!s.finished()) {
+    // The step's breaks happen inside the integrator, at the end-of-step positions (contact does
+    // not move the glass, so the stresses below are those the breaks saw, with their gradients).
+    const std::size_t before = st.break_edge.size();
     s.integrate_stage();
     // contact_stage, with the exchange count kept (same operations as Simulation::Impl::contact_stage).
     pdsfem::physics::Sphere sph = s.sphere();
@@ -174,7 +177,7 @@ int main(int argc, char** argv) {
     const double pen = Y - (st.sphere.position[1] - R);
     const double a = pen > 0 ? std::sqrt(R * pen) : 0.0;
 
-    // Surface particles under the contact; monitored tets (before the fracture stage).
+    // Surface particles under the contact; monitored tets (after the step's breaks).
     double sum = 0, sum2 = 0;
     int in_a = 0;
     for (std::int32_t n : surf_nodes)
@@ -193,7 +196,6 @@ int main(int argc, char** argv) {
     }
     std::fwrite(row.data(), sizeof(float), row.size(), fmon);
 
-    const std::size_t before = st.break_edge.size();
     if (s.fracture) s.fracture_stage();
     const std::size_t after = st.break_edge.size();
     int nuc_step = 0;

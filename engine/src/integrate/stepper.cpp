@@ -8,11 +8,15 @@ namespace pdsfem::integrate {
 constexpr std::int64_t kParallelDofs = 30000;
 
 void advance(const SchemeTable& scheme, double dt, const model::Model& m, Dofs d, const std::function<void()>& forces,
-             double* seconds) {
+             double* seconds, const std::function<void()>& at_final_positions) {
   using Clock = std::chrono::steady_clock;
   const std::int64_t n3 = 3 * m.nodes;
   const double* w = m.inverse_mass_dof.data();
-  for (const Operation& op : scheme.operations) {
+  std::size_t last_drift = 0;
+  for (std::size_t k = 0; k < scheme.operations.size(); ++k)
+    if (scheme.operations[k].drift) last_drift = k;
+  for (std::size_t k = 0; k < scheme.operations.size(); ++k) {
+    const Operation& op = scheme.operations[k];
     const double c = op.coefficient * dt;
     if (!op.drift && !*d.forces_valid) {
       forces();
@@ -31,6 +35,7 @@ void advance(const SchemeTable& scheme, double dt, const model::Model& m, Dofs d
       for (std::int64_t i = 0; i < n3; ++i) v[i] += c * f[i] * w[i];
     }
     if (seconds) *seconds += std::chrono::duration<double>(Clock::now() - t0).count();
+    if (k == last_drift && at_final_positions) at_final_positions();
   }
 }
 

@@ -16,8 +16,12 @@ struct Dofs {
 };
 
 // Applies the scheme's drifts and kicks; `forces` must fill dofs.f from dofs.u. Time spent in
-// drifts and kicks is added to *seconds when it is not null.
+// drifts and kicks is added to *seconds when it is not null. `at_final_positions`, when given, is
+// called once, right after the step's last drift, when u has its end-of-step value and before any
+// force is computed there: a change to the model it makes (a break) is seen by that force sweep,
+// so one sweep serves the step's last kick and the next step's first.
 void advance(const SchemeTable& scheme, double dt, const model::Model& m, Dofs dofs,
-             const std::function<void()>& forces, double* seconds = nullptr);
+             const std::function<void()>& forces, double* seconds = nullptr,
+             const std::function<void()>& at_final_positions = {});
 
 }  // namespace pdsfem::integrate

@@ -1,6 +1,8 @@
 // The simulation: set-up (mesh, model, stable dt, initial state) and the time step as one short
-// sequence of named, timed stages. Breaks and collisions happen at one fixed point of the step,
-// after the scheme's last drift and kick.
+// sequence of named, timed stages. Breaks happen at one fixed point of the step: right after the
+// scheme's last drift, at the end-of-step positions, before the force sweep there (which then
+// serves the step's last kick with the new gradients, and the next step's first: one sweep, not
+// two). The sphere contact and the crack-face collisions follow the last kick.
 #include <omp.h>
 
 #include <cmath>
@@ -135,7 +137,10 @@ void Simulation::Impl::compute_forces() {
 void Simulation::Impl::integrate_stage() {
   integrate::advance(
       *scheme, dt, model, {state.u.data(), state.v.data(), state.f.data(), &state.forces_valid},
-      [this] { compute_forces(); }, &seconds.integrate);
+      [this] { compute_forces(); }, &seconds.integrate,
+      [this] {
+        if (fracture) break_stage();
+      });
   // The sphere moves freely between contact exchanges.
   for (int i = 0; i < 3; ++i) state.sphere.position[i] += dt * state.sphere.velocity[i];
   state.step += 1;
@@ -161,19 +166,27 @@ void Simulation::Impl::contact_stage() {
   seconds.contact += seconds_since(t0);
 }
 
-// Breaks (Griffith) and crack-face collisions at the step's fixed point, after the sphere contact.
-void Simulation::Impl::fracture_stage() {
+// Breaks (Griffith) at the end-of-step positions, inside the integrator (its step number is the
+// one the step is completing).
+void Simulation::Impl::break_stage() {
   const auto t0 = Clock::now();
-  physics::BreakOutcome b = fracture->break_boundaries(state.u.data(), state.broken, state.step, state.break_edge);
-  state.break_step.resize(state.break_edge.size(), state.step);
+  const std::int64_t step = state.step + 1;
+  physics::BreakOutcome b = fracture->break_boundaries(state.u.data(), state.broken, step, state.break_edge);
+  state.break_step.resize(state.break_edge.size(), step);
   if (b.breaks > 0) {
     state.broken_count += b.breaks;
     state.broken_area += b.area;
     state.fracture_energy += b.surface_energy;
     state.break_loss += b.break_loss;
-    state.last_break_time = state.time;
+    state.last_break_time = static_cast<double>(step) * dt;
     state.forces_valid = false;  // the gradients changed
   }
+  seconds.fracture += seconds_since(t0);
+}
+
+// Crack-face collisions (closed_faces "collide"), after the sphere contact.
+void Simulation::Impl::fracture_stage() {
+  const auto t0 = Clock::now();
   physics::CollisionOutcome c = fracture->collide(state.u.data(), state.v.data());
   state.contact_loss += c.energy_loss;
   seconds.fracture += seconds_since(t0);

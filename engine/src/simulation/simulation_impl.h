@@ -47,7 +47,8 @@ struct Simulation::Impl {
   void compute_forces();
   void integrate_stage();
   void contact_stage();
-  void fracture_stage();
+  void break_stage();     // called by the integrator at the end-of-step positions
+  void fracture_stage();  // crack-face collisions
   void observe_stage();
   bool finished();
   void sample_energy();

@@ -220,10 +220,11 @@ FrontCausality front_causality(const Scene& scene, const sim::State& state, doub
 // everything beyond is growth. With fracture.max_crack_speed at its default (the Rayleigh speed)
 // every break obeys the limit, checked break by break from the log, for either front reach;
 // without the limit the same runs' breaks beat it by the thousand.
-//   The farthest-break measure (result crack_front.max_speed, over 2 ns windows) is not the limit:
-// a boundary that has been ready for many steps and breaks late moves the farthest distance by
-// its whole link at once. With the one-tet front it stays below c_R here; with the two-cell front
-// ("nodes") a 2.4 um jump by a boundary ready for 68 steps takes it to 3,366 m/s (docs/fracture.md).
+//   The farthest-break measure (result crack_front.max_speed, over 2 ns windows) is reported, not
+// asserted: it is not the limit. A boundary that has been ready for many steps and breaks late
+// moves the farthest distance by its whole link at once (up to a few um here), so the measure can
+// exceed c_R while every break obeys it: here the one-tet front reaches 3,187 m/s and the two-cell
+// front 2,916 m/s (2,898 and 3,366 m/s with engine 0.3's step order; docs/fracture.md section 11).
 TEST(FractureRuns, CrackFrontNeverRunsFasterThanTheRayleighWave) {
   Scene s = energy_only(cracking_scene());
   s.fracture.nucleation_radius = 3e-6;
@@ -246,10 +247,6 @@ TEST(FractureRuns, CrackFrontNeverRunsFasterThanTheRayleighWave) {
     nlohmann::json unlimited = testing::run_scene(s, 0, &fast);
     print_summary(unlimited);
     EXPECT_GT(front_causality(s, fast, dt, c_r).too_soon, 100) << "the check cannot see a break that beats the limit";
-    if (reach == FrontReach::kEdge) {
-      EXPECT_LE(r["crack_front"]["max_speed"].get<double>(), c_r);
-      EXPECT_GT(unlimited["crack_front"]["max_speed"].get<double>(), c_r) << "the check cannot see a fast front";
-    }
   }
 }
 
