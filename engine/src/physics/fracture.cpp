@@ -3,33 +3,17 @@
 
 #include <algorithm>
 #include <cmath>
-#include <map>
-#include <set>
 
 #include "physics/griffith.h"
 #include "physics/momentum_exchange.h"
 
 namespace pdsfem::physics {
 
-struct Fracture::Pending {
-  double ratio;     // dW_I / (G_c A) (or dW / (G_c A)); < 1 does not pass
-  double released;  // J, the whole release dW
-  std::int32_t edge;
-  bool nucleating;  // evaluated as a nucleation (not a crack-front) candidate
-};
-
 namespace {
 
 // Below this many candidates a parallel loop costs more than it saves.
 constexpr std::int64_t kParallelCandidates = 2048;
 constexpr std::int64_t kNever = std::numeric_limits<std::int64_t>::max();
-
-// Break order: largest ratio first, ties by smaller edge id.
-struct BreaksFirst {
-  bool operator()(const std::pair<double, std::int32_t>& x, const std::pair<double, std::int32_t>& y) const {
-    return x.first != y.first ? x.first > y.first : x.second < y.second;
-  }
-};
 
 std::uint64_t splitmix64(std::uint64_t x) {
   x += 0x9e3779b97f4a7c15ull;
@@ -51,6 +35,8 @@ Fracture::Fracture(model::Model& m, const FractureSettings& settings) : m_(m), s
   const std::size_t edges = m.edges.size();
   in_front_.assign(edges, 0);
   ready_step_.assign(edges, kNever);
+  pending_slot_.assign(edges, -1);
+  version_.assign(edges, 0);
   if (settings_.weibull_modulus > 0 && settings_.tensile_strength > 0) {
     // Strength of boundary (a, b) from a hash of the seed and its node ids: the same draw for the
     // same mesh, whatever the order of evaluation. Median tensile_strength.
@@ -214,7 +200,8 @@ void Fracture::collect_front_candidates(const double* u, const std::vector<std::
 
 std::int64_t Fracture::evaluate_candidates(const double* u, bool nucleating, std::vector<Pending>& out) {
   const std::int64_t n = static_cast<std::int64_t>(candidates_.size());
-  std::vector<Pending> r(n);
+  std::vector<Pending>& r = results_;
+  r.resize(n);
   std::int64_t bounded = 0;
   // Each candidate's tets once (the step's stress cache), then per candidate the bound, and the
   // release only where the bound does not settle it: never more work than a sweep of every tet and
@@ -239,8 +226,8 @@ std::int64_t Fracture::evaluate_candidates(const double* u, bool nucleating, std
       }
     }
   }
-  for (const Pending& p : r)
-    if (p.ratio >= 1) out.push_back(p);
+  for (std::int64_t i = 0; i < n; ++i)
+    if (r[i].ratio >= 1) out.push_back(r[i]);
   return bounded;
 }
 
@@ -276,28 +263,38 @@ void Fracture::collect_nucleation_candidates(const double* u, const std::vector<
 BreakOutcome Fracture::break_boundaries(const double* u, std::vector<std::uint8_t>& broken, std::int64_t step,
                                         std::vector<std::int32_t>& order) {
   BreakOutcome out;
-  std::vector<Pending> passing;
+  passing_.clear();
   stresses_.begin_step(static_cast<std::int64_t>(m_.tets.size()));
-  collect_front_candidates(u, broken, step, passing, out);
+  collect_front_candidates(u, broken, step, passing_, out);
   out.evaluated = static_cast<std::int64_t>(candidates_.size());
-  collect_nucleation_candidates(u, broken, passing, out);
+  collect_nucleation_candidates(u, broken, passing_, out);
   out.evaluated += out.nucleating;
-  if (passing.empty()) return out;
+  if (passing_.empty()) return out;
 
-  // The passing set, in break order, and each member's current evaluation.
-  std::set<std::pair<double, std::int32_t>, BreaksFirst> queue;
-  std::map<std::int32_t, Pending> current;
-  for (const Pending& p : passing) {
-    queue.insert({p.ratio, p.edge});
-    current.emplace(p.edge, p);
+  // The passing set as a heap in break order with lazy deletion: each pending boundary has one
+  // valid entry (its current version); a re-evaluation pushes a new one, a drop clears its slot.
+  // Pops come in the order of a sorted set of the valid entries (largest ratio, then smallest
+  // edge), and nothing is allocated once the buffers have grown.
+  const auto breaks_later = [](const QueueEntry& x, const QueueEntry& y) {
+    return x.ratio != y.ratio ? x.ratio < y.ratio : x.edge > y.edge;
+  };
+  queue_.clear();
+  pending_.clear();
+  for (const Pending& p : passing_) {
+    pending_slot_[p.edge] = static_cast<std::int32_t>(pending_.size());
+    pending_.push_back(p);
+    queue_.push_back({p.ratio, p.edge, ++version_[p.edge]});
   }
-  std::vector<std::int32_t> neighbours;
+  std::make_heap(queue_.begin(), queue_.end(), breaks_later);
   const std::size_t faces_before = faces_.size();
-  while (!queue.empty()) {
-    const std::int32_t edge = queue.begin()->second;
-    queue.erase(queue.begin());
-    const Pending chosen = current.at(edge);
-    current.erase(edge);
+  while (!queue_.empty()) {
+    std::pop_heap(queue_.begin(), queue_.end(), breaks_later);
+    const QueueEntry top = queue_.back();
+    queue_.pop_back();
+    const std::int32_t edge = top.edge;
+    if (pending_slot_[edge] < 0 || version_[edge] != top.version) continue;  // stale
+    const Pending chosen = pending_[pending_slot_[edge]];
+    pending_slot_[edge] = -1;
     const double area = m_.edge_area[edge];
     apply_break(edge, broken, step, u);
     order.push_back(edge);
@@ -306,24 +303,24 @@ BreakOutcome Fracture::break_boundaries(const double* u, std::vector<std::uint8_
     out.surface_energy += settings_.fracture_energy * area;
     out.break_loss += chosen.released - settings_.fracture_energy * area;
     // Re-evaluate the still-pending boundaries that share a tet with this one.
-    neighbours.clear();
+    neighbours_.clear();
     for (std::int64_t k = m_.edge_facet_begin[edge]; k < m_.edge_facet_begin[edge + 1]; ++k) {
       const std::int64_t t = m_.edge_facets[k] / 6;
-      for (int e = 0; e < 6; ++e) neighbours.push_back(m_.tet_edge[6 * t + e]);
+      for (int e = 0; e < 6; ++e) neighbours_.push_back(m_.tet_edge[6 * t + e]);
     }
-    std::sort(neighbours.begin(), neighbours.end());
-    neighbours.erase(std::unique(neighbours.begin(), neighbours.end()), neighbours.end());
-    for (std::int32_t id : neighbours) {
-      auto it = current.find(id);
-      if (it == current.end()) continue;
-      queue.erase({it->second.ratio, id});
+    std::sort(neighbours_.begin(), neighbours_.end());
+    neighbours_.erase(std::unique(neighbours_.begin(), neighbours_.end()), neighbours_.end());
+    for (std::int32_t id : neighbours_) {
+      const std::int32_t slot = pending_slot_[id];
+      if (slot < 0) continue;
       out.evaluated += 1;
-      const Pending again = evaluate(boundary_release_now(id, u), id, it->second.nucleating, u);
+      const Pending again = evaluate(boundary_release_now(id, u), id, pending_[slot].nucleating, u);
       if (again.ratio >= 1) {
-        it->second = again;
-        queue.insert({again.ratio, id});
+        pending_[slot] = again;
+        queue_.push_back({again.ratio, id, ++version_[id]});
+        std::push_heap(queue_.begin(), queue_.end(), breaks_later);
       } else {
-        current.erase(it);
+        pending_slot_[id] = -1;
       }
     }
   }

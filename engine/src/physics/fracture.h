@@ -117,7 +117,17 @@ class Fracture {
   double strength(std::int32_t edge) const { return strength_.empty() ? settings_.tensile_strength : strength_[edge]; }
 
  private:
-  struct Pending;
+  struct Pending {
+    double ratio;     // dW_I / (G_c A) (or dW / (G_c A)); < 1 does not pass
+    double released;  // J, the whole release dW
+    std::int32_t edge;
+    bool nucleating;  // evaluated as a nucleation (not a crack-front) candidate
+  };
+  struct QueueEntry {
+    double ratio;
+    std::int32_t edge;
+    std::uint32_t version;
+  };
   struct BrokenFace {
     std::int32_t edge;
     std::array<double, 3> normal;
@@ -149,12 +159,18 @@ class Fracture {
   std::vector<double> strength_;        // per edge, Pa (empty: uniform)
   // Step from which each front boundary may break (INT64_MAX: no broken neighbour yet).
   std::vector<std::int64_t> ready_step_;
-  std::vector<std::uint8_t> nucleable_;                   // per edge: within nucleation_radius
-  std::vector<std::int64_t> nucleation_tets_;             // tets holding a nucleable edge, increasing
-  std::vector<double> nucleation_threshold_;              // per such tet: weakest strength of its nucleable edges
-  std::vector<std::uint8_t> tet_flag_;                    // per such tet: past the filter this step
-  std::vector<std::int32_t> candidates_;                  // scratch
-  TetStressCache stresses_;                               // this step's tet stresses
+  std::vector<std::uint8_t> nucleable_;        // per edge: within nucleation_radius
+  std::vector<std::int64_t> nucleation_tets_;  // tets holding a nucleable edge, increasing
+  std::vector<double> nucleation_threshold_;   // per such tet: weakest strength of its nucleable edges
+  std::vector<std::uint8_t> tet_flag_;         // per such tet: past the filter this step
+  std::vector<std::int32_t> candidates_;       // scratch
+  TetStressCache stresses_;                    // this step's tet stresses
+  // The break queue's buffers (break_boundaries), kept to allocate nothing per step.
+  std::vector<Pending> passing_, pending_, results_;
+  std::vector<QueueEntry> queue_;
+  std::vector<std::int32_t> pending_slot_;  // per edge: its place in pending_, -1 when not pending
+  std::vector<std::uint32_t> version_;      // per edge: the version of its valid queue entry
+  std::vector<std::int32_t> neighbours_;
   std::vector<ReleaseBoundTerms> bound_terms_;            // per edge, for release_upper_bound
   std::vector<std::int64_t> node_tet_begin_, node_tets_;  // tets around each node (FrontReach::kNodes)
   std::vector<std::int64_t> edge_stamp_;                  // per edge: the last collection that took it
