@@ -7,7 +7,6 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
-#include <vector>
 
 #include "io/json_reader.h"
 #include "pdsfem/mesh.h"
@@ -52,9 +51,9 @@ template <typename E>
 void choose_one(io::JsonReader& r, const char* key, std::initializer_list<E> values, const char* (*name)(E), E& out) {
   std::string listed;
   for (E v : values) listed += (listed.empty() ? "\"" : ", \"") + std::string(name(v)) + "\"";
-  const std::vector<E> options(values);
+  // `values` lives until the caller's full expression ends, past the (synchronous) choice.
   r.choice(key, listed, [&](const std::string& text) {
-    for (E v : options)
+    for (E v : values)
       if (text == name(v)) {
         out = v;
         return true;

@@ -208,22 +208,19 @@ std::int64_t Fracture::evaluate_candidates(const double* u, bool nucleating, std
   // edge, and far less on a front in a crack's wake.
   for (std::int32_t id : candidates_) want_boundary_tets(m_, id, stresses_);
   stresses_.compute_wanted(m_, u);
-  {
-    // Most of a large front is in the relaxed wake of the crack: its tets hold less strain energy
-    // than G_c A, which the bound proves without the release (the same decisions, tested).
-    const double fail = 1 - 1e-12;
+  // Most of a large front is in the relaxed wake of the crack: its tets hold less strain energy
+  // than G_c A, which the bound proves without the release (the same decisions, tested).
+  const double fail = 1 - 1e-12;
+  const bool shortcuts = !settings_.unbounded_release;
 #pragma omp parallel for schedule(dynamic, 256) reduction(+ : bounded) if (n > kParallelCandidates)
-    for (std::int64_t i = 0; i < n; ++i) {
-      const std::int32_t id = candidates_[i];
-      const double needed = fail * settings_.fracture_energy * m_.edge_area[id];
-      if (!settings_.unbounded_release && release_upper_bound(m_, u, id, stresses_, bound_terms_[id]) < needed) {
-        r[i] = Pending{-1, 0, id, nucleating};
-        bounded += 1;
-      } else if (!settings_.unbounded_release && rejected_cheaply(u, id, nucleating)) {
-        r[i] = Pending{-1, 0, id, nucleating};
-      } else {
-        r[i] = evaluate(boundary_release(m_, u, id, stresses_), id, nucleating, u);
-      }
+  for (std::int64_t i = 0; i < n; ++i) {
+    const std::int32_t id = candidates_[i];
+    r[i] = Pending{-1, 0, id, nucleating};
+    if (shortcuts && release_upper_bound(m_, u, id, stresses_, bound_terms_[id]) <
+                         fail * settings_.fracture_energy * m_.edge_area[id]) {
+      bounded += 1;
+    } else if (!shortcuts || !rejected_cheaply(u, id, nucleating)) {
+      r[i] = evaluate(boundary_release(m_, u, id, stresses_), id, nucleating, u);
     }
   }
   for (std::int64_t i = 0; i < n; ++i)

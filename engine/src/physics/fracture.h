@@ -13,9 +13,10 @@
 //   Nucleation: any other intact boundary within nucleation_radius of the impact point breaks only
 //   when its normal stress averaged over the tets round it, sum_t a_t n.sigma_t.n / A, reaches its
 //   tensile strength as well (the coupled criterion of finite fracture mechanics). It is checked
-//   every step: a tet whose Gershgorin bound on the largest principal stress is below the weakest
-//   strength of its boundaries cannot start a crack, so only the boundaries of the other tets are
-//   evaluated; the filter is exact (the same breaks as evaluating every boundary, tested).
+//   every step: a tet whose bound on the largest principal stress is below the weakest strength
+//   of its boundaries cannot start a crack (tensile_stress_may_reach), so only the boundaries of
+//   the other tets are evaluated; the filter is exact (the same breaks as evaluating every
+//   boundary, tested).
 //
 // Order. The candidates that pass break one at a time, largest ratio first (dW_I / (G_c A), or
 // dW / (G_c A) for the total release; ties by boundary id). After each break the passing
@@ -136,8 +137,8 @@ class Fracture {
                                 std::vector<Pending>& out, BreakOutcome& outcome);
   void collect_nucleation_candidates(const double* u, const std::vector<std::uint8_t>& broken,
                                      std::vector<Pending>& out, BreakOutcome& outcome);
-  // Evaluates candidates_ (by gathers, or one sweep when they are many) and appends those that pass.
-  // Returns how many the release bound settled.
+  // Evaluates candidates_ from this step's stress cache and appends those that pass. Returns how
+  // many the release bound settled.
   std::int64_t evaluate_candidates(const double* u, bool nucleating, std::vector<Pending>& out);
   void build_nucleation_region();
   void apply_break(std::int32_t edge, std::vector<std::uint8_t>& broken, std::int64_t step, const double* u);

@@ -266,10 +266,6 @@ double largest_principal_bound(const TetStress& st) {
 
 }  // namespace
 
-double tensile_stress_bound(const model::Model& m, const double* u, std::int64_t t) {
-  return largest_principal_bound(tet_stress(m, u, t));
-}
-
 bool tensile_stress_may_reach(const model::Model& m, const double* u, std::int64_t t, double threshold) {
   const TetStress st = tet_stress(m, u, t);
   const double* s = st.s;

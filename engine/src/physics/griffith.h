@@ -75,7 +75,6 @@ class TetStressCache {
   // The tet's strain energy V sigma:C^-1:sigma / 2 (J) and |sigma| (Frobenius, Pa).
   double energy(std::int64_t t) const { return stress_[slot_[t]].energy; }
   double stress_norm(std::int64_t t) const { return stress_[slot_[t]].norm; }
-  std::int64_t size() const { return static_cast<std::int64_t>(stress_.size()); }
 
  private:
   struct Entry {
@@ -121,16 +120,13 @@ void want_boundary_tets(const model::Model& m, std::int32_t edge, TetStressCache
 // boundary_release's bit for bit and do not depend on the thread count.
 void all_boundary_releases(const model::Model& m, const double* u, std::vector<BoundaryRelease>& out);
 
-// An upper bound (Pa) of the largest principal stress of tet t (its closed-form eigenvalue, padded
-// against rounding). The normal stress
-// averaged over the tets round a boundary, sum_t a_t n.sigma_t.n / A, never exceeds the largest
-// bound among those tets, so tets below a strength cannot start a crack (the nucleation filter).
-double tensile_stress_bound(const model::Model& m, const double* u, std::int64_t t);
 // Whether the largest principal stress of tet t may reach `threshold`: false only where an upper
-// bound proves it below. The trigonometry-free bounds mean + sqrt(2/3) |deviator| and Gershgorin
-// settle most tets; the rest get tensile_stress_bound. Every one of them is an upper bound, so the
-// nucleation filter stays exact (the same breaks), but the answer can differ from
-// tensile_stress_bound's alone where the closed form is ill-conditioned (two equal largest
+// bound proves it below. The normal stress averaged over the tets round a boundary,
+// sum_t a_t n.sigma_t.n / A, never exceeds the largest of them, so tets below a strength cannot
+// start a crack (the nucleation filter). The trigonometry-free bounds mean + sqrt(2/3) |deviator|
+// and Gershgorin settle most tets; the rest get the closed-form eigenvalue, padded against
+// rounding. Every one of them is an upper bound, so the filter stays exact (the same breaks); the
+// closed form alone can answer differently where it is ill-conditioned (two equal largest
 // eigenvalues: it overshoots by ~1e-8 of the stress), which changes only the flagged-tet count.
 bool tensile_stress_may_reach(const model::Model& m, const double* u, std::int64_t t, double threshold);
 

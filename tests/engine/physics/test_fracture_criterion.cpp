@@ -153,6 +153,17 @@ TEST(FractureCriterion, FirstBreakStressOfUniformTensionDoesNotDependOnTheMesh) 
   EXPECT_NEAR(energy.back() / energy.front(), 2.0, 0.3) << "the energy condition alone should go as h^-1/2";
 }
 
+// Bending about z plus a twist of curvature k: tension grows towards y = 0, compression towards
+// y = side.
+void bending_field(const model::Model& m, double k, std::vector<double>& u) {
+  for (std::int64_t n = 0; n < m.nodes; ++n) {
+    const double* x = &m.position[3 * n];
+    u[3 * n] = -k * x[0] * (x[1] - 0.5 * kSide) + 0.2 * k * x[1] * x[2];
+    u[3 * n + 1] = 0.5 * k * x[0] * x[0];
+    u[3 * n + 2] = -0.2 * k * x[1] * x[0];
+  }
+}
+
 // The nucleation filter (tets whose stress bound is below the weakest strength of their boundaries
 // are skipped) gives exactly the breaks of evaluating every boundary, over several steps of a
 // growing non-uniform field with Weibull strengths, while skipping most tets.
@@ -170,14 +181,7 @@ TEST(FractureCriterion, NucleationFilterGivesTheSameBreaksAsEvaluatingEveryBound
     std::vector<std::int32_t> order;
     std::vector<double> u(3 * copy.nodes);
     for (int step = 1; step <= 6; ++step) {
-      // Bending about z plus a twist: tension grows towards y = 0, compression towards y = side.
-      const double k = 1.2e-2 * step / kSide;
-      for (std::int64_t n = 0; n < copy.nodes; ++n) {
-        const double* x = &copy.position[3 * n];
-        u[3 * n] = -k * x[0] * (x[1] - 0.5 * kSide) + 0.2 * k * x[1] * x[2];
-        u[3 * n + 1] = 0.5 * k * x[0] * x[0];
-        u[3 * n + 2] = -0.2 * k * x[1] * x[0];
-      }
+      bending_field(copy, 1.2e-2 * step / kSide, u);
       physics::BreakOutcome out = fracture.break_boundaries(u.data(), broken, step, order);
       if (!unfiltered) flagged += out.flagged_tets, skipped_possible += static_cast<std::int64_t>(copy.tets.size());
     }
@@ -207,13 +211,7 @@ TEST(FractureCriterion, ReleaseBoundGivesTheSameBreaksAsComputingEveryRelease) {
     std::vector<std::int32_t> order;
     std::vector<double> u(3 * copy.nodes);
     for (int step = 1; step <= 8; ++step) {
-      const double k = 1.2e-2 * std::min(step, 5) / kSide;
-      for (std::int64_t n = 0; n < copy.nodes; ++n) {
-        const double* x = &copy.position[3 * n];
-        u[3 * n] = -k * x[0] * (x[1] - 0.5 * kSide) + 0.2 * k * x[1] * x[2];
-        u[3 * n + 1] = 0.5 * k * x[0] * x[0];
-        u[3 * n + 2] = -0.2 * k * x[1] * x[0];
-      }
+      bending_field(copy, 1.2e-2 * std::min(step, 5) / kSide, u);
       physics::BreakOutcome out = fracture.break_boundaries(u.data(), broken, step, order);
       if (unbounded) {
         EXPECT_EQ(out.bounded, 0);
