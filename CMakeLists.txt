@@ -1,7 +1,7 @@
 # PDS-FEM for impact fracture of glass: the engine library, the `pdsfem` command (run, validate,
 # mesh, serve and the HTTP clients), the tests and the benchmarks.
 cmake_minimum_required(VERSION 3.25)
-project(pdsfem VERSION 0.4.0 LANGUAGES C CXX)
+project(pdsfem VERSION 0.5.0 LANGUAGES C CXX)
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)

@@ -1,13 +1,14 @@
 // Stability where the time schemes fail (issue 7), on small CGAL meshes of the engine's own mesher:
 //  1. per scheme: the largest stable dt measured by bisection against the predicted limits
-//     (stability_limit / omega_max, with omega_max from the assembled M^-1 K by power iteration and
-//     from the element bound that the engine uses), and the energy growth just above the measured
+//     (stability_limit / omega_max, with omega_max from the assembled M^-1 K by power iteration,
+//     from the balanced mass-split bound that the engine uses since 0.5, and from the rho V / 4
+//     element bound that it used before), and the energy growth just above the measured
 //     limit (dt = 1.01, 1.05, 1.2 times it);
-//  2. mesh quality: the point-set jitter (0 .. 0.3) against the min radius ratio, the element bound,
+//  2. mesh quality: the point-set jitter (0 .. 0.3) against the min radius ratio, the engine's bound,
 //     the assembled omega_max and the measured stable dt of leapfrog;
 //  3. slivers: one interior node pushed toward the opposite face of one of its tets (the mesher's
 //     sliver repair undone by hand), against the default dt of the unperturbed mesh: which radius
-//     ratio breaks the default dt, and does the engine's element bound see it.
+//     ratio breaks the default dt, and does the engine's bound see it.
 // Free vibration of the plate with its supports from a seeded random displacement; "stable" means
 // the total energy stays below 1e4 times its initial value for `steps` steps (an unstable mode grows
 // by orders of magnitude within a few hundred steps even 1e-4 above the limit).
@@ -24,6 +25,7 @@
 #include <string>
 #include <vector>
 
+#include "integrate/mass_split_bound.h"
 #include "integrate/scheme.h"
 #include "integrate/stable_dt.h"
 #include "integrate/stepper.h"
@@ -140,22 +142,26 @@ void schemes_study(const std::string& dir) {
     std::exit(1);
   }
   const auto& m = b.model;
-  const auto ef = integ::element_frequency(m);
+  const double w_uniform = integ::element_frequency(m).omega_max;
+  const double w_engine = integ::MassSplitBound::balanced(m).omega_max();
   const double w_asm = integ::assembled_frequency(m, kPowerIterations);
   const double w_asm_half = integ::assembled_frequency(m, kPowerIterations / 2);
-  std::printf("mesh: %lld nodes, %zu tets, min radius ratio %.3f, omega element %.4e, assembled %.4e (%.4e at %d it)\n",
-              static_cast<long long>(m.nodes), m.tets.size(), b.stats.quality.min_radius_ratio, ef.omega_max, w_asm,
-              w_asm_half, kPowerIterations / 2);
+  std::printf(
+      "mesh: %lld nodes, %zu tets, min radius ratio %.3f, omega engine (balanced split) %.4e, rho V / 4 split %.4e, "
+      "assembled %.4e (%.4e at %d it)\n",
+      static_cast<long long>(m.nodes), m.tets.size(), b.stats.quality.min_radius_ratio, w_engine, w_uniform, w_asm,
+      w_asm_half, kPowerIterations / 2);
   std::ofstream csv(dir + "/stability_schemes.csv");
   csv << "scheme,order,force_evaluations,stability_limit,nodes,tets,min_radius_ratio,omega_element,omega_assembled,"
          "omega_assembled_half_iterations,element_over_assembled,dt_engine_limit,dt_predicted_assembled,dt_measured,"
-         "measured_over_predicted,measured_over_engine_limit,measured_per_force_evaluation,bisection_seconds\n";
+         "measured_over_predicted,measured_over_engine_limit,measured_per_force_evaluation,bisection_seconds,"
+         "omega_uniform_split,engine_default_over_measured\n";
   std::ofstream growth(dir + "/stability_growth.csv");
   growth << "scheme,factor,dt,step,time_s,energy_ratio\n";
   for (Scheme sc : kSchemes) {
     const auto& t = integ::scheme_table(sc);
     const double predicted = t.stability_limit / w_asm;
-    const double engine = t.stability_limit / ef.omega_max;
+    const double engine = t.stability_limit / w_engine;
     auto t0 = Clock::now();
     const double measured = bisect_stable_dt(m, t, 0.93 * predicted, 1.05 * predicted);
     const double secs = std::chrono::duration<double>(Clock::now() - t0).count();
@@ -165,10 +171,11 @@ void schemes_study(const std::string& dir) {
         t.name, t.stability_limit, engine, predicted, measured, measured / predicted, measured / engine, secs);
     char line[1024];
     std::snprintf(line, sizeof line,
-                  "%s,%d,%d,%.8g,%lld,%zu,%.6g,%.8e,%.8e,%.8e,%.6f,%.8e,%.8e,%.8e,%.6f,%.6f,%.8e,%.2f\n", t.name,
-                  t.order, t.force_evaluations, t.stability_limit, static_cast<long long>(m.nodes), m.tets.size(),
-                  b.stats.quality.min_radius_ratio, ef.omega_max, w_asm, w_asm_half, ef.omega_max / w_asm, engine,
-                  predicted, measured, measured / predicted, measured / engine, measured / t.force_evaluations, secs);
+                  "%s,%d,%d,%.8g,%lld,%zu,%.6g,%.8e,%.8e,%.8e,%.6f,%.8e,%.8e,%.8e,%.6f,%.6f,%.8e,%.2f,%.8e,%.6f\n",
+                  t.name, t.order, t.force_evaluations, t.stability_limit, static_cast<long long>(m.nodes),
+                  m.tets.size(), b.stats.quality.min_radius_ratio, w_engine, w_asm, w_asm_half, w_engine / w_asm,
+                  engine, predicted, measured, measured / predicted, measured / engine, measured / t.force_evaluations,
+                  secs, w_uniform, 0.9 * engine / measured);
     csv << line << std::flush;
     for (double factor : {0.99, 1.01, 1.05, 1.2}) {
       std::vector<std::pair<int, double>> trace;
@@ -198,26 +205,25 @@ void jitter_study(const std::string& dir) {
       }
       const auto& m = b.model;
       const auto& q = b.stats.quality;
-      const auto ef = integ::element_frequency(m);
+      const double w_engine = integ::MassSplitBound::balanced(m).omega_max();
       const double w_asm = integ::assembled_frequency(m, kPowerIterations);
-      const double dt_default = 0.9 * lf.stability_limit / ef.omega_max;
+      const double dt_default = 0.9 * lf.stability_limit / w_engine;
       if (jitter == 0.0) lattice_default = dt_default;
       const double measured =
           bisect_stable_dt(m, lf, 0.93 * lf.stability_limit / w_asm, 1.05 * lf.stability_limit / w_asm);
       std::printf(
-          "jitter %.2f seed %llu: %lld nodes, min rr %.3f, freq factor %.2f, repaired %lld, omega el/asm %.3f, "
+          "jitter %.2f seed %llu: %lld nodes, min rr %.3f, freq factor %.2f, repaired %lld, omega engine/asm %.3f, "
           "default/measured %.3f, lattice default/measured %.3f\n",
           jitter, static_cast<unsigned long long>(seed), static_cast<long long>(m.nodes), q.min_radius_ratio,
-          q.max_frequency_factor, static_cast<long long>(b.stats.repaired_nodes), ef.omega_max / w_asm,
+          q.max_frequency_factor, static_cast<long long>(b.stats.repaired_nodes), w_engine / w_asm,
           dt_default / measured, lattice_default / measured);
       char line[1024];
       std::snprintf(line, sizeof line,
                     "%.3f,%llu,%lld,%zu,%.6f,%.6f,%.4f,%lld,%.5f,%.5f,%lld,%.8e,%.8e,%.6f,%.8e,%.8e,%.6f,%.6f,\n",
                     jitter, static_cast<unsigned long long>(seed), static_cast<long long>(m.nodes), m.tets.size(),
                     q.min_radius_ratio, q.mean_radius_ratio, q.min_dihedral_deg, static_cast<long long>(q.slivers),
-                    q.max_frequency_factor, q.dt_ratio, static_cast<long long>(b.stats.repaired_nodes), ef.omega_max,
-                    w_asm, ef.omega_max / w_asm, dt_default, measured, dt_default / measured,
-                    lattice_default / measured);
+                    q.max_frequency_factor, q.dt_ratio, static_cast<long long>(b.stats.repaired_nodes), w_engine, w_asm,
+                    w_engine / w_asm, dt_default, measured, dt_default / measured, lattice_default / measured);
       csv << line << std::flush;
     }
   }
@@ -241,7 +247,7 @@ void sliver_study(const std::string& dir) {
   std::string err;
   if (!build(scene, b, &err)) return;
   const auto& lf = integ::scheme_table(Scheme::kLeapfrog);
-  const double dt_default = 0.9 * lf.stability_limit / integ::element_frequency(b.model).omega_max;
+  const double dt_default = 0.9 * lf.stability_limit / integ::MassSplitBound::balanced(b.model).omega_max();
   // The interior node nearest the centre, and the first tet that holds it.
   std::int32_t node = 0;
   double best = 1e300;
@@ -286,21 +292,22 @@ void sliver_study(const std::string& dir) {
     }
     const auto q = pdsfem::measure_quality(mesh);
     auto m = pdsfem::model::build_model(scene, mesh);
-    const auto ef = integ::element_frequency(m);
+    const double w_engine = integ::MassSplitBound::balanced(m).omega_max();
     const double w_asm = integ::assembled_frequency(m, kPowerIterations);
     const double measured =
         bisect_stable_dt(m, lf, 0.93 * lf.stability_limit / w_asm, 1.05 * lf.stability_limit / w_asm);
     const double ratio = run(m, lf, dt_default, g_steps);
     const bool refused = q.max_frequency_factor > pdsfem::kMaxFrequencyFactor;
     std::printf(
-        "flatten %.3f: min rr %.4f, freq factor %.2f, omega el %.3e asm %.3e, measured dt %.3e, default %.3e -> E/E0 "
+        "flatten %.3f: min rr %.4f, freq factor %.2f, omega engine %.3e asm %.3e, measured dt %.3e, default %.3e -> "
+        "E/E0 "
         "%.3g%s\n",
-        flatten, q.min_radius_ratio, q.max_frequency_factor, ef.omega_max, w_asm, measured, dt_default, ratio,
+        flatten, q.min_radius_ratio, q.max_frequency_factor, w_engine, w_asm, measured, dt_default, ratio,
         refused ? " (build_mesh would refuse)" : "");
     char line[1024];
     std::snprintf(line, sizeof line, "%.4f,%.6f,%.4f,%.5f,%.8e,%.8e,%.8e,%.8e,%.8e,%.6g,%d,%d\n", flatten,
-                  q.min_radius_ratio, q.min_dihedral_deg, q.max_frequency_factor, ef.omega_max, w_asm, dt_default,
-                  lf.stability_limit / ef.omega_max, measured, ratio, ratio <= kBlowUp ? 1 : 0, refused ? 1 : 0);
+                  q.min_radius_ratio, q.min_dihedral_deg, q.max_frequency_factor, w_engine, w_asm, dt_default,
+                  lf.stability_limit / w_engine, measured, ratio, ratio <= kBlowUp ? 1 : 0, refused ? 1 : 0);
     csv << line << std::flush;
   }
 }

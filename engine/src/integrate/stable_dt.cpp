@@ -10,36 +10,17 @@
 #include <numeric>
 #include <vector>
 
+#include "integrate/element_operator.h"
 #include "physics/elastic_force.h"
 
 namespace pdsfem::integrate {
 namespace {
 
-using Mat6 = Eigen::Matrix<double, 6, 6>;
+using Mat6 = Voigt6;
 
-Mat6 voigt_stiffness(const model::Material& mat) {
-  Mat6 d = Mat6::Zero();
-  for (int i = 0; i < 3; ++i)
-    for (int j = 0; j < 3; ++j) d(i, j) = mat.lambda + (i == j ? 2 * mat.mu : 0);
-  for (int i = 3; i < 6; ++i) d(i, i) = mat.mu;
-  return d;
-}
-
-// B B^T (6x6) of one tet, from the gradients of its four nodes.
+// B B^T (6x6) of one tet.
 Mat6 bbt(const model::TetGradient& tg) {
-  double g[4][3];
-  for (int a = 1; a < 4; ++a)
-    for (int i = 0; i < 3; ++i) g[a][i] = tg.g[3 * (a - 1) + i];
-  for (int i = 0; i < 3; ++i) g[0][i] = -(g[1][i] + g[2][i] + g[3][i]);
-  Eigen::Matrix<double, 6, 12> b = Eigen::Matrix<double, 6, 12>::Zero();
-  for (int a = 0; a < 4; ++a) {
-    b(0, 3 * a) = g[a][0];
-    b(1, 3 * a + 1) = g[a][1];
-    b(2, 3 * a + 2) = g[a][2];
-    b(3, 3 * a + 1) = g[a][2], b(3, 3 * a + 2) = g[a][1];
-    b(4, 3 * a) = g[a][2], b(4, 3 * a + 2) = g[a][0];
-    b(5, 3 * a) = g[a][1], b(5, 3 * a + 1) = g[a][0];
-  }
+  const VoigtB b = voigt_b(tg);
   return b * b.transpose();
 }
 

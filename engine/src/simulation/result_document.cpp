@@ -98,6 +98,8 @@ nlohmann::json Simulation::result() const {
       {"dt_limit", s.dt_limit},
       {"dt_override", s.dt_override},
       {"omega_max", s.omega_max},
+      {"omega_uniform_split", s.omega_uniform_split},
+      {"omega_broken_tets", s.broken_tets_omega()},
       {"simulated_time", s.state.time},
       {"stop_reason", s.stop_reason},
       {"peak_force", peak},

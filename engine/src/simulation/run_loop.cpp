@@ -71,6 +71,10 @@ Status Simulation::run() {
                                                  "; continue with: pdsfem run --resume " + s.options.out_dir);
     }
     step();
+    if (!s.failure) {
+      s.run_seconds += std::chrono::duration<double>(Clock::now() - start).count();
+      return s.failure;
+    }
     const auto now = Clock::now();
     // Checkpoints read the state only; the wall clock decides when, never what.
     if (s.checkpoint_due(std::chrono::duration<double>(now - last_checkpoint).count())) {

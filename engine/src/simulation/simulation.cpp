@@ -6,6 +6,7 @@
 #include <omp.h>
 
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 
 #include "integrate/stable_dt.h"
@@ -22,12 +23,15 @@ using Clock = std::chrono::steady_clock;
 double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
 // Chooses dt: the scene's, if it respects the scheme's limit (or the override allows it), or
-// safety times the limit.
+// safety times the limit. The limit comes from the balanced mass-split bound of omega_max
+// (integrate/mass_split_bound.h), a guaranteed upper bound of the assembled one.
 Status choose_dt(Simulation::Impl& s) {
   integrate::ElementFrequency freq = integrate::element_frequency(s.model);
-  s.omega_max = freq.omega_max;
+  s.stability = integrate::MassSplitBound::balanced(s.model);
+  s.omega_max = s.stability.omega_max();
+  s.omega_uniform_split = freq.omega_max;
   s.omega_regular = freq.omega_regular;
-  s.dt_limit = s.scheme->stability_limit / freq.omega_max;
+  s.dt_limit = s.scheme->stability_limit / s.omega_max;
   if (!s.scene.time.dt) {
     s.dt = s.scene.time.safety * s.dt_limit;
     return Status::ok();
@@ -171,9 +175,11 @@ void Simulation::Impl::contact_stage() {
 void Simulation::Impl::break_stage() {
   const auto t0 = Clock::now();
   const std::int64_t step = state.step + 1;
+  const std::size_t first_break = state.break_edge.size();
   physics::BreakOutcome b = fracture->break_boundaries(state.u.data(), state.broken, step, state.break_edge);
   state.break_step.resize(state.break_edge.size(), step);
   if (b.breaks > 0) {
+    check_stability(first_break);
     state.broken_count += b.breaks;
     state.broken_area += b.area;
     state.fracture_energy += b.surface_energy;
@@ -182,6 +188,51 @@ void Simulation::Impl::break_stage() {
     state.forces_valid = false;  // the gradients changed
   }
   seconds.fracture += seconds_since(t0);
+}
+
+// A break changes its tets' gradients, and with the mass split fixed a tet's element eigenvalue
+// can rise; with closed faces carrying, its broken edges' springs join its element. Every such tet
+// is checked against the limit dt was chosen for (trace first, eigensolve only when the trace
+// does not settle it). A tet past it ends the run with an error: dt is never silently unstable.
+void Simulation::Impl::check_stability(std::size_t first_break) {
+  if (dt_override) return;  // the user chose a dt above the limit
+  const double limit = std::pow(scheme->stability_limit / dt, 2);
+  const std::vector<std::uint8_t>* springs = fracture->faces_carry() ? &state.broken : nullptr;
+  double worst = 0;
+  std::int64_t worst_tet = -1;
+  for (std::size_t i = first_break; i < state.break_edge.size(); ++i) {
+    const std::int32_t edge = state.break_edge[i];
+    for (std::int64_t k = model.edge_facet_begin[edge]; k < model.edge_facet_begin[edge + 1]; ++k) {
+      const std::int64_t t = model.edge_facets[k] / 6;
+      double lambda = stability.tet_eigenvalue(model, t, springs, true);
+      if (lambda > limit) lambda = stability.tet_eigenvalue(model, t, springs);
+      if (lambda > worst) worst = lambda, worst_tet = t;
+    }
+  }
+  if (worst > limit && failure) {
+    char msg[320];
+    std::snprintf(msg, sizeof msg,
+                  "step %lld: breaks raised the element bound of tet %lld to omega = %.6g rad/s, above the limit "
+                  "%.6g rad/s of dt = %.6g s (scheme %s); rerun with a smaller time.safety",
+                  static_cast<long long>(state.step + 1), static_cast<long long>(worst_tet), std::sqrt(worst),
+                  std::sqrt(limit), dt, scheme->name);
+    failure = Status::invalid("/time/safety", msg);
+  }
+}
+
+double Simulation::Impl::broken_tets_omega() const {
+  if (!fracture || state.break_edge.empty()) return 0;
+  const std::vector<std::uint8_t>* springs = fracture->faces_carry() ? &state.broken : nullptr;
+  std::vector<std::uint8_t> seen(model.tets.size(), 0);
+  double worst = 0;
+  for (std::int32_t edge : state.break_edge)
+    for (std::int64_t k = model.edge_facet_begin[edge]; k < model.edge_facet_begin[edge + 1]; ++k) {
+      const std::int64_t t = model.edge_facets[k] / 6;
+      if (seen[t]) continue;
+      seen[t] = 1;
+      worst = std::max(worst, stability.tet_eigenvalue(model, t, springs));
+    }
+  return std::sqrt(worst);
 }
 
 // Crack-face collisions (closed_faces "collide"), after the sphere contact.

@@ -7,6 +7,7 @@
 #include <optional>
 #include <string>
 
+#include "integrate/mass_split_bound.h"
 #include "integrate/scheme.h"
 #include "model/model.h"
 #include "pdsfem/simulation.h"
@@ -28,7 +29,10 @@ struct Simulation::Impl {
   model::Model model;
   const integrate::SchemeTable* scheme = nullptr;
   double dt = 0, dt_limit = 0, omega_max = 0, omega_regular = 0;
-  bool dt_override = false;  // a dt above the stability limit was allowed explicitly
+  double omega_uniform_split = 0;       // the element bound with rho V / 4 per node (engine 0.4's), for reference
+  integrate::MassSplitBound stability;  // omega_max's bound; checks every tet a break changes
+  Status failure = Status::ok();        // set by a stage that cannot go on; run() returns it
+  bool dt_override = false;             // a dt above the stability limit was allowed explicitly
   ImpactGeometry impact;
   std::unique_ptr<physics::SphereContact> contact;
   std::unique_ptr<physics::Fracture> fracture;  // null when scene.fracture.enabled is false
@@ -47,8 +51,10 @@ struct Simulation::Impl {
   void compute_forces();
   void integrate_stage();
   void contact_stage();
-  void break_stage();     // called by the integrator at the end-of-step positions
-  void fracture_stage();  // crack-face collisions
+  void break_stage();                             // called by the integrator at the end-of-step positions
+  void check_stability(std::size_t first_break);  // the tets of breaks first_break.. still within dt's limit
+  double broken_tets_omega() const;               // the bound over the tets that hold a broken edge now (0: none)
+  void fracture_stage();                          // crack-face collisions
   void observe_stage();
   bool finished();
   void sample_energy();

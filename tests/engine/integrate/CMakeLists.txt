@@ -1,1 +1,2 @@
 pdsfem_add_test(test_integrate test_schemes.cpp)
+pdsfem_add_test(test_mass_split_bound test_mass_split_bound.cpp)

@@ -74,12 +74,29 @@ void print_summary(const nlohmann::json& r) {
               r["crack_front"]["speed_window"].get<double>() * 1e9);
 }
 
+// The ledger of `scene` run at half the default step closes within 1%, and `default_error` (the
+// same scene at the default step) is at least 2.5 times its error: the scheme's O(dt^2), not a
+// missing term.
+void expect_second_order_ledger(Scene scene, double default_error) {
+  scene.time.safety = 0.5 * scene.time.safety;
+  const nlohmann::json half = testing::run_scene(scene, 0);
+  const double half_error = half["energy"]["relative_error"].get<double>();
+  std::printf("ledger error %.3e at the default dt, %.3e at half of it (ratio %.2f)\n", default_error, half_error,
+              default_error / half_error);
+  EXPECT_LT(half_error, 0.01);
+  EXPECT_GT(default_error, 2.5 * half_error);
+}
+
 // The ledger: kinetic (glass, sphere) + strain + fracture (G_c A) + contact losses + break loss
 // (the frozen-displacement release beyond G_c A, booked at each break) against the sphere's
-// initial kinetic energy. The ledger must close whichever boundaries may break; the energy
+// initial kinetic energy. The ledger must close whichever boundaries may break, up to the time
+// scheme's own error, which is second order in dt: at half the default step it closes within 1%,
+// and halving the step cuts it at least 2.5 times (a term missing from the account would not
+// shrink with dt). At the default step (0.9 of the mass-split bound's limit, engine 0.5) it is
+// 1.1% on this impact, 0.42% under engine 0.4's smaller step (README, "accuracy of the step"). The energy
 // condition alone breaks enough in 20 ns for the fracture account to exceed the 1% tolerance (the
 // default criterion books 0.04% there, too little for the check to see a missing term).
-TEST(FractureRuns, EnergyLedgerClosesWithinOnePercentInAnImpactThatFractures) {
+TEST(FractureRuns, EnergyLedgerClosesToTheSchemesOrderInAnImpactThatFractures) {
   const Scene scene = energy_only(cracking_scene());
   sim::State state;
   nlohmann::json r = testing::run_scene(scene, 0, &state);
@@ -99,12 +116,12 @@ TEST(FractureRuns, EnergyLedgerClosesWithinOnePercentInAnImpactThatFractures) {
   EXPECT_EQ(count, r["broken_facets"].get<std::int64_t>());
   EXPECT_NEAR(r["crack_area"].get<double>(), area, 1e-12 * area);
   EXPECT_NEAR(e["fracture"].get<double>(), scene.glass.fracture_energy * area, 1e-12 * e["fracture"].get<double>());
-  EXPECT_LT(e["relative_error"].get<double>(), 0.01);
+  expect_second_order_ledger(scene, e["relative_error"].get<double>());
   std::printf("break loss %.1f%% of the initial energy\n",
               100 * e["break_loss"].get<double>() / e["initial"].get<double>());
 }
 
-// Both treatments of closed faces keep the ledger closed within 1% while thousands of boundaries
+// Both treatments of closed faces keep the ledger closed (as above) while thousands of boundaries
 // break: "carry" (the default) books the faces' springs as strain energy and exchanges no
 // momentum, "collide" (the study's) books its exchanges as contact loss.
 TEST(FractureRuns, EnergyLedgerClosesWhetherClosedFacesCarryOrCollide) {
@@ -119,7 +136,7 @@ TEST(FractureRuns, EnergyLedgerClosesWhetherClosedFacesCarryOrCollide) {
       // The sphere's frictionless e = 1 exchange loses only rounding, and no face collides.
       EXPECT_LT(std::abs(r["energy"]["contact_loss"].get<double>()), 1e-12 * r["energy"]["initial"].get<double>());
     }
-    EXPECT_LT(r["energy"]["relative_error"].get<double>(), 0.01);
+    expect_second_order_ledger(scene, r["energy"]["relative_error"].get<double>());
   }
 }
 

@@ -31,9 +31,12 @@ nlohmann::json run(const Scene& scene, int threads = 0) { return testing::run_sc
 
 // A refinement sequence on one sizing rule: fine spacing h, coarse 4 h and grading 0.15 um/um at
 // h = 2 um, every spacing divided by the same factor (the grading too), so the mesh at h / 2 is
-// the mesh at h with every length of its sizing function halved.
+// the mesh at h with every length of its sizing function halved. The contact time is measured to
+// the step, and at the default step (engine 0.5) a step is 0.3-0.5% of it, the size of the change
+// under refinement being measured; half the default step keeps that quantisation below it.
 Scene hertz_refined_scene(double factor) {
   Scene s = hertz_scene(2.0e-6 / factor);
+  s.time.safety = 0.45;
   s.mesh.coarse_spacing = 8e-6 / factor;
   s.mesh.grading = 0.3 / factor;
   return s;
@@ -42,8 +45,9 @@ Scene hertz_refined_scene(double factor) {
 // Hertz (the study's Eq. 16) is the quasi-static limit; a dynamic impact also radiates waves,
 // so the converged peak force lies a little below it. At h, h / sqrt 2 and h / 2 on one sizing
 // rule the test asserts the peak force and the contact time within 5% of Hertz, and that the
-// second refinement changes the contact time less than the first (0.0011 against 0.0071). The
-// peak force has no trend on this sequence (0.971, 1.023, 0.971: the smoothed peak of a force
+// second refinement changes the contact time less than the first (0.0008 against 0.0119, at half the
+// default step). The
+// peak force has no trend on this sequence (0.970, 0.986, 0.974: the smoothed peak of a force
 // carried by a few surface particles), so no trend is asserted for it.
 TEST(HertzImpact, PeakForceAndContactTimeAgreeWithHertzAndContactTimeConvergesUnderRefinement) {
   std::vector<double> peak, time;

@@ -1,0 +1,134 @@
+// The balanced mass split. The element operator of tet t with node masses w_a is
+//     M_t^-1/2 K_t M_t^-1/2,  K_t = V B^T D B,
+// whose nonzero eigenvalues are those of the small matrix G = C W^-1 C^T, C = sqrt(V) D^1/2 B
+// (6 x 12; one more row sqrt(k) (n on one end, -n on the other) per closure spring). G is at most
+// 12 x 12, so each tet costs one small eigensolve.
+//
+// Balancing: each round computes every tet's largest eigenvalue with the current shares and moves
+// each node's mass toward its tets in proportion to share * lambda_t (a multiplicative update whose
+// fixed points equalise the eigenvalues of the tets that share a node). On the meshes measured, 12
+// rounds come within 0.6% of 36 and of 200 (docs/stability.md); a stronger exponent (1.5) diverges on
+// graded meshes, and so does tracking lambda between eigensolves by its top eigenvector.
+#include "integrate/mass_split_bound.h"
+
+#include <Eigen/Dense>
+#include <algorithm>
+#include <cmath>
+
+#include "integrate/element_operator.h"
+
+namespace pdsfem::integrate {
+namespace {
+
+using Mat6 = Voigt6;
+using Mat612 = VoigtB;
+
+// Relative pad on every exact eigenvalue: the eigensolver's backward error is a few ulps of the
+// matrix norm, which for these PSD matrices is the largest eigenvalue.
+constexpr double kEigenPad = 1e-10;
+
+Mat6 d_half(const model::Material& mat) {
+  return Eigen::SelfAdjointEigenSolver<Mat6>(voigt_stiffness(mat)).operatorSqrt();
+}
+
+// C = sqrt(V) D^1/2 B of a tet.
+Mat612 element_rows(const model::TetGradient& tg, const Mat6& dh) { return std::sqrt(tg.volume) * dh * voigt_b(tg); }
+
+// G = C W^-1 C^T for node masses w.
+Mat6 element_gram(const Mat612& c, const double* w) {
+  Mat6 g = Mat6::Zero();
+  for (int a = 0; a < 4; ++a) {
+    const auto ca = c.middleCols<3>(3 * a);
+    g.noalias() += (ca * ca.transpose()) / w[a];
+  }
+  return g;
+}
+
+// A share stored as a float no larger than x (1e-12 below it first, so that the doubles' rounding in
+// the per-node sum cannot carry a node's split above its mass).
+float toward_zero(double x) {
+  x *= 1 - 1e-12;
+  float f = static_cast<float>(x);
+  return static_cast<double>(f) > x ? std::nextafter(f, 0.0f) : f;
+}
+
+}  // namespace
+
+MassSplitBound MassSplitBound::balanced(const model::Model& m, int iterations) {
+  const Mat6 dh = d_half(m.material);
+  const std::int64_t nt = static_cast<std::int64_t>(m.tets.size());
+  std::vector<double> w(4 * nt), weight(4 * nt), lambda(nt), total(m.nodes);
+  // Shares in proportion to `weight`, node by node (serial: the same bits for any thread count).
+  auto split = [&] {
+    std::fill(total.begin(), total.end(), 0.0);
+    for (std::int64_t t = 0; t < nt; ++t)
+      for (int a = 0; a < 4; ++a) total[m.tets[t][a]] += weight[4 * t + a];
+    for (std::int64_t t = 0; t < nt; ++t)
+      for (int a = 0; a < 4; ++a) {
+        const std::int32_t n = m.tets[t][a];
+        w[4 * t + a] = m.mass[n] * (weight[4 * t + a] / total[n]);
+      }
+  };
+  // Start: each node's mass in proportion to the trace of its diagonal block in each tet.
+#pragma omp parallel for schedule(static)
+  for (std::int64_t t = 0; t < nt; ++t) {
+    const Mat612 c = element_rows(m.grad[t], dh);
+    for (int a = 0; a < 4; ++a) weight[4 * t + a] = c.middleCols<3>(3 * a).squaredNorm();
+  }
+  split();
+  for (int it = 0; it < iterations; ++it) {
+#pragma omp parallel for schedule(static)
+    for (std::int64_t t = 0; t < nt; ++t) {
+      const Mat6 g = element_gram(element_rows(m.grad[t], dh), &w[4 * t]);
+      lambda[t] = Eigen::SelfAdjointEigenSolver<Mat6>(g, Eigen::EigenvaluesOnly).eigenvalues()(5);
+    }
+    for (std::int64_t t = 0; t < nt; ++t)
+      for (int a = 0; a < 4; ++a) weight[4 * t + a] = w[4 * t + a] * lambda[t];
+    split();
+  }
+  MassSplitBound out;
+  Eigen::Map<Mat6>(out.d_half_.data()) = dh;
+  out.share_.resize(4 * nt);
+  for (std::int64_t i = 0; i < 4 * nt; ++i) out.share_[i] = toward_zero(w[i]);
+    // The bound itself, exact on the stored (rounded) shares.
+#pragma omp parallel for schedule(static)
+  for (std::int64_t t = 0; t < nt; ++t) lambda[t] = out.tet_eigenvalue(m, t, nullptr);
+  double best = 0;
+  for (std::int64_t t = 0; t < nt; ++t)
+    if (lambda[t] > best) best = lambda[t], out.tet_ = t;
+  out.omega_max_ = std::sqrt(best);
+  return out;
+}
+
+double MassSplitBound::tet_eigenvalue(const model::Model& m, std::int64_t t, const std::vector<std::uint8_t>* broken,
+                                      bool cheap) const {
+  // Rows of C: the element's six, then one per closure spring.
+  Eigen::Matrix<double, 12, 12> c = Eigen::Matrix<double, 12, 12>::Zero();
+  c.topRows<6>() = element_rows(m.grad[t], Eigen::Map<const Mat6>(d_half_.data()));
+  int rows = 6;
+  if (broken) {
+    const double lam = m.material.lambda, mu = m.material.mu, v = m.grad[t].volume;
+    for (int e = 0; e < 6; ++e) {
+      const std::int32_t edge = m.tet_edge[6 * t + e];
+      if (!(*broken)[edge]) continue;
+      const auto& n = m.edge_normal[edge];
+      const auto& s = m.facet_vector[6 * t + e];
+      const double ns = n[0] * s[0] + n[1] * s[1] + n[2] * s[2];
+      const double k = (lam * ns * ns + mu * (s[0] * s[0] + s[1] * s[1] + s[2] * s[2] + ns * ns)) / v;
+      const double r = std::sqrt(k);
+      const int p = model::kTetEdges[e][0], q = model::kTetEdges[e][1];
+      for (int i = 0; i < 3; ++i) c(rows, 3 * q + i) = r * n[i], c(rows, 3 * p + i) = -r * n[i];
+      ++rows;
+    }
+  }
+  double inv_w[12];
+  for (int a = 0; a < 4; ++a)
+    for (int i = 0; i < 3; ++i) inv_w[3 * a + i] = 1.0 / static_cast<double>(share_[4 * t + a]);
+  const auto cr = c.topRows(rows);
+  using Small = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 12, 12>;  // no heap
+  const Small g = cr * Eigen::Map<const Eigen::Matrix<double, 12, 1>>(inv_w).asDiagonal() * cr.transpose();
+  if (cheap) return g.trace() * (1 + kEigenPad);
+  return Eigen::SelfAdjointEigenSolver<Small>(g, Eigen::EigenvaluesOnly).eigenvalues()(rows - 1) * (1 + kEigenPad);
+}
+
+}  // namespace pdsfem::integrate

@@ -1,0 +1,52 @@
+// A guaranteed upper bound of the assembled omega_max, tight enough to take dt from.
+//
+// For any split of every node's lumped mass among its tets (M = sum_t M_t, each M_t diagonal and
+// positive), the Rayleigh quotient of the assembled operator is a mediant of the tets' ones, so
+//     lambda_max(M^-1 K) <= max_t lambda_max(M_t^-1 K_t)          (Irons' element bound).
+// The engine used the split rho V / 4, which on the study's graded meshes overestimates the
+// assembled omega_max 2.2-3.4x: a sliver or a small tet beside large ones gets a quarter of its
+// own small volume's mass, whatever its neighbours carry. Balancing the split (more mass to the
+// stiff tets, taken from the slack ones) brings the bound to 1.25-1.33x the assembled one
+// (docs/stability.md). The bound is a bound for every split, so the balancing needs no proof of
+// optimality; only the final evaluation must be exact, and it is (with a pad for rounding).
+//
+// Breaks change tets' gradients, and with the split fixed a broken tet's eigenvalue can rise
+// (rigid rotations of a broken tet strain it). So the split is kept, and every tet a break changes
+// is checked again (`tet_eigenvalue`), with the closure springs of its broken edges as part of its
+// element when closed faces carry compression: the run stays provably stable or stops saying why.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <vector>
+
+#include "model/model.h"
+
+namespace pdsfem::integrate {
+
+class MassSplitBound {
+ public:
+  // Balances the split over `iterations` rounds; 0 keeps the stiffness-weighted start.
+  static MassSplitBound balanced(const model::Model& m, int iterations = 12);
+
+  double omega_max() const { return omega_max_; }  // rad/s, of the model as given to `balanced`
+  std::int64_t tet() const { return tet_; }        // the tet that sets it
+
+  // An upper bound of lambda_max(M_t^-1 K_t) (rad^2/s^2) for tet t as the model stands now: its
+  // gradient, and when `broken` is given the closure spring k_t n n^T of each of its broken edges
+  // (the share of k_n that lies in t, as if its faces were closed). `cheap`: the trace of the
+  // element's operator, which bounds its largest eigenvalue and needs no eigensolver.
+  double tet_eigenvalue(const model::Model& m, std::int64_t t, const std::vector<std::uint8_t>* broken,
+                        bool cheap = false) const;
+
+  // The mass given to local node a of tet t (kg); per node they sum to at most its mass.
+  double share(std::int64_t t, int a) const { return share_[4 * t + a]; }
+
+ private:
+  std::vector<float> share_;         // 4 per tet, rounded toward zero so the split never exceeds a node's mass
+  std::array<double, 36> d_half_{};  // D^1/2 of the material (column-major 6 x 6)
+  double omega_max_ = 0;
+  std::int64_t tet_ = -1;
+};
+
+}  // namespace pdsfem::integrate

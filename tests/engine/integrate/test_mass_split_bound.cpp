@@ -1,0 +1,170 @@
+// The balanced mass-split bound that dt comes from (integrate/mass_split_bound.h): it bounds the
+// assembled omega_max from above, it is much tighter than the rho V / 4 split, its split never
+// gives a node more mass than it has, each tet's value is the eigenvalue an independent dense
+// eigensolve of M_t^-1/2 K_t M_t^-1/2 gives (closure springs included), and breaks can raise a
+// tet's value above the intact bound, which is why the engine checks every tet a break changes.
+#include <gtest/gtest.h>
+
+#include <Eigen/Dense>
+#include <cmath>
+#include <cstdio>
+#include <vector>
+
+#include "integrate/mass_split_bound.h"
+#include "integrate/stable_dt.h"
+#include "model/model.h"
+#include "pdsfem/mesh.h"
+#include "physics/griffith.h"
+
+namespace pdsfem {
+namespace {
+
+// The jittered 30 um cube of bench_stability at 2 um: the engine's own mesher, 3,925 nodes.
+model::Model jittered_cube() {
+  Scene s;
+  s.plate.size = {30e-6, 30e-6, 30e-6};
+  s.impactor.edge_distance = 15e-6;
+  s.mesh.fine_spacing = 2e-6;
+  s.mesh.coarse_spacing = 2e-6;
+  s.mesh.fine_radius = 0;
+  s.mesh.jitter = 0.15;
+  s.mesh.seed = 1;
+  Result<Mesh> mesh = build_mesh(s);
+  EXPECT_TRUE(mesh.is_ok());
+  return model::build_model(s, *mesh);
+}
+
+// Every fourth edge broken, by a fixed pattern.
+std::vector<std::uint8_t> broken_pattern(const model::Model& m, int one_in) {
+  std::vector<std::uint8_t> broken(m.edges.size(), 0);
+  std::uint64_t state = 2024;
+  for (auto& b : broken) {
+    state = state * 6364136223846793005ull + 1442695040888963407ull;
+    b = (state >> 33) % one_in == 0;
+  }
+  return broken;
+}
+
+TEST(MassSplitBound, BoundsTheAssembledFrequencyFromAboveAndIsTighterThanTheVolumeSplit) {
+  const model::Model m = jittered_cube();
+  const auto bound = integrate::MassSplitBound::balanced(m);
+  const double uniform = integrate::element_frequency(m).omega_max;
+  // Power iteration converges from below: a bound under it would be no bound.
+  const double assembled = integrate::assembled_frequency(m, 3000);
+  std::printf("omega: balanced split %.4e, rho V / 4 split %.4e, assembled %.4e (balanced / assembled %.3f)\n",
+              bound.omega_max(), uniform, assembled, bound.omega_max() / assembled);
+  EXPECT_GE(bound.omega_max(), assembled);
+  EXPECT_LT(bound.omega_max(), 0.7 * uniform);    // measured 0.595
+  EXPECT_LT(bound.omega_max(), 1.4 * assembled);  // measured 1.325
+  // The split: per node at most its mass, and all but the float rounding of it.
+  std::vector<double> sum(m.nodes, 0.0);
+  for (std::size_t t = 0; t < m.tets.size(); ++t)
+    for (int a = 0; a < 4; ++a) sum[m.tets[t][a]] += bound.share(static_cast<std::int64_t>(t), a);
+  double lowest = 1;
+  for (std::int64_t n = 0; n < m.nodes; ++n) {
+    EXPECT_LE(sum[n], m.mass[n]) << "node " << n;
+    lowest = std::min(lowest, sum[n] / m.mass[n]);
+  }
+  EXPECT_GT(lowest, 1 - 1e-6);
+}
+
+// K_t (12 x 12) of a tet: V B^T D B, plus k_t n n^T on the jump of each broken edge (its spring).
+Eigen::Matrix<double, 12, 12> element_stiffness(const model::Model& m, std::int64_t t,
+                                                const std::vector<std::uint8_t>* broken) {
+  const auto& tg = m.grad[t];
+  double g[4][3];
+  for (int a = 1; a < 4; ++a)
+    for (int i = 0; i < 3; ++i) g[a][i] = tg.g[3 * (a - 1) + i];
+  for (int i = 0; i < 3; ++i) g[0][i] = -(g[1][i] + g[2][i] + g[3][i]);
+  const double lam = m.material.lambda, mu = m.material.mu;
+  // K_ab = V [lambda g_a g_b^T + mu (g_b g_a^T + (g_a.g_b) I)], written out rather than via Voigt.
+  Eigen::Matrix<double, 12, 12> k = Eigen::Matrix<double, 12, 12>::Zero();
+  for (int a = 0; a < 4; ++a)
+    for (int b = 0; b < 4; ++b) {
+      const double dot = g[a][0] * g[b][0] + g[a][1] * g[b][1] + g[a][2] * g[b][2];
+      for (int i = 0; i < 3; ++i)
+        for (int j = 0; j < 3; ++j)
+          k(3 * a + i, 3 * b + j) = tg.volume * (lam * g[a][i] * g[b][j] + mu * (g[b][i] * g[a][j] + (i == j) * dot));
+    }
+  if (!broken) return k;
+  for (int e = 0; e < 6; ++e) {
+    const std::int32_t edge = m.tet_edge[6 * t + e];
+    if (!(*broken)[edge]) continue;
+    const Eigen::Vector3d n(m.edge_normal[edge][0], m.edge_normal[edge][1], m.edge_normal[edge][2]);
+    const Eigen::Vector3d s(m.facet_vector[6 * t + e][0], m.facet_vector[6 * t + e][1], m.facet_vector[6 * t + e][2]);
+    const double ns = n.dot(s);
+    const double kt = (lam * ns * ns + mu * (s.squaredNorm() + ns * ns)) / tg.volume;
+    Eigen::Matrix<double, 12, 1> d = Eigen::Matrix<double, 12, 1>::Zero();
+    d.segment<3>(3 * model::kTetEdges[e][1]) = n;
+    d.segment<3>(3 * model::kTetEdges[e][0]) = -n;
+    k += kt * d * d.transpose();
+  }
+  return k;
+}
+
+double dense_eigenvalue(const model::Model& m, const integrate::MassSplitBound& bound, std::int64_t t,
+                        const std::vector<std::uint8_t>* broken) {
+  Eigen::Matrix<double, 12, 1> inv_sqrt_w;
+  for (int a = 0; a < 4; ++a)
+    for (int i = 0; i < 3; ++i) inv_sqrt_w(3 * a + i) = 1 / std::sqrt(bound.share(t, a));
+  const Eigen::Matrix<double, 12, 12> a =
+      inv_sqrt_w.asDiagonal() * element_stiffness(m, t, broken) * inv_sqrt_w.asDiagonal();
+  return Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 12, 12>>(a).eigenvalues()(11);
+}
+
+TEST(MassSplitBound, EachTetsValueIsItsElementEigenvalueSpringsIncluded) {
+  model::Model m = jittered_cube();
+  const auto bound = integrate::MassSplitBound::balanced(m);
+  const std::vector<std::uint8_t> broken = broken_pattern(m, 3);
+  physics::apply_broken_set(m, broken);
+  double worst = 0;
+  int with_springs = 0;
+  for (std::int64_t t = 0; t < static_cast<std::int64_t>(m.tets.size()); t += 7) {
+    for (const std::vector<std::uint8_t>* springs : {static_cast<const std::vector<std::uint8_t>*>(nullptr), &broken}) {
+      const double ours = bound.tet_eigenvalue(m, t, springs);
+      const double dense = dense_eigenvalue(m, bound, t, springs);
+      worst = std::max(worst, std::abs(ours - dense) / dense);
+      EXPECT_GE(ours, dense * (1 - 1e-9)) << "tet " << t;
+      EXPECT_GE(bound.tet_eigenvalue(m, t, springs, true), ours * (1 - 1e-12)) << "the trace bounds it, tet " << t;
+    }
+    const double plain = bound.tet_eigenvalue(m, t, nullptr), sprung = bound.tet_eigenvalue(m, t, &broken);
+    EXPECT_GE(sprung, plain * (1 - 1e-12)) << "springs only add stiffness, tet " << t;
+    with_springs += sprung > plain * (1 + 1e-6);
+  }
+  std::printf("largest relative difference from the dense eigensolve %.2e; %d tets stiffer with springs\n", worst,
+              with_springs);
+  EXPECT_LT(worst, 1e-9);
+  EXPECT_GT(with_springs, 100);
+}
+
+// Why the engine checks each tet a break changes: with the split fixed, breaks raise some tets'
+// values above the intact bound (the rho V / 4 split never rises, Griffith.BreaksNeverRaise...;
+// the balanced one does), though by far less than the margin the default safety 0.9 leaves
+// (1 / 0.81 in lambda).
+TEST(MassSplitBound, BreaksCanRaiseATetAboveTheIntactBoundWithinTheDefaultMargin) {
+  model::Model m = jittered_cube();
+  const auto bound = integrate::MassSplitBound::balanced(m);
+  const double intact = bound.omega_max() * bound.omega_max();
+  int above_in_any = 0;
+  for (int one_in : {10, 3, 2}) {
+    model::Model b = m;
+    const std::vector<std::uint8_t> broken = broken_pattern(b, one_in);
+    physics::apply_broken_set(b, broken);
+    double worst = 0;
+    int above = 0;
+    for (std::int64_t t = 0; t < static_cast<std::int64_t>(b.tets.size()); ++t) {
+      const double l = bound.tet_eigenvalue(b, t, &broken);
+      worst = std::max(worst, l);
+      above += l > intact;
+    }
+    std::printf(
+        "1 in %d edges broken, closure springs on: largest tet value %.4f of the intact bound (omega), %d tets "
+        "above it\n",
+        one_in, std::sqrt(worst / intact), above);
+    EXPECT_LT(worst, intact / (0.9 * 0.9)) << "1 in " << one_in;
+    above_in_any += above;
+  }
+}
+
+}  // namespace
+}  // namespace pdsfem
