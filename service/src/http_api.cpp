@@ -491,6 +491,9 @@ void HttpApi::metrics(const Request&, Response& res) {
       << (*counts)["campaigns"] << "\n";
   out << "# HELP pdsfem_results Results recorded.\n# TYPE pdsfem_results gauge\npdsfem_results " << (*counts)["results"]
       << "\n";
+  out << "# HELP pdsfem_pictures_pending Finished runs whose pictures are not drawn yet.\n"
+         "# TYPE pdsfem_pictures_pending gauge\npdsfem_pictures_pending "
+      << (*counts)["pictures_pending"] << "\n";
   out << "# HELP pdsfem_runs_running Engine runs now running.\n# TYPE pdsfem_runs_running gauge\npdsfem_runs_running "
       << counters_.running.load() << "\n";
   out << "# HELP pdsfem_attempts_total Attempts this daemon started or ended, by outcome.\n"

@@ -17,6 +17,8 @@
 namespace pdsfem::service {
 namespace {
 
+constexpr int kRenderTries = 3;  // starts of one job's render before its pictures are recorded as failed
+
 namespace fs = std::filesystem;
 using nlohmann::json;
 
@@ -110,9 +112,60 @@ void LocalExecutor::claim_and_start() {
       std::fprintf(stderr, "pdsfem serve: cannot claim a job: %s\n", claim.status().to_string().c_str());
       return;
     }
-    if (!claim.value()) return;
+    if (!claim.value()) {
+      // No run waits: the free slots draw pictures.
+      while (static_cast<int>(running_.size()) < config_.jobs && !stopping_ && start_render()) {
+      }
+      return;
+    }
     start_attempt(**claim);
   }
+}
+
+void LocalExecutor::count_running() {
+  int runs = 0;
+  for (const auto& [pid, run] : running_) runs += !run.render;
+  counters_.running = runs;
+}
+
+bool LocalExecutor::start_render() {
+  Result<std::optional<RenderClaim>> claim = store_.claim_render(config_.owner);
+  if (!claim) {
+    std::fprintf(stderr, "pdsfem serve: cannot claim a render: %s\n", claim.status().to_string().c_str());
+    return false;
+  }
+  if (!claim.value()) return false;
+  Running run;
+  run.render = true;
+  run.claim.job_id = claim.value()->job_id;
+  run.folder = claim.value()->folder;
+  run.mode = "render";
+  Result<ChildProcess> child =
+      start_child({config_.engine, "render", run.folder}, (fs::path(run.folder) / "render.stderr.log").string());
+  if (!child) {
+    store_.release_render(run.claim.job_id, kRenderTries, "cannot start the renderer: " + child.status().message());
+    return true;
+  }
+  run.process = child.value();
+  pid_t pid = run.process.pid;
+  running_.emplace(pid, std::move(run));
+  return true;
+}
+
+void LocalExecutor::finish_render(Running& run, int wait_status) {
+  const bool exited = WIFEXITED(wait_status);
+  const int code = exited ? WEXITSTATUS(wait_status) : -WTERMSIG(wait_status);
+  json outcome = json::parse(run.last_line, nullptr, false);
+  if (exited && (code == 0 || code == 1) && outcome.is_object() && outcome.contains("status")) {
+    store_.record_pictures(run.claim.job_id, outcome);
+    return;
+  }
+  std::string why =
+      exited ? "render exit status " + std::to_string(code) : "render killed by signal " + std::to_string(-code);
+  const std::string detail = last_line_of(fs::path(run.folder) / "render.stderr.log");
+  if (!detail.empty()) why += ": " + detail;
+  // Stopped with the daemon: pending again, without counting against it beyond its start.
+  store_.release_render(run.claim.job_id, stopping_ ? kRenderTries + 1 : kRenderTries, why);
 }
 
 std::string LocalExecutor::prepare_folder(const Claim& claim, bool& can_resume, Status& status) {
@@ -157,7 +210,7 @@ void LocalExecutor::start_attempt(const Claim& claim) {
   counters_.started++;
   pid_t pid = run.process.pid;
   running_.emplace(pid, std::move(run));
-  counters_.running = static_cast<int>(running_.size());
+  count_running();
 }
 
 Status LocalExecutor::launch(Running& run, bool resume) {
@@ -167,7 +220,8 @@ Status LocalExecutor::launch(Running& run, bool resume) {
     argv.insert(argv.end(), {"--resume", run.folder});
   else
     argv.insert(argv.end(), {(folder / "scene.json").string(), "--out", run.folder});
-  argv.insert(argv.end(), {"--threads", std::to_string(config_.threads_per_job), "--progress", "json"});
+  argv.insert(argv.end(),
+              {"--threads", std::to_string(config_.threads_per_job), "--progress", "json", "--defer-pictures"});
   Result<ChildProcess> child = start_child(argv, (folder / "stderr.log").string());
   if (!child) return child.status();
   run.process = child.value();
@@ -194,6 +248,10 @@ void LocalExecutor::read_output(Running& run) {
 }
 
 void LocalExecutor::handle_line(Running& run, const std::string& line) {
+  if (run.render) {
+    if (!line.empty()) run.last_line = line;
+    return;
+  }
   {
     std::ofstream log(fs::path(run.folder) / "stdout.log", std::ios::app);
     log << line << "\n";
@@ -247,6 +305,11 @@ void LocalExecutor::reap() {
     }
     read_output(it->second);
     ::close(it->second.process.stdout_fd);
+    if (it->second.render) {
+      finish_render(it->second, status);
+      it = running_.erase(it);
+      continue;
+    }
     // A resume that the engine refused (exit 2: no usable checkpoint) starts afresh in the same
     // attempt rather than failing the job.
     if (it->second.mode == "resume" && WIFEXITED(status) && WEXITSTATUS(status) == 2 && !it->second.canceling) {
@@ -262,7 +325,7 @@ void LocalExecutor::reap() {
     finish(it->second, status);
     it = running_.erase(it);
   }
-  counters_.running = static_cast<int>(running_.size());
+  count_running();
 }
 
 void LocalExecutor::finish(Running& run, int wait_status) {

@@ -1,6 +1,8 @@
 // The local executor: runs up to `jobs` engine runs at once as child processes
-// (`ENGINE run SCENE --out DIR --threads N --progress json`, or `run --resume DIR` when an earlier
-// attempt of the job left files to resume from). One thread does all of it (claims, starts,
+// (`ENGINE run SCENE --out DIR --threads N --progress json --defer-pictures`, or `run --resume DIR`
+// when an earlier attempt of the job left files to resume from). Pictures are off the runs'
+// critical path: a slot that no queued job can take draws the pictures of a finished one
+// (`ENGINE render DIR`), oldest first, each once. One thread does all of it (claims, starts,
 // reads progress lines, renews the lease, cancels, reaps), so every child's PR_SET_PDEATHSIG is
 // tied to a thread that lives as long as the executor.
 //
@@ -54,6 +56,8 @@ class LocalExecutor {
   struct Running {
     ChildProcess process;
     Claim claim;
+    bool render = false;    // drawing the pictures of claim.job_id, not running it
+    std::string last_line;  // a render's outcome (its last stdout line)
     std::string folder, mode;
     std::string buffer;       // an incomplete stdout line
     double term_sent_at = 0;  // steady seconds; 0: not sent
@@ -64,6 +68,9 @@ class LocalExecutor {
   void loop();
   void claim_and_start();
   void start_attempt(const Claim& claim);
+  bool start_render();  // false: nothing to draw
+  void finish_render(Running& run, int wait_status);
+  void count_running();  // counters_.running: engine runs, not renders
   Status launch(Running& run, bool resume);
   void read_output(Running& run);
   void handle_line(Running& run, const std::string& line);

@@ -127,6 +127,10 @@ Status recover(JobStore& store, const std::string& owner) {
   if (!requeued) return requeued.status();
   if (requeued.value() > 0)
     std::fprintf(stderr, "pdsfem serve: requeued %d job(s) of a previous daemon\n", requeued.value());
+  Result<int> renders = store.requeue_stale_renders(owner);
+  if (!renders) return renders.status();
+  if (renders.value() > 0)
+    std::fprintf(stderr, "pdsfem serve: %d picture render(s) of a previous daemon pending again\n", renders.value());
   return Status::ok();
 }
 

@@ -81,6 +81,14 @@ CREATE TABLE results(
 ALTER TABLE results ADD COLUMN checksum TEXT;
 ALTER TABLE jobs ADD COLUMN requeue INTEGER NOT NULL DEFAULT 0;
 )sql",
+    // 3: pictures drawn after the run, off its critical path: NULL (nothing to draw, or drawn by the
+    // run itself), PENDING, RENDERING (by pictures_owner), DONE; pictures_tries counts the starts.
+    R"sql(
+ALTER TABLE results ADD COLUMN pictures_state TEXT;
+ALTER TABLE results ADD COLUMN pictures_owner TEXT;
+ALTER TABLE results ADD COLUMN pictures_tries INTEGER NOT NULL DEFAULT 0;
+CREATE INDEX results_pictures ON results(pictures_state, job_id);
+)sql",
 };
 
 // PRAGMA application_id of a pdsfem store ("PDSF"), so that a foreign SQLite file is told apart.
@@ -364,14 +372,18 @@ Result<bool> JobStore::record_result(std::int64_t job_id, std::int64_t attempt_i
   if (r.contains("morphology") && r["morphology"].is_object()) morphology = text_or_null(r["morphology"], "class");
   double t = now_seconds();
   std::string text = r.dump(-1, ' ', false, json::error_handler_t::replace);
+  const bool pending = r.contains("pictures") && r["pictures"].is_object() &&
+                       r["pictures"].value("status", "") == std::string("pending");
+  SqlValue pictures_state = std::monostate{};
+  if (pending) pictures_state = std::string("PENDING");
   Status s = db_.exec(
       "INSERT OR IGNORE INTO results(job_id, attempt_id, json, peak_force, hertz_peak_force, contact_time,"
-      " broken_facets, crack_area, morphology, wall_time, nodes, steps, state_hash, recorded_at, checksum)"
-      " VALUES(?,?,?,?,?,?,?,?,?,?,?,?,?,?,?)",
+      " broken_facets, crack_area, morphology, wall_time, nodes, steps, state_hash, recorded_at, checksum,"
+      " pictures_state) VALUES(?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?)",
       {job_id, attempt_id, text, number_or_null(r, "peak_force"), number_or_null(r, "hertz_peak_force"),
        number_or_null(r, "contact_time"), integer_or_null(r, "broken_facets"), number_or_null(r, "crack_area"),
        morphology, number_or_null(r, "wall_time"), integer_or_null(r, "nodes"), integer_or_null(r, "steps"),
-       text_or_null(r, "state_hash"), t, sha256_hex(text)});
+       text_or_null(r, "state_hash"), t, sha256_hex(text), pictures_state});
   if (!s) return s;
   bool inserted = db_.changes() > 0;
   if (s) s = db_.exec("UPDATE attempts SET state='SUCCEEDED', ended_at=?, exit_status=0 WHERE id=?", {t, attempt_id});
@@ -473,6 +485,80 @@ Result<int> JobStore::requeue_stale(const std::string& owner) {
   if (s) s = tx.commit();
   if (!s) return s;
   return count;
+}
+
+Result<std::optional<RenderClaim>> JobStore::claim_render(const std::string& owner) {
+  std::lock_guard lock(mutex_);
+  Transaction tx(db_);
+  Status s = tx.begin_status();
+  if (!s) return s;
+  Result<Statement> q = db_.prepare(
+      "SELECT r.job_id, a.folder FROM results r JOIN attempts a ON a.id = r.attempt_id"
+      " WHERE r.pictures_state='PENDING' ORDER BY r.job_id LIMIT 1");
+  if (!q) return q.status();
+  if (!q->step()) {
+    if (!q->status()) return q->status();
+    return std::optional<RenderClaim>{};
+  }
+  RenderClaim c{q->integer(0), q->is_null(1) ? std::string() : q->text(1)};
+  s = db_.exec(
+      "UPDATE results SET pictures_state='RENDERING', pictures_owner=?, pictures_tries=pictures_tries+1"
+      " WHERE job_id=?",
+      {owner, c.job_id});
+  if (s) s = tx.commit();
+  if (!s) return s;
+  return std::optional<RenderClaim>{c};
+}
+
+Status JobStore::record_pictures(std::int64_t job_id, const json& pictures) {
+  std::lock_guard lock(mutex_);
+  Transaction tx(db_);
+  Status s = tx.begin_status();
+  if (!s) return s;
+  Result<Statement> q = db_.prepare("SELECT json, checksum FROM results WHERE job_id=?");
+  if (!q) return q.status();
+  q->bind(1, job_id);
+  if (!q->step())
+    return q->status().is_ok() ? Status::internal("no result of job " + std::to_string(job_id)) : q->status();
+  const std::string text = q->text(0);
+  if (!q->is_null(1) && sha256_hex(text) != q->text(1))
+    return Status::corrupt("the stored result of job " + std::to_string(job_id) + " fails its checksum");
+  json r = json::parse(text, nullptr, false);
+  if (!r.is_object()) return Status::corrupt("the stored result of job " + std::to_string(job_id) + " is not JSON");
+  r["pictures"] = pictures;
+  const std::string updated = r.dump(-1, ' ', false, json::error_handler_t::replace);
+  s = db_.exec("UPDATE results SET json=?, checksum=?, pictures_state='DONE', pictures_owner=NULL WHERE job_id=?",
+               {updated, sha256_hex(updated), job_id});
+  if (s) s = tx.commit();
+  return s;
+}
+
+Status JobStore::release_render(std::int64_t job_id, int max_tries, const std::string& reason) {
+  Status s;
+  {
+    std::lock_guard lock(mutex_);
+    Result<Statement> q = db_.prepare("SELECT pictures_tries FROM results WHERE job_id=?");
+    if (!q) return q.status();
+    q->bind(1, job_id);
+    if (!q->step()) return q->status();
+    if (q->integer(0) < max_tries)
+      return db_.exec("UPDATE results SET pictures_state='PENDING', pictures_owner=NULL WHERE job_id=?", {job_id});
+  }
+  return record_pictures(job_id, json{{"status", "failed"},
+                                      {"reason", reason + " (" + std::to_string(max_tries) + " tries)"},
+                                      {"files", json::array()},
+                                      {"script", ""},
+                                      {"seconds", 0}});
+}
+
+Result<int> JobStore::requeue_stale_renders(const std::string& owner) {
+  std::lock_guard lock(mutex_);
+  Status s = db_.exec(
+      "UPDATE results SET pictures_state='PENDING', pictures_owner=NULL"
+      " WHERE pictures_state='RENDERING' AND (pictures_owner IS NULL OR pictures_owner != ?)",
+      {owner});
+  if (!s) return s;
+  return db_.changes();
 }
 
 Result<std::vector<std::string>> JobStore::attempt_folders(std::int64_t job_id) {

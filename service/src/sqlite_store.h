@@ -60,6 +60,12 @@ struct StaleAttempt {
   std::string pid_start;  // /proc/PID/stat start time, to tell the child from a reused pid
 };
 
+// A finished job whose pictures wait to be drawn (`pdsfem render FOLDER`).
+struct RenderClaim {
+  std::int64_t job_id = 0;
+  std::string folder;  // the folder of the attempt that produced the result
+};
+
 struct CancelOutcome {
   bool found = false;
   std::string state;  // the job's state after the request
@@ -94,6 +100,14 @@ class JobStore {
   Result<std::vector<StaleAttempt>> stale_attempts(const std::string& owner);
   // Ends stale attempts as lost and requeues their jobs (a CANCELING job becomes CANCELED).
   Result<int> requeue_stale(const std::string& owner);
+  // Pictures after the run: the oldest result with pictures pending, now RENDERING by `owner`;
+  // its outcome (any status) stored into the result document, DONE; an interrupted render back to
+  // PENDING, or after `max_tries` starts recorded as failed with `reason`; renders of a daemon that
+  // died back to PENDING.
+  Result<std::optional<RenderClaim>> claim_render(const std::string& owner);
+  Status record_pictures(std::int64_t job_id, const nlohmann::json& pictures);
+  Status release_render(std::int64_t job_id, int max_tries, const std::string& reason);
+  Result<int> requeue_stale_renders(const std::string& owner);
   // Folders of a job's earlier attempts, newest first.
   Result<std::vector<std::string>> attempt_folders(std::int64_t job_id);
 

@@ -233,10 +233,15 @@ Result<json> JobStore::state_counts() {
   if (!q->status()) return q->status();
   Result<Statement> c = db_.prepare(
       "SELECT (SELECT count(*) FROM campaigns), (SELECT count(*) FROM results),"
-      " (SELECT count(*) FROM attempts)");
+      " (SELECT count(*) FROM attempts),"
+      " (SELECT count(*) FROM results WHERE pictures_state IN ('PENDING', 'RENDERING'))");
   if (!c) return c.status();
   c->step();
-  return json{{"jobs", counts}, {"campaigns", c->integer(0)}, {"results", c->integer(1)}, {"attempts", c->integer(2)}};
+  return json{{"jobs", counts},
+              {"campaigns", c->integer(0)},
+              {"results", c->integer(1)},
+              {"attempts", c->integer(2)},
+              {"pictures_pending", c->integer(3)}};
 }
 
 }  // namespace pdsfem::service

@@ -39,6 +39,14 @@ def pids_of(data):
     return [r[0] for r in rows if os.path.exists(f"/proc/{r[0]}")]
 
 
+def pictures_pending(d):
+    """The daemon's count of finished runs whose pictures wait, from /metrics."""
+    for line in d.get("/metrics").text.splitlines():
+        if line.startswith("pdsfem_pictures_pending "):
+            return int(line.split()[1])
+    raise AssertionError("no pdsfem_pictures_pending in /metrics")
+
+
 def alive(pid):
     try:
         with open(f"/proc/{pid}/stat") as f:
@@ -64,6 +72,11 @@ class DaemonTest(unittest.TestCase):
         d = Daemon(BINARY, self.data, engine=FAKE if engine == "fake" else None, **kw)
         self.daemons.append(d)
         return d.start()
+
+    def result_folder(self, job):
+        """The folder of the attempt that produced a job's result (DATA/jobs/KEY/attempt-N)."""
+        number = [a["number"] for a in job["attempts"] if a["state"] == "SUCCEEDED"][0]
+        return os.path.join(self.data, "jobs", job["key"], f"attempt-{number}")
 
     def assert_no_overlap(self):
         for root, _, files in os.walk(os.path.join(self.data, "jobs")):
@@ -318,6 +331,37 @@ class DaemonTest(unittest.TestCase):
         self.assertEqual(run("results", "bogus>1").returncode, 2)
         self.assertEqual(run("cancel", "1").returncode, 0)
         self.assert_no_overlap()
+
+    def test_pictures_are_drawn_after_the_runs_once_each_and_never_while_a_run_waits(self):
+        d = self.daemon(jobs=1)
+        cid = d.submit(fake_campaign("pictures", [100, 200, 300, 400]))["campaign"]["id"]
+        c = d.wait_campaign(cid, timeout=60)
+        self.assertEqual(c["counts"]["COMPLETE"], 4)
+        d.wait_until(lambda: pictures_pending(d) == 0, what="pictures drawn")
+        run_ends, render_starts = [], []
+        for job in d.jobs(cid):
+            full = d.get(f"/api/v1/jobs/{job['id']}").json()
+            self.assertEqual(full["result"]["pictures"]["status"], "written", full["result"]["pictures"])
+            folder = self.result_folder(full)
+            with open(os.path.join(folder, "renders")) as f:
+                self.assertEqual(len(f.read().split()), 1, "drawn once")
+            on_disk = json.loads(d.get(f"/api/v1/jobs/{job['id']}/artifacts/result.json").text)
+            self.assertEqual(full["result"], on_disk)
+            with open(os.path.join(folder, "run-times")) as f:
+                run_ends += [float(line.split()[1]) for line in f]
+            with open(os.path.join(folder, "render-times")) as f:
+                render_starts += [float(line.split()[0]) for line in f]
+        # One slot and four queued runs: every run ends before the first picture is drawn.
+        self.assertLessEqual(max(run_ends), min(render_starts))
+        # A restart draws nothing again.
+        self.assertEqual(d.stop(), 0)
+        d2 = self.daemon(jobs=1)
+        time.sleep(1.0)
+        self.assertEqual(pictures_pending(d2), 0)
+        for job in d2.jobs(cid):
+            full = d2.get(f"/api/v1/jobs/{job['id']}").json()
+            with open(os.path.join(self.result_folder(full), "renders")) as f:
+                self.assertEqual(len(f.read().split()), 1, "drawn once, also after a restart")
 
 
 if __name__ == "__main__":

@@ -3,9 +3,12 @@
 // `fake_engine run --resume DIR ...`, JSON progress lines on stdout, a checkpoint file every two
 // steps, DIR/result.json at the end, exit 3 after a checkpoint on SIGTERM, exit 2 on a resume
 // without a checkpoint. Its behaviour comes from the scene's name: "fail" exits 1, "slow" takes
-// 0.5 s a step instead of 0.05 s. It holds an exclusive lock on the job folder (DIR/..) while it
-// runs and exits 99 if another run of the same job holds it, so tests can prove no job runs twice
-// at once.
+// 0.5 s a step instead of 0.05 s. With --defer-pictures the result's pictures are "pending";
+// `fake_engine render DIR` then "draws" them (0.2 s), records the draw in DIR/renders (one line a
+// draw, so tests can prove none is drawn twice) and in DIR/render-times (when, against the runs'
+// DIR/run-times), rewrites DIR/result.json and prints the outcome as one JSON line. It holds an exclusive lock on the
+// job folder (DIR/..) while it runs and exits 99 if another run of the same job holds it, so tests can prove no job
+// runs twice at once.
 #include <fcntl.h>
 #include <signal.h>
 #include <sys/file.h>
@@ -46,12 +49,39 @@ void write_checkpoint(const fs::path& dir, int step) {
   std::fflush(stdout);
 }
 
+double wall_seconds() {
+  return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
+}
+
+int render(const fs::path& dir) {
+  std::ifstream in(dir / "result.json");
+  nlohmann::json result = nlohmann::json::parse(in, nullptr, false);
+  if (!result.is_object()) {
+    std::fprintf(stderr, "fake_engine: no result.json in %s\n", dir.c_str());
+    return 2;
+  }
+  if (result["pictures"].value("status", "") == "pending") {
+    const double t0 = wall_seconds();
+    std::this_thread::sleep_for(std::chrono::milliseconds(200));
+    std::ofstream(dir / "renders", std::ios::app) << ::getpid() << "\n";
+    std::ofstream(dir / "render-times", std::ios::app)
+        << std::to_string(t0) << " " << std::to_string(wall_seconds()) << "\n";
+    result["pictures"] = {
+        {"status", "written"}, {"reason", ""}, {"files", {"pictures/fake.png"}}, {"script", "fake"}, {"seconds", 0.2}};
+    std::ofstream(dir / "result.json") << result.dump(2) << "\n";
+  }
+  std::printf("%s\n", result["pictures"].dump().c_str());
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   std::signal(SIGTERM, on_term);
   std::signal(SIGINT, on_term);
+  if (argc == 3 && std::string(argv[1]) == "render") return render(argv[2]);
   std::string scene_path, out, resume;
+  bool defer_pictures = false;
   for (int i = 2; i < argc; ++i) {
     std::string a = argv[i];
     if (a == "--out" && i + 1 < argc)
@@ -60,6 +90,8 @@ int main(int argc, char** argv) {
       resume = argv[++i];
     else if ((a == "--threads" || a == "--progress") && i + 1 < argc)
       ++i;
+    else if (a == "--defer-pictures")
+      defer_pictures = true;
     else
       scene_path = a;
   }
@@ -91,6 +123,7 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "fake_engine: failing as asked by the scene name\n");
     return 1;
   }
+  const double run_started = wall_seconds();
   const int steps = 10;
   auto pause = std::chrono::milliseconds(name.find("slow") != std::string::npos ? 500 : 50);
   for (int step = start; step < steps; ++step) {
@@ -115,6 +148,16 @@ int main(int argc, char** argv) {
                            {"resumed_from", start},
                            {"morphology", {{"class", "fake"}}},
                            {"wall_time", 0.5}};
+  const bool pictures = !scene.contains("output") || scene["output"].value("pictures", true);
+  result["pictures"] = {
+      {"status", pictures && defer_pictures ? "pending" : "skipped"},
+      {"reason", pictures ? (defer_pictures ? "to be drawn after the run" : "not drawn by fake_engine")
+                          : "scene output.pictures is false"},
+      {"files", nlohmann::json::array()},
+      {"script", ""},
+      {"seconds", 0}};
+  std::ofstream(dir / "run-times", std::ios::app)
+      << std::to_string(run_started) << " " << std::to_string(wall_seconds()) << "\n";
   std::ofstream(dir / "result.json") << result.dump(2) << "\n";
   std::printf("{\"event\":\"done\",\"stop_reason\":\"end_time\"}\n");
   return 0;

@@ -39,6 +39,9 @@ struct SimulationOptions {
   std::function<void(const nlohmann::json&)> on_event;  // checkpoint written, run done, ...
   // Also checkpoint every this many steps (0: only on the scene's wall-clock interval); for tests.
   std::int64_t checkpoint_every_steps = 0;
+  // Leave the pictures to `pdsfem render DIR` (result.json says "pending"), so that drawing them is
+  // off the run's critical path (the daemon draws them when no run waits for a slot).
+  bool defer_pictures = false;
 };
 
 class Simulation {

@@ -130,17 +130,33 @@ PicturesOutcome render_pictures(const std::string& run_dir) {
 }
 
 Status write_run_artifacts(const std::string& dir, const model::Model& model, const std::vector<std::uint8_t>& broken,
-                           const Scene& scene, nlohmann::json result) {
+                           const Scene& scene, nlohmann::json result, bool defer_pictures) {
   Status st = io::write_crack_surface(dir, crack_surface(model, broken, impact_frame(scene)));
   if (!st) return st;
   PicturesOutcome pictures;
-  pictures.status = "skipped";
-  pictures.reason = scene.output.pictures ? "not drawn yet" : "scene output.pictures is false";
+  pictures.status = scene.output.pictures && defer_pictures ? "pending" : "skipped";
+  pictures.reason = !scene.output.pictures ? "scene output.pictures is false"
+                    : defer_pictures       ? "to be drawn after the run (pdsfem render " + dir + ")"
+                                           : "not drawn yet";
   result["pictures"] = pictures_to_json(pictures);
   st = io::write_file_atomically(dir + "/result.json", result.dump(2) + "\n");
-  if (!st || !scene.output.pictures) return st;
+  if (!st || !scene.output.pictures || defer_pictures) return st;
   result["pictures"] = pictures_to_json(render_pictures(dir));  // reads result.json for its captions
   return io::write_file_atomically(dir + "/result.json", result.dump(2) + "\n");
+}
+
+Result<nlohmann::json> draw_pending_pictures(const std::string& dir) {
+  const std::string path = dir + "/result.json";
+  std::ifstream in(path);
+  if (!in) return Status::invalid("RUN_DIR", path + " cannot be read: not a finished run's folder");
+  nlohmann::json result = nlohmann::json::parse(in, nullptr, false);
+  if (!result.is_object() || !result.contains("pictures") || !result["pictures"].is_object())
+    return Status::corrupt(path + " is not a run's result document (no \"pictures\" object)");
+  if (result["pictures"].value("status", "") != "pending") return result["pictures"];
+  result["pictures"] = pictures_to_json(render_pictures(dir));
+  Status st = io::write_file_atomically(path, result.dump(2) + "\n");
+  if (!st) return st;
+  return result["pictures"];
 }
 
 }  // namespace pdsfem::analysis

@@ -15,7 +15,9 @@
 namespace pdsfem::analysis {
 
 struct PicturesOutcome {
-  std::string status;              // "written", "skipped" (not asked for, or no Python/package), "failed"
+  // "written", "skipped" (not asked for, or no Python/package), "failed", or "pending" (deferred to
+  // `pdsfem render`)
+  std::string status;
   std::string reason;              // empty when written
   std::vector<std::string> files;  // paths relative to the run folder
   std::string script;              // the renderer used
@@ -33,8 +35,14 @@ std::string render_script_path();
 PicturesOutcome render_pictures(const std::string& run_dir);
 
 // Writes DIR/cracks.h5 and cracks.xdmf, then DIR/result.json (`result` plus "pictures"), then,
-// when the scene asks for pictures, draws them and rewrites result.json with their outcome.
+// when the scene asks for pictures, draws them and rewrites result.json with their outcome; with
+// `defer_pictures` it leaves them "pending" for draw_pending_pictures.
 Status write_run_artifacts(const std::string& dir, const model::Model& model, const std::vector<std::uint8_t>& broken,
-                           const Scene& scene, nlohmann::json result);
+                           const Scene& scene, nlohmann::json result, bool defer_pictures = false);
+
+// Draws the pictures of a finished run whose result.json has them "pending", and rewrites
+// result.json (atomically) with the outcome, which it returns. A run whose pictures are anything
+// but pending is left as it is and its outcome returned: pictures are never drawn twice.
+Result<nlohmann::json> draw_pending_pictures(const std::string& dir);
 
 }  // namespace pdsfem::analysis

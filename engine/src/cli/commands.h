@@ -7,5 +7,6 @@ namespace pdsfem::cli {
 int validate_command(int argc, char** argv);
 int mesh_command(int argc, char** argv);
 int run_command(int argc, char** argv);
+int render_command(int argc, char** argv);
 
 }  // namespace pdsfem::cli

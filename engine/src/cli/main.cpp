@@ -1,4 +1,4 @@
-// `pdsfem COMMAND ...`: the engine commands (run, validate, mesh) and the service commands (serve
+// `pdsfem COMMAND ...`: the engine commands (run, render, validate, mesh) and the service commands (serve
 // and its HTTP clients). Commands parse their own options.
 #include <cstdio>
 #include <cstring>
@@ -15,6 +15,7 @@ void usage(std::FILE* out) {
       "usage: pdsfem COMMAND [options]\n"
       "  run SCENE.json --out DIR [--threads N] [--progress bar|json|none]\n"
       "  run --resume DIR [--threads N] [--progress bar|json|none]\n"
+      "  render DIR                         draw the pictures a run left pending (--defer-pictures)\n"
       "  validate FILE.json [--expand]      check a scene or a campaign\n"
       "  mesh SCENE.json                    build the mesh and print its statistics\n"
       "  serve [--data DIR] [--bind ADDR] [--port N] [--jobs N] [--threads-per-job N]\n"
@@ -35,6 +36,7 @@ int main(int argc, char** argv) {
   int sub_argc = argc - 1;
   char** sub_argv = argv + 1;
   if (command == "run") return pdsfem::cli::run_command(sub_argc, sub_argv);
+  if (command == "render") return pdsfem::cli::render_command(sub_argc, sub_argv);
   if (command == "validate") return pdsfem::cli::validate_command(sub_argc, sub_argv);
   if (command == "mesh") return pdsfem::cli::mesh_command(sub_argc, sub_argv);
   if (command == "--version") {

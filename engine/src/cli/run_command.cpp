@@ -36,6 +36,9 @@ int run_command(int argc, char** argv) {
   app.add_option("--resume", resume_dir, "continue the run in this folder from its newest valid checkpoint");
   app.add_option("--threads", threads, "OpenMP threads (0: default)")->check(CLI::Range(0, 1024));
   app.add_option("--progress", progress, "bar, json or none")->check(CLI::IsMember({"bar", "json", "none"}));
+  bool defer_pictures = false;
+  app.add_flag("--defer-pictures", defer_pictures,
+               "leave the pictures \"pending\" in result.json for `pdsfem render DIR` (the daemon's way)");
   std::int64_t checkpoint_every_steps = 0;
   app.add_option("--checkpoint-every-steps", checkpoint_every_steps, "also checkpoint every N steps (tests)")
       ->check(CLI::NonNegativeNumber)
@@ -53,6 +56,7 @@ int run_command(int argc, char** argv) {
   options.threads = threads;
   options.out_dir = resume_dir.empty() ? out_dir : resume_dir;
   options.checkpoint_every_steps = checkpoint_every_steps;
+  options.defer_pictures = defer_pictures;
   options.on_progress = [&](const Progress& p) { printer.progress(p); };
   options.on_event = [&](const nlohmann::json& e) {
     printer.event(e);

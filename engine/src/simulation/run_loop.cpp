@@ -97,7 +97,9 @@ Status Simulation::run() {
     if (st) st = write_histories(s, s.options.out_dir);
     s.seconds.output += std::chrono::duration<double>(Clock::now() - t0).count();
     // Crack surface files, result.json and the pictures (analysis/run_artifacts.h).
-    if (st) st = analysis::write_run_artifacts(s.options.out_dir, s.model, s.state.broken, s.scene, result());
+    if (st)
+      st = analysis::write_run_artifacts(s.options.out_dir, s.model, s.state.broken, s.scene, result(),
+                                         s.options.defer_pictures);
     if (!st) return st;
   }
   if (s.options.on_event) s.options.on_event({{"event", "done"}, {"stop_reason", s.stop_reason}});

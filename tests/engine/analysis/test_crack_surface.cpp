@@ -87,5 +87,36 @@ TEST(RunArtifacts, CrackFilesAndResultWithPicturesOffAreWritten) {
   std::filesystem::remove_all(dir);
 }
 
+// Deferred pictures (the daemon's way): the run leaves them "pending"; draw_pending_pictures draws
+// them once and books the outcome in result.json; a second call draws nothing.
+TEST(RunArtifacts, DeferredPicturesArePendingThenDrawnOnceIntoTheResult) {
+  testing::Plate p = testing::synthetic_plate(20e-6);
+  testing::break_cone(p, 5, 30, 8);
+  Scene scene;
+  const std::string dir = temp_dir("deferred");
+  ASSERT_TRUE(analysis::write_run_artifacts(dir, p.model, p.broken, scene, nlohmann::json{{"steps", 1}}, true).is_ok());
+  auto read = [&] {
+    std::ifstream in(dir + "/result.json");
+    return nlohmann::json::parse(in);
+  };
+  EXPECT_EQ(read()["pictures"]["status"], "pending");
+  EXPECT_FALSE(std::filesystem::exists(dir + "/pictures"));
+  // No Python here, so the draw ends "skipped" with its reason: an outcome all the same.
+  ::setenv("PDSFEM_PYTHON", "/nonexistent/python3", 1);
+  Result<nlohmann::json> first = analysis::draw_pending_pictures(dir);
+  ::unsetenv("PDSFEM_PYTHON");
+  ASSERT_TRUE(first.is_ok()) << first.status().to_string();
+  EXPECT_EQ((*first)["status"], "skipped");
+  EXPECT_EQ(read()["pictures"], *first);
+  EXPECT_EQ(read()["steps"], 1);
+  // Not pending any more: returned as booked, nothing drawn (Python would be found now).
+  Result<nlohmann::json> second = analysis::draw_pending_pictures(dir);
+  ASSERT_TRUE(second.is_ok());
+  EXPECT_EQ(*second, *first);
+  EXPECT_FALSE(std::filesystem::exists(dir + "/pictures/crack_perspective.png"));
+  EXPECT_EQ(analysis::draw_pending_pictures(dir + "/none").status().code(), ErrorCode::kInvalidInput);
+  std::filesystem::remove_all(dir);
+}
+
 }  // namespace
 }  // namespace pdsfem
