@@ -35,14 +35,25 @@ build/bin/pdsfem results --campaign "$campaign" --server "$server"
 echo
 echo "pictures and other artifacts, by job:"
 python3 - "$server" "$campaign" <<'PY'
-import json, sys, urllib.request
+import json, sys, time, urllib.request
 server, campaign = sys.argv[1], sys.argv[2]
 jobs = json.load(urllib.request.urlopen(f"{server}/api/v1/jobs?campaign={campaign}&limit=1000"))["jobs"]
+# The daemon draws pictures after the runs, off their critical path: wait for the last ones.
+def pending():
+    for line in urllib.request.urlopen(f"{server}/metrics").read().decode().splitlines():
+        if line.startswith("pdsfem_pictures_pending "):
+            return int(line.split()[1])
+    return 0
+t0 = time.time()
+while pending() > 0 and time.time() - t0 < 600:
+    time.sleep(0.5)
+print(f"  (pictures drawn {time.time() - t0:.0f} s after the last run)")
 for job in jobs:
     detail = json.load(urllib.request.urlopen(f"{server}/api/v1/jobs/{job['id']}"))
     folder = next((a for a in reversed(detail["attempts"]) if a["state"] == "SUCCEEDED"), None)
     pictures = [a["name"] for a in detail["artifacts"] if a["name"].startswith("pictures/")]
+    status = (detail.get("result") or {}).get("pictures", {}).get("status", "?")
     print(f"  job {job['id']} v={job['parameters'].get('impactor.velocity')} m/s: "
           f"pdsfem-data/jobs/{job['key']}/attempt-{folder['number'] if folder else '?'}/ "
-          f"({len(pictures)} pictures; {server}/api/v1/jobs/{job['id']}/artifacts)")
+          f"({len(pictures)} pictures, {status}; {server}/api/v1/jobs/{job['id']}/artifacts)")
 PY
