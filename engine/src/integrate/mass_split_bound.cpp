@@ -8,7 +8,8 @@
 // each node's mass toward its tets in proportion to share * lambda_t (a multiplicative update whose
 // fixed points equalise the eigenvalues of the tets that share a node). On the meshes measured, 12
 // rounds come within 0.6% of 36 and of 200 (docs/stability.md); a stronger exponent (1.5) diverges on
-// graded meshes, and so does tracking lambda between eigensolves by its top eigenvector.
+// graded meshes, and so does tracking lambda between eigensolves by its top eigenvector. Skipping
+// the tets with slack does not pay either: balancing raises every tet toward the largest value.
 #include "integrate/mass_split_bound.h"
 
 #include <Eigen/Dense>
@@ -76,12 +77,21 @@ MassSplitBound MassSplitBound::balanced(const model::Model& m, int iterations) {
     for (int a = 0; a < 4; ++a) weight[4 * t + a] = c.middleCols<3>(3 * a).squaredNorm();
   }
   split();
+  // Rounds stop early once one lowers the largest eigenvalue by less than kEnough: later rounds
+  // gain about 0.2% each (Table 2 mesh: 1% a round up to 6, then 1.2% over the next 6) at the
+  // cost of one eigensolve a tet, which a short run does not earn back.
+  constexpr double kEnough = 0.005;
+  double previous = 0;
   for (int it = 0; it < iterations; ++it) {
 #pragma omp parallel for schedule(static)
     for (std::int64_t t = 0; t < nt; ++t) {
       const Mat6 g = element_gram(element_rows(m.grad[t], dh), &w[4 * t]);
       lambda[t] = Eigen::SelfAdjointEigenSolver<Mat6>(g, Eigen::EigenvaluesOnly).eigenvalues()(5);
     }
+    double largest = 0;
+    for (std::int64_t t = 0; t < nt; ++t) largest = std::max(largest, lambda[t]);
+    if (it > 0 && largest > (1 - kEnough) * previous) break;  // the split of the previous round stands
+    previous = largest;
     for (std::int64_t t = 0; t < nt; ++t)
       for (int a = 0; a < 4; ++a) weight[4 * t + a] = w[4 * t + a] * lambda[t];
     split();
@@ -90,12 +100,20 @@ MassSplitBound MassSplitBound::balanced(const model::Model& m, int iterations) {
   Eigen::Map<Mat6>(out.d_half_.data()) = dh;
   out.share_.resize(4 * nt);
   for (std::int64_t i = 0; i < 4 * nt; ++i) out.share_[i] = toward_zero(w[i]);
-    // The bound itself, exact on the stored (rounded) shares.
+    // The bound itself, exact on the stored (rounded) shares: the trace bounds each tet's largest
+    // eigenvalue, so only the tets whose trace beats the best exact value so far need an eigensolve.
 #pragma omp parallel for schedule(static)
-  for (std::int64_t t = 0; t < nt; ++t) lambda[t] = out.tet_eigenvalue(m, t, nullptr);
+  for (std::int64_t t = 0; t < nt; ++t) lambda[t] = out.tet_eigenvalue(m, t, nullptr, true);
+  std::vector<std::int64_t> order(nt);
+  for (std::int64_t t = 0; t < nt; ++t) order[t] = t;
+  std::sort(order.begin(), order.end(),
+            [&](std::int64_t a, std::int64_t b) { return lambda[a] != lambda[b] ? lambda[a] > lambda[b] : a < b; });
   double best = 0;
-  for (std::int64_t t = 0; t < nt; ++t)
-    if (lambda[t] > best) best = lambda[t], out.tet_ = t;
+  for (std::int64_t t : order) {
+    if (lambda[t] <= best) break;
+    const double exact_t = out.tet_eigenvalue(m, t, nullptr);
+    if (exact_t > best) best = exact_t, out.tet_ = t;
+  }
   out.omega_max_ = std::sqrt(best);
   return out;
 }
@@ -125,9 +143,14 @@ double MassSplitBound::tet_eigenvalue(const model::Model& m, std::int64_t t, con
   for (int a = 0; a < 4; ++a)
     for (int i = 0; i < 3; ++i) inv_w[3 * a + i] = 1.0 / static_cast<double>(share_[4 * t + a]);
   const auto cr = c.topRows(rows);
+  if (cheap) {
+    // tr(C W^-1 C^T) = sum over the dofs of |column|^2 / w.
+    double trace = 0;
+    for (int j = 0; j < 12; ++j) trace += cr.col(j).squaredNorm() * inv_w[j];
+    return trace * (1 + kEigenPad);
+  }
   using Small = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 12, 12>;  // no heap
   const Small g = cr * Eigen::Map<const Eigen::Matrix<double, 12, 1>>(inv_w).asDiagonal() * cr.transpose();
-  if (cheap) return g.trace() * (1 + kEigenPad);
   return Eigen::SelfAdjointEigenSolver<Small>(g, Eigen::EigenvaluesOnly).eigenvalues()(rows - 1) * (1 + kEigenPad);
 }
 

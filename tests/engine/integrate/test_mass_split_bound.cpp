@@ -138,32 +138,35 @@ TEST(MassSplitBound, EachTetsValueIsItsElementEigenvalueSpringsIncluded) {
 }
 
 // Why the engine checks each tet a break changes: with the split fixed, breaks raise some tets'
-// values above the intact bound (the rho V / 4 split never rises, Griffith.BreaksNeverRaise...;
-// the balanced one does), though by far less than the margin the default safety 0.9 leaves
-// (1 / 0.81 in lambda).
-TEST(MassSplitBound, BreaksCanRaiseATetAboveTheIntactBoundWithinTheDefaultMargin) {
+// values (the rho V / 4 split never rises, Griffith.BreaksNeverRaiseAnElementFrequency; the
+// balanced one does), so a tet near the bound could pass it; the rises stay far inside the margin
+// that the default safety 0.9 leaves (1 / 0.81 in lambda).
+TEST(MassSplitBound, BreaksCanRaiseATetsValueWithinTheDefaultMargin) {
   model::Model m = jittered_cube();
   const auto bound = integrate::MassSplitBound::balanced(m);
   const double intact = bound.omega_max() * bound.omega_max();
-  int above_in_any = 0;
+  std::vector<double> before(m.tets.size());
+  for (std::int64_t t = 0; t < static_cast<std::int64_t>(m.tets.size()); ++t)
+    before[t] = bound.tet_eigenvalue(m, t, nullptr);
+  double largest_rise = 0;
   for (int one_in : {10, 3, 2}) {
     model::Model b = m;
     const std::vector<std::uint8_t> broken = broken_pattern(b, one_in);
     physics::apply_broken_set(b, broken);
-    double worst = 0;
-    int above = 0;
+    double worst = 0, rise = 0;
     for (std::int64_t t = 0; t < static_cast<std::int64_t>(b.tets.size()); ++t) {
       const double l = bound.tet_eigenvalue(b, t, &broken);
       worst = std::max(worst, l);
-      above += l > intact;
+      rise = std::max(rise, l / before[t]);
     }
     std::printf(
-        "1 in %d edges broken, closure springs on: largest tet value %.4f of the intact bound (omega), %d tets "
-        "above it\n",
-        one_in, std::sqrt(worst / intact), above);
+        "1 in %d edges broken, closure springs on: largest tet value %.4f of the intact bound, largest rise "
+        "of one tet %.4f (omega)\n",
+        one_in, std::sqrt(worst / intact), std::sqrt(rise));
     EXPECT_LT(worst, intact / (0.9 * 0.9)) << "1 in " << one_in;
-    above_in_any += above;
+    largest_rise = std::max(largest_rise, rise);
   }
+  EXPECT_GT(largest_rise, 1.01);
 }
 
 }  // namespace
