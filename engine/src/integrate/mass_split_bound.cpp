@@ -10,6 +10,9 @@
 // rounds come within 0.6% of 36 and of 200 (docs/stability.md); a stronger exponent (1.5) diverges on
 // graded meshes, and so does tracking lambda between eigensolves by its top eigenvector. Skipping
 // the tets with slack does not pay either: balancing raises every tet toward the largest value.
+// A round costs about 1.4 us a tet on one core (0.3 s on the 235k tets of a Table 2 mesh); stopping
+// once a round gains under 0.5% would halve the set-up for a 0.6% looser bound, and is not done so
+// that the runs of docs/report (made with 12 rounds) stay reproducible bit for bit.
 #include "integrate/mass_split_bound.h"
 
 #include <Eigen/Dense>
@@ -77,21 +80,12 @@ MassSplitBound MassSplitBound::balanced(const model::Model& m, int iterations) {
     for (int a = 0; a < 4; ++a) weight[4 * t + a] = c.middleCols<3>(3 * a).squaredNorm();
   }
   split();
-  // Rounds stop early once one lowers the largest eigenvalue by less than kEnough: later rounds
-  // gain about 0.2% each (Table 2 mesh: 1% a round up to 6, then 1.2% over the next 6) at the
-  // cost of one eigensolve a tet, which a short run does not earn back.
-  constexpr double kEnough = 0.005;
-  double previous = 0;
   for (int it = 0; it < iterations; ++it) {
 #pragma omp parallel for schedule(static)
     for (std::int64_t t = 0; t < nt; ++t) {
       const Mat6 g = element_gram(element_rows(m.grad[t], dh), &w[4 * t]);
       lambda[t] = Eigen::SelfAdjointEigenSolver<Mat6>(g, Eigen::EigenvaluesOnly).eigenvalues()(5);
     }
-    double largest = 0;
-    for (std::int64_t t = 0; t < nt; ++t) largest = std::max(largest, lambda[t]);
-    if (it > 0 && largest > (1 - kEnough) * previous) break;  // the split of the previous round stands
-    previous = largest;
     for (std::int64_t t = 0; t < nt; ++t)
       for (int a = 0; a < 4; ++a) weight[4 * t + a] = w[4 * t + a] * lambda[t];
     split();

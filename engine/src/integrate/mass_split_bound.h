@@ -26,8 +26,7 @@ namespace pdsfem::integrate {
 
 class MassSplitBound {
  public:
-  // Balances the split over at most `iterations` rounds (fewer once a round gains under 0.5%); 0
-  // keeps the stiffness-weighted start.
+  // Balances the split over `iterations` rounds; 0 keeps the stiffness-weighted start.
   static MassSplitBound balanced(const model::Model& m, int iterations = 12);
 
   double omega_max() const { return omega_max_; }  // rad/s, of the model as given to `balanced`
