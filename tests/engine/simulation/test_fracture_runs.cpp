@@ -14,6 +14,7 @@
 #include "model/material.h"
 #include "model/model.h"
 #include "pdsfem/simulation.h"
+#include "simulation/simulation_impl.h"
 
 namespace pdsfem {
 namespace {
@@ -308,6 +309,30 @@ TEST(FractureRuns, CracksStartOnlyWithinTheNucleationRadius) {
   s.fracture.nucleation_radius = 3e-6;
   nlohmann::json r = run(s);
   EXPECT_GT(r["broken_facets"].get<long long>(), 0);
+}
+
+// The check after breaks (Simulation::Impl::check_stability) stops a run whose broken tets pass
+// the limit of its dt, naming the field to change; it is silent while they stay below. Here the
+// step is made 1.2 times the chosen one by hand, so that the tet that sets the bound is past the
+// limit, and that tet's edge is handed to the check as a break of this step.
+TEST(FractureRuns, ARunWhoseBrokenTetsPassTheLimitOfItsStepStopsSayingWhy) {
+  Result<std::unique_ptr<Simulation>> sim = Simulation::create(cracking_scene(), {});
+  ASSERT_TRUE(sim.is_ok()) << sim.status().to_string();
+  Simulation::Impl& s = (*sim)->internals();
+  const std::int64_t worst = s.stability.tet();
+  ASSERT_GE(worst, 0);
+  s.state.break_edge.push_back(s.model.tet_edge[6 * worst]);
+  s.check_stability(0);
+  EXPECT_TRUE(s.failure.is_ok()) << "the chosen dt is within the limit: " << s.failure.to_string();
+  s.dt *= 1.2;
+  s.check_stability(0);
+  ASSERT_FALSE(s.failure.is_ok());
+  EXPECT_EQ(s.failure.field(), "/time/safety");
+  EXPECT_NE(s.failure.message().find("tet " + std::to_string(worst)), std::string::npos) << s.failure.message();
+  std::printf("%s\n", s.failure.message().c_str());
+  const Status run = (*sim)->run();
+  EXPECT_EQ(run.field(), "/time/safety");
+  EXPECT_EQ((*sim)->steps(), 1);
 }
 
 }  // namespace
