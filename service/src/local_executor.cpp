@@ -17,7 +17,8 @@
 namespace pdsfem::service {
 namespace {
 
-constexpr int kRenderTries = 3;  // starts of one job's render before its pictures are recorded as failed
+constexpr int kRenderTries = 3;      // starts of one job's render before its pictures are recorded as failed
+constexpr int kRenderSeconds = 600;  // a render still going after this long is stopped (and counts as a try)
 
 namespace fs = std::filesystem;
 using nlohmann::json;
@@ -143,10 +144,14 @@ bool LocalExecutor::start_render() {
   Result<ChildProcess> child =
       start_child({config_.engine, "render", run.folder}, (fs::path(run.folder) / "render.stderr.log").string());
   if (!child) {
-    store_.release_render(run.claim.job_id, kRenderTries, "cannot start the renderer: " + child.status().message());
-    return true;
+    // Not again in this tick: the next claim would pick the same job and spend its tries at once.
+    report_store(store_.release_render(run.claim.job_id, kRenderTries, true,
+                                       "cannot start the renderer: " + child.status().message()),
+                 run.claim.job_id);
+    return false;
   }
   run.process = child.value();
+  run.started_at = steady_seconds();
   pid_t pid = run.process.pid;
   running_.emplace(pid, std::move(run));
   return true;
@@ -157,15 +162,22 @@ void LocalExecutor::finish_render(Running& run, int wait_status) {
   const int code = exited ? WEXITSTATUS(wait_status) : -WTERMSIG(wait_status);
   json outcome = json::parse(run.last_line, nullptr, false);
   if (exited && (code == 0 || code == 1) && outcome.is_object() && outcome.contains("status")) {
-    store_.record_pictures(run.claim.job_id, outcome);
+    report_store(store_.record_pictures(run.claim.job_id, outcome), run.claim.job_id);
     return;
   }
   std::string why =
       exited ? "render exit status " + std::to_string(code) : "render killed by signal " + std::to_string(-code);
   const std::string detail = last_line_of(fs::path(run.folder) / "render.stderr.log");
   if (!detail.empty()) why += ": " + detail;
-  // Stopped with the daemon: pending again, without counting against it beyond its start.
-  store_.release_render(run.claim.job_id, stopping_ ? kRenderTries + 1 : kRenderTries, why);
+  if (run.term_sent_at > 0 && !stopping_) why += " (stopped after " + std::to_string(kRenderSeconds) + " s)";
+  // Stopped with the daemon: pending again, and the try not counted.
+  report_store(store_.release_render(run.claim.job_id, kRenderTries, !stopping_, why), run.claim.job_id);
+}
+
+void LocalExecutor::report_store(const Status& s, std::int64_t job_id) {
+  if (!s)
+    std::fprintf(stderr, "pdsfem serve: job %lld: pictures: %s\n", static_cast<long long>(job_id),
+                 s.to_string().c_str());
 }
 
 std::string LocalExecutor::prepare_folder(const Claim& claim, bool& can_resume, Status& status) {
@@ -288,6 +300,13 @@ void LocalExecutor::check_cancels(double now) {
           signal_group(pid, SIGTERM);
         }
       }
+    }
+  }
+  // A render that hangs (a stuck renderer) must not hold its slot: stopped after kRenderSeconds.
+  for (auto& [pid, run] : running_) {
+    if (run.render && run.term_sent_at == 0 && now - run.started_at > kRenderSeconds) {
+      run.term_sent_at = now;
+      signal_group(pid, SIGTERM);
     }
   }
   for (auto& [pid, run] : running_) {

@@ -58,6 +58,7 @@ class LocalExecutor {
     Claim claim;
     bool render = false;    // drawing the pictures of claim.job_id, not running it
     std::string last_line;  // a render's outcome (its last stdout line)
+    double started_at = 0;  // steady seconds; renders only
     std::string folder, mode;
     std::string buffer;       // an incomplete stdout line
     double term_sent_at = 0;  // steady seconds; 0: not sent
@@ -70,7 +71,8 @@ class LocalExecutor {
   void start_attempt(const Claim& claim);
   bool start_render();  // false: nothing to draw
   void finish_render(Running& run, int wait_status);
-  void count_running();  // counters_.running: engine runs, not renders
+  void count_running();                                            // counters_.running: engine runs, not renders
+  static void report_store(const Status& s, std::int64_t job_id);  // logs a store error of the pictures path
   Status launch(Running& run, bool resume);
   void read_output(Running& run);
   void handle_line(Running& run, const std::string& line);

@@ -533,10 +533,14 @@ Status JobStore::record_pictures(std::int64_t job_id, const json& pictures) {
   return s;
 }
 
-Status JobStore::release_render(std::int64_t job_id, int max_tries, const std::string& reason) {
-  Status s;
+Status JobStore::release_render(std::int64_t job_id, int max_tries, bool counts, const std::string& reason) {
   {
     std::lock_guard lock(mutex_);
+    if (!counts)
+      return db_.exec(
+          "UPDATE results SET pictures_state='PENDING', pictures_owner=NULL, pictures_tries=max(0, pictures_tries-1)"
+          " WHERE job_id=?",
+          {job_id});
     Result<Statement> q = db_.prepare("SELECT pictures_tries FROM results WHERE job_id=?");
     if (!q) return q.status();
     q->bind(1, job_id);

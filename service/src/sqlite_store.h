@@ -106,7 +106,8 @@ class JobStore {
   // died back to PENDING.
   Result<std::optional<RenderClaim>> claim_render(const std::string& owner);
   Status record_pictures(std::int64_t job_id, const nlohmann::json& pictures);
-  Status release_render(std::int64_t job_id, int max_tries, const std::string& reason);
+  // `counts`: false for a render stopped with the daemon, whose start is then not counted.
+  Status release_render(std::int64_t job_id, int max_tries, bool counts, const std::string& reason);
   Result<int> requeue_stale_renders(const std::string& owner);
   // Folders of a job's earlier attempts, newest first.
   Result<std::vector<std::string>> attempt_folders(std::int64_t job_id);

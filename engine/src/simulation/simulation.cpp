@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <limits>
 
 #include "integrate/stable_dt.h"
 #include "integrate/stepper.h"
@@ -205,7 +206,8 @@ void Simulation::Impl::check_stability(std::size_t first_break) {
     for (std::int64_t k = model.edge_facet_begin[edge]; k < model.edge_facet_begin[edge + 1]; ++k) {
       const std::int64_t t = model.edge_facets[k] / 6;
       double lambda = stability.tet_eigenvalue(model, t, springs, true);
-      if (lambda > limit) lambda = stability.tet_eigenvalue(model, t, springs);
+      if (!(lambda <= limit)) lambda = stability.tet_eigenvalue(model, t, springs);
+      if (!std::isfinite(lambda)) lambda = std::numeric_limits<double>::infinity();  // fail loudly on NaN
       if (lambda > worst) worst = lambda, worst_tet = t;
     }
   }
@@ -216,7 +218,9 @@ void Simulation::Impl::check_stability(std::size_t first_break) {
                   "%.6g rad/s of dt = %.6g s (scheme %s); rerun with a smaller time.safety",
                   static_cast<long long>(state.step + 1), static_cast<long long>(worst_tet), std::sqrt(worst),
                   std::sqrt(limit), dt, scheme->name);
-    failure = Status::invalid("/time/safety", msg);
+    // Not kInvalidInput: its exit status 2 is what a refused resume exits with, and the daemon would
+    // start such a run afresh instead of recording its failure.
+    failure = Status(ErrorCode::kUnsupported, msg, "/time/safety");
   }
 }
 

@@ -328,6 +328,7 @@ TEST(FractureRuns, ARunWhoseBrokenTetsPassTheLimitOfItsStepStopsSayingWhy) {
   s.check_stability(0);
   ASSERT_FALSE(s.failure.is_ok());
   EXPECT_EQ(s.failure.field(), "/time/safety");
+  EXPECT_EQ(s.failure.exit_code(), 1);  // not 2: the daemon reads 2 from a resume as "no checkpoint"
   EXPECT_NE(s.failure.message().find("tet " + std::to_string(worst)), std::string::npos) << s.failure.message();
   std::printf("%s\n", s.failure.message().c_str());
   const Status run = (*sim)->run();
