@@ -183,8 +183,8 @@ def section_stability(bench, out, db):
            "from a seeded random displacement, supports as in the impact scenes. The measured largest stable dt is found "
            "by bisection (to 2e-4 relative): a trial is unstable when the total energy exceeds 1e4 times its initial value "
            "within the trial's steps. Predicted limit = the scheme's stability_limit (omega dt, derived from its "
-           "coefficients) / omega_max of the assembled M^-1 K (power iteration); the engine uses omega_max from the "
-           "element bound instead (safe, larger).\n\n" % (r0["nodes"], fnum(r0["min_radius_ratio"])))
+           "coefficients) / omega_max of the assembled M^-1 K (power iteration); the engine uses omega_max from its "
+           "balanced mass-split element bound instead (guaranteed, larger; docs/stability.md).\n\n" % (r0["nodes"], fnum(r0["min_radius_ratio"])))
     md += md_table(
         ["scheme", "order", "force evals/step", "limit (omega dt)", "predicted dt (assembled)", "measured dt",
          "measured / predicted", "engine limit dt", "measured / engine limit", "measured dt per force eval"],
@@ -243,7 +243,7 @@ def section_stability(bench, out, db):
         fig, ax = plt.subplots(figsize=(5, 3.2))
         rr = [fnum(r["min_radius_ratio"]) for r in jit]
         ax.plot(rr, [fnum(r["dt_measured_leapfrog"]) * 1e12 for r in jit], "o", label="measured stable dt")
-        ax.plot(rr, [fnum(r["dt_engine_default"]) * 1e12 for r in jit], "s", mfc="none", label="engine default dt (0.9 x element bound)")
+        ax.plot(rr, [fnum(r["dt_engine_default"]) * 1e12 for r in jit], "s", mfc="none", label="engine default dt (0.9 x the mass-split bound)")
         for r in jit:
             ax.annotate("j%s" % r["jitter"], (fnum(r["min_radius_ratio"]), fnum(r["dt_measured_leapfrog"]) * 1e12), fontsize=6)
         ax.set_xlabel("min radius ratio of the mesh")
@@ -272,7 +272,7 @@ def section_stability(bench, out, db):
         if first_bad:
             md += ("\nThe default dt first fails at min radius ratio %.4f (max frequency factor %.2f); build_mesh's guard "
                    "(max frequency factor > 4) %s that mesh, and a scene with dt = null takes its dt from the perturbed "
-                   "mesh's own element bound, which stays below the measured limit (element bound >= assembled).\n\n"
+                   "mesh's own mass-split bound, which stays below the measured limit (the bound >= assembled).\n\n"
                    % (fnum(first_bad["min_radius_ratio"]), fnum(first_bad["max_frequency_factor"]),
                       "refuses" if first_bad["engine_refuses_mesh"] == "1" else "would still accept"))
         else:
