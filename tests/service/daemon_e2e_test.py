@@ -363,6 +363,23 @@ class DaemonTest(unittest.TestCase):
             with open(os.path.join(self.result_folder(full), "renders")) as f:
                 self.assertEqual(len(f.read().split()), 1, "drawn once, also after a restart")
 
+    def test_a_render_stopped_with_the_daemon_is_drawn_once_after_the_restart(self):
+        d = self.daemon(jobs=1)
+        cid = d.submit(fake_campaign("slow-pictures", [100], "slowrender"))["campaign"]["id"]
+        d.wait_campaign(cid, timeout=60)
+        db = os.path.join(self.data, "pdsfem.sqlite")
+        state = lambda: sqlite3.connect(db).execute("SELECT pictures_state, pictures_tries FROM results").fetchone()
+        d.wait_until(lambda: state()[0] == "RENDERING", what="a render")
+        self.assertEqual(d.stop(), 0)
+        self.assertEqual(state(), ("PENDING", 0), "stopped with the daemon: pending again, the try not counted")
+        d2 = self.daemon(jobs=1)
+        d2.wait_until(lambda: pictures_pending(d2) == 0, what="pictures drawn after the restart")
+        self.assertEqual(state(), ("DONE", 1))
+        full = d2.get(f"/api/v1/jobs/{d2.jobs(cid)[0]['id']}").json()
+        self.assertEqual(full["result"]["pictures"]["status"], "written")
+        with open(os.path.join(self.result_folder(full), "renders")) as f:
+            self.assertEqual(len(f.read().split()), 1, "drawn once")
+
 
 if __name__ == "__main__":
     BINARY, FAKE, SOURCE = sys.argv[1:4]

@@ -4,7 +4,8 @@
 // steps, DIR/result.json at the end, exit 3 after a checkpoint on SIGTERM, exit 2 on a resume
 // without a checkpoint. Its behaviour comes from the scene's name: "fail" exits 1, "slow" takes
 // 0.5 s a step instead of 0.05 s. With --defer-pictures the result's pictures are "pending";
-// `fake_engine render DIR` then "draws" them (0.2 s), records the draw in DIR/renders (one line a
+// `fake_engine render DIR` then "draws" them (0.2 s; 3 s for a scene named "slowrender", stopped
+// by SIGTERM with nothing drawn), records the draw in DIR/renders (one line a
 // draw, so tests can prove none is drawn twice) and in DIR/render-times (when, against the runs'
 // DIR/run-times), rewrites DIR/result.json and prints the outcome as one JSON line. It holds an exclusive lock on the
 // job folder (DIR/..) while it runs and exits 99 if another run of the same job holds it, so tests can prove no job
@@ -62,7 +63,12 @@ int render(const fs::path& dir) {
   }
   if (result["pictures"].value("status", "") == "pending") {
     const double t0 = wall_seconds();
-    std::this_thread::sleep_for(std::chrono::milliseconds(200));
+    // A scene named "slowrender" draws for 3 s, and a SIGTERM meanwhile stops it with nothing drawn.
+    const bool slow = result["scene"].value("name", "").find("slowrender") != std::string::npos;
+    for (int i = 0; i < (slow ? 60 : 4); ++i) {
+      if (g_stop) return 3;
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    }
     std::ofstream(dir / "renders", std::ios::app) << ::getpid() << "\n";
     std::ofstream(dir / "render-times", std::ios::app)
         << std::to_string(t0) << " " << std::to_string(wall_seconds()) << "\n";
