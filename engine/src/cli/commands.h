@@ -2,7 +2,17 @@
 // 1 other failures, 3 interrupted with state saved.
 #pragma once
 
+#include <cstdio>
+
+#include "pdsfem/status.h"
+
 namespace pdsfem::cli {
+
+// Prints "error[ at FIELD]: MESSAGE" on stderr and returns the status's exit code.
+inline int report_error(const Status& s) {
+  std::fprintf(stderr, "error%s%s: %s\n", s.field().empty() ? "" : " at ", s.field().c_str(), s.message().c_str());
+  return s.exit_code();
+}
 
 int validate_command(int argc, char** argv);
 int mesh_command(int argc, char** argv);

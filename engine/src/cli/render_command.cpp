@@ -17,11 +17,7 @@ int render_command(int argc, char** argv) {
   app.add_option("RUN_DIR", dir, "the run folder (holds result.json)")->required();
   CLI11_PARSE(app, argc, argv);
   Result<nlohmann::json> outcome = analysis::draw_pending_pictures(dir);
-  if (!outcome) {
-    const Status& s = outcome.status();
-    std::fprintf(stderr, "error%s%s: %s\n", s.field().empty() ? "" : " at ", s.field().c_str(), s.message().c_str());
-    return s.exit_code();
-  }
+  if (!outcome) return report_error(outcome.status());
   std::printf("%s\n", outcome->dump().c_str());
   return outcome->value("status", "") == "failed" ? 1 : 0;
 }

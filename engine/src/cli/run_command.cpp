@@ -20,11 +20,6 @@ extern "C" void on_stop_signal(int) {
   if (g_running) g_running->request_stop();
 }
 
-int report(const Status& s) {
-  std::fprintf(stderr, "error%s%s: %s\n", s.field().empty() ? "" : " at ", s.field().c_str(), s.message().c_str());
-  return s.exit_code();
-}
-
 }  // namespace
 
 int run_command(int argc, char** argv) {
@@ -45,9 +40,10 @@ int run_command(int argc, char** argv) {
       ->group("");
   CLI11_PARSE(app, argc, argv);
   if (!resume_dir.empty() && (!scene_path.empty() || !out_dir.empty()))
-    return report(Status::invalid("--resume", "--resume DIR takes neither SCENE nor --out: the run folder holds both"));
+    return report_error(
+        Status::invalid("--resume", "--resume DIR takes neither SCENE nor --out: the run folder holds both"));
   if (resume_dir.empty() && (scene_path.empty() || out_dir.empty()))
-    return report(Status::invalid("SCENE", "give SCENE.json and --out DIR, or --resume DIR"));
+    return report_error(Status::invalid("SCENE", "give SCENE.json and --out DIR, or --resume DIR"));
 
   ProgressPrinter printer(progress == "json"  ? ProgressMode::kJson
                           : progress == "bar" ? ProgressMode::kBar
@@ -69,13 +65,13 @@ int run_command(int argc, char** argv) {
     sim = Simulation::resume(resume_dir, options);
   } else {
     Result<Scene> scene = scene_from_file(scene_path);
-    if (!scene) return report(scene.status());
+    if (!scene) return report_error(scene.status());
     Status st = io::make_directories(out_dir);
     if (st) st = io::write_file_atomically(out_dir + "/scene.json", scene_to_json(*scene).dump(2) + "\n");
-    if (!st) return report(st);
+    if (!st) return report_error(st);
     sim = Simulation::create(*scene, options);
   }
-  if (!sim) return report(sim.status());
+  if (!sim) return report_error(sim.status());
   out_dir = options.out_dir;
   Status st;
   g_running = sim->get();
@@ -84,7 +80,7 @@ int run_command(int argc, char** argv) {
   st = (*sim)->run();
   g_running = nullptr;
   printer.finish();
-  if (!st) return report(st);
+  if (!st) return report_error(st);
   if (progress != "json") std::printf("%s/result.json\n", out_dir.c_str());
   return 0;
 }

@@ -201,16 +201,12 @@ void Simulation::Impl::check_stability(std::size_t first_break) {
   const std::vector<std::uint8_t>* springs = fracture->faces_carry() ? &state.broken : nullptr;
   double worst = 0;
   std::int64_t worst_tet = -1;
-  for (std::size_t i = first_break; i < state.break_edge.size(); ++i) {
-    const std::int32_t edge = state.break_edge[i];
-    for (std::int64_t k = model.edge_facet_begin[edge]; k < model.edge_facet_begin[edge + 1]; ++k) {
-      const std::int64_t t = model.edge_facets[k] / 6;
-      double lambda = stability.tet_eigenvalue(model, t, springs, true);
-      if (!(lambda <= limit)) lambda = stability.tet_eigenvalue(model, t, springs);
-      if (!std::isfinite(lambda)) lambda = std::numeric_limits<double>::infinity();  // fail loudly on NaN
-      if (lambda > worst) worst = lambda, worst_tet = t;
-    }
-  }
+  for_each_tet_of_breaks(first_break, [&](std::int64_t t) {
+    double lambda = stability.tet_eigenvalue(model, t, springs, true);
+    if (!(lambda <= limit)) lambda = stability.tet_eigenvalue(model, t, springs);
+    if (!std::isfinite(lambda)) lambda = std::numeric_limits<double>::infinity();  // fail loudly on NaN
+    if (lambda > worst) worst = lambda, worst_tet = t;
+  });
   if (worst > limit && failure) {
     char msg[320];
     std::snprintf(msg, sizeof msg,
@@ -225,17 +221,11 @@ void Simulation::Impl::check_stability(std::size_t first_break) {
 }
 
 double Simulation::Impl::broken_tets_omega() const {
-  if (!fracture || state.break_edge.empty()) return 0;
+  if (!fracture) return 0;
   const std::vector<std::uint8_t>* springs = fracture->faces_carry() ? &state.broken : nullptr;
-  std::vector<std::uint8_t> seen(model.tets.size(), 0);
   double worst = 0;
-  for (std::int32_t edge : state.break_edge)
-    for (std::int64_t k = model.edge_facet_begin[edge]; k < model.edge_facet_begin[edge + 1]; ++k) {
-      const std::int64_t t = model.edge_facets[k] / 6;
-      if (seen[t]) continue;
-      seen[t] = 1;
-      worst = std::max(worst, stability.tet_eigenvalue(model, t, springs));
-    }
+  for_each_tet_of_breaks(0,
+                         [&](std::int64_t t) { worst = std::max(worst, stability.tet_eigenvalue(model, t, springs)); });
   return std::sqrt(worst);
 }
 

@@ -1,11 +1,13 @@
 // The simulation's private parts, shared by its stage files and the checkpoint code.
 #pragma once
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <memory>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "integrate/mass_split_bound.h"
 #include "integrate/scheme.h"
@@ -54,7 +56,21 @@ struct Simulation::Impl {
   void break_stage();                             // called by the integrator at the end-of-step positions
   void check_stability(std::size_t first_break);  // the tets of breaks first_break.. still within dt's limit
   double broken_tets_omega() const;               // the bound over the tets that hold a broken edge now (0: none)
-  void fracture_stage();                          // crack-face collisions
+  // Calls f(tet) once for each tet around the edges of breaks first.. (a tet shared by several of
+  // them once: its gradient depends on the broken set, not on which break came last).
+  template <typename F>
+  void for_each_tet_of_breaks(std::size_t first, F&& f) const {
+    std::vector<std::int64_t> tets;
+    for (std::size_t i = first; i < state.break_edge.size(); ++i) {
+      const std::int32_t edge = state.break_edge[i];
+      for (std::int64_t k = model.edge_facet_begin[edge]; k < model.edge_facet_begin[edge + 1]; ++k)
+        tets.push_back(model.edge_facets[k] / 6);
+    }
+    std::sort(tets.begin(), tets.end());
+    tets.erase(std::unique(tets.begin(), tets.end()), tets.end());
+    for (std::int64_t t : tets) f(t);
+  }
+  void fracture_stage();  // crack-face collisions
   void observe_stage();
   bool finished();
   void sample_energy();
