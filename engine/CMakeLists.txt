@@ -13,22 +13,15 @@ target_link_libraries(pdsfem_engine PRIVATE CGAL::CGAL)  # used only by src/mesh
 target_link_libraries(pdsfem_engine PRIVATE HDF5::HDF5)  # used only by src/io/
 target_compile_definitions(pdsfem_engine PRIVATE PDSFEM_VERSION="${PROJECT_VERSION}")
 
-target_sources(pdsfem_engine PRIVATE src/version.cpp)
+target_sources(pdsfem_engine PRIVATE src/version.cpp src/run_folder.cpp)
 foreach(layer io mesh model physics integrate simulation analysis)
   include(src/${layer}/sources.cmake)
 endforeach()
-
-# The `pdsfem` command: engine commands here, daemon and client commands from service/.
-add_executable(pdsfem src/cli/main.cpp)
-include(src/cli/sources.cmake)
-target_include_directories(pdsfem PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
-target_link_libraries(pdsfem PRIVATE pdsfem_engine pdsfem_service pdsfem_warnings pdsfem_fp)
 
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
 install(TARGETS pdsfem_engine EXPORT pdsfemTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
-install(TARGETS pdsfem RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(DIRECTORY include/pdsfem DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(EXPORT pdsfemTargets NAMESPACE pdsfem:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/pdsfem)
 configure_package_config_file(${PROJECT_SOURCE_DIR}/cmake/pdsfemConfig.cmake.in

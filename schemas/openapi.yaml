@@ -115,6 +115,9 @@ components:
         exit_status: {type: [integer, "null"], description: "negative: killed by that signal"}
         reason: {type: [string, "null"]}
         last_checkpoint: {type: [string, "null"]}
+        executor: {type: [string, "null"], enum: [local, slurm, null], description: "what ran the attempt"}
+        handle: {type: [string, "null"], description: "the executor's name for the run: PID:START (local), the Slurm job id (slurm)"}
+        executor_state: {type: [string, "null"], description: "the executor's word for the run: RUNNING, PENDING, NODE_FAIL, ..."}
     JobDetail:
       allOf:
         - $ref: "#/components/schemas/Job"

@@ -15,17 +15,20 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <memory>
 #include <random>
 #include <thread>
 
-#include "bearer_token.h"
-#include "client_defaults.h"
-#include "http_api.h"
-#include "http_server.h"
-#include "job_key.h"
-#include "local_executor.h"
+#include "client/client_defaults.h"
+#include "executors/job_runner.h"
+#include "executors/local_executor.h"
+#include "executors/slurm_executor.h"
+#include "http/bearer_token.h"
+#include "http/http_api.h"
+#include "http/http_server.h"
 #include "service_commands.h"
-#include "sqlite_store.h"
+#include "store/job_key.h"
+#include "store/sqlite_store.h"
 
 namespace pdsfem::service {
 namespace {
@@ -44,6 +47,10 @@ struct ServeOptions {
   double lease_seconds = 30;
   double cancel_grace = 10;
   ConnectionLimits connections;
+  std::string executor = "local";
+  SlurmConfig slurm;
+  double watch_seconds = 0;  // 0: the executor's default (local 0.2 s, slurm 5 s)
+  int render_jobs = 0;       // 0: the executor's default (local: the --jobs slots, slurm 1)
 };
 
 bool is_loopback(const std::string& address) {
@@ -114,26 +121,6 @@ void raise_descriptor_limit(ConnectionLimits& limits) {
   if (r.rlim_cur < want) limits.max_connections = std::max<int>(16, static_cast<int>(r.rlim_cur) - 256);
 }
 
-// Stops the runs of a daemon that died (PR_SET_PDEATHSIG normally has) and requeues their jobs.
-Status recover(JobStore& store, const std::string& owner) {
-  Result<std::vector<StaleAttempt>> stale = store.stale_attempts(owner);
-  if (!stale) return stale.status();
-  for (const StaleAttempt& a : stale.value()) {
-    if (!kill_orphan(static_cast<pid_t>(a.pid), a.pid_start, 10)) {
-      return Status::internal("run " + std::to_string(a.pid) + " of a previous daemon does not stop");
-    }
-  }
-  Result<int> requeued = store.requeue_stale(owner);
-  if (!requeued) return requeued.status();
-  if (requeued.value() > 0)
-    std::fprintf(stderr, "pdsfem serve: requeued %d job(s) of a previous daemon\n", requeued.value());
-  Result<int> renders = store.requeue_stale_renders(owner);
-  if (!renders) return renders.status();
-  if (renders.value() > 0)
-    std::fprintf(stderr, "pdsfem serve: %d picture render(s) of a previous daemon pending again\n", renders.value());
-  return Status::ok();
-}
-
 std::string self_executable() {
   std::error_code ec;
   fs::path self = fs::read_symlink("/proc/self/exe", ec);
@@ -166,8 +153,6 @@ int serve(const ServeOptions& o) {
   if (!(s = lock_path(data, db, O_RDONLY | O_NOFOLLOW, locks)))
     return std::fprintf(stderr, "pdsfem serve: %s\n", s.message().c_str()), 1;
   std::string owner = random_owner();
-  s = recover(**store, owner);
-  if (!s) return std::fprintf(stderr, "pdsfem serve: %s\n", s.to_string().c_str()), 1;
 
   // Signals go to one thread that waits for them; the others (and the runs' forks) block them.
   sigset_t stop_signals;
@@ -177,21 +162,33 @@ int serve(const ServeOptions& o) {
   pthread_sigmask(SIG_BLOCK, &stop_signals, nullptr);
   ::signal(SIGPIPE, SIG_IGN);
 
-  ExecutorConfig ec_config{o.engine.empty() ? self_executable() : o.engine,
-                           data.string(),
-                           o.jobs,
-                           o.threads_per_job,
-                           owner,
-                           o.lease_seconds,
-                           2,
-                           o.cancel_grace,
-                           0.2};
-  LocalExecutor executor(**store, ec_config);
+  RunnerConfig runner_config;
+  runner_config.engine = o.engine.empty() ? self_executable() : o.engine;
+  runner_config.data_dir = data.string();
+  runner_config.jobs = o.jobs;
+  runner_config.threads_per_job = o.threads_per_job;
+  runner_config.owner = owner;
+  runner_config.lease_seconds = o.lease_seconds;
+  runner_config.cancel_grace_seconds = o.cancel_grace;
+  std::unique_ptr<Executor> executor;
+  if (o.executor == "slurm") {
+    executor = std::make_unique<SlurmExecutor>(o.slurm);
+    runner_config.watch_seconds = o.watch_seconds > 0 ? o.watch_seconds : 5;
+    runner_config.render_slots = o.render_jobs > 0 ? o.render_jobs : 1;  // pictures are drawn here
+  } else {
+    executor = std::make_unique<LocalExecutor>();
+    if (o.watch_seconds > 0) runner_config.watch_seconds = o.watch_seconds;
+    runner_config.render_slots = o.render_jobs;
+  }
+  JobRunner runner(**store, *executor, runner_config);
+  // What a dead daemon left: its Slurm jobs adopted, its local runs stopped and their jobs requeued.
+  s = runner.recover();
+  if (!s) return std::fprintf(stderr, "pdsfem serve: %s\n", s.to_string().c_str()), 1;
   ApiConfig api_config;
   api_config.token = token.value();
   api_config.max_attempts = o.max_attempts;
   api_config.data_dir = data.string();
-  HttpApi api(**store, executor.counters(), api_config);
+  HttpApi api(**store, runner.counters(), api_config);
   ConnectionLimits connections = o.connections;
   connections.max_body_bytes = api_config.limits.max_body_bytes;
   raise_descriptor_limit(connections);
@@ -202,11 +199,11 @@ int serve(const ServeOptions& o) {
     std::fprintf(stderr, "pdsfem serve: cannot listen on %s:%d: %s\n", o.bind.c_str(), o.port, why.c_str());
     return 1;
   }
-  executor.start();
+  runner.start();
   std::string url = "http://" + o.bind + ":" + std::to_string(o.port);
   std::ofstream(data / "daemon.json") << nlohmann::json{{"pid", ::getpid()}, {"url", url}}.dump() << "\n";
-  std::printf("pdsfem serve: listening on %s, data %s, %d job(s) x %d thread(s)\n", url.c_str(), data.c_str(), o.jobs,
-              o.threads_per_job);
+  std::printf("pdsfem serve: listening on %s, data %s, %d job(s) x %d thread(s) on the %s executor\n", url.c_str(),
+              data.c_str(), o.jobs, o.threads_per_job, o.executor.c_str());
   std::fflush(stdout);
   std::thread listener([&server] { server.listen_after_bind(); });
   int signal = 0;
@@ -215,7 +212,7 @@ int serve(const ServeOptions& o) {
   std::fflush(stdout);
   server.stop();
   listener.join();
-  executor.stop();
+  runner.stop();
   std::error_code ec;
   fs::remove(data / "daemon.json", ec);
   return 0;
@@ -224,7 +221,7 @@ int serve(const ServeOptions& o) {
 }  // namespace
 
 int serve_command(int argc, char** argv) {
-  CLI::App app{"Run the job daemon: campaigns over HTTP, a SQLite queue, local engine runs", "pdsfem serve"};
+  CLI::App app{"Run the job daemon: campaigns over HTTP, a SQLite queue, engine runs here or on Slurm", "pdsfem serve"};
   ServeOptions o;
   app.add_option("--data", o.data, "data folder: database and job folders")->capture_default_str();
   app.add_option("--bind", o.bind, "address to listen on; not loopback needs a token")->capture_default_str();
@@ -249,8 +246,40 @@ int serve_command(int argc, char** argv) {
   app.add_option("--max-client-connections", o.connections.max_per_client, "open connections at once from one address")
       ->capture_default_str()
       ->check(CLI::Range(1, 100000));
+  app.add_option("--executor", o.executor, "where runs run: local child processes, or Slurm batch jobs")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"local", "slurm"}));
+  app.add_option("--partition", o.slurm.partition, "Slurm partition of the runs (default: the cluster's)");
+  app.add_option("--account", o.slurm.account, "Slurm account of the runs (default: the user's)");
+  app.add_option("--time-limit", o.slurm.time_limit,
+                 "Slurm time limit of each run (sbatch --time); a run at its limit checkpoints and is requeued");
+  app.add_option("--signal-lead", o.slurm.signal_lead_seconds,
+                 "seconds before the time limit at which a Slurm run is told to checkpoint")
+      ->capture_default_str()
+      ->check(CLI::Range(10, 86400));
+  app.add_option("--watch-seconds", o.watch_seconds,
+                 "how often runs' states are asked for (default: 0.2 local, 5 slurm)")
+      ->check(CLI::Range(0.05, 600.0));
+  app.add_option("--render-jobs", o.render_jobs, "pictures drawn at once here (default: --jobs local, 1 slurm)")
+      ->check(CLI::Range(1, 1024));
   app.add_option("--engine", o.engine, "executable that runs scenes (tests; default: this pdsfem)")->group("");
   CLI11_PARSE(app, argc, argv);
+  const bool slurm_only = !o.slurm.partition.empty() || !o.slurm.account.empty() || !o.slurm.time_limit.empty() ||
+                          app.count("--signal-lead") > 0;
+  if (o.executor != "slurm" && slurm_only) {
+    std::fprintf(stderr,
+                 "pdsfem serve: --partition, --account, --time-limit and --signal-lead need --executor slurm\n");
+    return 2;
+  }
+  if (Status s = check_slurm_time_limit(o.slurm.time_limit); !s) {
+    std::fprintf(stderr, "pdsfem serve: %s\n", s.to_string().c_str());
+    return 2;
+  }
+  if (!o.slurm.time_limit.empty() && slurm_time_limit_seconds(o.slurm.time_limit) <= o.slurm.signal_lead_seconds) {
+    std::fprintf(stderr, "pdsfem serve: --signal-lead (%d s) must be shorter than --time-limit %s\n",
+                 o.slurm.signal_lead_seconds, o.slurm.time_limit.c_str());
+    return 2;
+  }
   return serve(o);
 }
 

@@ -1,14 +1,14 @@
 // Campaign expansion: grids, cases, exclusions, duplicates, the job limit, and errors reported at
 // the campaign field that supplied the bad value.
-#include "campaign_expansion.h"
+#include "store/campaign_expansion.h"
 
 #include <gtest/gtest.h>
 
 #include <chrono>
 #include <nlohmann/json.hpp>
 
-#include "job_key.h"
 #include "pdsfem/version.h"
+#include "store/job_key.h"
 
 namespace pdsfem::service {
 namespace {

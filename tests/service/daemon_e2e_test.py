@@ -34,9 +34,11 @@ def fake_campaign(name, velocities, scene_name="quick"):
 def pids_of(data):
     """The pids of the live runs the database knows, read straight from SQLite."""
     db = sqlite3.connect(os.path.join(data, "pdsfem.sqlite"))
-    rows = db.execute("SELECT pid FROM attempts WHERE state='RUNNING' AND pid IS NOT NULL").fetchall()
+    rows = db.execute("SELECT handle FROM attempts WHERE state='RUNNING' AND executor='local'"
+                      " AND handle IS NOT NULL").fetchall()
     db.close()
-    return [r[0] for r in rows if os.path.exists(f"/proc/{r[0]}")]
+    pids = [int(r[0].split(":")[0]) for r in rows]  # a local run's handle is PID:START
+    return [p for p in pids if os.path.exists(f"/proc/{p}")]
 
 
 def pictures_pending(d):
@@ -166,10 +168,10 @@ class DaemonTest(unittest.TestCase):
             # after a checkpoint must resume from it.
             if job["id"] in before and full["attempts"][0]["state"] == "LOST":
                 resumed_jobs += 1
-                # The retried attempt resumed (its own stdout.log, not the lost attempt's) at or
+                # The retried attempt resumed (its own progress.jsonl, not the lost attempt's) at or
                 # after the checkpoint the lost attempt had reported.
                 self.assertEqual(full["attempts"][1]["mode"], "resume", full["attempts"])
-                log = d2.get(f"/api/v1/jobs/{job['id']}/artifacts/stdout.log")
+                log = d2.get(f"/api/v1/jobs/{job['id']}/artifacts/progress.jsonl")
                 self.assertEqual(log.status_code, 200, log.text)
                 events = [json.loads(line) for line in log.text.splitlines() if line.startswith("{")]
                 resumed = [e for e in events if e.get("event") == "resumed"]

@@ -260,7 +260,8 @@ void write_contents(hid_t file, const CheckpointMeta& c, const sim::State& state
   {
     H5Id g = make_group(file, "wall");
     write_attr(g.get(), "run_seconds", c.wall.run_seconds);
-    write_attr(g.get(), "stage_seconds", c.wall.stage_seconds.data(), 6);
+    H5Id stages = make_group(g.get(), "stage_seconds");
+    for (const auto& [name, seconds] : c.wall.stage_seconds) write_attr(stages.get(), name.c_str(), seconds);
   }
 }
 
@@ -498,7 +499,19 @@ void read_contents(hid_t file, Checkpoint& checkpoint) {
   {
     H5Id g(need(H5Gopen2(file, "wall", H5P_DEFAULT), "missing group /wall"), H5Gclose);
     c.wall.run_seconds = read_attr<double>(g.get(), "run_seconds", "/wall");
-    c.wall.stage_seconds = read_attr_array<double, 6>(g.get(), "stage_seconds", "/wall");
+    H5Id stages(need(H5Gopen2(g.get(), "stage_seconds", H5P_DEFAULT), "missing group /wall/stage_seconds"), H5Gclose);
+    H5O_info_t info{};
+    need(H5Oget_info2(stages.get(), &info, H5O_INFO_NUM_ATTRS), "/wall/stage_seconds");
+    for (hsize_t i = 0; i < info.num_attrs; ++i) {  // in name order: a stage is found by its name
+      const auto name_of = [&](char* out, std::size_t size) {
+        return H5Aget_name_by_idx(stages.get(), ".", H5_INDEX_NAME, H5_ITER_INC, i, out, size, H5P_DEFAULT);
+      };
+      const ssize_t size = name_of(nullptr, 0);
+      if (size <= 0) corrupt("/wall/stage_seconds: attribute " + std::to_string(i) + " has no name");
+      std::string name(static_cast<std::size_t>(size), '\0');
+      need(static_cast<herr_t>(name_of(name.data(), name.size() + 1)), "/wall/stage_seconds");
+      c.wall.stage_seconds.emplace_back(name, read_attr<double>(stages.get(), name.c_str(), "/wall/stage_seconds"));
+    }
   }
 }
 

@@ -11,15 +11,16 @@
 #include <array>
 #include <cstdint>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "model/model.h"
 #include "pdsfem/status.h"
-#include "simulation/state.h"
+#include "state/state.h"
 
 namespace pdsfem::io {
 
-inline constexpr int kCheckpointFormatVersion = 2;  // 2: energy_history gained break_loss
+inline constexpr int kCheckpointFormatVersion = 3;  // 2: energy_history gained break_loss; 3: stage times by name
 
 // Identity of the mesh a state belongs to: the mesh is rebuilt from the scene on resume and must
 // come out the same, byte for byte.
@@ -42,7 +43,9 @@ GradPatch grad_patch(const model::Model& m, const std::vector<std::uint8_t>& bro
 // Wall-clock accounts carried across segments of a run (informational, never state).
 struct WallAccounts {
   double run_seconds = 0;
-  std::array<double, 6> stage_seconds = {0, 0, 0, 0, 0, 0};  // forces integrate contact fracture observe output
+  // Seconds per stage, by the stage's name ("forces", "fracture", ...), in the order written. A
+  // name is a key, not a position, so adding or reordering stages cannot shift one into another.
+  std::vector<std::pair<std::string, double>> stage_seconds;
 };
 
 // Everything in a checkpoint but the state.

@@ -3,7 +3,9 @@
 // stored scene, proves the mesh is the same one (content CRCs) and the time step the same bits,
 // then puts the state and the patched gradients back. Writing reads the state only, so a run that
 // checkpoints ends with the same bits as one that does not.
+#include <algorithm>
 #include <filesystem>
+#include <utility>
 
 #include "io/atomic_file.h"
 #include "io/checkpoint.h"
@@ -15,15 +17,35 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
+// The timed stages, by the names a checkpoint stores them under (and result.json reports them by).
+constexpr std::pair<const char*, double StageSeconds::*> kStages[] = {
+    {"forces", &StageSeconds::forces},     {"integrate", &StageSeconds::integrate}, {"contact", &StageSeconds::contact},
+    {"fracture", &StageSeconds::fracture}, {"observe", &StageSeconds::observe},     {"output", &StageSeconds::output}};
+
 io::WallAccounts wall_accounts(const Simulation::Impl& s) {
-  const StageSeconds& t = s.seconds;
-  return {s.run_seconds, {t.forces, t.integrate, t.contact, t.fracture, t.observe, t.output}};
+  io::WallAccounts w{s.run_seconds, {}};
+  for (const auto& [name, member] : kStages) w.stage_seconds.emplace_back(name, s.seconds.*member);
+  return w;
+}
+
+// Every stage by its name, each once; anything else is not what this engine wrote.
+Status check_stage_names(const io::WallAccounts& w, const std::string& path) {
+  std::vector<std::string> expected, found;
+  for (const auto& [name, member] : kStages) expected.emplace_back(name);
+  for (const auto& [name, seconds] : w.stage_seconds) found.push_back(name);
+  std::sort(expected.begin(), expected.end());
+  std::sort(found.begin(), found.end());
+  if (expected == found) return Status::ok();
+  std::string list;
+  for (const std::string& n : found) list += (list.empty() ? "" : ", ") + n;
+  return Status::corrupt(path + ": /wall/stage_seconds holds the stages {" + list + "}, not this engine's six");
 }
 
 void restore_wall(Simulation::Impl& s, const io::WallAccounts& w) {
   s.run_seconds = w.run_seconds;
-  s.seconds = {w.stage_seconds[0], w.stage_seconds[1], w.stage_seconds[2],
-               w.stage_seconds[3], w.stage_seconds[4], w.stage_seconds[5]};
+  for (const auto& [name, seconds] : w.stage_seconds)
+    for (const auto& [known, member] : kStages)
+      if (name == known) s.seconds.*member = seconds;
 }
 
 io::MeshDigest digest(Simulation::Impl& s) {
@@ -46,7 +68,7 @@ Status check_same_run(Simulation::Impl& s, const io::CheckpointMeta& c, const st
                                                std::to_string(c.mesh.nodes) + " then, or different coordinates)");
   if (s.dt != c.dt)
     return Status(ErrorCode::kUnsupported, path + ": the rederived time step differs from the checkpoint's");
-  return Status::ok();
+  return check_stage_names(c.wall, path);
 }
 
 // Fracture::restore rebuilds what derives from the broken set (gradients, front, collision list);

@@ -15,7 +15,7 @@
 #include "pdsfem/simulation.h"
 #include "physics/fracture.h"
 #include "physics/sphere_contact.h"
-#include "simulation/state.h"
+#include "state/state.h"
 
 namespace pdsfem {
 

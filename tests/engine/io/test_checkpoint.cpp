@@ -11,11 +11,13 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <map>
 #include <sstream>
 
 #include "engine/parallel_paths.h"
@@ -211,7 +213,8 @@ io::CheckpointMeta sample_meta(std::int64_t nodes, std::int64_t edges) {
   m.mesh = {nodes, 40, edges, {1, 2, 3, 4}};
   m.grad.tets = {3, 9};
   m.grad.grad = {{{1, 2, 3, 4, 5, 6, 7, 8, 9}, 10}, {{-1, -2, -3, -4, -5, -6, -7, -8, -9}, 1e-18}};
-  m.wall = {12.5, {1, 2, 3, 4, 5, 6}};
+  // Not in the engine's order: a stage is read back by its name, wherever it was written.
+  m.wall = {12.5, {{"output", 6}, {"fracture", 4}, {"forces", 1}, {"observe", 5}, {"integrate", 2}, {"contact", 3}}};
   return m;
 }
 
@@ -259,6 +262,9 @@ TEST(CheckpointFile, EveryStateFieldRoundTripsBitForBit) {
   EXPECT_EQ(r->meta.grad.tets, m.grad.tets);
   EXPECT_EQ(std::memcmp(r->meta.grad.grad.data(), m.grad.grad.data(), 2 * sizeof(model::TetGradient)), 0);
   EXPECT_EQ(r->meta.wall.run_seconds, 12.5);
+  std::map<std::string, double> written(m.wall.stage_seconds.begin(), m.wall.stage_seconds.end());
+  std::map<std::string, double> read(r->meta.wall.stage_seconds.begin(), r->meta.wall.stage_seconds.end());
+  EXPECT_EQ(read, written);
 }
 
 TEST(CheckpointFile, UnknownFormatVersionIsAClearError) {
@@ -482,6 +488,38 @@ TEST(Resume, AFolderWhoseCheckpointsAreAllBadIsAnErrorNotARestart) {
   for (const auto& f : files)
     EXPECT_NE(c.err.find(f.second + ": whole-file checksum mismatch"), std::string::npos) << c.err;
   EXPECT_FALSE(fs::exists(dir + "/result.json"));
+}
+
+TEST(Resume, StageTimesComeBackByNameAndAnUnknownStageIsRefused) {
+  auto sim = Simulation::create(small_scene(), {});
+  ASSERT_TRUE(sim);
+  for (int i = 0; i < 20; ++i) (*sim)->step();
+  const std::string dir = fresh_dir("stage_names");
+  write_text(dir + "/scene.json", scene_to_json(small_scene()).dump());
+  ASSERT_TRUE((*sim)->write_checkpoint(dir));
+  const std::string path = io::list_checkpoints(dir).files.front().second;
+  Result<io::Checkpoint> c = io::read_checkpoint_file(path);
+  ASSERT_TRUE(c) << c.status().to_string();
+  // Reversed and renamed copies of the same checkpoint.
+  io::CheckpointMeta reversed = c->meta, renamed = c->meta;
+  std::reverse(reversed.wall.stage_seconds.begin(), reversed.wall.stage_seconds.end());
+  for (auto& [name, seconds] : reversed.wall.stage_seconds) seconds = name == "fracture" ? 40.0 : 1.0;
+  for (auto& [name, seconds] : renamed.wall.stage_seconds)
+    if (name == "fracture") name = "fracturing";
+  ASSERT_TRUE(io::write_checkpoint_file(path, reversed, c->state));
+  SimulationOptions options;
+  options.out_dir = dir;
+  auto resumed = Simulation::resume(dir, options);
+  ASSERT_TRUE(resumed) << resumed.status().to_string();
+  ASSERT_TRUE((*resumed)->run());
+  json result = json::parse(read_text(dir + "/result.json"));
+  EXPECT_GE(result["stage_seconds"]["fracture"].get<double>(), 40.0) << result["stage_seconds"].dump();
+  EXPECT_LT(result["stage_seconds"]["forces"].get<double>(), 40.0) << result["stage_seconds"].dump();
+  ASSERT_TRUE(io::write_checkpoint_file(path, renamed, c->state));
+  fs::remove(dir + "/result.json");
+  auto refused = Simulation::resume(dir, options);
+  ASSERT_FALSE(refused);
+  EXPECT_NE(refused.status().message().find("fracturing"), std::string::npos) << refused.status().to_string();
 }
 
 TEST(Resume, AFolderWithoutCheckpointsExitsWith2) {

@@ -66,7 +66,7 @@ def check_crc(dataset):
 def check_contents(path, step):
     with h5py.File(path, "r") as f:
         assert f.attrs["format"] == b"pdsfem-checkpoint" or f.attrs["format"] == "pdsfem-checkpoint"
-        assert int(f.attrs["format_version"]) == 2
+        assert int(f.attrs["format_version"]) == 3
         assert int(f.attrs["step"]) == step
         assert float(f.attrs["dt"]) > 0
         scene = json.loads(f["scene"][()])
@@ -95,7 +95,9 @@ def check_contents(path, step):
             assert key in f["state"].attrs, key
         assert int(f["state"].attrs["step"]) == step
         assert np.abs(f["state/u"][()]).max() > 0  # the sphere has pressed in
-        assert f["wall"].attrs["stage_seconds"].shape == (6,)
+        stages = f["wall/stage_seconds"].attrs  # one attribute a stage, by name (format 3)
+        assert sorted(stages) == sorted(["forces", "integrate", "contact", "fracture", "observe", "output"]), list(stages)
+        assert all(np.asarray(stages[k]).shape == () and float(stages[k]) >= 0 for k in stages)
 
 
 if __name__ == "__main__":

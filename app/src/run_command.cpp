@@ -1,0 +1,87 @@
+// `pdsfem run SCENE.json --out DIR` and `pdsfem run --resume DIR`: one scene, from the start or
+// from the newest checkpoint in DIR. SIGTERM and SIGINT stop the run at the next step boundary.
+#include <unistd.h>
+
+#include <CLI/CLI.hpp>
+#include <csignal>
+#include <cstdio>
+
+#include "commands.h"
+#include "progress_printer.h"
+#include "pdsfem/run_folder.h"
+#include "pdsfem/simulation.h"
+
+namespace pdsfem::cli {
+namespace {
+
+Simulation* g_running = nullptr;
+
+extern "C" void on_stop_signal(int) {
+  if (g_running) g_running->request_stop();
+}
+
+}  // namespace
+
+int run_command(int argc, char** argv) {
+  CLI::App app{"Run one scene", "pdsfem run"};
+  std::string scene_path, out_dir, resume_dir, progress = isatty(STDERR_FILENO) ? "bar" : "none";
+  int threads = 0;
+  app.add_option("SCENE", scene_path, "scene JSON");
+  app.add_option("--out", out_dir, "run folder for result.json, checkpoints and pictures");
+  app.add_option("--resume", resume_dir, "continue the run in this folder from its newest valid checkpoint");
+  app.add_option("--threads", threads, "OpenMP threads (0: default)")->check(CLI::Range(0, 1024));
+  app.add_option("--progress", progress, "bar, json or none")->check(CLI::IsMember({"bar", "json", "none"}));
+  bool defer_pictures = false;
+  app.add_flag("--defer-pictures", defer_pictures,
+               "leave the pictures \"pending\" in result.json for `pdsfem render DIR` (the daemon's way)");
+  std::int64_t checkpoint_every_steps = 0;
+  app.add_option("--checkpoint-every-steps", checkpoint_every_steps, "also checkpoint every N steps (tests)")
+      ->check(CLI::NonNegativeNumber)
+      ->group("");
+  CLI11_PARSE(app, argc, argv);
+  if (!resume_dir.empty() && (!scene_path.empty() || !out_dir.empty()))
+    return report_error(
+        Status::invalid("--resume", "--resume DIR takes neither SCENE nor --out: the run folder holds both"));
+  if (resume_dir.empty() && (scene_path.empty() || out_dir.empty()))
+    return report_error(Status::invalid("SCENE", "give SCENE.json and --out DIR, or --resume DIR"));
+
+  ProgressPrinter printer(progress == "json"  ? ProgressMode::kJson
+                          : progress == "bar" ? ProgressMode::kBar
+                                              : ProgressMode::kNone);
+  SimulationOptions options;
+  options.threads = threads;
+  options.out_dir = resume_dir.empty() ? out_dir : resume_dir;
+  options.checkpoint_every_steps = checkpoint_every_steps;
+  options.defer_pictures = defer_pictures;
+  options.on_progress = [&](const Progress& p) { printer.progress(p); };
+  options.on_event = [&](const nlohmann::json& e) {
+    printer.event(e);
+    // People see what resume skipped even without --progress json.
+    if (progress != "json" && e.value("event", "") == "checkpoint_skipped")
+      std::fprintf(stderr, "skipped %s: %s\n", e.value("path", "").c_str(), e.value("reason", "").c_str());
+  };
+  Result<std::unique_ptr<Simulation>> sim = Status::internal("no simulation");
+  if (!resume_dir.empty()) {
+    sim = Simulation::resume(resume_dir, options);
+  } else {
+    Result<Scene> scene = scene_from_file(scene_path);
+    if (!scene) return report_error(scene.status());
+    Status st = write_run_scene(out_dir, *scene);
+    if (!st) return report_error(st);
+    sim = Simulation::create(*scene, options);
+  }
+  if (!sim) return report_error(sim.status());
+  out_dir = options.out_dir;
+  Status st;
+  g_running = sim->get();
+  std::signal(SIGTERM, on_stop_signal);
+  std::signal(SIGINT, on_stop_signal);
+  st = (*sim)->run();
+  g_running = nullptr;
+  printer.finish();
+  if (!st) return report_error(st);
+  if (progress != "json") std::printf("%s/result.json\n", out_dir.c_str());
+  return 0;
+}
+
+}  // namespace pdsfem::cli

@@ -1,0 +1,253 @@
+// The Slurm executor (see slurm_executor.h).
+#include "executors/slurm_executor.h"
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <regex>
+#include <sstream>
+
+#include "executors/command.h"
+#include "executors/slurm_state.h"
+
+namespace pdsfem::service {
+namespace {
+
+namespace fs = std::filesystem;
+
+// Single-quoted for bash: ' becomes '\''.
+std::string quoted(const std::string& s) {
+  std::string q = "'";
+  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return q + "'";
+}
+
+std::vector<std::string> split(const std::string& text, char by) {
+  std::vector<std::string> parts;
+  std::string part;
+  std::istringstream in(text);
+  while (std::getline(in, part, by)) parts.push_back(part);
+  return parts;
+}
+
+std::string trim(const std::string& s) {
+  const std::size_t a = s.find_first_not_of(" \t\r\n");
+  if (a == std::string::npos) return "";
+  return s.substr(a, s.find_last_not_of(" \t\r\n") - a + 1);
+}
+
+// "Key=Value" from `scontrol show job -o ID` (one line, space separated).
+std::string scontrol_field(const std::string& line, const std::string& key) {
+  for (const std::string& field : split(line, ' ')) {
+    if (field.rfind(key + "=", 0) == 0) return field.substr(key.size() + 1);
+  }
+  return "";
+}
+
+void report(const std::string& what, const Result<CommandOutput>& r) {
+  if (!r)
+    std::fprintf(stderr, "pdsfem serve: slurm: %s: %s\n", what.c_str(), r.status().message().c_str());
+  else if (r->exit_code != 0)
+    std::fprintf(stderr, "pdsfem serve: slurm: %s: exit %d%s: %s\n", what.c_str(), r->exit_code,
+                 r->timed_out ? " (timed out)" : "", trim(r->err).c_str());
+}
+
+}  // namespace
+
+Status check_slurm_time_limit(const std::string& limit) {
+  static const std::regex forms(R"(^(\d+|\d+:\d{1,2}|\d+:\d{1,2}:\d{1,2}|\d+-\d+|\d+-\d+:\d{1,2}|\d+-\d+:\d{1,2}:\d{1,2})$)");
+  if (limit.empty() || std::regex_match(limit, forms)) return Status::ok();
+  return Status::invalid("--time-limit", "'" + limit +
+                                             "' is not a Slurm time: give MINUTES, MINUTES:SECONDS, HOURS:MINUTES:SECONDS, "
+                                             "DAYS-HOURS, DAYS-HOURS:MINUTES or DAYS-HOURS:MINUTES:SECONDS");
+}
+
+long slurm_time_limit_seconds(const std::string& limit) {
+  long days = 0;
+  std::string rest = limit;
+  const std::size_t dash = limit.find('-');
+  if (dash != std::string::npos) days = std::stol(limit.substr(0, dash)), rest = limit.substr(dash + 1);
+  std::vector<std::string> p = split(rest, ':');
+  std::vector<long> v;
+  for (const std::string& s : p) v.push_back(std::stol(s));
+  long seconds = 0;
+  if (dash != std::string::npos) {  // D-H, D-H:M, D-H:M:S
+    seconds = v[0] * 3600 + (v.size() > 1 ? v[1] * 60 : 0) + (v.size() > 2 ? v[2] : 0);
+  } else if (v.size() == 1) {
+    seconds = v[0] * 60;  // MINUTES
+  } else if (v.size() == 2) {
+    seconds = v[0] * 60 + v[1];  // M:S
+  } else {
+    seconds = v[0] * 3600 + v[1] * 60 + v[2];
+  }
+  return days * 86400 + seconds;
+}
+
+std::string SlurmExecutor::batch_script(const AttemptLaunch& l) const {
+  const fs::path folder(l.folder);
+  std::ostringstream s;
+  s << "#!/bin/bash\n"
+    << "#SBATCH --job-name=" << l.name << "\n"
+    << "#SBATCH --output=" << (folder / "progress.jsonl").string() << "\n"
+    << "#SBATCH --error=" << (folder / "stderr.log").string() << "\n"
+    << "#SBATCH --open-mode=append\n"
+    << "#SBATCH --ntasks=1\n"
+    << "#SBATCH --cpus-per-task=" << l.threads << "\n"
+    << "#SBATCH --requeue\n";
+  if (!config_.partition.empty()) s << "#SBATCH --partition=" << config_.partition << "\n";
+  if (!config_.account.empty()) s << "#SBATCH --account=" << config_.account << "\n";
+  if (!config_.time_limit.empty()) {
+    s << "#SBATCH --time=" << config_.time_limit << "\n"
+      << "#SBATCH --signal=B:USR1@" << config_.signal_lead_seconds << "\n";
+  }
+  s << "# One attempt of a pdsfem job, written by `pdsfem serve --executor slurm`\n"
+    << "# (service/src/executors/slurm_executor.h says what it promises).\n"
+    << "set -u\n"
+    << "engine=" << quoted(l.engine) << "\n"
+    << "folder=" << quoted(l.folder) << "\n"
+    << "threads=" << l.threads << "\n"
+    << R"(pid=0
+at_limit=0
+stop_run() { if [ "$pid" -gt 0 ]; then kill -TERM "$pid" 2>/dev/null; fi; }
+trap 'stop_run' TERM
+trap 'at_limit=1; stop_run' USR1
+# Runs the engine in the background so that the traps above can reach it; a trap interrupts
+# `wait`, so it waits again until the engine has really ended, and returns its exit status.
+run() {
+  "$engine" run "$@" --threads "$threads" --progress json --defer-pictures &
+  pid=$!
+  local rc
+  while :; do
+    wait "$pid"
+    rc=$?
+    kill -0 "$pid" 2>/dev/null || break
+  done
+  pid=0
+  return "$rc"
+}
+earlier_files() {
+  ls -A "$folder" | grep -qv -e '^scene\.json$' -e '^progress\.jsonl$' -e '^stderr\.log$' -e '^slurm-job\.sh$'
+}
+if earlier_files; then
+  run --resume "$folder"
+  rc=$?
+  # 2: no usable checkpoint there; start afresh (unless already told to stop).
+  if [ "$rc" -eq 2 ] && [ "$at_limit" -eq 0 ]; then
+    run "$folder/scene.json" --out "$folder"
+    rc=$?
+  fi
+else
+  run "$folder/scene.json" --out "$folder"
+  rc=$?
+fi
+if [ "$at_limit" -eq 1 ] && [ "$rc" -eq 3 ]; then
+  # Checkpointed before the time limit: back into the queue, to resume from it.
+  echo '{"event":"requeue","reason":"time limit"}'
+  scontrol requeue "$SLURM_JOB_ID"
+fi
+exit "$rc"
+)";
+  return s.str();
+}
+
+Result<std::string> SlurmExecutor::start(const AttemptLaunch& launch) {
+  const fs::path script = fs::path(launch.folder) / "slurm-job.sh";
+  {
+    std::ofstream out(script);
+    out << batch_script(launch);
+    if (!out.flush()) return Status::io("cannot write " + script.string());
+  }
+  const std::vector<std::string> argv = {"sbatch", "--parsable", script.string()};
+  Result<CommandOutput> r = run_command(argv, config_.command_timeout_seconds);
+  if (!r) return r.status();
+  if (r->exit_code != 0)
+    return Status::io(command_text(argv) + " failed (exit " + std::to_string(r->exit_code) + "): " + trim(r->err));
+  std::string id = trim(r->out);
+  id = id.substr(0, id.find(';'));  // "ID;CLUSTER" on a multi-cluster setup
+  if (id.empty() || id.find_first_not_of("0123456789_") != std::string::npos)
+    return Status::io(command_text(argv) + " printed no job id: '" + trim(r->out) + "'");
+  return id;
+}
+
+std::map<std::string, RunObservation> SlurmExecutor::watch(const std::vector<WatchedRun>& runs) {
+  std::map<std::string, RunObservation> out;
+  if (runs.empty()) return out;
+  std::string ids;
+  for (const WatchedRun& w : runs) ids += (ids.empty() ? "" : ",") + w.handle;
+  // One query for all: id and state. Jobs the controller no longer holds are missing from it.
+  std::map<std::string, std::string> states;
+  std::vector<std::string> argv = {"squeue", "--noheader", "--states=all", "--jobs=" + ids, "--format=%i|%T"};
+  Result<CommandOutput> q = run_command(argv, config_.command_timeout_seconds);
+  if (!q || q->timed_out) {
+    report(command_text(argv), q);
+    return out;  // asked again at the next watch
+  }
+  for (const std::string& line : split(q->out, '\n')) {
+    std::vector<std::string> f = split(trim(line), '|');
+    if (f.size() == 2) states[f[0]] = f[1];
+  }
+  for (const WatchedRun& w : runs) {
+    auto st = states.find(w.handle);
+    if (st != states.end() && !is_final_slurm_state(st->second)) {
+      out[w.handle] = slurm_observation(st->second, "");
+      continue;
+    }
+    std::string state = st == states.end() ? "" : st->second, exit_code;
+    // The exit code of a job that ended: from the controller while it holds the job...
+    Result<CommandOutput> c = run_command({"scontrol", "show", "job", "-o", w.handle}, config_.command_timeout_seconds);
+    if (c && c->exit_code == 0 && !c->timed_out) {
+      state = scontrol_field(c->out, "JobState");
+      exit_code = scontrol_field(c->out, "ExitCode");
+      if (!is_final_slurm_state(state)) {  // requeued since squeue answered
+        out[w.handle] = slurm_observation(state, "");
+        continue;
+      }
+    } else if (c && c->timed_out) {
+      continue;
+    } else {
+      // ...then from accounting, where there is one.
+      Result<CommandOutput> a = run_command(
+          {"sacct", "--noheader", "--parsable2", "--allocations", "--jobs=" + w.handle, "--format=State,ExitCode"},
+          config_.command_timeout_seconds);
+      if (a && a->exit_code == 0 && !a->timed_out) {
+        std::vector<std::string> f = split(trim(split(a->out + "\n", '\n')[0]), '|');
+        if (f.size() == 2) state = f[0], exit_code = f[1];
+      }
+    }
+    if (state.empty()) {
+      // Nobody knows the job any more: a run that finished leaves its result behind.
+      std::error_code ec;
+      const bool done = fs::exists(fs::path(w.folder) / "result.json", ec);
+      out[w.handle] = done ? RunObservation{RunObservation::Phase::kEnded, "UNKNOWN", RunEndKind::kExited, 0,
+                                            "Slurm no longer knows job " + w.handle + "; its result.json is there"}
+                           : RunObservation{RunObservation::Phase::kEnded, "UNKNOWN", RunEndKind::kLost, -1,
+                                            "Slurm no longer knows job " + w.handle + " and it left no result"};
+      continue;
+    }
+    out[w.handle] = slurm_observation(state, exit_code);
+  }
+  return out;
+}
+
+void SlurmExecutor::cancel(const std::string& handle) {
+  const std::vector<std::string> argv = {"scancel", handle};
+  report(command_text(argv), run_command(argv, config_.command_timeout_seconds));
+}
+
+void SlurmExecutor::kill(const std::string& handle) {
+  const std::vector<std::string> argv = {"scancel", "--signal=KILL", handle};
+  Result<CommandOutput> r = run_command(argv, config_.command_timeout_seconds);
+  if (r && r->exit_code != 0 && r->err.find("already completing or completed") != std::string::npos) return;
+  report(command_text(argv), r);
+}
+
+Result<std::string> SlurmExecutor::find(const std::string& name) {
+  const std::vector<std::string> argv = {"squeue", "--noheader", "--states=all", "--name=" + name, "--format=%i"};
+  Result<CommandOutput> r = run_command(argv, config_.command_timeout_seconds);
+  if (!r) return r.status();
+  if (r->exit_code != 0 || r->timed_out)
+    return Status::io(command_text(argv) + " failed (exit " + std::to_string(r->exit_code) + "): " + trim(r->err));
+  return trim(split(r->out + "\n", '\n')[0]);
+}
+
+}  // namespace pdsfem::service
