@@ -15,4 +15,5 @@ endfunction()
 
 add_subdirectory(engine)
 add_subdirectory(service)
+add_subdirectory(slurm)
 add_subdirectory(bench)

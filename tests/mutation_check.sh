@@ -42,10 +42,12 @@ mutants=(
   "contact exchange: sphere gets 0.9 of the momentum|engine/src/physics/sphere_contact.cpp|    double dV = (1 + e) * m / (m + big_m) * rel[i];|    double dV = 0.9 * (1 + e) * m / (m + big_m) * rel[i];|HertzImpact"
   "integrator: Forest-Ruth middle drift 1 - 2.1 theta|engine/src/integrate/scheme.cpp|                         {true, 1 - 2 * theta},|                         {true, 1 - 2.1 * theta},|SchemeOrder"
   "block schedule: level-l blocks half as wide as their tets need|engine/src/model/block_schedule.cpp|    block[t] = tets[t][0] >> (block_shift + level[t]);|    block[t] = tets[t][0] >> (block_shift + level[t] - 1);|BlockSchedule|SplitTheWork"
-  "daemon: a retried attempt never resumes|service/src/local_executor.cpp|      if (f != folder.string() && fs::is_directory(f) && copy_tree(f, folder)) {|      if (false && f != folder.string() && fs::is_directory(f) && copy_tree(f, folder)) {|service.daemon_e2e"
+  "daemon: a retried attempt never resumes|service/src/executors/job_runner.cpp|      if (f != folder.string() && fs::is_directory(f) && copy_tree(f, folder)) {|      if (false && f != folder.string() && fs::is_directory(f) && copy_tree(f, folder)) {|service.daemon_e2e"
   "dt bound: balancing moves mass away from the stiff tets|engine/src/integrate/mass_split_bound.cpp|      for (int a = 0; a < 4; ++a) weight[4 * t + a] = w[4 * t + a] * lambda[t];|      for (int a = 0; a < 4; ++a) weight[4 * t + a] = w[4 * t + a] / lambda[t];|MassSplitBound"
   "dt bound: a broken tet's closure springs left out|engine/src/integrate/mass_split_bound.cpp|      if (!(*broken)[edge]) continue;|      continue;|MassSplitBound"
   "dt: the check after breaks never fires|engine/src/simulation/simulation.cpp|  if (worst > limit && failure) {|  if (false && worst > limit && failure) {|PassTheLimit"
+  "slurm: a job cancelled with scancel read as lost (requeued and run again)|service/src/executors/slurm_state.cpp|    o.end = RunEndKind::kCanceled;|    o.end = RunEndKind::kLost;|SlurmState"
+  "slurm: a restarted daemon adopts nothing (its jobs are requeued and run twice)|service/src/executors/job_runner.cpp|    adopted = store_.adopt_stale(config_.owner, config_.lease_seconds, executor_.name());|    adopted = std::vector<AdoptedAttempt>{};|service.slurm_executor"
 )
 
 replace_line() {  # file fragment replacement: exactly one occurrence, else exit 2

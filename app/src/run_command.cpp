@@ -3,6 +3,7 @@
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
+#include <atomic>
 #include <csignal>
 #include <cstdio>
 
@@ -14,10 +15,14 @@
 namespace pdsfem::cli {
 namespace {
 
-Simulation* g_running = nullptr;
+std::atomic<Simulation*> g_running{nullptr};  // lock-free: read by the signal handler
+volatile std::sig_atomic_t g_stop_before_run = 0;  // a stop asked for while the mesh was being built
 
 extern "C" void on_stop_signal(int) {
-  if (g_running) g_running->request_stop();
+  if (Simulation* sim = g_running.load())
+    sim->request_stop();
+  else
+    g_stop_before_run = 1;
 }
 
 }  // namespace
@@ -60,6 +65,10 @@ int run_command(int argc, char** argv) {
     if (progress != "json" && e.value("event", "") == "checkpoint_skipped")
       std::fprintf(stderr, "skipped %s: %s\n", e.value("path", "").c_str(), e.value("reason", "").c_str());
   };
+  // From here on: a stop asked for during the set-up (a scheduler's signal comes whenever it
+  // comes) is kept, and the run stops at its first step with a checkpoint, as it would later.
+  std::signal(SIGTERM, on_stop_signal);
+  std::signal(SIGINT, on_stop_signal);
   Result<std::unique_ptr<Simulation>> sim = Status::internal("no simulation");
   if (!resume_dir.empty()) {
     sim = Simulation::resume(resume_dir, options);
@@ -73,9 +82,8 @@ int run_command(int argc, char** argv) {
   if (!sim) return report_error(sim.status());
   out_dir = options.out_dir;
   Status st;
-  g_running = sim->get();
-  std::signal(SIGTERM, on_stop_signal);
-  std::signal(SIGINT, on_stop_signal);
+  g_running.store(sim->get());  // sequentially consistent: not reordered past the load below
+  if (g_stop_before_run) (*sim)->request_stop();
   st = (*sim)->run();
   g_running = nullptr;
   printer.finish();

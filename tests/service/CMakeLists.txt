@@ -17,6 +17,7 @@ endfunction()
 
 pdsfem_service_test(test_campaign_expansion campaign_expansion_test.cpp)
 pdsfem_service_test(test_sqlite_store sqlite_store_test.cpp)
+pdsfem_service_test(test_slurm_state slurm_state_test.cpp)
 
 # The test fixture that imitates `pdsfem run` for the executor's crash and cancel tests.
 add_executable(fake_engine fake_engine.cpp)
@@ -33,3 +34,10 @@ add_test(NAME service.daemon_hardening
          COMMAND ${PDSFEM_SERVICE_PY} ${CMAKE_CURRENT_SOURCE_DIR}/daemon_hardening_test.py
                  $<TARGET_FILE:pdsfem> $<TARGET_FILE:fake_engine> ${PROJECT_SOURCE_DIR})
 set_tests_properties(service.daemon_hardening PROPERTIES TIMEOUT 300)
+
+# Issue 14: result.json and the progress lines against schemas/result.schema.json and
+# schemas/progress.schema.json, on real runs (fracture-free, cracking and resumed, pictures deferred).
+add_test(NAME service.result_schemas
+         COMMAND ${PDSFEM_SERVICE_PY} ${CMAKE_CURRENT_SOURCE_DIR}/result_schemas_test.py $<TARGET_FILE:pdsfem>
+                 ${PROJECT_SOURCE_DIR})
+set_tests_properties(service.result_schemas PROPERTIES TIMEOUT 300)

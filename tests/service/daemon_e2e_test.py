@@ -324,6 +324,14 @@ class DaemonTest(unittest.TestCase):
         self.assertIn("cli", run("status").stdout)
         self.assertIn("job", run("status", "1").stdout)
         self.assertEqual(d.stop(), 0)
+        # A clean stop puts the interrupted run's job back in the queue (not CANCELED), so that a
+        # restart runs it without anything submitted again.
+        db = sqlite3.connect(os.path.join(self.data, "pdsfem.sqlite"))
+        states = [r[0] for r in db.execute("SELECT state FROM jobs ORDER BY id")]
+        attempts = [r[0] for r in db.execute("SELECT state FROM attempts ORDER BY id")]
+        db.close()
+        self.assertEqual(states, ["QUEUED", "QUEUED"], attempts)
+        self.assertEqual(attempts, ["INTERRUPTED"])
         server["url"] = self.daemon(jobs=2).url
         out = run("submit", path, "--wait")
         self.assertEqual(out.returncode, 0, out.stderr)

@@ -15,12 +15,12 @@ skip() { echo "local_slurm: cannot start Slurm here: $*" >&2; exit 77; }
 
 stop_all() {
   for name in slurmd slurmctld munged; do
-    if [[ -f $dir/$name.pid ]]; then
-      kill "$(cat "$dir/$name.pid")" 2>/dev/null
-      for _ in $(seq 50); do kill -0 "$(cat "$dir/$name.pid")" 2>/dev/null || break; sleep 0.1; done
-      kill -9 "$(cat "$dir/$name.pid")" 2>/dev/null
-      rm -f "$dir/$name.pid"
-    fi
+    local pid
+    pid=$(cat "$dir/$name.pid" 2>/dev/null) || continue
+    kill "$pid" 2>/dev/null
+    for _ in $(seq 50); do kill -0 "$pid" 2>/dev/null || break; sleep 0.1; done
+    kill -9 "$pid" 2>/dev/null
+    rm -f "$dir/$name.pid"
   done
 }
 
@@ -54,7 +54,7 @@ munged --key-file="$dir/munge.key" --socket="$dir/munge.sock" --pid-file="$dir/m
 
 cat >"$dir/slurm.conf" <<CONF
 ClusterName=pdsfem-test
-SlurmctldHost=$host
+SlurmctldHost=$host(127.0.0.1)
 SlurmctldPort=$base
 SlurmdPort=$((base + 1))
 AuthType=auth/munge
@@ -82,7 +82,7 @@ KillWait=10
 InactiveLimit=0
 MpiDefault=none
 PreemptType=preempt/none
-NodeName=$host CPUs=$cpus RealMemory=$mem State=UNKNOWN
+NodeName=$host NodeAddr=127.0.0.1 CPUs=$cpus RealMemory=$mem State=UNKNOWN
 PartitionName=debug Nodes=$host Default=YES MaxTime=INFINITE State=UP
 CONF
 

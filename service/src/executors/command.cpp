@@ -34,6 +34,9 @@ Result<CommandOutput> run_command(const std::vector<std::string>& argv, double t
   }
   pid_t pid = ::fork();
   if (pid == 0) {
+    // Its own process group: a Ctrl-C meant for the daemon cannot kill sbatch between its
+    // submitting a job and printing the job's id.
+    ::setpgid(0, 0);
     sigset_t none;
     sigemptyset(&none);
     ::sigprocmask(SIG_SETMASK, &none, nullptr);  // the daemon blocks SIGTERM for its signal thread
@@ -58,7 +61,8 @@ Result<CommandOutput> run_command(const std::vector<std::string>& argv, double t
   std::string* sinks[2] = {&result.out, &result.err};
   int open_fds = 2;
   while (open_fds > 0) {
-    const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now());
+    const auto left =
+        std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now());
     if (left.count() <= 0) {
       result.timed_out = true;
       ::kill(pid, SIGKILL);

@@ -43,7 +43,8 @@ struct RunObservation {
   std::string executor_state;  // the executor's own word for it ("PENDING", "RUNNING", "NODE_FAIL", ...)
   RunEndKind end = RunEndKind::kExited;
   int exit_code = 0;
-  std::string detail;  // for people, when it ended
+  std::string detail;      // for people, when it ended
+  std::string new_handle;  // not empty: the run goes on under this handle from now on
 };
 
 struct WatchedRun {
@@ -59,6 +60,9 @@ class Executor {
   // Whether runs outlive the daemon. A daemon that starts finds the runs of the one before: it
   // adopts those that outlive it (their handles stay valid) and stops the others.
   virtual bool runs_outlive_daemon() const = 0;
+  // Whether a start that failed may succeed later (a scheduler's controller restarting): the job
+  // is then requeued, not failed.
+  virtual bool start_failures_are_transient() const = 0;
   // Starts a run; the handle that names it.
   virtual Result<std::string> start(const AttemptLaunch& launch) = 0;
   // Where each watched run stands, asked once for all of them (a scheduler is one query, not one a

@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "executors/local_executor.h"
+#include "store/job_key.h"
 
 namespace pdsfem::service {
 namespace {
@@ -74,7 +75,9 @@ std::optional<double> number(const json& j, const char* key) {
 }  // namespace
 
 std::string JobRunner::attempt_name(const Claim& claim) const {
-  return "pdsfem-" + claim.key.substr(0, 8) + "-a" + std::to_string(claim.attempt_id);
+  // The data folder's digest too: attempt ids are unique within one store only.
+  return "pdsfem-" + claim.key.substr(0, 8) + "-" + sha256_hex(config_.data_dir).substr(0, 6) + "-a" +
+         std::to_string(claim.attempt_id);
 }
 
 std::string JobRunner::attempt_folder(const std::string& key, int number) const {
@@ -93,9 +96,14 @@ Status JobRunner::recover() {
       c.attempt_id = a.attempt_id, c.key = a.key;
       Result<std::string> found = executor_.find(attempt_name(c));
       if (!found) return found.status();
-      if (!found->empty()) {
-        Status s = store_.mark_started(a.attempt_id, *found, attempt_folder(a.key, a.attempt_number), "fresh", false,
-                                       "FOUND");
+      std::string handle = *found;
+      const std::string folder = attempt_folder(a.key, a.attempt_number);
+      std::error_code ec;
+      // Gone from the scheduler's memory but finished: adopted under its name, and watch reads the
+      // result from the folder.
+      if (handle.empty() && fs::exists(fs::path(folder) / "result.json", ec)) handle = attempt_name(c);
+      if (!handle.empty()) {
+        Status s = store_.mark_started(a.attempt_id, handle, folder, "fresh", false, "FOUND");
         if (!s) return s;
       }
       continue;
@@ -105,10 +113,12 @@ Status JobRunner::recover() {
         return Status::internal("run " + a.handle + " of a previous daemon does not stop");
       continue;
     }
-    if (!a.handle.empty())
-      return Status::invalid("--executor", "job " + std::to_string(a.job_id) + " has a live " + a.executor +
-                                               " run (" + a.handle + ") from a previous daemon; start the daemon with " +
-                                               "--executor " + a.executor + " until it ends, or cancel it there");
+    // Another executor's run may be alive whether or not its handle was recorded: running the job
+    // here too could run it twice.
+    return Status::invalid("--executor", "job " + std::to_string(a.job_id) + " has a live " + a.executor + " run" +
+                                             (a.handle.empty() ? "" : " (" + a.handle + ")") +
+                                             " from a previous daemon; start the daemon with --executor " + a.executor +
+                                             " until it ends, or cancel it there");
   }
   Result<std::vector<AdoptedAttempt>> adopted = std::vector<AdoptedAttempt>{};
   if (executor_.runs_outlive_daemon())
@@ -173,6 +183,7 @@ void JobRunner::loop() {
 
 void JobRunner::claim_and_start() {
   const bool shared = config_.render_slots == 0;  // runs and renders share this machine's slots
+  if (steady_seconds() < claim_paused_until_) return;
   auto run_slot_free = [&] {
     return static_cast<int>(runs_.size() + (shared ? renders_.size() : 0)) < config_.jobs && !stopping_;
   };
@@ -204,9 +215,9 @@ bool JobRunner::start_render() {
   const fs::path folder(render.folder);
   std::error_code ec;
   fs::remove(folder / "render.stdout.log", ec);  // its last line is the outcome of this try
-  Result<ChildProcess> child = start_child({config_.engine, "render", render.folder},
-                                           (folder / "render.stdout.log").string(),
-                                           (folder / "render.stderr.log").string());
+  Result<ChildProcess> child =
+      start_child({config_.engine, "render", render.folder}, (folder / "render.stdout.log").string(),
+                  (folder / "render.stderr.log").string());
   if (!child) {
     // Not again in this tick: the next claim would pick the same job and spend its tries at once.
     report_store(store_.release_render(render.job_id, kRenderTries, true,
@@ -288,9 +299,11 @@ void JobRunner::start_attempt(const Claim& claim) {
   Status status;
   run.folder = prepare_folder(claim, copied, status);
   Result<std::string> handle = status;
+  bool executor_refused = false;  // the executor could not start it (as opposed to the service)
   if (status) {
     AttemptLaunch launch{run.folder, config_.engine, config_.threads_per_job, attempt_name(claim)};
     handle = executor_.start(launch);
+    executor_refused = !handle;
   }
   if (handle) {
     run.handle = handle.value();
@@ -299,14 +312,19 @@ void JobRunner::start_attempt(const Claim& claim) {
     run.running = !executor_.runs_outlive_daemon();
     run.executor_state = run.running ? "RUNNING" : "SUBMITTED";
     status = store_.mark_started(claim.attempt_id, run.handle, run.folder, run.mode, run.running, run.executor_state);
-    if (!status) executor_.cancel(run.handle);  // unrecorded, it must not go on: the job is retried
+    if (!status) stop_unrecorded(run);  // unrecorded, it must not go on
   } else {
     status = handle.status();
   }
   if (!status) {
-    store_.end_attempt(claim.job_id, claim.attempt_id, AttemptEnd::kSystemError, -1, status.to_string());
-    std::fprintf(stderr, "pdsfem serve: job %lld: %s\n", static_cast<long long>(claim.job_id),
-                 status.to_string().c_str());
+    // A scheduler that does not answer (its controller restarting) is not the job's fault: the
+    // job goes back to the queue and no job is claimed for a while. Elsewhere it is the service's.
+    const bool transient = executor_refused && executor_.start_failures_are_transient();
+    store_.end_attempt(claim.job_id, claim.attempt_id, transient ? AttemptEnd::kInterrupted : AttemptEnd::kSystemError,
+                       -1, status.to_string());
+    std::fprintf(stderr, "pdsfem serve: job %lld: %s%s\n", static_cast<long long>(claim.job_id),
+                 status.to_string().c_str(), transient ? " (requeued; claiming again in 10 s)" : "");
+    if (transient) claim_paused_until_ = steady_seconds() + 10;
     return;
   }
   counters_.started++;
@@ -318,6 +336,26 @@ void JobRunner::start_attempt(const Claim& claim) {
 
 void JobRunner::read_progress(Run& run) {
   for (const std::string& line : run.progress.new_lines()) handle_line(run, line);
+  // At most one write a second per run, of the newest line: progress lines may come much faster.
+  const double now = steady_seconds();
+  if (run.pending_progress && now - run.last_progress_write >= 1.0) {
+    store_.update_progress(run.claim.job_id, *run.pending_progress);
+    run.pending_progress.reset();
+    run.last_progress_write = now;
+  }
+}
+
+void JobRunner::stop_unrecorded(Run& run) {
+  executor_.cancel(run.handle);
+  executor_.kill(run.handle);
+  if (executor_.runs_outlive_daemon()) return;  // a scheduler's job ends on its own
+  // A local child is reaped here, so that it leaves no zombie.
+  for (int i = 0; i < 100; ++i) {
+    auto seen = executor_.watch({{run.handle, run.folder}});
+    auto o = seen.find(run.handle);
+    if (o == seen.end() || o->second.phase == RunObservation::Phase::kEnded) return;
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
 }
 
 void JobRunner::handle_line(Run& run, const std::string& line) {
@@ -325,10 +363,6 @@ void JobRunner::handle_line(Run& run, const std::string& line) {
   if (!event.is_object() || !event.contains("event")) return;  // not a progress line
   std::string kind = event.value("event", "");
   if (kind == "progress") {
-    // At most one write a second per run: progress lines may come much faster.
-    double now = steady_seconds();
-    if (now - run.last_progress_write < 1.0) return;
-    run.last_progress_write = now;
     Progress p;
     p.fraction = number(event, "fraction").value_or(0);
     p.simulated_time = number(event, "simulated_time");
@@ -336,7 +370,7 @@ void JobRunner::handle_line(Run& run, const std::string& line) {
     p.steps_per_second = number(event, "steps_per_second");
     p.eta_seconds = number(event, "eta_seconds");
     if (auto step = number(event, "step")) p.step = static_cast<std::int64_t>(*step);
-    store_.update_progress(run.claim.job_id, p);
+    run.pending_progress = p;  // written by read_progress
   } else if (kind == "checkpoint" && event.contains("path") && event["path"].is_string()) {
     store_.record_checkpoint(run.claim.attempt_id, event["path"].get<std::string>());
   }
@@ -356,7 +390,10 @@ void JobRunner::check_cancels(double now) {
     }
   }
   for (auto& [handle, run] : runs_) {
-    if (run.term_sent_at > 0 && now - run.term_sent_at > config_.cancel_grace_seconds) executor_.kill(handle);
+    if (run.term_sent_at > 0 && !run.kill_sent && now - run.term_sent_at > config_.cancel_grace_seconds) {
+      executor_.kill(handle);
+      run.kill_sent = true;
+    }
   }
   // A render that hangs (a stuck renderer) must not hold its slot: stopped after kRenderSeconds.
   for (auto& [pid, render] : renders_) {
@@ -364,8 +401,7 @@ void JobRunner::check_cancels(double now) {
       render.term_sent_at = now;
       signal_group(pid, SIGTERM);
     }
-    if (render.term_sent_at > 0 && now - render.term_sent_at > config_.cancel_grace_seconds)
-      signal_group(pid, SIGKILL);
+    if (render.term_sent_at > 0 && now - render.term_sent_at > config_.cancel_grace_seconds) signal_group(pid, SIGKILL);
   }
 }
 
@@ -383,8 +419,20 @@ void JobRunner::watch_runs() {
     Run& run = it->second;
     if (o->second.phase == RunObservation::Phase::kEnded) {
       read_progress(run);  // the lines written before it ended
+      if (run.pending_progress) store_.update_progress(run.claim.job_id, *run.pending_progress);
       finish(run, o->second);
       it = runs_.erase(it);
+      continue;
+    }
+    if (!o->second.new_handle.empty()) {
+      // The executor runs the attempt under a new handle now (a local resume refused, started
+      // afresh): the store and this map follow it.
+      Run moved = std::move(run);
+      it = runs_.erase(it);
+      moved.handle = o->second.new_handle;
+      moved.mode = "fresh";
+      store_.mark_started(moved.claim.attempt_id, moved.handle, moved.folder, moved.mode, true, "RUNNING");
+      runs_.emplace(moved.handle, std::move(moved));
       continue;
     }
     const bool running = o->second.phase == RunObservation::Phase::kRunning;
@@ -400,6 +448,7 @@ void JobRunner::watch_runs() {
 
 void JobRunner::finish(Run& run, const RunObservation& end) {
   const Claim& c = run.claim;
+  store_.note_executor_state(c.attempt_id, end.executor_state);
   fs::path folder(run.folder);
   std::string why = end.detail.empty() ? end.executor_state : end.detail;
   std::string detail = last_line_of(folder / "stderr.log");
@@ -419,11 +468,15 @@ void JobRunner::finish(Run& run, const RunObservation& end) {
   AttemptEnd outcome = AttemptEnd::kFailed;
   if (run.canceling) {
     outcome = AttemptEnd::kCanceled;
+  } else if (stopping_ || end.end == RunEndKind::kLost) {
+    // Stopped with the daemon, or lost by the executor: requeued without counting a failure. A lost
+    // scheduler job is cancelled first, so that a requeue by the scheduler cannot run it beside
+    // the next attempt.
+    if (end.end == RunEndKind::kLost) executor_.cancel(run.handle);
+    outcome = AttemptEnd::kInterrupted;
   } else if (end.end == RunEndKind::kCanceled) {
     outcome = AttemptEnd::kCanceled;  // by someone else: recorded as such
     why = "canceled outside the daemon (" + end.executor_state + ")";
-  } else if (stopping_ || end.end == RunEndKind::kLost) {
-    outcome = AttemptEnd::kInterrupted;
   } else if (end.end == RunEndKind::kExited && end.exit_code == 2 && run.mode == "fresh") {
     outcome = AttemptEnd::kBadInput;
   }

@@ -19,6 +19,7 @@
 #include <atomic>
 #include <cstdint>
 #include <map>
+#include <optional>
 #include <string>
 #include <thread>
 
@@ -69,11 +70,13 @@ class JobRunner {
     Claim claim;
     std::string handle, folder, mode;
     ProgressFile progress;
-    bool running = false;       // the executor's last word: running (else waiting)
+    bool running = false;  // the executor's last word: running (else waiting)
     std::string executor_state;
     double term_sent_at = 0;  // steady seconds; 0: not sent
+    bool kill_sent = false;
     bool canceling = false;
     double last_progress_write = 0;
+    std::optional<Progress> pending_progress;  // the newest line not yet written
   };
   struct Render {
     ChildProcess process;
@@ -90,6 +93,7 @@ class JobRunner {
   void finish_render(Render& render, int wait_status);
   static void report_store(const Status& s, std::int64_t job_id);  // logs a store error of the pictures path
   void read_progress(Run& run);
+  void stop_unrecorded(Run& run);  // a run whose start the store could not record
   void handle_line(Run& run, const std::string& line);
   void check_cancels(double now);
   void watch_runs();
@@ -107,6 +111,7 @@ class JobRunner {
   std::map<std::string, Run> runs_;  // by handle
   std::map<pid_t, Render> renders_;
   std::atomic<bool> stopping_{false};
+  double claim_paused_until_ = 0;  // steady seconds: after a scheduler did not take a job
   std::thread thread_;
 };
 

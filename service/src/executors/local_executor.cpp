@@ -69,33 +69,45 @@ std::map<std::string, RunObservation> LocalExecutor::watch(const std::vector<Wat
     auto it = children_.find(w.handle);
     if (it == children_.end()) {
       // Not a child of this daemon (a handle of a dead one): nothing runs it any more.
-      out[w.handle] = {RunObservation::Phase::kEnded, "GONE", RunEndKind::kLost, -1, "the run's process is gone"};
+      out[w.handle] = {RunObservation::Phase::kEnded, "GONE", RunEndKind::kLost, -1, "the run's process is gone", ""};
       continue;
     }
     Child& c = it->second;
     int status = 0;
     if (::waitpid(c.process.pid, &status, WNOHANG) != c.process.pid) {
-      out[w.handle] = {RunObservation::Phase::kRunning, "RUNNING", RunEndKind::kExited, 0, ""};
+      out[w.handle] = {RunObservation::Phase::kRunning, "RUNNING", RunEndKind::kExited, 0, "", ""};
       continue;
     }
     const bool exited = WIFEXITED(status);
     const int code = exited ? WEXITSTATUS(status) : -WTERMSIG(status);
     if (c.resuming && exited && code == 2 && !c.canceled) {
-      // No usable checkpoint after all: the same attempt starts afresh, under the same handle.
+      // No usable checkpoint after all: the same attempt starts afresh, under the new child's handle.
       Result<ChildProcess> fresh = spawn(c.launch, false);
       if (fresh) {
-        c.process = fresh.value();
-        c.resuming = false;
-        out[w.handle] = {RunObservation::Phase::kRunning, "RUNNING", RunEndKind::kExited, 0, ""};
+        Child restarted{fresh.value(), c.launch, false, false};
+        const std::string handle = local_handle(restarted.process);
+        children_.erase(it);
+        children_[handle] = restarted;
+        RunObservation o{RunObservation::Phase::kRunning, "RUNNING", RunEndKind::kExited, 0, "", ""};
+        o.new_handle = handle;
+        out[w.handle] = o;
         continue;
       }
-      out[w.handle] = {RunObservation::Phase::kEnded, "EXITED", RunEndKind::kExited, -1,
-                       "cannot start afresh after a refused resume: " + fresh.status().message()};
+      out[w.handle] = {RunObservation::Phase::kEnded,
+                       "EXITED",
+                       RunEndKind::kExited,
+                       -1,
+                       "cannot start afresh after a refused resume: " + fresh.status().message(),
+                       ""};
       children_.erase(it);
       continue;
     }
-    RunObservation o{RunObservation::Phase::kEnded, exited ? "EXITED" : "KILLED", RunEndKind::kExited, code,
-                     exited ? "exit status " + std::to_string(code) : "killed by signal " + std::to_string(-code)};
+    RunObservation o{RunObservation::Phase::kEnded,
+                     exited ? "EXITED" : "KILLED",
+                     RunEndKind::kExited,
+                     code,
+                     exited ? "exit status " + std::to_string(code) : "killed by signal " + std::to_string(-code),
+                     ""};
     if (c.canceled && !(exited && code == 0)) o.end = RunEndKind::kCanceled;
     out[w.handle] = o;
     children_.erase(it);

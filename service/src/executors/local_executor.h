@@ -20,6 +20,7 @@ class LocalExecutor final : public Executor {
  public:
   std::string name() const override { return "local"; }
   bool runs_outlive_daemon() const override { return false; }
+  bool start_failures_are_transient() const override { return false; }
   Result<std::string> start(const AttemptLaunch& launch) override;
   std::map<std::string, RunObservation> watch(const std::vector<WatchedRun>& runs) override;
   void cancel(const std::string& handle) override;

@@ -11,6 +11,7 @@ std::vector<std::string> ProgressFile::new_lines() {
   if (!in) return lines;
   in.seekg(0, std::ios::end);
   const std::int64_t size = in.tellg();
+  if (size < 0) return lines;  // unreadable this time: read again next time
   if (size < offset_) offset_ = 0, partial_.clear();
   if (size == offset_) return lines;
   in.seekg(offset_);

@@ -52,14 +52,30 @@ void report(const std::string& what, const Result<CommandOutput>& r) {
                  r->timed_out ? " (timed out)" : "", trim(r->err).c_str());
 }
 
+bool is_job_id(const std::string& handle) {
+  return !handle.empty() && handle.find_first_not_of("0123456789_") == std::string::npos;
+}
+
+// Slurm's words for a job id it does not hold ("Invalid job id specified").
+bool says_unknown_job(const CommandOutput& r) { return r.err.find("nvalid job id") != std::string::npos; }
+
+// A path for sbatch's --output/--error, where % starts a file-name pattern.
+std::string slurm_file_name(const std::string& path) {
+  std::string out;
+  for (char c : path) out += c == '%' ? std::string("%%") : std::string(1, c);
+  return out;
+}
+
 }  // namespace
 
 Status check_slurm_time_limit(const std::string& limit) {
-  static const std::regex forms(R"(^(\d+|\d+:\d{1,2}|\d+:\d{1,2}:\d{1,2}|\d+-\d+|\d+-\d+:\d{1,2}|\d+-\d+:\d{1,2}:\d{1,2})$)");
+  static const std::regex forms(
+      R"(^(\d+|\d+:\d{1,2}|\d+:\d{1,2}:\d{1,2}|\d+-\d+|\d+-\d+:\d{1,2}|\d+-\d+:\d{1,2}:\d{1,2})$)");
   if (limit.empty() || std::regex_match(limit, forms)) return Status::ok();
-  return Status::invalid("--time-limit", "'" + limit +
-                                             "' is not a Slurm time: give MINUTES, MINUTES:SECONDS, HOURS:MINUTES:SECONDS, "
-                                             "DAYS-HOURS, DAYS-HOURS:MINUTES or DAYS-HOURS:MINUTES:SECONDS");
+  return Status::invalid("--time-limit",
+                         "'" + limit +
+                             "' is not a Slurm time: give MINUTES, MINUTES:SECONDS, HOURS:MINUTES:SECONDS, "
+                             "DAYS-HOURS, DAYS-HOURS:MINUTES or DAYS-HOURS:MINUTES:SECONDS");
 }
 
 long slurm_time_limit_seconds(const std::string& limit) {
@@ -88,8 +104,6 @@ std::string SlurmExecutor::batch_script(const AttemptLaunch& l) const {
   std::ostringstream s;
   s << "#!/bin/bash\n"
     << "#SBATCH --job-name=" << l.name << "\n"
-    << "#SBATCH --output=" << (folder / "progress.jsonl").string() << "\n"
-    << "#SBATCH --error=" << (folder / "stderr.log").string() << "\n"
     << "#SBATCH --open-mode=append\n"
     << "#SBATCH --ntasks=1\n"
     << "#SBATCH --cpus-per-task=" << l.threads << "\n"
@@ -100,7 +114,8 @@ std::string SlurmExecutor::batch_script(const AttemptLaunch& l) const {
     s << "#SBATCH --time=" << config_.time_limit << "\n"
       << "#SBATCH --signal=B:USR1@" << config_.signal_lead_seconds << "\n";
   }
-  s << "# One attempt of a pdsfem job, written by `pdsfem serve --executor slurm`\n"
+  s << "# One attempt of a pdsfem job, written by `pdsfem serve --executor slurm`, which submits it\n"
+    << "# with --output=progress.jsonl and --error=stderr.log in this folder\n"
     << "# (service/src/executors/slurm_executor.h says what it promises).\n"
     << "set -u\n"
     << "engine=" << quoted(l.engine) << "\n"
@@ -108,9 +123,10 @@ std::string SlurmExecutor::batch_script(const AttemptLaunch& l) const {
     << "threads=" << l.threads << "\n"
     << R"(pid=0
 at_limit=0
+stopping=0
 stop_run() { if [ "$pid" -gt 0 ]; then kill -TERM "$pid" 2>/dev/null; fi; }
-trap 'stop_run' TERM
-trap 'at_limit=1; stop_run' USR1
+trap 'stopping=1; stop_run' TERM
+trap 'at_limit=1; stopping=1; stop_run' USR1
 # Runs the engine in the background so that the traps above can reach it; a trap interrupts
 # `wait`, so it waits again until the engine has really ended, and returns its exit status.
 run() {
@@ -122,6 +138,13 @@ run() {
     rc=$?
     kill -0 "$pid" 2>/dev/null || break
   done
+  # A trap that came as the engine ended leaves wait's 128+signal in rc while bash has reaped the
+  # engine; asking once more gives its own status (127: there was nothing more to ask).
+  if [ "$rc" -gt 128 ]; then
+    wait "$pid" 2>/dev/null
+    again=$?
+    if [ "$again" -ne 127 ]; then rc=$again; fi
+  fi
   pid=0
   return "$rc"
 }
@@ -132,7 +155,7 @@ if earlier_files; then
   run --resume "$folder"
   rc=$?
   # 2: no usable checkpoint there; start afresh (unless already told to stop).
-  if [ "$rc" -eq 2 ] && [ "$at_limit" -eq 0 ]; then
+  if [ "$rc" -eq 2 ] && [ "$stopping" -eq 0 ]; then
     run "$folder/scene.json" --out "$folder"
     rc=$?
   fi
@@ -157,34 +180,86 @@ Result<std::string> SlurmExecutor::start(const AttemptLaunch& launch) {
     out << batch_script(launch);
     if (!out.flush()) return Status::io("cannot write " + script.string());
   }
-  const std::vector<std::string> argv = {"sbatch", "--parsable", script.string()};
+  const std::vector<std::string> argv = {
+      "sbatch", "--parsable", "--output=" + slurm_file_name((fs::path(launch.folder) / "progress.jsonl").string()),
+      "--error=" + slurm_file_name((fs::path(launch.folder) / "stderr.log").string()), script.string()};
   Result<CommandOutput> r = run_command(argv, config_.command_timeout_seconds);
   if (!r) return r.status();
-  if (r->exit_code != 0)
-    return Status::io(command_text(argv) + " failed (exit " + std::to_string(r->exit_code) + "): " + trim(r->err));
   std::string id = trim(r->out);
   id = id.substr(0, id.find(';'));  // "ID;CLUSTER" on a multi-cluster setup
-  if (id.empty() || id.find_first_not_of("0123456789_") != std::string::npos)
-    return Status::io(command_text(argv) + " printed no job id: '" + trim(r->out) + "'");
-  return id;
+  if (r->exit_code == 0 && is_job_id(id)) return id;
+  // No id: the controller may still have taken the job (sbatch timed out after submitting). A job
+  // of this attempt's name is this attempt's; else nothing runs and the start failed.
+  Result<std::string> found = find(launch.name);
+  if (found && !found->empty()) return *found;
+  if (r->exit_code != 0)
+    return Status::io(command_text(argv) + " failed (exit " + std::to_string(r->exit_code) + "): " + trim(r->err));
+  return Status::io(command_text(argv) + " printed no job id: '" + trim(r->out) + "'");
+}
+
+std::optional<RunObservation> SlurmExecutor::ended_job(const WatchedRun& w) const {
+  const auto gone = [&] {
+    // Nobody knows the job any more: a run that finished leaves its result behind.
+    std::error_code ec;
+    if (fs::exists(fs::path(w.folder) / "result.json", ec))
+      return RunObservation{RunObservation::Phase::kEnded,
+                            "UNKNOWN",
+                            RunEndKind::kExited,
+                            0,
+                            "Slurm no longer knows job " + w.handle + "; its result.json is there",
+                            ""};
+    return RunObservation{RunObservation::Phase::kEnded,
+                          "UNKNOWN",
+                          RunEndKind::kLost,
+                          -1,
+                          "Slurm no longer knows job " + w.handle + " and it left no result",
+                          ""};
+  };
+  if (!is_job_id(w.handle)) return gone();  // found by its name after a crash, no longer held
+  // The state and exit code of a job that ended: from the controller while it holds the job...
+  Result<CommandOutput> c = run_command({"scontrol", "show", "job", "-o", w.handle}, config_.command_timeout_seconds);
+  if (!c || c->timed_out) return std::nullopt;
+  if (c->exit_code == 0) {
+    const std::string state = scontrol_field(c->out, "JobState");
+    if (state.empty()) return std::nullopt;
+    return slurm_observation(state, is_final_slurm_state(state) ? scontrol_field(c->out, "ExitCode") : "");
+  }
+  if (!says_unknown_job(*c)) return std::nullopt;  // the controller did not answer: ask again later
+  // ...then from accounting, where there is one. Only an answer that the job is unknown there too
+  // (or that there is no accounting) makes it gone; any other failure is asked about again.
+  Result<CommandOutput> a = run_command(
+      {"sacct", "--noheader", "--parsable2", "--allocations", "--jobs=" + w.handle, "--format=State,ExitCode"},
+      config_.command_timeout_seconds);
+  if (!a || a->timed_out) return std::nullopt;
+  if (a->exit_code == 0) {
+    std::vector<std::string> f = split(trim(split(a->out + "\n", '\n')[0]), '|');
+    if (f.size() == 2 && !f[0].empty()) return slurm_observation(f[0], f[1]);
+    return gone();
+  }
+  if (a->err.find("accounting storage is disabled") != std::string::npos) return gone();
+  return std::nullopt;
 }
 
 std::map<std::string, RunObservation> SlurmExecutor::watch(const std::vector<WatchedRun>& runs) {
   std::map<std::string, RunObservation> out;
   if (runs.empty()) return out;
   std::string ids;
-  for (const WatchedRun& w : runs) ids += (ids.empty() ? "" : ",") + w.handle;
-  // One query for all: id and state. Jobs the controller no longer holds are missing from it.
+  for (const WatchedRun& w : runs)
+    if (is_job_id(w.handle)) ids += (ids.empty() ? "" : ",") + w.handle;
+  // One query for all: id and state. Jobs the controller no longer holds are missing from it
+  // (or, for some versions, make it fail with "Invalid job id": then each is asked alone).
   std::map<std::string, std::string> states;
-  std::vector<std::string> argv = {"squeue", "--noheader", "--states=all", "--jobs=" + ids, "--format=%i|%T"};
-  Result<CommandOutput> q = run_command(argv, config_.command_timeout_seconds);
-  if (!q || q->timed_out) {
-    report(command_text(argv), q);
-    return out;  // asked again at the next watch
-  }
-  for (const std::string& line : split(q->out, '\n')) {
-    std::vector<std::string> f = split(trim(line), '|');
-    if (f.size() == 2) states[f[0]] = f[1];
+  if (!ids.empty()) {
+    std::vector<std::string> argv = {"squeue", "--noheader", "--states=all", "--jobs=" + ids, "--format=%i|%T"};
+    Result<CommandOutput> q = run_command(argv, config_.command_timeout_seconds);
+    if (!q || q->timed_out || (q->exit_code != 0 && !says_unknown_job(*q))) {
+      report(command_text(argv), q);
+      return out;  // no answer: every run is asked about again at the next watch
+    }
+    for (const std::string& line : split(q->out, '\n')) {
+      std::vector<std::string> f = split(trim(line), '|');
+      if (f.size() == 2) states[f[0]] = f[1];
+    }
   }
   for (const WatchedRun& w : runs) {
     auto st = states.find(w.handle);
@@ -192,39 +267,7 @@ std::map<std::string, RunObservation> SlurmExecutor::watch(const std::vector<Wat
       out[w.handle] = slurm_observation(st->second, "");
       continue;
     }
-    std::string state = st == states.end() ? "" : st->second, exit_code;
-    // The exit code of a job that ended: from the controller while it holds the job...
-    Result<CommandOutput> c = run_command({"scontrol", "show", "job", "-o", w.handle}, config_.command_timeout_seconds);
-    if (c && c->exit_code == 0 && !c->timed_out) {
-      state = scontrol_field(c->out, "JobState");
-      exit_code = scontrol_field(c->out, "ExitCode");
-      if (!is_final_slurm_state(state)) {  // requeued since squeue answered
-        out[w.handle] = slurm_observation(state, "");
-        continue;
-      }
-    } else if (c && c->timed_out) {
-      continue;
-    } else {
-      // ...then from accounting, where there is one.
-      Result<CommandOutput> a = run_command(
-          {"sacct", "--noheader", "--parsable2", "--allocations", "--jobs=" + w.handle, "--format=State,ExitCode"},
-          config_.command_timeout_seconds);
-      if (a && a->exit_code == 0 && !a->timed_out) {
-        std::vector<std::string> f = split(trim(split(a->out + "\n", '\n')[0]), '|');
-        if (f.size() == 2) state = f[0], exit_code = f[1];
-      }
-    }
-    if (state.empty()) {
-      // Nobody knows the job any more: a run that finished leaves its result behind.
-      std::error_code ec;
-      const bool done = fs::exists(fs::path(w.folder) / "result.json", ec);
-      out[w.handle] = done ? RunObservation{RunObservation::Phase::kEnded, "UNKNOWN", RunEndKind::kExited, 0,
-                                            "Slurm no longer knows job " + w.handle + "; its result.json is there"}
-                           : RunObservation{RunObservation::Phase::kEnded, "UNKNOWN", RunEndKind::kLost, -1,
-                                            "Slurm no longer knows job " + w.handle + " and it left no result"};
-      continue;
-    }
-    out[w.handle] = slurm_observation(state, exit_code);
+    if (std::optional<RunObservation> o = ended_job(w)) out[w.handle] = *o;
   }
   return out;
 }
@@ -242,7 +285,8 @@ void SlurmExecutor::kill(const std::string& handle) {
 }
 
 Result<std::string> SlurmExecutor::find(const std::string& name) {
-  const std::vector<std::string> argv = {"squeue", "--noheader", "--states=all", "--name=" + name, "--format=%i"};
+  const std::vector<std::string> argv = {"squeue", "--noheader",     "--states=all",
+                                         "--me",   "--name=" + name, "--format=%i"};
   Result<CommandOutput> r = run_command(argv, config_.command_timeout_seconds);
   if (!r) return r.status();
   if (r->exit_code != 0 || r->timed_out)

@@ -14,6 +14,7 @@
 // finds one whose id it never recorded by its unique name.
 #pragma once
 
+#include <optional>
 #include <string>
 
 #include "executors/executor.h"
@@ -21,9 +22,9 @@
 namespace pdsfem::service {
 
 struct SlurmConfig {
-  std::string partition;   // empty: the cluster's default
-  std::string account;     // empty: the user's default
-  std::string time_limit;  // sbatch --time: "MINUTES", "H:MM:SS", "D-HH:MM"...; empty: none
+  std::string partition;          // empty: the cluster's default
+  std::string account;            // empty: the user's default
+  std::string time_limit;         // sbatch --time: "MINUTES", "H:MM:SS", "D-HH:MM"...; empty: none
   int signal_lead_seconds = 120;  // SIGUSR1 this long before the time limit
   double command_timeout_seconds = 60;
 };
@@ -39,6 +40,7 @@ class SlurmExecutor final : public Executor {
   explicit SlurmExecutor(SlurmConfig config) : config_(std::move(config)) {}
   std::string name() const override { return "slurm"; }
   bool runs_outlive_daemon() const override { return true; }
+  bool start_failures_are_transient() const override { return true; }
   Result<std::string> start(const AttemptLaunch& launch) override;
   std::map<std::string, RunObservation> watch(const std::vector<WatchedRun>& runs) override;
   void cancel(const std::string& handle) override;
@@ -50,6 +52,8 @@ class SlurmExecutor final : public Executor {
   std::string batch_script(const AttemptLaunch& launch) const;
 
  private:
+  // Where a job that squeue does not show as live stands: scontrol, then sacct, then the folder.
+  std::optional<RunObservation> ended_job(const WatchedRun& run) const;
   SlurmConfig config_;
 };
 

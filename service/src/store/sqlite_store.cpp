@@ -373,9 +373,9 @@ Status JobStore::set_run_phase(std::int64_t attempt_id, bool running, const std:
   return s;
 }
 
-Status JobStore::update_handle(std::int64_t attempt_id, const std::string& handle) {
+Status JobStore::note_executor_state(std::int64_t attempt_id, const std::string& executor_state) {
   std::lock_guard lock(mutex_);
-  return db_.exec("UPDATE attempts SET handle=? WHERE id=?", {handle, attempt_id});
+  return db_.exec("UPDATE attempts SET executor_state=? WHERE id=?", {executor_state, attempt_id});
 }
 
 Status JobStore::update_progress(std::int64_t job_id, const Progress& p) {

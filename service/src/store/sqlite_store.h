@@ -101,7 +101,8 @@ class JobStore {
                       const std::string& mode, bool running, const std::string& executor_state);
   // The run now runs, or waits again (requeued); the executor's word for it is kept.
   Status set_run_phase(std::int64_t attempt_id, bool running, const std::string& executor_state);
-  Status update_handle(std::int64_t attempt_id, const std::string& handle);
+  // The executor's last word on an attempt that ended ("COMPLETED", "CANCELLED", "EXITED", ...).
+  Status note_executor_state(std::int64_t attempt_id, const std::string& executor_state);
   Status update_progress(std::int64_t job_id, const Progress& progress);
   Status record_checkpoint(std::int64_t attempt_id, const std::string& path);
   Status heartbeat(const std::string& owner, double lease_seconds);

@@ -1,0 +1,262 @@
+"""The Slurm executor against a real single-node Slurm (Debian's slurm-wlm and munge).
+
+tests/slurm/local_slurm.sh starts munged, slurmctld and slurmd on localhost (installing them where
+missing) with everything under a temporary folder, and stops them at the end. Where they cannot
+start here the whole class is skipped with the harness's reason; ctest reports the skip (exit 77).
+
+Each case runs the real engine under `pdsfem serve --executor slurm`:
+- the smoke campaign completes, every job once, as Slurm batch jobs;
+- kill -9 of the daemon mid-campaign, then a restart: the new daemon adopts the Slurm jobs that
+  went on running, and every job completes exactly once (one attempt, one Slurm job each);
+- scancel from outside is noticed and recorded as a cancel from outside, and not retried;
+- a job requeued mid-run (scontrol requeue, as preemption or a node's drain does) resumes from its
+  checkpoint under the same Slurm job and ends with the state_hash of an uninterrupted run;
+- a run at its time limit is told to checkpoint (SIGUSR1 before the limit), requeues itself and
+  ends with the same state_hash.
+
+usage: slurm_executor_test.py PDSFEM SOURCE_DIR
+"""
+import json
+import os
+import shutil
+import sqlite3
+import subprocess
+import sys
+import tempfile
+import time
+import unittest
+
+import jsonschema
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "service"))
+from daemon_harness import Daemon  # noqa: E402
+
+BINARY = os.path.abspath(sys.argv[1]) if len(sys.argv) > 1 else "build/bin/pdsfem"
+SOURCE = os.path.abspath(sys.argv[2]) if len(sys.argv) > 2 else "."
+HARNESS = os.path.join(SOURCE, "tests", "slurm", "local_slurm.sh")
+SKIP = 77
+skipped_because = []  # the harness's reason, when Slurm cannot start here
+
+
+def smoke():
+    with open(os.path.join(SOURCE, "campaigns", "smoke.json")) as f:
+        return json.load(f)
+
+
+def long_campaign(name, velocities, spacing=1.0e-6, end_time=6e-8):
+    """Real runs of about ten seconds that checkpoint every 0.2 s of wall time."""
+    c = smoke()
+    c["name"] = name
+    c["base"]["name"] = name
+    c["base"]["mesh"] = {"fine_spacing": spacing, "coarse_spacing": spacing}
+    c["base"]["time"]["end_time"] = end_time
+    c["base"]["time"]["quiet_time"] = 1e-2  # to end_time: long enough to be interrupted
+    c["base"]["output"] = {"checkpoint_interval": 0.2, "pictures": False}
+    c["groups"][0]["grid"]["impactor.velocity"] = velocities
+    return c
+
+
+class SlurmExecutorTest(unittest.TestCase):
+    @classmethod
+    def setUpClass(cls):
+        cls.root = tempfile.mkdtemp(prefix="pdsfem-slurm-")
+        cls.slurm_dir = os.path.join(cls.root, "slurm")
+        r = subprocess.run(["bash", HARNESS, "start", cls.slurm_dir], capture_output=True, text=True, timeout=600)
+        if r.returncode == SKIP:
+            skipped_because.append(r.stderr.strip())
+            raise unittest.SkipTest(r.stderr.strip())
+        if r.returncode != 0:
+            raise RuntimeError(f"local_slurm.sh start failed ({r.returncode}): {r.stderr}")
+        cls.env = dict(os.environ, SLURM_CONF=os.path.join(cls.slurm_dir, "slurm.conf"))
+
+    @classmethod
+    def tearDownClass(cls):
+        subprocess.run(["bash", HARNESS, "stop", cls.slurm_dir], timeout=120)
+        if not os.environ.get("PDSFEM_KEEP_TEST_DATA"):
+            shutil.rmtree(cls.root, ignore_errors=True)
+
+    def setUp(self):
+        self.data = tempfile.mkdtemp(prefix="data-", dir=self.root)
+        self.daemons = []
+
+    def tearDown(self):
+        for d in self.daemons:
+            if d.proc and d.proc.poll() is None:
+                d.stop()
+            d.close()
+        # No job of this case is left to disturb the next.
+        subprocess.run(["scancel", "--full", "--user", str(os.getuid())], env=self.env, timeout=60)
+
+    def daemon(self, extra=()):
+        d = Daemon(BINARY, self.data, jobs=3, env=self.env,
+                   extra=["--executor", "slurm", "--watch-seconds", "0.3", "--threads-per-job", "1"] + list(extra))
+        self.daemons.append(d)
+        return d.start()
+
+    def slurm(self, *args):
+        r = subprocess.run(list(args), env=self.env, capture_output=True, text=True, timeout=60)
+        self.assertEqual(r.returncode, 0, f"{' '.join(args)}: {r.stderr}")
+        return r.stdout
+
+    def slurm_field(self, job_id, key):
+        line = self.slurm("scontrol", "show", "job", "-o", job_id)
+        for field in line.split():
+            if field.startswith(key + "="):
+                return field[len(key) + 1:]
+        raise AssertionError(f"no {key} in {line}")
+
+    def attempts(self, d, job_id):
+        return d.get(f"/api/v1/jobs/{job_id}").json()["attempts"]
+
+    def direct_state_hash(self, scene):
+        path = os.path.join(self.root, f"direct-{time.monotonic_ns()}")
+        with open(path + ".json", "w") as f:
+            json.dump(scene, f)
+        run = subprocess.run([BINARY, "run", path + ".json", "--out", path, "--progress", "none"],
+                             capture_output=True, text=True, timeout=300)
+        self.assertEqual(run.returncode, 0, run.stderr)
+        with open(os.path.join(path, "result.json")) as f:
+            return json.load(f)["state_hash"]
+
+    def progress_events(self, d, job_id, kind):
+        """The job's progress lines of one kind; every line, the batch script's too, must fit the schema."""
+        text = d.get(f"/api/v1/jobs/{job_id}/artifacts/progress.jsonl").text
+        lines = [json.loads(line) for line in text.splitlines() if line.startswith("{")]
+        with open(os.path.join(SOURCE, "schemas", "progress.schema.json")) as f:
+            schema = json.load(f)
+        for line in lines:
+            errors = [e.message for e in jsonschema.Draft202012Validator(schema).iter_errors(line)]
+            self.assertEqual(errors, [], line)
+        return [e for e in lines if e.get("event") == kind]
+
+    def wait_checkpoint(self, d, cid):
+        """The first job whose running attempt has reported a checkpoint: (job, its Slurm job id)."""
+        def checkpointed():
+            for job in d.jobs(cid):
+                a = self.attempts(d, job["id"])
+                if a and a[-1]["state"] == "RUNNING" and a[-1]["last_checkpoint"]:
+                    return job, a[-1]["handle"]
+            return None
+        return d.wait_until(checkpointed, timeout=120, what="a run's first checkpoint")
+
+    def test_the_smoke_campaign_completes_as_slurm_jobs(self):
+        d = self.daemon()
+        cid = d.submit(smoke())["campaign"]["id"]
+        c = d.wait_campaign(cid, timeout=180)
+        self.assertEqual(c["counts"]["COMPLETE"], 3, d.jobs(cid))
+        handles = set()
+        for job in d.jobs(cid):
+            full = d.get(f"/api/v1/jobs/{job['id']}").json()
+            self.assertEqual(len(full["attempts"]), 1, full["attempts"])
+            a = full["attempts"][0]
+            self.assertEqual((a["executor"], a["state"], a["executor_state"]), ("slurm", "SUCCEEDED", "COMPLETED"))
+            handles.add(a["handle"])
+            self.assertEqual(self.slurm_field(a["handle"], "JobState"), "COMPLETED")
+            # pdsfem-<key>-<data folder digest>-a<attempt id>: unique across stores, found again after a crash
+            self.assertRegex(self.slurm_field(a["handle"], "JobName"),
+                             rf"^pdsfem-{full['key'][:8]}-[0-9a-f]{{6}}-a{self.attempt_id(a)}$")
+            self.assertTrue(full["result"]["state_hash"])
+        self.assertEqual(len(handles), 3)
+
+    def attempt_id(self, attempt):
+        """The store's id of an attempt, which names its Slurm job (pdsfem-<key>-a<id>)."""
+        db = sqlite3.connect(os.path.join(self.data, "pdsfem.sqlite"))
+        row = db.execute("SELECT id FROM attempts WHERE executor='slurm' AND handle=?", (attempt["handle"],)).fetchone()
+        db.close()
+        return row[0]
+
+    def test_kill9_of_the_daemon_then_a_restart_adopts_the_jobs_and_each_completes_once(self):
+        d = self.daemon()
+        cid = d.submit(long_campaign("adopt", [100, 300, 500]))["campaign"]["id"]
+        d.wait_until(lambda: sum(a["state"] == "RUNNING" for j in d.jobs(cid) for a in self.attempts(d, j["id"])) >= 1,
+                     timeout=120, what="a running Slurm job")
+        before = {j["id"]: [a["handle"] for a in self.attempts(d, j["id"])] for j in d.jobs(cid)}
+        d.kill9()
+        # The Slurm jobs are not the daemon's children: they go on while it is down.
+        running = self.slurm("squeue", "--noheader", "--states=RUNNING,PENDING", "--format=%i").split()
+        self.assertTrue(running, "no Slurm job outlived the daemon")
+        d2 = self.daemon()
+        c = d2.wait_campaign(cid, timeout=240)
+        self.assertEqual(c["counts"]["COMPLETE"], 3, d2.jobs(cid))
+        for job in d2.jobs(cid):
+            attempts = self.attempts(d2, job["id"])
+            self.assertEqual([a["state"] for a in attempts], ["SUCCEEDED"], attempts)
+            if before.get(job["id"]):
+                self.assertEqual([a["handle"] for a in attempts], before[job["id"]], "a job was submitted twice")
+        keys = [d2.get(f"/api/v1/jobs/{j['id']}").json()["key"][:8] for j in d2.jobs(cid)]
+        names = self.slurm("squeue", "--noheader", "--states=all", "--format=%j").split()
+        ours = [n for n in names if n.split("-")[1:2] and n.split("-")[1] in keys]
+        self.assertEqual(len(ours), len(set(ours)), ours)
+        self.assertEqual(len(ours), 3, ours)
+        with open(self.data + ".log") as log:
+            self.assertIn("adopted", log.read())
+
+    def test_scancel_from_outside_is_recorded_as_a_cancel_and_not_retried(self):
+        d = self.daemon()
+        cid = d.submit(long_campaign("outside", [300]))["campaign"]["id"]
+        job, handle = self.wait_checkpoint(d, cid)
+        self.slurm("scancel", handle)
+        d.wait_until(lambda: d.get(f"/api/v1/jobs/{job['id']}").json()["state"] == "CANCELED", timeout=60,
+                     what="the job to be CANCELED")
+        time.sleep(2)  # room for a wrong retry to show
+        full = d.get(f"/api/v1/jobs/{job['id']}").json()
+        self.assertEqual([a["state"] for a in full["attempts"]], ["CANCELED"], full["attempts"])
+        self.assertIn("canceled outside the daemon", full["attempts"][0]["reason"])
+        self.assertEqual(full["attempts"][0]["executor_state"], "CANCELLED")
+        self.assertIsNone(full["result"])
+
+    def test_a_job_requeued_mid_run_resumes_and_ends_with_the_uninterrupted_state_hash(self):
+        d = self.daemon()
+        cid = d.submit(long_campaign("requeue", [300]))["campaign"]["id"]
+        job, handle = self.wait_checkpoint(d, cid)
+        self.slurm("scontrol", "requeue", handle)
+        # Slurm holds a requeued job back (BeginTime, two minutes) so that the node has let go of it;
+        # five seconds are enough here (at once, slurmd refuses it: "Job credential revoked").
+        d.wait_until(lambda: self.slurm_field(handle, "JobState") == "PENDING", timeout=60, what="the requeue")
+        self.slurm("scontrol", "update", f"jobid={handle}", "StartTime=now+5")
+        c = d.wait_campaign(cid, timeout=180)
+        self.assertEqual(c["counts"]["COMPLETE"], 1, d.jobs(cid))
+        full = d.get(f"/api/v1/jobs/{job['id']}").json()
+        self.assertEqual([(a["state"], a["handle"]) for a in full["attempts"]], [("SUCCEEDED", handle)],
+                         full["attempts"])
+        self.assertGreaterEqual(int(self.slurm_field(handle, "Restarts")), 1)
+        resumed = self.progress_events(d, job["id"], "resumed")
+        self.assertEqual(len(resumed), 1, resumed)
+        self.assertGreater(resumed[0]["step"], 0)
+        self.assertEqual(full["result"]["state_hash"], self.direct_state_hash(full["scene"]))
+
+    def test_a_run_at_its_time_limit_checkpoints_requeues_itself_and_ends_with_the_same_state_hash(self):
+        # One minute of limit, told 50 s before it: the run (about 40 s) is told to stop within its
+        # first 10-40 s (Slurm checks limits every half minute or so), so it is interrupted mid-run.
+        d = self.daemon(extra=["--time-limit", "1", "--signal-lead", "50"])
+        cid = d.submit(long_campaign("limit", [300], spacing=0.8e-6, end_time=1.2e-7))["campaign"]["id"]
+        job, handle = self.wait_checkpoint(d, cid)
+
+        released = set()
+
+        def finished():
+            # Slurm holds a requeued job back (BeginTime, two minutes); each requeue is let go after 5 s.
+            restarts = int(self.slurm_field(handle, "Restarts"))
+            if self.slurm_field(handle, "JobState") == "PENDING" and restarts >= 1 and restarts not in released:
+                self.slurm("scontrol", "update", f"jobid={handle}", "StartTime=now+5")
+                released.add(restarts)
+            time.sleep(0.5)
+            return d.get(f"/api/v1/campaigns/{cid}").json()["finished"]
+        d.wait_until(finished, timeout=400, what="the run to end through its requeues at the time limit")
+        c = d.get(f"/api/v1/campaigns/{cid}").json()
+        self.assertEqual(c["counts"]["COMPLETE"], 1, d.jobs(cid))
+        self.assertGreaterEqual(int(self.slurm_field(handle, "Restarts")), 1)
+        full = d.get(f"/api/v1/jobs/{job['id']}").json()
+        self.assertEqual([(a["state"], a["handle"]) for a in full["attempts"]], [("SUCCEEDED", handle)],
+                         full["attempts"])
+        self.assertTrue(self.progress_events(d, job["id"], "requeue"), "the script did not requeue at the limit")
+        self.assertTrue(self.progress_events(d, job["id"], "resumed"), "the requeued run did not resume")
+        self.assertEqual(full["result"]["state_hash"], self.direct_state_hash(full["scene"]))
+
+
+if __name__ == "__main__":
+    outcome = unittest.main(argv=sys.argv[:1] + sys.argv[3:], verbosity=2, exit=False).result
+    if skipped_because and outcome.wasSuccessful():
+        print("skipped:", skipped_because[0], file=sys.stderr)
+        sys.exit(SKIP)  # ctest: SKIP_RETURN_CODE
+    sys.exit(0 if outcome.wasSuccessful() else 1)
