@@ -41,3 +41,10 @@ add_test(NAME service.result_schemas
          COMMAND ${PDSFEM_SERVICE_PY} ${CMAKE_CURRENT_SOURCE_DIR}/result_schemas_test.py $<TARGET_FILE:pdsfem>
                  ${PROJECT_SOURCE_DIR})
 set_tests_properties(service.result_schemas PROPERTIES TIMEOUT 300)
+
+# Issue 15's metrics: /metrics accepted by a real Prometheus (promtool check metrics, Debian's
+# prometheus package, installed by the test where missing; exit 77, a skip, where it cannot be).
+add_test(NAME service.metrics_promtool
+         COMMAND ${PDSFEM_SERVICE_PY} ${CMAKE_CURRENT_SOURCE_DIR}/metrics_promtool_test.py $<TARGET_FILE:pdsfem>
+                 $<TARGET_FILE:fake_engine>)
+set_tests_properties(service.metrics_promtool PROPERTIES TIMEOUT 900 SKIP_RETURN_CODE 77)

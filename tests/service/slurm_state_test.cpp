@@ -1,9 +1,10 @@
 // Slurm's job states in the executor's terms, the whole table (executors/slurm_state.h), and the
 // --time-limit forms sbatch accepts.
+#include "executors/slurm_state.h"
+
 #include <gtest/gtest.h>
 
 #include "executors/slurm_executor.h"
-#include "executors/slurm_state.h"
 
 namespace pdsfem::service {
 namespace {
@@ -27,17 +28,15 @@ TEST(SlurmState, EachEndStateMapsToItsKindWithTheExitCode) {
     RunEndKind kind;
     int exit_status;
   };
-  for (const Case& c : {Case{"COMPLETED", "0:0", RunEndKind::kExited, 0}, Case{"FAILED", "3:0", RunEndKind::kExited, 3},
-                        Case{"FAILED", "0:9", RunEndKind::kExited, -9}, Case{"FAILED", "", RunEndKind::kExited, 1},
-                        Case{"SPECIAL_EXIT", "1:0", RunEndKind::kExited, 1},
-                        Case{"CANCELLED by 0", "0:15", RunEndKind::kCanceled, -15},
-                        Case{"CANCELLED", "3:0", RunEndKind::kCanceled, 3},
-                        Case{"TIMEOUT", "0:1", RunEndKind::kTimeLimit, -1},
-                        Case{"DEADLINE", "", RunEndKind::kTimeLimit, 0},
-                        Case{"OUT_OF_MEMORY", "0:125", RunEndKind::kOutOfMemory, -125},
-                        Case{"PREEMPTED", "0:15", RunEndKind::kLost, -15}, Case{"NODE_FAIL", "", RunEndKind::kLost, 0},
-                        Case{"BOOT_FAIL", "", RunEndKind::kLost, 0}, Case{"REVOKED", "", RunEndKind::kLost, 0},
-                        Case{"NODE_FAIL+", "", RunEndKind::kLost, 0}}) {
+  for (const Case& c :
+       {Case{"COMPLETED", "0:0", RunEndKind::kExited, 0}, Case{"FAILED", "3:0", RunEndKind::kExited, 3},
+        Case{"FAILED", "0:9", RunEndKind::kExited, -9}, Case{"FAILED", "", RunEndKind::kExited, 1},
+        Case{"SPECIAL_EXIT", "1:0", RunEndKind::kExited, 1}, Case{"CANCELLED by 0", "0:15", RunEndKind::kCanceled, -15},
+        Case{"CANCELLED", "3:0", RunEndKind::kCanceled, 3}, Case{"TIMEOUT", "0:1", RunEndKind::kTimeLimit, -1},
+        Case{"DEADLINE", "", RunEndKind::kTimeLimit, 0}, Case{"OUT_OF_MEMORY", "0:125", RunEndKind::kOutOfMemory, -125},
+        Case{"PREEMPTED", "0:15", RunEndKind::kLost, -15}, Case{"NODE_FAIL", "", RunEndKind::kLost, 0},
+        Case{"BOOT_FAIL", "", RunEndKind::kLost, 0}, Case{"REVOKED", "", RunEndKind::kLost, 0},
+        Case{"NODE_FAIL+", "", RunEndKind::kLost, 0}}) {
     RunObservation o = slurm_observation(c.state, c.exit_code);
     EXPECT_EQ(o.phase, Phase::kEnded) << c.state;
     EXPECT_EQ(o.end, c.kind) << c.state;

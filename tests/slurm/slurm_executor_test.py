@@ -230,7 +230,14 @@ class SlurmExecutorTest(unittest.TestCase):
         # first 10-40 s (Slurm checks limits every half minute or so), so it is interrupted mid-run.
         d = self.daemon(extra=["--time-limit", "1", "--signal-lead", "50"])
         cid = d.submit(long_campaign("limit", [300], spacing=0.8e-6, end_time=1.2e-7))["campaign"]["id"]
-        job, handle = self.wait_checkpoint(d, cid)
+
+        def submitted():
+            job = d.jobs(cid)[0]
+            attempts = self.attempts(d, job["id"])
+            return (job, attempts[-1]["handle"]) if attempts and attempts[-1]["handle"] else None
+        # Not waiting for a checkpoint here: on a loaded machine the signal may come during the
+        # set-up, and the run then stops at step 0 with its checkpoint, which is also this path.
+        job, handle = d.wait_until(submitted, timeout=60, what="the Slurm job")
 
         released = set()
 
