@@ -7,7 +7,9 @@ info:
     JSON in and out. Errors are `{"error": {"code", "message", "field"}}`; `field` is a JSON
     pointer into the submitted campaign or the name of the offending parameter or header.
     The daemon binds 127.0.0.1 by default; bound elsewhere it requires `Authorization: Bearer
-    <token>` on every path but /health (the scheme name is case-insensitive). Limits: 4 MiB bodies,
+    <token>` on every path but /health and the dashboard's static files, / and /assets/ (they hold
+    no data; the page asks for the token and sends it with each call; the scheme name is
+    case-insensitive). Limits: 4 MiB bodies,
     chunked ones too (413), JSON depth 32 (400), 10000 points per campaign counted before
     exclusions (422), 1000 items per page, 16 KiB of request head (431), 30 s for a whole request
     (408), 512 open connections per client address and 1024 in all (503).
@@ -81,6 +83,7 @@ components:
           additionalProperties: {type: integer}
         progress: {type: number, minimum: 0, maximum: 1, description: "mean job fraction; finished jobs count 1"}
         finished: {type: boolean, description: "every job is COMPLETE, EXECUTOR_ERROR, SYSTEM_ERROR or CANCELED"}
+        pictures_pending: {type: integer, description: "finished runs of the campaign whose pictures are not drawn yet"}
     Progress:
       type: object
       properties:
@@ -104,6 +107,17 @@ components:
         reason: {type: [string, "null"], description: "why the last attempt failed"}
         created_at: {type: number}
         updated_at: {type: number}
+        attempts_made: {type: integer, description: "attempts started so far"}
+        last_started_at: {type: [number, "null"], description: "when the newest attempt started, s since the epoch"}
+        wall_time: {type: [number, "null"], description: "the recorded result's wall time, s"}
+        point:
+          type: object
+          description: "the scene's values (SI) of the parameters a Table 2 grid spans, whether the campaign or the base scene set them"
+          properties:
+            impactor.diameter: {type: [number, "null"]}
+            impactor.edge_distance: {type: [number, "null"]}
+            impactor.velocity: {type: [number, "null"]}
+            mesh.fine_spacing: {type: [number, "null"]}
     Attempt:
       type: object
       properties:
@@ -130,6 +144,33 @@ components:
             artifacts:
               type: array
               items: {type: object, properties: {name: {type: string}, size: {type: integer}}}
+    DryRunReply:
+      type: object
+      required: [dry_run, name, points, jobs, jobs_new, jobs_reused]
+      properties:
+        dry_run: {const: true}
+        name: {type: string}
+        points: {type: integer, description: "grid points before duplicates were removed"}
+        jobs:
+          type: array
+          items:
+            type: object
+            required: [key, group, parameters, existing_job]
+            properties:
+              key: {type: string}
+              group: {type: integer, description: "index in /groups"}
+              parameters: {type: object}
+              existing_job: {type: [integer, "null"], description: "the job a submission would reuse"}
+        jobs_new: {type: integer}
+        jobs_reused: {type: integer}
+    Events:
+      type: object
+      required: [generation, changed, campaigns, running]
+      properties:
+        generation: {type: integer, description: "moves on every commit that changed the store; pass it back as since"}
+        changed: {type: boolean, description: "false: the wait ran out with nothing new"}
+        campaigns: {type: array, items: {$ref: "#/components/schemas/Campaign"}, description: "the newest 100"}
+        running: {type: integer, description: "engine runs now running"}
     SubmitReply:
       type: object
       properties:
@@ -179,6 +220,10 @@ paths:
           description: A replay with the same key and body returns the first campaign (200); the same key with another body is 409.
           description: 1 to 200 visible ASCII characters; a replay is recognised by the parsed JSON, so whitespace and key order do not matter.
           schema: {type: string, minLength: 1, maxLength: 200, pattern: "^[!-~]+$"}
+        - name: dry_run
+          in: query
+          description: "true: check and expand the campaign and answer 200 with the jobs it would queue (DryRunReply); nothing is stored"
+          schema: {type: string, enum: ["true", "false"], default: "false"}
       requestBody:
         required: true
         content:
@@ -186,7 +231,11 @@ paths:
             schema: {$ref: "campaign.schema.json"}
       responses:
         "201": {description: created, content: {application/json: {schema: {$ref: "#/components/schemas/SubmitReply"}}}}
-        "200": {description: an Idempotency-Key replay, content: {application/json: {schema: {$ref: "#/components/schemas/SubmitReply"}}}}
+        "200":
+          description: an Idempotency-Key replay (SubmitReply), or a dry run's plan (DryRunReply)
+          content:
+            application/json:
+              schema: {oneOf: [{$ref: "#/components/schemas/SubmitReply"}, {$ref: "#/components/schemas/DryRunReply"}]}
         "400": {$ref: "#/components/responses/Error"}
         "409": {$ref: "#/components/responses/Error"}
         "413": {$ref: "#/components/responses/Error"}
@@ -205,6 +254,25 @@ paths:
           content:
             application/json:
               schema: {type: object, properties: {campaigns: {type: array, items: {$ref: "#/components/schemas/Campaign"}}, next_offset: {type: [integer, "null"]}}}
+        "400": {$ref: "#/components/responses/Error"}
+        "401": {$ref: "#/components/responses/Error"}
+        "405": {$ref: "#/components/responses/Error"}
+        "500": {$ref: "#/components/responses/Error"}
+  /:
+    get:
+      summary: "The dashboard (service/web/, served from the daemon's binary; its scripts, styles and Chart.js are under /assets/). No token needed: it holds no data."
+      security: []
+      responses:
+        "200": {description: the page, content: {text/html: {}}}
+        "304": {description: "If-None-Match named its ETag"}
+  /api/v1/events:
+    get:
+      summary: "A watch: held until the store changes after generation `since`, or `wait` seconds pass; then the campaigns' summaries (the dashboard's live updates)."
+      parameters:
+        - {name: since, in: query, schema: {type: integer, minimum: 0, default: 0}, description: "the generation last seen; 0 answers at once"}
+        - {name: wait, in: query, schema: {type: integer, minimum: 0, maximum: 50, default: 20}, description: "s to hold the request"}
+      responses:
+        "200": {description: the state now, content: {application/json: {schema: {$ref: "#/components/schemas/Events"}}}}
         "400": {$ref: "#/components/responses/Error"}
         "401": {$ref: "#/components/responses/Error"}
         "405": {$ref: "#/components/responses/Error"}

@@ -5,11 +5,13 @@ set -euo pipefail
 
 packages=(
   build-essential cmake pkg-config
+  libjs-chart.js
   libeigen3-dev libcgal-dev libgmp-dev libmpfr-dev libhdf5-dev hdf5-tools libsqlite3-dev
   nlohmann-json3-dev libcpp-httplib-dev libssl-dev zlib1g-dev libgtest-dev libcli11-dev
   clang-format
   python3 python3-numpy python3-h5py python3-matplotlib python3-jsonschema python3-requests
   python3-meshio
+  chromium chromium-driver python3-selenium
 )
 
 missing=()

@@ -210,6 +210,7 @@ int serve(const ServeOptions& o) {
   sigwait(&stop_signals, &signal);
   std::printf("pdsfem serve: stopping (signal %d)\n", signal);
   std::fflush(stdout);
+  api.stop_watches();
   server.stop();
   listener.join();
   runner.stop();

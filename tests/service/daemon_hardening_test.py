@@ -12,6 +12,7 @@ usage: daemon_hardening_test.py PDSFEM_BINARY FAKE_ENGINE SOURCE_DIR [unittest a
 import http.client
 import json
 import os
+import re
 import selectors
 import shutil
 import socket
@@ -112,7 +113,9 @@ def bad_request_corpus():
               b"/api/v1/jobs?after=99999999999999999999999", b"/api/v1/results?filter=impactor.velocity%3D200%00garbage",
               b"/health?x=1", b"/metrics?format=json", b"/api/v1/nothing", b"/api/v1/campaigns/abc"]:
         cases.append(("find " + p.decode(), get(p)))
-    cases.append(("dry_run", post(b"/api/v1/campaigns?dry_run=true", good)))
+    # dry_run is a parameter of the submission now (issue 15): its value is checked, and it is given once.
+    for q in [b"dry_run=yes", b"dry_run=1", b"dry_run=", b"dry_run=true&dry_run=true", b"dry_run=TRUE"]:
+        cases.append(("dry_run " + q.decode(), post(b"/api/v1/campaigns?" + q, good)))
     cases.append(("nul in Idempotency-Key", post(b"/api/v1/campaigns", good, b"Idempotency-Key: a\x00b\r\n")))
     cases.append(("folded header", get(b"/health", b"X-A: 1\r\n  folded\r\n")))
     # Invalid UTF-8 and control characters in every path segment.
@@ -497,14 +500,23 @@ class HardeningTest(unittest.TestCase):
             self.assertFalse(os.path.lexists(os.path.join(second, name)), f"{name} was carried over")
         listed = [a["name"] for a in d.get(f"/api/v1/jobs/{job}/artifacts").json()["artifacts"]]
         self.assertIn("result.json", listed)
-        self.assertFalse([n for n in listed if "checkpoint" in n or "ckpt" in n], listed)
+        # Finished checkpoints are products (a user resumes or inspects a run elsewhere); partial ones never are.
+        self.assertFalse([n for n in listed if ("checkpoint" in n or "ckpt" in n)
+                          and not re.fullmatch(r"ckpt-\d{1,18}\.h5", n)], listed)
         # Plant the same links in the served folder: never listed, never served.
         for name, target in [("evil.json", secret), ("pictures/evil.png", secret)]:
             os.makedirs(os.path.dirname(os.path.join(second, name)), exist_ok=True)
             os.symlink(target, os.path.join(second, name))
         os.link(secret, os.path.join(second, "hard.json"))
+        for partial in ["ckpt-7.h5.tmp", "ckpt-x.h5", "old-checkpoint.h5"]:
+            with open(os.path.join(second, partial), "wb") as f:
+                f.write(b"partial")
+        with open(os.path.join(second, "ckpt-8.h5"), "wb") as f:
+            f.write(b"whole")
         listed = [a["name"] for a in d.get(f"/api/v1/jobs/{job}/artifacts").json()["artifacts"]]
-        for name in ["evil.json", "hard.json", "pictures/evil.png"]:
+        self.assertIn("ckpt-8.h5", listed)
+        self.assertEqual(d.get(f"/api/v1/jobs/{job}/artifacts/ckpt-8.h5").content, b"whole")
+        for name in ["evil.json", "hard.json", "pictures/evil.png", "ckpt-7.h5.tmp", "ckpt-x.h5", "old-checkpoint.h5"]:
             self.assertNotIn(name, listed)
             r = d.get(f"/api/v1/jobs/{job}/artifacts/{name}")
             self.assertEqual(r.status_code, 404, name)

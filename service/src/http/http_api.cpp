@@ -14,6 +14,7 @@
 #include "http/job_artifacts.h"
 #include "http/request_text.h"
 #include "http/results_table.h"
+#include "http/web_assets.h"
 #include "pdsfem/version.h"
 #include "store/job_key.h"
 #include "store/result_filter.h"
@@ -181,7 +182,8 @@ void HttpApi::install(httplib::Server& server) {
       {"GET", "/health", &HttpApi::health, {}},
       {"GET", "/api/v1/health", &HttpApi::health, {}},
       {"GET", "/metrics", &HttpApi::metrics, {}},
-      {"POST", "/api/v1/campaigns", &HttpApi::submit_campaign, {}},
+      {"POST", "/api/v1/campaigns", &HttpApi::submit_campaign, {"dry_run"}},
+      {"GET", "/api/v1/events", &HttpApi::watch_events, {"since", "wait"}},
       {"GET", "/api/v1/campaigns", &HttpApi::list_campaigns, {"limit", "offset"}},
       {"GET", R"(/api/v1/campaigns/(\d{1,18}))", &HttpApi::get_campaign, {}},
       {"POST", R"(/api/v1/campaigns/(\d{1,18})/cancel)", &HttpApi::cancel_campaign, {}},
@@ -209,7 +211,10 @@ void HttpApi::install(httplib::Server& server) {
         }
       }
       // /health stays open so that a supervisor can probe without the token; it reveals nothing.
-      if (config_.token.empty() || req.path == "/health" || req.path == "/api/v1/health") {
+      // So do the dashboard's static files: they hold no data, and a browser cannot send the token
+      // when it navigates; the page asks for it and sends it with every API call.
+      if (config_.token.empty() || req.path == "/health" || req.path == "/api/v1/health" ||
+          is_web_asset_path(req.path)) {
         return httplib::Server::HandlerResponse::Unhandled;
       }
       if (bearer_matches(req.get_header_value("Authorization"), config_.token)) {
@@ -263,6 +268,8 @@ void HttpApi::install(httplib::Server& server) {
     else
       server.Post(r.pattern, h);
   }
+  install_web_assets(server);
+  methods["/"].insert("GET");
   // A known path asked with another method: 405 with the methods it takes.
   for (const auto& [pattern, allowed] : methods) {
     std::string allow;
@@ -295,11 +302,38 @@ void HttpApi::submit_campaign(const Request& req, Response& res) {
   if (key.size() > 200 || !visible)
     return send_error(res, 400, "bad_header", "Idempotency-Key must be 1 to 200 visible ASCII characters",
                       "Idempotency-Key");
+  std::string dry_run = req.has_param("dry_run") ? req.get_param_value("dry_run") : "false";
+  if (dry_run != "true" && dry_run != "false")
+    return send_error(res, 400, "bad_parameter", "dry_run must be true or false", "dry_run");
   Result<ExpandedCampaign> campaign = expand_campaign(doc, config_.campaign);
   if (!campaign) {
     const Status& e = campaign.status();
     return send_error(res, 422, "invalid_campaign", printable(e.message(), 2000),
                       e.field().empty() ? "/" : printable(e.field(), 400));
+  }
+  if (dry_run == "true") {
+    // What a submission would queue, nothing stored: each job with the job it would reuse, if any.
+    std::vector<std::string> keys;
+    for (const ExpandedJob& j : campaign->jobs) keys.push_back(j.key);
+    Result<std::map<std::string, std::int64_t>> known = store_.job_ids_by_key(keys);
+    if (!known) return send_store_error(res, known.status());
+    json jobs = json::array();
+    std::int64_t reused = 0;
+    for (const ExpandedJob& j : campaign->jobs) {
+      auto it = known->find(j.key);
+      reused += it != known->end();
+      jobs.push_back({{"key", j.key},
+                      {"group", j.group},
+                      {"parameters", j.parameters},
+                      {"existing_job", it == known->end() ? json(nullptr) : json(it->second)}});
+    }
+    return send_json(res, 200,
+                     {{"dry_run", true},
+                      {"name", campaign->name},
+                      {"points", campaign->points},
+                      {"jobs", jobs},
+                      {"jobs_new", static_cast<std::int64_t>(jobs.size()) - reused},
+                      {"jobs_reused", reused}});
   }
   // The replay check compares the parsed document, so whitespace or key order is no conflict.
   SubmitRequest request;
@@ -463,6 +497,26 @@ void HttpApi::query_results(const Request& req, Response& res) {
     return;
   }
   send_json(res, 200, {{"results", rows.value()}, {"count", rows->size()}});
+}
+
+void HttpApi::stop_watches() { store_.changes().close(); }
+
+// A watch: held until the store commits anything after generation `since` (or `wait` seconds pass),
+// then the campaigns' summaries. A client passes back the generation it got, so no change is missed
+// between two watches; since=0 answers at once.
+void HttpApi::watch_events(const Request& req, Response& res) {
+  std::int64_t since = 0, wait = 20;
+  if (!int_param(req, res, "since", 0, INT64_MAX, since)) return;
+  if (!int_param(req, res, "wait", 0, 50, wait)) return;
+  std::int64_t generation = store_.changes().wait(since, static_cast<double>(wait));
+  Result<json> list = store_.list_campaigns(100, 0);  // the newest 100, as GET /campaigns
+  if (!list) return send_store_error(res, list.status());
+  res.set_header("Cache-Control", "no-store");
+  send_json(res, 200,
+            {{"generation", generation},
+             {"changed", generation != since},
+             {"campaigns", (*list)["campaigns"]},
+             {"running", counters_.running.load()}});
 }
 
 void HttpApi::health(const Request&, Response& res) {

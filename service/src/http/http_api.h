@@ -1,6 +1,7 @@
 // The HTTP API under /api/v1 (schemas/openapi.yaml describes it): submit, list and cancel
 // campaigns; list, get and cancel jobs; a job's artifacts; result queries as JSON or CSV; plus
-// /health and Prometheus /metrics. Every handler runs inside a boundary that turns any exception
+// /health and Prometheus /metrics; the dashboard's watch endpoint /api/v1/events; the dashboard's
+// static files at / and /assets/ (web_assets.h). Every handler runs inside a boundary that turns any exception
 // into a 500 with the error body, so no request can take the daemon down. Errors are
 // {"error": {"code", "message", "field"}}.
 #pragma once
@@ -30,6 +31,9 @@ class HttpApi {
  public:
   HttpApi(JobStore& store, const ExecutorCounters& counters, ApiConfig config);
   void install(httplib::Server& server);
+  // Wakes the requests waiting on GET /api/v1/events and answers later ones at once, so that the
+  // server's threads end promptly when the daemon stops.
+  void stop_watches();
 
  private:
   using Request = httplib::Request;
@@ -45,6 +49,7 @@ class HttpApi {
   void list_artifacts(const Request& req, Response& res);
   void get_artifact(const Request& req, Response& res);
   void query_results(const Request& req, Response& res);
+  void watch_events(const Request& req, Response& res);
   void health(const Request& req, Response& res);
   void metrics(const Request& req, Response& res);
   void count_response(int status);

@@ -25,10 +25,23 @@ const char* content_type_of(const std::string& name) {
   return nullptr;
 }
 
-// Checkpoints (ckpt-<step>.h5, and any *checkpoint* name), temporary files and locks are the
-// run's own, not products.
+// A finished checkpoint, ckpt-<step>.h5: the engine writes ckpt-<step>.h5.tmp and renames it, so a
+// file of this name is whole. Users download them to resume or inspect a run elsewhere.
+bool is_checkpoint_name(const std::string& name) {
+  const std::string prefix = "ckpt-", suffix = ".h5";
+  if (name.size() <= prefix.size() + suffix.size() || name.size() > prefix.size() + 18 + suffix.size()) return false;
+  if (name.compare(0, prefix.size(), prefix) != 0) return false;
+  if (name.compare(name.size() - suffix.size(), suffix.size(), suffix) != 0) return false;
+  for (std::size_t i = prefix.size(); i < name.size() - suffix.size(); ++i)
+    if (name[i] < '0' || name[i] > '9') return false;
+  return true;
+}
+
+// Partial checkpoints, any other *checkpoint* name, temporary files and locks are the run's own,
+// not products.
 bool is_listed_name(const std::string& name) {
   if (name.empty() || name[0] == '.') return false;
+  if (is_checkpoint_name(name)) return true;
   if (name.rfind("ckpt-", 0) == 0 || name.find("checkpoint") != std::string::npos) return false;
   if (name == "run.lock" || name.find(".tmp") != std::string::npos) return false;
   return content_type_of(name) != nullptr;

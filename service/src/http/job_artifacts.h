@@ -1,5 +1,6 @@
 // The files of a job that clients may download. The server lists them from the attempt folder
-// with a fixed rule (known extensions at the top level and pictures/*.png; never checkpoints),
+// with a fixed rule (known extensions at the top level, finished checkpoints ckpt-<step>.h5, and
+// pictures/*.png; never partial files),
 // and a download must name one of the listed entries exactly: a client never supplies a path.
 // Every folder on the way down from the data folder and the file itself are opened with
 // O_NOFOLLOW relative to their parent (openat), so a symbolic link anywhere below the data folder

@@ -3,6 +3,7 @@
 // crash leaves either the old state or the new one, never half of a submission.
 #include "store/sqlite_store.h"
 
+#include <sqlite3.h>
 #include <sys/stat.h>
 
 #include <chrono>
@@ -149,6 +150,16 @@ Result<std::unique_ptr<JobStore>> JobStore::open(const std::string& path) {
   Result<Database> db = Database::open(path);
   if (!db) return db.status();
   std::unique_ptr<JobStore> store(new JobStore(std::move(db.value())));
+  // Every commit that changed rows, autocommit statements included, moves the change feed.
+  // Returning 0 lets the commit go on.
+  sqlite3_commit_hook(
+      store->db_.handle(),
+      [](void* self) {
+        auto* s = static_cast<JobStore*>(self);
+        s->changes_.on_commit(sqlite3_total_changes64(s->db_.handle()));
+        return 0;
+      },
+      store.get());
   Status s = store->check_identity(path);
   if (!s) return s;
   // WAL lets readers proceed during a write; FULL syncs the WAL at every commit, so an accepted

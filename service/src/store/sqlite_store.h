@@ -6,6 +6,7 @@
 // recorded in PRAGMA user_version.
 #pragma once
 
+#include <map>
 #include <memory>
 #include <mutex>
 #include <nlohmann/json.hpp>
@@ -15,6 +16,7 @@
 
 #include "pdsfem/status.h"
 #include "store/campaign_expansion.h"
+#include "store/change_feed.h"
 #include "store/job_state.h"
 #include "store/result_filter.h"
 #include "store/sqlite_db.h"
@@ -146,6 +148,10 @@ class JobStore {
   // Completed jobs matching the filter: parameters and result, in job order.
   Result<std::vector<nlohmann::json>> results(const Filter& filter, int limit);
   Result<nlohmann::json> state_counts();
+  // The ids of the jobs that already have these keys (a dry run shows which it would reuse).
+  Result<std::map<std::string, std::int64_t>> job_ids_by_key(const std::vector<std::string>& keys);
+  // Moves on every commit (see change_feed.h).
+  ChangeFeed& changes() { return changes_; }
 
  private:
   explicit JobStore(Database db) : db_(std::move(db)) {}
@@ -157,6 +163,7 @@ class JobStore {
   Result<nlohmann::json> job_row_locked(Statement& stmt);
 
   std::mutex mutex_;
+  ChangeFeed changes_;  // declared before db_: the commit hook uses it until db_ closes
   Database db_;
 };
 

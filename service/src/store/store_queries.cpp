@@ -42,7 +42,10 @@ Status damaged(const std::string& damage) {
 
 constexpr const char* kJobColumns =
     "j.id, j.key, j.state, j.parameters, j.progress, j.simulated_time, j.end_time, j.step, j.steps_per_second,"
-    " j.eta_seconds, j.failures, j.max_attempts, j.reason, j.created_at, j.updated_at";
+    " j.eta_seconds, j.failures, j.max_attempts, j.reason, j.created_at, j.updated_at,"
+    " (SELECT count(*) FROM attempts a WHERE a.job_id=j.id),"
+    " (SELECT max(a.started_at) FROM attempts a WHERE a.job_id=j.id), r.wall_time,"
+    " j.impactor_diameter, j.impactor_edge_distance, j.impactor_velocity, j.mesh_fine_spacing";
 
 json job_from_row(const Statement& q, std::string& damage) {
   json progress = {{"fraction", q.real(4)},
@@ -60,7 +63,17 @@ json job_from_row(const Statement& q, std::string& damage) {
           {"max_attempts", q.integer(11)},
           {"reason", q.is_null(12) ? json(nullptr) : json(q.text(12))},
           {"created_at", q.real(13)},
-          {"updated_at", q.real(14)}};
+          {"updated_at", q.real(14)},
+          {"attempts_made", q.integer(15)},
+          {"last_started_at", optional_number(q, 16)},
+          {"wall_time", optional_number(q, 17)},
+          // The scene's values of the parameters a campaign grid usually spans, whether the
+          // campaign set them or the base scene did: the dashboard lays Table 2 out from these.
+          {"point",
+           {{"impactor.diameter", optional_number(q, 18)},
+            {"impactor.edge_distance", optional_number(q, 19)},
+            {"impactor.velocity", optional_number(q, 20)},
+            {"mesh.fine_spacing", optional_number(q, 21)}}}};
 }
 
 }  // namespace
@@ -89,13 +102,22 @@ Result<json> JobStore::campaign_locked(std::int64_t id) {
     progress += is_terminal_state(state) ? static_cast<double>(n) : q->real(2);
   }
   if (!q->status()) return q->status();
+  // Pictures still to draw: a page showing the campaign hears of each picture as it lands.
+  Result<Statement> p = db_.prepare(
+      "SELECT count(*) FROM campaign_jobs cj JOIN results r ON r.job_id=cj.job_id"
+      " WHERE cj.campaign_id=? AND r.pictures_state IN ('PENDING', 'RENDERING')");
+  if (!p) return p.status();
+  p->bind(1, id);
+  std::int64_t pictures_pending = p->step() ? p->integer(0) : 0;
+  if (!p->status()) return p->status();
   return json{{"id", c->integer(0)},
               {"name", c->text(1)},
               {"created_at", c->real(2)},
               {"jobs", total},
               {"counts", counts},
               {"progress", total ? progress / static_cast<double>(total) : 1.0},
-              {"finished", finished == total}};
+              {"finished", finished == total},
+              {"pictures_pending", pictures_pending}};
 }
 
 Result<json> JobStore::list_campaigns(int limit, int offset) {
@@ -154,8 +176,8 @@ Result<std::optional<json>> JobStore::job(std::int64_t id) {
   if (!q->step()) return q->status().is_ok() ? Result<std::optional<json>>(std::optional<json>{}) : q->status();
   std::string damage;
   json job = job_from_row(*q, damage);
-  job["scene"] = stored_json(q->text(15), "the scene of job " + std::to_string(id), damage);
-  job["result"] = q->is_null(16) ? json(nullptr) : stored_result(*q, 16, 17, id, damage);
+  job["scene"] = stored_json(q->text(22), "the scene of job " + std::to_string(id), damage);
+  job["result"] = q->is_null(23) ? json(nullptr) : stored_result(*q, 23, 24, id, damage);
   if (!damage.empty()) return damaged(damage);
   Result<Statement> a = db_.prepare(
       "SELECT number, state, mode, started_at, ended_at, exit_status, reason, last_checkpoint, executor, handle,"
@@ -245,6 +267,19 @@ Result<json> JobStore::state_counts() {
               {"results", c->integer(1)},
               {"attempts", c->integer(2)},
               {"pictures_pending", c->integer(3)}};
+}
+
+Result<std::map<std::string, std::int64_t>> JobStore::job_ids_by_key(const std::vector<std::string>& keys) {
+  std::lock_guard lock(mutex_);
+  std::map<std::string, std::int64_t> ids;
+  for (const std::string& key : keys) {  // a statement a key: Statement has no reset, and this is not hot
+    Result<Statement> one = db_.prepare("SELECT id FROM jobs WHERE key=?");
+    if (!one) return one.status();
+    one->bind(1, key);
+    if (one->step()) ids[key] = one->integer(0);
+    if (!one->status()) return one->status();
+  }
+  return ids;
 }
 
 }  // namespace pdsfem::service
