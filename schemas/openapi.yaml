@@ -9,7 +9,9 @@ info:
     The daemon binds 127.0.0.1 by default; bound elsewhere it requires `Authorization: Bearer
     <token>` on every path but /health and the dashboard's static files, / and /assets/ (they hold
     no data; the page asks for the token and sends it with each call; the scheme name is
-    case-insensitive). Limits: 4 MiB bodies,
+    case-insensitive). Against pages of other sites: a request whose Origin is not http://HOST of
+    its Host header is 403 `cross_origin`, and a daemon without a token answers only requests
+    addressed to localhost, 127.0.0.0/8 or [::1] (else 403 `not_loopback`; /health excepted). Limits: 4 MiB bodies,
     chunked ones too (413), JSON depth 32 (400), 10000 points per campaign counted before
     exclusions (422), 1000 items per page, 16 KiB of request head (431), 30 s for a whole request
     (408), 512 open connections per client address and 1024 in all (503).
@@ -155,12 +157,14 @@ components:
           type: array
           items:
             type: object
-            required: [key, group, parameters, existing_job]
+            required: [key, group, parameters, existing_job, existing_state, runs_again]
             properties:
               key: {type: string}
               group: {type: integer, description: "index in /groups"}
               parameters: {type: object}
-              existing_job: {type: [integer, "null"], description: "the job a submission would reuse"}
+              existing_job: {type: [integer, "null"], description: "the job that already has this key"}
+              existing_state: {type: [string, "null"], description: "its state"}
+              runs_again: {type: boolean, description: "a submission would run it again (it ended canceled or failed, or is being canceled); otherwise it is reused"}
         jobs_new: {type: integer}
         jobs_reused: {type: integer}
     Events:
@@ -265,6 +269,15 @@ paths:
       responses:
         "200": {description: the page, content: {text/html: {}}}
         "304": {description: "If-None-Match named its ETag"}
+  /assets/{path}:
+    get:
+      summary: "The dashboard's scripts, styles, data and Debian's Chart.js (vendor/chart.min.js), as embedded in the daemon. No token needed."
+      security: []
+      parameters: [{name: path, in: path, required: true, schema: {type: string, pattern: "^[A-Za-z0-9._/-]{1,200}$"}}]
+      responses:
+        "200": {description: the file}
+        "304": {description: "If-None-Match named its ETag"}
+        "404": {$ref: "#/components/responses/Error"}
   /api/v1/events:
     get:
       summary: "A watch: held until the store changes after generation `since`, or `wait` seconds pass; then the campaigns' summaries (the dashboard's live updates)."

@@ -64,6 +64,7 @@ target_sources(pdsfem_service PRIVATE
   src/http/http_api.cpp
   src/http/http_server.cpp
   src/http/job_artifacts.cpp
+  src/http/origin_check.cpp
   src/http/request_limits.cpp
   src/http/request_text.cpp
   src/http/results_table.cpp

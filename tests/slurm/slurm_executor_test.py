@@ -226,10 +226,13 @@ class SlurmExecutorTest(unittest.TestCase):
         self.assertEqual(full["result"]["state_hash"], self.direct_state_hash(full["scene"]))
 
     def test_a_run_at_its_time_limit_checkpoints_requeues_itself_and_ends_with_the_same_state_hash(self):
-        # One minute of limit, told 50 s before it: the run (about 40 s) is told to stop within its
-        # first 10-40 s (Slurm checks limits every half minute or so), so it is interrupted mid-run.
-        d = self.daemon(extra=["--time-limit", "1", "--signal-lead", "50"])
-        cid = d.submit(long_campaign("limit", [300], spacing=0.8e-6, end_time=1.2e-7))["campaign"]["id"]
+        # Two minutes of limit, told 95 s before it: the run (about 65 s on an idle machine) is told
+        # to stop within its first 25-55 s (Slurm checks limits every half minute or so), so it is
+        # interrupted mid-run. Each resume must also get through its set-up within that window or it
+        # stops at the step it resumed from: with a 10-40 s window (one minute, 50 s) the suite's
+        # load once made nine resumes in a row stop that way.
+        d = self.daemon(extra=["--time-limit", "2", "--signal-lead", "95"])
+        cid = d.submit(long_campaign("limit", [300], spacing=0.8e-6, end_time=2.0e-7))["campaign"]["id"]
 
         def submitted():
             job = d.jobs(cid)[0]
@@ -249,7 +252,7 @@ class SlurmExecutorTest(unittest.TestCase):
                 released.add(restarts)
             time.sleep(0.5)
             return d.get(f"/api/v1/campaigns/{cid}").json()["finished"]
-        d.wait_until(finished, timeout=400, what="the run to end through its requeues at the time limit")
+        d.wait_until(finished, timeout=600, what="the run to end through its requeues at the time limit")
         c = d.get(f"/api/v1/campaigns/{cid}").json()
         self.assertEqual(c["counts"]["COMPLETE"], 1, d.jobs(cid))
         self.assertGreaterEqual(int(self.slurm_field(handle, "Restarts")), 1)

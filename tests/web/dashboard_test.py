@@ -21,6 +21,7 @@ Usage: dashboard_test.py PDSFEM SOURCE_DIR ARTIFACTS
 import json
 import os
 import shutil
+import socket
 import sys
 import tempfile
 import threading
@@ -56,6 +57,13 @@ def browser(width=1280, height=800):
     options.binary_location = "/usr/bin/chromium"
     options.set_capability("goog:loggingPrefs", {"browser": "ALL"})
     return webdriver.Chrome(service=Service("/usr/bin/chromedriver"), options=options)
+
+
+def own_address():
+    # The address this machine would reach the world from (no packet is sent for a UDP connect).
+    with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as s:
+        s.connect(("10.255.255.255", 9))
+        return s.getsockname()[0]
 
 
 def wait_for(predicate, timeout=30, what="condition", interval=0.1):
@@ -140,15 +148,18 @@ class Dashboard(unittest.TestCase):
 
     def test_campaigns_page_lists_both_with_live_progress(self):
         self.open("#/campaigns", f"tr[data-campaign='{self.long_id}']")
-        rows = {r.get_attribute("data-campaign"): r for r in self.driver.find_elements(By.CSS_SELECTOR, "tr[data-campaign]")}
-        self.assertIn("edge-grid", rows[str(self.grid_id)].text)
-        self.assertIn("100%", rows[str(self.grid_id)].text)
-        self.assertIn("long-run", rows[str(self.long_id)].text)
+        # Read in one script: the live table is redrawn as the long run writes progress.
+        rows = self.driver.execute_script(
+            "const o = {}; document.querySelectorAll('tr[data-campaign]').forEach((r) => o[r.dataset.campaign] ="
+            " [r.textContent, Number(r.querySelector('progress').value)]); return o;")
+        self.assertIn("edge-grid", rows[str(self.grid_id)][0])
+        self.assertIn("100%", rows[str(self.grid_id)][0])
+        self.assertIn("long-run", rows[str(self.long_id)][0])
         # The running campaign's bar moves with no reload: the watch endpoint pushes each change.
         marker = self.driver.execute_script("window.__noReload = Math.random(); return window.__noReload;")
-        value = lambda: float(self.driver.find_element(
-            By.CSS_SELECTOR, f"tr[data-campaign='{self.long_id}'] progress").get_attribute("value"))
-        first = value()
+        value = lambda: self.driver.execute_script(
+            f"return Number(document.querySelector(\"tr[data-campaign='{self.long_id}'] progress\").value);")
+        first = rows[str(self.long_id)][1]
         wait_for(lambda: value() > first, 60, "the running campaign's progress to move")
         self.assertEqual(self.driver.execute_script("return window.__noReload;"), marker)
         self.shot("campaigns")
@@ -217,6 +228,21 @@ class Dashboard(unittest.TestCase):
         self.assertEqual(len(rows()), len(self.results))
         wait_for(lambda: self.canvas_drawn("#field-chart") and self.canvas_drawn("#pareto-chart"), 10, "the charts")
         self.shot("results")
+        # Any numeric field of result.json against any parameter, each with its unit.
+        options = self.driver.execute_script(
+            "return [...document.querySelectorAll('#chart-y option')].map((o) => [o.value, o.textContent]);")
+        self.assertGreater(len(options), 40)
+        self.assertTrue(all(text.endswith(")") and " (" in text for _, text in options), options)
+        self.assertIn(["result.energy.relative_error", "energy.relative_error (1)"], options)
+        self.assertIn(["result.morphology.cone.angle_deg", "morphology.cone.angle_deg (deg)"], options)
+        self.driver.execute_script(
+            "const s = document.getElementById('chart-y'); s.value = 'result.energy.relative_error';"
+            "s.dispatchEvent(new Event('change'));")
+        canvases = self.driver.find_elements(By.CSS_SELECTOR, "#field-chart canvas")
+        self.assertEqual(len(canvases), 1)  # the old chart's canvas is gone
+        label = self.driver.execute_script(
+            "return Chart.getChart(document.querySelector('#field-chart canvas')).options.scales.y.title.text;")
+        self.assertEqual(label, "energy.relative_error (1)")
         box = self.driver.find_element(By.ID, "filter")
         box.clear()
         box.send_keys("impactor.velocity>=300")
@@ -321,14 +347,18 @@ class Dashboard(unittest.TestCase):
         with open(token, "w") as f:
             f.write("s3cret-for-the-page\n")
         d = Daemon(BINARY, data, jobs=1, extra=["--bind", "0.0.0.0", "--token-file", token]).start()
+        address = own_address()
+        self.assertFalse(address.startswith("127."), f"this machine has no address off loopback ({address})")
+        page = f"http://{address}:{d.port}/"
         driver = browser()
         try:
             auth = {"Authorization": "Bearer s3cret-for-the-page"}
             d.post("/api/v1/campaigns", {**load("edge_grid.json"), "name": "guarded-campaign"},
                    headers=auth)
             self.assertEqual(requests.get(d.url + "/api/v1/campaigns", timeout=10).status_code, 401)
-            self.assertEqual(requests.get(d.url + "/", timeout=10).status_code, 200)
-            driver.get(d.url + "/#/campaigns")
+            self.assertEqual(requests.get(page, timeout=10).status_code, 200)
+            self.assertEqual(requests.get(page + "api/v1/campaigns", timeout=10).status_code, 401)
+            driver.get(page + "#/campaigns")
             wait_for(lambda: driver.find_elements(By.ID, "token"), 15, "the token form")
             self.assertNotIn("guarded-campaign", driver.page_source)
             driver.save_screenshot(os.path.join(ARTIFACTS, "token.png"))
@@ -341,13 +371,27 @@ class Dashboard(unittest.TestCase):
             field.send_keys("s3cret-for-the-page")
             driver.find_element(By.CSS_SELECTOR, ".token-form button").click()
             wait_for(lambda: "guarded-campaign" in driver.find_element(By.TAG_NAME, "main").text, 15, "the campaigns")
+            # Submitting works off loopback too (plain http is no secure context: the page must not
+            # need crypto.randomUUID), with the token, and the new campaign appears.
+            driver.get(page + "#/submit")
+            wait_for(lambda: driver.find_elements(By.ID, "campaign-json"), 15, "the submit page")
+            small = {**load("edge_grid.json"), "name": "submitted-off-loopback"}
+            small["groups"] = small["groups"][1:]
+            driver.execute_script(
+                "const t = document.getElementById('campaign-json'); t.value = arguments[0];"
+                "t.dispatchEvent(new Event('input'));", json.dumps(small))
+            driver.find_element(By.ID, "submit").click()
+            wait_for(lambda: "#/campaigns/" in driver.current_url, 15, "the campaign page off loopback")
+            names = [c["name"] for c in requests.get(d.url + "/api/v1/campaigns", headers=auth, timeout=10).json()["campaigns"]]
+            self.assertIn("submitted-off-loopback", names)
             # The only console errors are the refused requests before the token was right.
             errors = [e["message"] for e in driver.get_log("browser") if e["level"] == "SEVERE"]
             self.assertTrue(errors)
             self.assertEqual([m for m in errors if "401" not in m], [])
         finally:
             driver.quit()
-            d.post("/api/v1/campaigns/1/cancel", headers={"Authorization": "Bearer s3cret-for-the-page"})
+            for c in (1, 2):
+                d.post(f"/api/v1/campaigns/{c}/cancel", headers={"Authorization": "Bearer s3cret-for-the-page"})
             d.stop()
             d.close()
 
@@ -376,13 +420,37 @@ class Dashboard(unittest.TestCase):
             self.assertGreater(out["reply"]["generation"], g)
             self.assertLess(out["at"] - submitted, 5)  # woken by the commit, not by the wait running out
             self.assertIn("wakes-the-watch", [c["name"] for c in out["reply"]["campaigns"]])
+            # A dry run says what a submission would do: after a cancel, every point runs again.
             d.post(f"/api/v1/campaigns/{cid}/cancel")
+            d.wait_campaign(cid, timeout=60)
+            plan = d.post("/api/v1/campaigns?dry_run=true", {**load("edge_grid.json"), "name": "again"}).json()
+            self.assertEqual((plan["jobs_new"], plan["jobs_reused"]), (6, 0), plan)
+            self.assertTrue(all(j["runs_again"] and j["existing_job"] for j in plan["jobs"]), plan)
+            self.assertEqual({j["existing_state"] for j in plan["jobs"]}, {"CANCELED"})
         finally:
             d.stop()
             d.close()
         d = self.daemon
         for bad in ["since=-1", "wait=51", "wait=x", "since=1&since=2", "other=1"]:
             self.assertEqual(d.get("/api/v1/events?" + bad).status_code, 400, bad)
+        plan = d.post("/api/v1/campaigns?dry_run=true", load("edge_grid.json")).json()
+        self.assertEqual((plan["jobs_new"], plan["jobs_reused"]), (0, 6), plan)
+        self.assertFalse(any(j["runs_again"] for j in plan["jobs"]))
+        # Pages of other sites: a foreign Origin is refused, and so is a rebound name (no token here).
+        r = d.post("/api/v1/campaigns?dry_run=true", load("edge_grid.json"), headers={"Origin": "http://evil.example"})
+        self.assertEqual((r.status_code, r.json()["error"]["code"]), (403, "cross_origin"))
+        r = d.post(f"/api/v1/campaigns/{self.long_id}/cancel", headers={"Origin": "null"})
+        self.assertEqual(r.status_code, 403)
+        self.assertEqual(d.get(f"/api/v1/jobs/{d.jobs(self.long_id)[0]['id']}").json()["state"], "RUNNING")
+        same = d.post("/api/v1/campaigns?dry_run=true", load("edge_grid.json"),
+                      headers={"Origin": f"http://127.0.0.1:{d.port}"})
+        self.assertEqual(same.status_code, 200)
+        r = d.get("/api/v1/campaigns", headers={"Host": f"evil.example:{d.port}"})
+        self.assertEqual((r.status_code, r.json()["error"]["code"]), (403, "not_loopback"))
+        for host in [f"localhost:{d.port}", f"127.0.0.1:{d.port}", f"127.1.2.3:{d.port}", "localhost"]:
+            self.assertEqual(d.get("/api/v1/campaigns", headers={"Host": host}).status_code, 200, host)
+        self.assertEqual(d.get("/health", headers={"Host": "evil.example"}).status_code, 200)
+        self.assertEqual(d.post("/assets/js/main.js", "x").status_code, 405)
         r = d.get("/")
         self.assertEqual(r.status_code, 200)
         self.assertIn("script-src 'self'", r.headers["Content-Security-Policy"])

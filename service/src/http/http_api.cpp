@@ -12,6 +12,7 @@
 #include "http/bearer_token.h"
 #include "http/http_server.h"
 #include "http/job_artifacts.h"
+#include "http/origin_check.h"
 #include "http/request_text.h"
 #include "http/results_table.h"
 #include "http/web_assets.h"
@@ -210,6 +211,22 @@ void HttpApi::install(httplib::Server& server) {
           return httplib::Server::HandlerResponse::Handled;
         }
       }
+      // Pages of other sites must not drive the daemon through a browser (origin_check.h).
+      std::string host = req.get_header_value("Host");
+      if (!same_origin(req.get_header_value("Origin"), host)) {
+        send_error(res, 403, "cross_origin",
+                   "a page of another origin (" + printable(req.get_header_value("Origin"), 100) +
+                       ") may not call this daemon",
+                   "Origin");
+        return httplib::Server::HandlerResponse::Handled;
+      }
+      if (config_.token.empty() && !is_loopback_host(host) && req.path != "/health") {
+        send_error(res, 403, "not_loopback",
+                   "this daemon has no token, so it answers requests to localhost or 127.0.0.1 only, not to '" +
+                       printable(host, 100) + "'",
+                   "Host");
+        return httplib::Server::HandlerResponse::Handled;
+      }
       // /health stays open so that a supervisor can probe without the token; it reveals nothing.
       // So do the dashboard's static files: they hold no data, and a browser cannot send the token
       // when it navigates; the page asks for it and sends it with every API call.
@@ -270,6 +287,7 @@ void HttpApi::install(httplib::Server& server) {
   }
   install_web_assets(server);
   methods["/"].insert("GET");
+  methods[kWebAssetPattern].insert("GET");
   // A known path asked with another method: 405 with the methods it takes.
   for (const auto& [pattern, allowed] : methods) {
     std::string allow;
@@ -312,20 +330,26 @@ void HttpApi::submit_campaign(const Request& req, Response& res) {
                       e.field().empty() ? "/" : printable(e.field(), 400));
   }
   if (dry_run == "true") {
-    // What a submission would queue, nothing stored: each job with the job it would reuse, if any.
+    // What a submission would queue, nothing stored: as JobStore::submit would, a point whose job
+    // ended canceled or failed runs again (resubmission_runs_again); any other existing job is reused.
     std::vector<std::string> keys;
     for (const ExpandedJob& j : campaign->jobs) keys.push_back(j.key);
-    Result<std::map<std::string, std::int64_t>> known = store_.job_ids_by_key(keys);
+    Result<std::map<std::string, JobStore::KnownJob>> known = store_.jobs_by_key(keys);
     if (!known) return send_store_error(res, known.status());
     json jobs = json::array();
     std::int64_t reused = 0;
     for (const ExpandedJob& j : campaign->jobs) {
       auto it = known->find(j.key);
-      reused += it != known->end();
+      bool exists = it != known->end();
+      const std::string state = exists ? it->second.state : "";
+      bool again = exists && resubmission_runs_again(state);
+      reused += exists && !again;
       jobs.push_back({{"key", j.key},
                       {"group", j.group},
                       {"parameters", j.parameters},
-                      {"existing_job", it == known->end() ? json(nullptr) : json(it->second)}});
+                      {"existing_job", exists ? json(it->second.id) : json(nullptr)},
+                      {"existing_state", exists ? json(state) : json(nullptr)},
+                      {"runs_again", again}});
     }
     return send_json(res, 200,
                      {{"dry_run", true},

@@ -61,7 +61,7 @@ void install_web_assets(httplib::Server& server) {
     res.set_content(reinterpret_cast<const char*>(s.asset->data), s.asset->size, s.asset->content_type);
   };
   server.Get("/", handler);
-  server.Get(R"(/assets/[A-Za-z0-9._/-]{1,200})", handler);
+  server.Get(kWebAssetPattern, handler);
 }
 
 }  // namespace pdsfem::service

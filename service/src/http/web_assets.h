@@ -27,6 +27,9 @@ const std::vector<WebAsset>& web_assets();
 // then asks for the token and sends it with every API call.
 bool is_web_asset_path(const std::string& path);
 
+// The route pattern of the files under /assets/ (for the 405 of other methods there).
+inline constexpr const char* kWebAssetPattern = R"(/assets/[A-Za-z0-9._/-]{1,200})";
+
 // GET / and GET /assets/...: the files with their type, an ETag (a digest of the bytes), and a
 // Content-Security-Policy that lets the page load scripts, styles and data from this daemon only.
 void install_web_assets(httplib::Server& server);

@@ -1,6 +1,7 @@
 #include "store/change_feed.h"
 
 #include <chrono>
+#include <cstring>
 
 namespace pdsfem::service {
 
@@ -9,14 +10,24 @@ std::int64_t ChangeFeed::generation() const {
   return generation_;
 }
 
-void ChangeFeed::on_commit(std::int64_t total_changes) {
+void ChangeFeed::on_row_changed(const char* table) {
+  std::lock_guard lock(mutex_);
+  if (std::strcmp(table, "leases") != 0) changed_rows_ = true;
+}
+
+void ChangeFeed::on_commit() {
   {
     std::lock_guard lock(mutex_);
-    if (total_changes == total_changes_) return;
-    total_changes_ = total_changes;
+    if (!changed_rows_) return;
+    changed_rows_ = false;
     ++generation_;
   }
   changed_.notify_all();
+}
+
+void ChangeFeed::on_rollback() {
+  std::lock_guard lock(mutex_);
+  changed_rows_ = false;
 }
 
 std::int64_t ChangeFeed::wait(std::int64_t seen, double seconds) {

@@ -17,10 +17,15 @@ class ChangeFeed {
  public:
   // The current generation.
   std::int64_t generation() const;
-  // Called on every commit with the connection's running count of changed rows: advances the
-  // generation and wakes the waiters when rows changed since the last commit. Commits that changed
-  // nothing (the runner's empty claim transactions) wake no one.
-  void on_commit(std::int64_t total_changes);
+  // Called for every row a statement changes (SQLite's update hook), with its table: rows of any
+  // table but `leases` mark the open transaction as a change. A lease renewal alone (every 2 s
+  // while a run lives) is bookkeeping nobody watches, so it wakes no one.
+  void on_row_changed(const char* table);
+  // Called on every commit: a commit that changed watched rows advances the generation and wakes
+  // the waiters.
+  void on_commit();
+  // Called on every rollback: its changes never happened.
+  void on_rollback();
   // Waits until the generation differs from `seen`, `seconds` pass, or close() is called, and
   // returns the generation then.
   std::int64_t wait(std::int64_t seen, double seconds);
@@ -31,7 +36,7 @@ class ChangeFeed {
   mutable std::mutex mutex_;
   std::condition_variable changed_;
   std::int64_t generation_ = 1;
-  std::int64_t total_changes_ = -1;
+  bool changed_rows_ = false;  // in the open transaction (the store's one connection)
   bool closed_ = false;
 };
 

@@ -24,6 +24,12 @@ inline bool is_terminal_state(const std::string& s) {
   return s == "COMPLETE" || s == "EXECUTOR_ERROR" || s == "SYSTEM_ERROR" || s == "CANCELED";
 }
 
+// The states whose job a new submission of the same point runs again (JobStore's
+// insert_or_reuse_job requeues them); a job in any other state is reused as it is.
+inline bool resubmission_runs_again(const std::string& s) {
+  return s == "CANCELED" || s == "EXECUTOR_ERROR" || s == "SYSTEM_ERROR" || s == "CANCELING";
+}
+
 // How one attempt ended, as the executor saw it.
 enum class AttemptEnd {
   kSucceeded,    // exit 0 and a readable result.json

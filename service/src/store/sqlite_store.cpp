@@ -150,16 +150,23 @@ Result<std::unique_ptr<JobStore>> JobStore::open(const std::string& path) {
   Result<Database> db = Database::open(path);
   if (!db) return db.status();
   std::unique_ptr<JobStore> store(new JobStore(std::move(db.value())));
-  // Every commit that changed rows, autocommit statements included, moves the change feed.
-  // Returning 0 lets the commit go on.
+  // The change feed hears of every changed row and every commit and rollback, autocommit
+  // statements included. The commit hook returns 0: the commit goes on.
+  sqlite3_update_hook(
+      store->db_.handle(),
+      [](void* feed, int, const char*, const char* table, sqlite3_int64) {
+        static_cast<ChangeFeed*>(feed)->on_row_changed(table);
+      },
+      &store->changes_);
   sqlite3_commit_hook(
       store->db_.handle(),
-      [](void* self) {
-        auto* s = static_cast<JobStore*>(self);
-        s->changes_.on_commit(sqlite3_total_changes64(s->db_.handle()));
+      [](void* feed) {
+        static_cast<ChangeFeed*>(feed)->on_commit();
         return 0;
       },
-      store.get());
+      &store->changes_);
+  sqlite3_rollback_hook(
+      store->db_.handle(), [](void* feed) { static_cast<ChangeFeed*>(feed)->on_rollback(); }, &store->changes_);
   Status s = store->check_identity(path);
   if (!s) return s;
   // WAL lets readers proceed during a write; FULL syncs the WAL at every commit, so an accepted

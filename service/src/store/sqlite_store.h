@@ -148,8 +148,13 @@ class JobStore {
   // Completed jobs matching the filter: parameters and result, in job order.
   Result<std::vector<nlohmann::json>> results(const Filter& filter, int limit);
   Result<nlohmann::json> state_counts();
-  // The ids of the jobs that already have these keys (a dry run shows which it would reuse).
-  Result<std::map<std::string, std::int64_t>> job_ids_by_key(const std::vector<std::string>& keys);
+  // The jobs that already have these keys, with their states (a dry run shows what a submission
+  // would reuse and what it would run again).
+  struct KnownJob {
+    std::int64_t id = 0;
+    std::string state;
+  };
+  Result<std::map<std::string, KnownJob>> jobs_by_key(const std::vector<std::string>& keys);
   // Moves on every commit (see change_feed.h).
   ChangeFeed& changes() { return changes_; }
 

@@ -269,17 +269,17 @@ Result<json> JobStore::state_counts() {
               {"pictures_pending", c->integer(3)}};
 }
 
-Result<std::map<std::string, std::int64_t>> JobStore::job_ids_by_key(const std::vector<std::string>& keys) {
+Result<std::map<std::string, JobStore::KnownJob>> JobStore::jobs_by_key(const std::vector<std::string>& keys) {
   std::lock_guard lock(mutex_);
-  std::map<std::string, std::int64_t> ids;
+  std::map<std::string, KnownJob> known;
   for (const std::string& key : keys) {  // a statement a key: Statement has no reset, and this is not hot
-    Result<Statement> one = db_.prepare("SELECT id FROM jobs WHERE key=?");
+    Result<Statement> one = db_.prepare("SELECT id, state FROM jobs WHERE key=?");
     if (!one) return one.status();
     one->bind(1, key);
-    if (one->step()) ids[key] = one->integer(0);
+    if (one->step()) known[key] = {one->integer(0), one->text(1)};
     if (!one->status()) return one->status();
   }
-  return ids;
+  return known;
 }
 
 }  // namespace pdsfem::service

@@ -60,15 +60,26 @@ export async function getText(path) {
   return (await request(path)).text();
 }
 
-// A blob: URL of an artifact, kept for the page's life (pages are small; artifacts change rarely).
+// A blob: URL of an artifact. The newest 300 are kept (a Table 2 grid's thumbnails and a run's
+// pictures, with room to go back and forth); older ones are revoked, so memory stays bounded.
 const blobCache = new Map();
+const BLOB_CACHE_SIZE = 300;
 export async function blobUrl(path) {
-  if (!blobCache.has(path)) {
-    const promise = request(path).then((r) => r.blob()).then((b) => URL.createObjectURL(b));
-    blobCache.set(path, promise);
-    promise.catch(() => blobCache.delete(path));
+  if (blobCache.has(path)) {
+    const hit = blobCache.get(path);
+    blobCache.delete(path);  // most recently used goes last
+    blobCache.set(path, hit);
+    return hit;
   }
-  return blobCache.get(path);
+  const promise = request(path).then((r) => r.blob()).then((b) => URL.createObjectURL(b));
+  blobCache.set(path, promise);
+  promise.catch(() => blobCache.delete(path));
+  while (blobCache.size > BLOB_CACHE_SIZE) {
+    const [oldest, url] = blobCache.entries().next().value;
+    blobCache.delete(oldest);
+    url.then((u) => URL.revokeObjectURL(u)).catch(() => {});
+  }
+  return promise;
 }
 
 // Saves what `path` returns as a file named `filename`, with the token.

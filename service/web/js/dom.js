@@ -29,6 +29,20 @@ export function replace(node, ...children) {
   return node;
 }
 
+// replace(), for live redraws: the control that had the focus (a sort button, a link) has it again
+// afterwards, so a keyboard user is not thrown back to the page's start by each update.
+export function replaceKeepingFocus(node, ...children) {
+  const active = document.activeElement;
+  const key = active && node.contains(active) ? active.dataset.focus || active.getAttribute("href") : null;
+  replace(node, ...children);
+  if (!key) return node;
+  const again = [...node.querySelectorAll("[data-focus], [href]")].find(
+    (e) => (e.dataset.focus || e.getAttribute("href")) === key,
+  );
+  if (again) again.focus();
+  return node;
+}
+
 // A table: `columns` are {label, unit, cell(row) -> node or text, sort(row) -> value, numeric}.
 // With `sortable`, header buttons sort by that column (keyboard reachable); a click again reverses.
 // `sortState` ({column, descending}), when given, is kept across redraws of a live table.
@@ -38,7 +52,7 @@ export function table(columns, rows, { sortable = false, caption = null, rowAttr
   const headerCells = columns.map((c, i) => {
     const label = c.unit ? [c.label, el("span", { class: "unit" }, " (" + c.unit + ")")] : [c.label];
     if (!sortable || !c.sort) return el("th", { scope: "col", class: c.numeric ? "num" : null }, ...label);
-    const button = el("button", { type: "button", class: "sort", onclick: () => sortBy(i) }, ...label);
+    const button = el("button", { type: "button", class: "sort", "data-focus": "sort-" + i, onclick: () => sortBy(i) }, ...label);
     return el("th", { scope: "col", class: c.numeric ? "num" : null, "aria-sort": "none" }, button);
   });
   function render(list) {

@@ -21,7 +21,10 @@ const routes = [
   [/^(#\/campaigns)?$/, () => campaignsPage(), "campaigns"],
 ];
 
+let routed = 0;  // the newest navigation: a page that finishes loading after a newer one is dropped
+
 async function route() {
+  const mine = ++routed;
   if (cleanup) cleanup();
   cleanup = null;
   const hash = location.hash.split("?")[0];
@@ -37,10 +40,15 @@ async function route() {
   replace(main, el("p", { class: "muted" }, "Loading…"));
   try {
     const page = await found[1](hash.match(found[0]));
+    if (mine !== routed) {
+      if (page.cleanup) page.cleanup();
+      return;
+    }
     replace(main, page.node);
     cleanup = page.cleanup || null;
     document.title = page.title + " · PDS-FEM";
   } catch (e) {
+    if (mine !== routed) return;
     if (e instanceof ApiError && e.status === 401) return;  // the token form is showing
     replace(main, el("h1", {}, "Could not load this page"), errorBox(e));
   }

@@ -2,7 +2,7 @@
 // campaign (jobs that span edge distance and velocity) the grid of morphology classes, one grid per
 // impactor diameter, with crack thumbnails and the study's words where it describes the cell.
 import { getJson, blobUrl } from "../api.js";
-import { el, replace, table } from "../dom.js";
+import { el, replace, replaceKeepingFocus, table, errorBox } from "../dom.js";
 import { duration, num, parametersText, um } from "../format.js";
 import { subscribe } from "../watch.js";
 import { studyCells, studyCell, agrees } from "../study.js";
@@ -131,51 +131,66 @@ export async function campaignPage(id) {
   const gridBox = el("div", { id: "grids" });
   const jobsBox = el("div", { id: "jobs" });
   const sortState = { column: -1, descending: false };
-  let shown = null, busy = false, again = false;
+  let latest = summary, busy = false, again = false, disposed = false;
+  let byJob = null, resultsFor = null;  // the results, and the (completions, pictures) they were read at
 
-  async function refresh(campaign) {
+  // Redraws from `latest`; an event during a redraw asks for one more with the newest summary.
+  // The results (whole result documents) are read again only when a job completed or a picture
+  // landed, not on every progress line.
+  async function refresh() {
     if (busy) return void (again = true);
     busy = true;
     try {
+      const campaign = latest;
+      const resultsKey = campaign.counts.COMPLETE + "/" + campaign.pictures_pending;
       const [jobs, results] = await Promise.all([
         allJobs(id),
-        getJson("/api/v1/results?campaign=" + id + "&limit=100000"),
+        resultsKey === resultsFor ? null : getJson("/api/v1/results?campaign=" + id + "&limit=100000"),
       ]);
-      const byJob = new Map(results.results.map((r) => [r.job_id, r]));
+      if (disposed) return;
+      if (results) {
+        byJob = new Map(results.results.map((r) => [r.job_id, r]));
+        resultsFor = resultsKey;
+      }
       replace(
         header,
         el("p", { id: "campaign-progress" }, countsText(campaign.counts), " · ",
           progressBar(campaign.progress, "progress of the campaign"),
           campaign.pictures_pending ? " · " + picturesText(campaign) : null),
       );
-      replace(jobsBox, jobsTable(jobs, sortState));
+      replaceKeepingFocus(jobsBox, jobsTable(jobs, sortState));
       const spansGrid =
         distinct(jobs.map((j) => j.point["impactor.edge_distance"])).length > 1 &&
         distinct(jobs.map((j) => j.point["impactor.velocity"])).length > 1;
       if (spansGrid) {
-        replace(
+        replaceKeepingFocus(
           gridBox,
           el("h2", {}, "Crack morphology (Table 2 layout)"),
           legend(),
           distinct(jobs.map((j) => j.point["impactor.diameter"])).map((d) => grid(d, jobs, byJob, study)),
         );
       } else replace(gridBox);
+    } catch (e) {
+      if (!disposed) replace(header, errorBox(e));
     } finally {
       busy = false;
-      if (again) {
+      if (again && !disposed) {
         again = false;
-        refresh(campaign);
+        refresh();
       }
     }
   }
 
-  await refresh(summary);
-  shown = JSON.stringify(summary);
-  const unsubscribe = subscribe((event) => {
-    const campaign = event.campaigns.find((c) => String(c.id) === String(id));
-    if (!campaign || JSON.stringify(campaign) === shown) return;
+  await refresh();
+  let shown = JSON.stringify(summary);
+  const unsubscribe = subscribe(async (event) => {
+    // Events carry the newest 100 campaigns; an older one is asked for by itself.
+    let campaign = event.campaigns.find((c) => String(c.id) === String(id));
+    if (!campaign) campaign = await getJson("/api/v1/campaigns/" + id).catch(() => null);
+    if (disposed || !campaign || JSON.stringify(campaign) === shown) return;
     shown = JSON.stringify(campaign);
-    refresh(campaign);
+    latest = campaign;
+    refresh();
   });
   return {
     title: summary.name,
@@ -190,6 +205,9 @@ export async function campaignPage(id) {
       jobsBox,
       el("p", {}, el("a", { href: "#/results?campaign=" + id }, "Results of this campaign")),
     ),
-    cleanup: unsubscribe,
+    cleanup: () => {
+      disposed = true;
+      unsubscribe();
+    },
   };
 }

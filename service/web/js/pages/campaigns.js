@@ -1,5 +1,5 @@
 // Campaigns: every campaign with its live progress (from the watch endpoint).
-import { el, replace, table } from "../dom.js";
+import { el, replace, replaceKeepingFocus, table } from "../dom.js";
 import { pct, when } from "../format.js";
 import { subscribe } from "../watch.js";
 
@@ -31,7 +31,7 @@ export async function campaignsPage() {
       replace(body, el("p", {}, "No campaigns yet. ", el("a", { href: "#/submit" }, "Submit one"), "."));
       return;
     }
-    replace(
+    replaceKeepingFocus(
       body,
       table(
         [

@@ -27,6 +27,53 @@ const FIELDS = {
   node_steps_per_second: ["speed", "node-steps/s", (r) => r.result.node_steps_per_second],
 };
 
+// Every other number in the rows: the campaign's own parameters (x) and every numeric field of
+// result.json (y), labelled by their path, with the unit that result.json's naming implies (it is
+// SI throughout; schemas/result.schema.json describes each field).
+function unitOf(path) {
+  const leaf = path.split(".").pop();
+  const rules = [
+    [/_deg$/, "deg"], [/(^|_)(ratio|share|relative|over|factor|error)/, "1"], [/^energy\./, "J"],
+    [/time|seconds|interval|window|(^|_)dt/, "s"], [/force/, "N"], [/velocity|speed/, "m/s"],
+    [/area/, "m²"], [/volume/, "m³"], [/density/, "kg/m³"], [/mass/, "kg"], [/omega/, "rad/s"],
+    [/count|facets|nodes|tets|steps|boundaries|pieces|particles|nucleations|slivers|threads/, "count"],
+    [/^(W|H)$|depth|radius|distance|spacing|width|size/, "m"],
+  ];
+  const name = path.startsWith("energy.") ? path : leaf;
+  for (const [pattern, unit] of rules) if (pattern.test(name)) return unit;
+  return "SI";
+}
+
+function numericLeaves(object, prefix, out) {
+  for (const [key, value] of Object.entries(object || {})) {
+    const path = prefix ? prefix + "." + key : key;
+    if (typeof value === "number") out.add(path);
+    else if (value && typeof value === "object" && !Array.isArray(value)) numericLeaves(value, path, out);
+  }
+  return out;
+}
+
+function pick(object, path) {
+  return path.split(".").reduce((o, k) => (o === null || o === undefined ? undefined : o[k]), object);
+}
+
+function chartChoices(rows) {
+  const x = Object.assign({}, PARAMETERS), y = Object.assign({}, FIELDS);
+  const params = new Set();
+  rows.forEach((r) => Object.entries(r.parameters || {}).forEach(([k, v]) => typeof v === "number" && params.add(k)));
+  [...params].sort().forEach((k) => {
+    if (!x[k]) x[k] = [k, unitOf(k), (r) => (r.parameters || {})[k]];
+  });
+  const leaves = new Set();
+  rows.forEach((r) => numericLeaves(r.result, "", leaves));
+  const curated = new Set(["peak_force", "crack_area", "contact_time", "broken_facets", "rebound_velocity",
+    "morphology.chip.W", "morphology.chip.H", "wall_time", "nodes", "node_steps_per_second"]);
+  [...leaves].filter((p) => !p.startsWith("scene.") && !curated.has(p)).sort().forEach((p) => {
+    y["result." + p] = [p, unitOf(p), (r) => pick(r.result, p)];
+  });
+  return { x, y };
+}
+
 function query() {
   const q = new URLSearchParams(location.hash.split("?")[1] || "");
   return { filter: q.get("filter") || "", state: q.get("state") || "", campaign: q.get("campaign") || "" };
@@ -96,15 +143,17 @@ function select(id, label, options, value) {
 
 function fieldChart(rows, charts) {
   const box = el("div", { class: "chart", id: "field-chart" });
+  const { x: PARAMETERS, y: FIELDS } = chartChoices(rows);
   const [xl, xs] = select("chart-x", "x: parameter", PARAMETERS, "impactor.velocity");
   const [yl, ys] = select("chart-y", "y: result field", FIELDS, "peak_force");
   let chart = null;
   charts.push({ destroy: () => chart && chart.destroy() });
   function draw() {
     if (chart) chart.destroy();
+    replace(box);  // the old chart's canvas goes with it
     const [xName, xUnit, xv] = PARAMETERS[xs.value];
     const [yName, yUnit, yv] = FIELDS[ys.value];
-    const sorted = rows.slice().sort((a, b) => xv(a) - xv(b));
+    const sorted = rows.filter((r) => Number.isFinite(xv(r)) && Number.isFinite(yv(r))).sort((a, b) => xv(a) - xv(b));
     const series = [{ label: yName + " (this engine)", points: sorted.map((r) => ({ x: xv(r), y: yv(r) })), line: false }];
     if (ys.value === "peak_force")
       series.push({ label: "Hertz peak force", points: sorted.map((r) => ({ x: xv(r), y: r.result.hertz_peak_force })), line: false, color: color(1) });

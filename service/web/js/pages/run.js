@@ -19,14 +19,14 @@ function forceChart(box, csv, result, charts) {
     { label: "force, raw", points: rows.map((r) => ({ x: t(r), y: r.force_raw_N })), color: "#9ca3af" },
     { label: "Hertz", points: rows.map((r) => ({ x: t(r), y: r.hertz_force_N })), dash: true },
   ];
-  const end = Math.max(...rows.map(t));
+  const end = rows.reduce((m, r) => Math.max(m, t(r)), 0);  // no spread: force.csv has a row a step
   if (result.hertz_peak_force)
     series.push({
       label: "Hertz peak " + num(result.hertz_peak_force) + " N",
       points: [{ x: 0, y: result.hertz_peak_force }, { x: end, y: result.hertz_peak_force }],
       dash: true,
     });
-  const top = Math.max(result.hertz_peak_force || 0, ...rows.map((r) => r.force_raw_N));
+  const top = rows.reduce((m, r) => Math.max(m, r.force_raw_N), result.hertz_peak_force || 0);
   if (result.hertz_contact_time)
     series.push({
       label: "Hertz contact time " + ns(result.hertz_contact_time) + " ns",
@@ -54,7 +54,7 @@ function energyChart(box, csv, charts) {
     dash: true,
     color: "#111827",
   });
-  const end = Math.max(...rows.map((r) => r.time_s * 1e9));
+  const end = rows.reduce((m, r) => Math.max(m, r.time_s * 1e9), 0);
   charts.push(xyChart(box, { x: "time (ns)", y: "energy (nJ)", series, xMin: 0, xMax: end }));
 }
 
@@ -94,7 +94,9 @@ function pictureGallery(job, files) {
     { class: "gallery" },
     crack.map((f) => {
       const img = el("img", { alt: f.split("/").pop().replace(".png", "").replace(/_/g, " ") + " of job " + job.id });
-      blobUrl("/api/v1/jobs/" + job.id + "/artifacts/" + f).then((u) => (img.src = u));
+      blobUrl("/api/v1/jobs/" + job.id + "/artifacts/" + f)
+        .then((u) => (img.src = u))
+        .catch(() => img.replaceWith(el("p", { class: "muted" }, "could not load " + f)));
       return el("figure", { "data-picture": f }, img, el("figcaption", {}, f.split("/").pop()));
     }),
   );
@@ -116,8 +118,9 @@ function attemptsTable(job) {
   );
 }
 
-async function render(id, node, charts) {
-  const job = await getJson("/api/v1/jobs/" + id);
+// Draws `job` into `node`; `live()` is false once the page is left, and no chart is made after.
+async function render(job, node, charts, live) {
+  const id = job.id;
   charts.splice(0).forEach((c) => c.destroy());
   const r = job.result;
   const names = new Set(job.artifacts.map((a) => a.name));
@@ -177,8 +180,13 @@ async function render(id, node, charts) {
       ]),
     );
     replace(node, ...parts, el("h2", {}, "Attempts"), attemptsTable(job), el("h2", {}, "Artifacts"), artifactList(job));
-    if (names.has("force.csv")) forceChart(forceBox, await getText("/api/v1/jobs/" + id + "/artifacts/force.csv"), r, charts);
-    if (names.has("energy.csv")) energyChart(energyBox, await getText("/api/v1/jobs/" + id + "/artifacts/energy.csv"), charts);
+    const [force, energy] = await Promise.all([
+      names.has("force.csv") ? getText("/api/v1/jobs/" + id + "/artifacts/force.csv") : null,
+      names.has("energy.csv") ? getText("/api/v1/jobs/" + id + "/artifacts/energy.csv") : null,
+    ]);
+    if (!live()) return job;
+    if (force) forceChart(forceBox, force, r, charts);
+    if (energy) energyChart(energyBox, energy, charts);
     stageChart(stageBox, r.stage_seconds || {}, charts);
     return job;
   }
@@ -186,25 +194,45 @@ async function render(id, node, charts) {
   return job;
 }
 
+// What a redraw follows: progress, state, and whether the pictures have been drawn yet.
+const signature = (job) =>
+  [job.updated_at, job.state, job.result && job.result.pictures ? job.result.pictures.status : ""].join("/");
+const settled = (job) => job.result && !(job.result.pictures && job.result.pictures.status === "pending");
+
 export async function runPage(id) {
   const node = el("section", { "data-job": id });
   const charts = [];
-  let job = await render(id, node, charts);
-  let shown = job.updated_at;
-  // A running job redraws when the store changes and its row moved on.
-  const unsubscribe = subscribe(async () => {
-    if (job.result) return;
-    const fresh = await getJson("/api/v1/jobs/" + id);
-    if (fresh.updated_at === shown && fresh.state === job.state) return;
-    job = await render(id, node, charts);
-    shown = job.updated_at;
+  let disposed = false, busy = false, again = false;
+  const live = () => !disposed;
+  let job = await render(await getJson("/api/v1/jobs/" + id), node, charts, live);
+  // A running job, or one whose pictures are still to come, redraws when its row moved on; one
+  // redraw at a time, and the newest state wins.
+  async function update() {
+    if (busy) return void (again = true);
+    busy = true;
+    try {
+      const fresh = await getJson("/api/v1/jobs/" + id);
+      if (!disposed && signature(fresh) !== signature(job)) job = await render(fresh, node, charts, live);
+    } catch (_) {
+      // the next event tries again
+    } finally {
+      busy = false;
+      if (again && !disposed) {
+        again = false;
+        update();
+      }
+    }
+  }
+  const unsubscribe = subscribe(() => {
+    if (!settled(job)) update();
   });
   return {
     title: "Job " + id,
     node,
     cleanup: () => {
+      disposed = true;
       unsubscribe();
-      charts.forEach((c) => c.destroy());
+      charts.splice(0).forEach((c) => c.destroy());
     },
   };
 }

@@ -6,6 +6,13 @@ import { parametersText } from "../format.js";
 
 let draft = "";  // kept while the user moves between pages
 
+// 128 random bits as hex. crypto.randomUUID() exists only in secure contexts (HTTPS or localhost),
+// and a daemon bound off loopback is plain http; getRandomValues works everywhere.
+function randomKey() {
+  const bytes = crypto.getRandomValues(new Uint8Array(16));
+  return [...bytes].map((b) => b.toString(16).padStart(2, "0")).join("");
+}
+
 function parseLocally(text) {
   try {
     JSON.parse(text);
@@ -38,21 +45,29 @@ export async function submitPage() {
         replace(
           outcome,
           el("p", { class: "ok", id: "dry-run-summary" },
-            "Valid. Campaign “", plan.name, "” would queue ", String(plan.jobs_new), " new job(s) and reuse ",
+            "Valid. Campaign “", plan.name, "” would queue ", String(plan.jobs_new), " job(s) and reuse ",
             String(plan.jobs_reused), " (", String(plan.points), " grid points). Nothing was queued."),
           table(
             [
               { label: "Key", cell: (j) => el("code", {}, j.key.slice(0, 12)) },
               { label: "Group", numeric: true, cell: (j) => j.group },
               { label: "Parameters", cell: (j) => parametersText(j.parameters) },
-              { label: "Reuses", cell: (j) => (j.existing_job ? el("a", { href: "#/jobs/" + j.existing_job }, "job " + j.existing_job) : "new") },
+              {
+                label: "Job",
+                cell: (j) =>
+                  !j.existing_job
+                    ? "new"
+                    : [j.runs_again ? "runs again: " : "reuses ",
+                       el("a", { href: "#/jobs/" + j.existing_job }, "job " + j.existing_job),
+                       " (" + j.existing_state + ")"],
+              },
             ],
             plan.jobs,
             { caption: "The jobs this campaign expands to" },
           ),
         );
       } else {
-        if (!keys.has(body)) keys.set(body, crypto.randomUUID());
+        if (!keys.has(body)) keys.set(body, randomKey());
         const { body: done } = await postJson("/api/v1/campaigns", body, { "Idempotency-Key": keys.get(body) });
         draft = "";
         location.hash = "#/campaigns/" + done.campaign.id;
