@@ -57,3 +57,6 @@ for job in jobs:
           f"pdsfem-data/jobs/{job['key']}/attempt-{folder['number'] if folder else '?'}/ "
           f"({len(pictures)} pictures, {status}; {server}/api/v1/jobs/{job['id']}/artifacts)")
 PY
+echo
+echo "to browse these results in the dashboard: build/bin/pdsfem serve --data ./pdsfem-data, then open"
+echo "  $server/#/campaigns/$campaign"

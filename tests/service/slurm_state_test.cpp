@@ -21,6 +21,24 @@ TEST(SlurmState, WaitingAndRunningStatesAreNotEnds) {
     EXPECT_EQ(slurm_observation(s, "").phase, Phase::kRunning) << s;
 }
 
+TEST(SlurmState, AnEndJustAfterAnAnnouncedSelfRequeueIsWaitingUntilTheGraceRunsOut) {
+  const std::string requeue = R"({"event":"requeue","reason":"time limit"})";
+  const std::string progress = R"({"event":"progress","step":10,"fraction":0.5})";
+  const RunObservation failed = slurm_observation("FAILED", "0:15");  // scontrol requeue's SIGTERM
+  RunObservation o = requeue_aware(failed, requeue, 3, 120);
+  EXPECT_EQ(o.phase, Phase::kWaiting);
+  EXPECT_EQ(o.executor_state, "REQUEUING");
+  EXPECT_EQ(requeue_aware(slurm_observation("CANCELLED", "0:15"), requeue, 3, 120).phase, Phase::kWaiting);
+  // The grace is over, the newest line is the run's own, or the job completed: the end stands.
+  EXPECT_EQ(requeue_aware(failed, requeue, 121, 120).phase, Phase::kEnded);
+  EXPECT_EQ(requeue_aware(failed, progress, 3, 120).phase, Phase::kEnded);
+  EXPECT_EQ(requeue_aware(failed, "", 0, 120).phase, Phase::kEnded);
+  const RunObservation done = slurm_observation("COMPLETED", "0:0");
+  EXPECT_EQ(requeue_aware(done, requeue, 3, 120).phase, Phase::kEnded);
+  // Waiting and running observations pass through.
+  EXPECT_EQ(requeue_aware(slurm_observation("RUNNING", ""), requeue, 3, 120).phase, Phase::kRunning);
+}
+
 TEST(SlurmState, EachEndStateMapsToItsKindWithTheExitCode) {
   struct Case {
     const char* state;

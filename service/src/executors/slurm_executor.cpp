@@ -1,6 +1,7 @@
 // The Slurm executor (see slurm_executor.h).
 #include "executors/slurm_executor.h"
 
+#include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -34,6 +35,29 @@ std::string trim(const std::string& s) {
   const std::size_t a = s.find_first_not_of(" \t\r\n");
   if (a == std::string::npos) return "";
   return s.substr(a, s.find_last_not_of(" \t\r\n") - a + 1);
+}
+
+// How long a self-requeue announced in progress.jsonl may take to show in Slurm (slurm_state.h).
+constexpr double kRequeueGraceSeconds = 120;
+
+// The newest non-empty line of FOLDER/progress.jsonl and its age in seconds (the file's mtime);
+// empty and 0 where there is none.
+std::pair<std::string, double> newest_progress_line(const std::string& folder) {
+  const fs::path path = fs::path(folder) / "progress.jsonl";
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return {"", 0};
+  in.seekg(0, std::ios::end);
+  const std::streamoff size = in.tellg();
+  const std::streamoff tail = std::min<std::streamoff>(size, 4096);
+  std::string text(static_cast<std::size_t>(tail), '\0');
+  in.seekg(size - tail);
+  in.read(text.data(), tail);
+  while (!text.empty() && (text.back() == '\n' || text.back() == '\r')) text.pop_back();
+  const std::size_t nl = text.rfind('\n');
+  std::error_code ec;
+  const auto mtime = fs::last_write_time(path, ec);
+  const double age = ec ? 0 : std::chrono::duration<double>(fs::file_time_type::clock::now() - mtime).count();
+  return {nl == std::string::npos ? text : text.substr(nl + 1), age};
 }
 
 // "Key=Value" from `scontrol show job -o ID` (one line, space separated).
@@ -267,7 +291,10 @@ std::map<std::string, RunObservation> SlurmExecutor::watch(const std::vector<Wat
       out[w.handle] = slurm_observation(st->second, "");
       continue;
     }
-    if (std::optional<RunObservation> o = ended_job(w)) out[w.handle] = *o;
+    if (std::optional<RunObservation> o = ended_job(w)) {
+      const auto [line, age] = newest_progress_line(w.folder);
+      out[w.handle] = requeue_aware(*o, line, age, kRequeueGraceSeconds);
+    }
   }
   return out;
 }

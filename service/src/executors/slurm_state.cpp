@@ -67,4 +67,13 @@ RunObservation slurm_observation(const std::string& state, const std::string& ex
   return o;
 }
 
+RunObservation requeue_aware(const RunObservation& seen, const std::string& newest_line, double age_seconds,
+                             double grace_seconds) {
+  if (seen.phase != RunObservation::Phase::kEnded || seen.executor_state == "COMPLETED") return seen;
+  if (newest_line.find("\"event\":\"requeue\"") == std::string::npos || age_seconds > grace_seconds) return seen;
+  RunObservation waiting;
+  waiting.executor_state = "REQUEUING";
+  return waiting;
+}
+
 }  // namespace pdsfem::service
