@@ -21,14 +21,15 @@ async function allJobs(id) {
   }
 }
 
-function wallTime(job, now) {
+// A finished job's recorded wall time; a running one's as of its last progress write, both times
+// the daemon's (the browser's clock may differ from it).
+function wallTime(job) {
   if (job.wall_time !== null) return job.wall_time;
-  if (job.state === "RUNNING" && job.last_started_at) return now - job.last_started_at;
+  if (job.state === "RUNNING" && job.last_started_at) return Math.max(0, job.updated_at - job.last_started_at);
   return null;
 }
 
 function jobsTable(jobs, sortState) {
-  const now = Date.now() / 1000;
   return table(
     [
       { label: "Job", numeric: true, cell: (j) => el("a", { href: "#/jobs/" + j.id }, String(j.id)), sort: (j) => j.id },
@@ -40,7 +41,7 @@ function jobsTable(jobs, sortState) {
         cell: (j) => progressBar(TERMINAL.has(j.state) ? 1 : j.progress.fraction, "progress of job " + j.id),
         sort: (j) => j.progress.fraction,
       },
-      { label: "Wall time", numeric: true, cell: (j) => duration(wallTime(j, now)), sort: (j) => wallTime(j, now) },
+      { label: "Wall time", numeric: true, cell: (j) => duration(wallTime(j)), sort: (j) => wallTime(j) },
       { label: "Reason", cell: (j) => j.reason || "" },
     ],
     jobs,
