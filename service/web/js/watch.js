@@ -15,10 +15,6 @@ export function subscribe(listener) {
   return () => listeners.delete(listener);
 }
 
-export function latestEvent() {
-  return latest;
-}
-
 // `report(text)` shows the connection's state to the user.
 export function startWatching(report) {
   status = report;
