@@ -23,13 +23,15 @@ namespace pdsfem::testing {
 // (physics/elastic_force.cpp) runs in parallel from kParallelNodes nodes, the kick and drift
 // (integrate/stepper.cpp) above kParallelDofs dofs, the candidates' releases
 // (physics/fracture.cpp) above kParallelCandidates candidates, their tets' stresses
-// (physics/griffith.cpp, TetStressCache) above kParallelCachedTets tets, and
+// (physics/griffith.cpp, TetStressCache) above kParallelCachedTets tets, the step's shared stress
+// pass over the nucleation region (TetStressCache::book_and_filter) above kParallelPassTets, and
 // ordered sums (physics/ordered_sum.h, the energies) above kParallelSumTerms terms. Raising one
 // in the engine means raising it here, or these tests silently test the serial path again.
 constexpr std::int64_t kParallelNodes = 10000;
 constexpr std::int64_t kParallelDofs = 30000;
 constexpr std::int64_t kParallelCandidates = 2048;
 constexpr std::int64_t kParallelCachedTets = 4096;
+constexpr std::int64_t kParallelPassTets = 16 * 1024;
 constexpr std::int64_t kParallelSumTerms = 4 * 4096;
 
 // The node count the determinism tests ask for: a margin above every node and dof cut-off.

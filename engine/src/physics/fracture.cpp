@@ -231,11 +231,8 @@ std::int64_t Fracture::evaluate_candidates(const double* u, bool nucleating, std
 void Fracture::collect_nucleation_candidates(const double* u, const std::vector<std::uint8_t>& broken,
                                              std::vector<Pending>& out, BreakOutcome& outcome) {
   candidates_.clear();
-  if (settings_.tensile_strength > 0 && !settings_.unfiltered_nucleation) {
+  if (filters_nucleation()) {
     const std::int64_t tets = static_cast<std::int64_t>(nucleation_tets_.size());
-#pragma omp parallel for schedule(static) if (tets > 8 * kParallelCandidates)
-    for (std::int64_t i = 0; i < tets; ++i)
-      tet_flag_[i] = tensile_stress_may_reach(m_, u, nucleation_tets_[i], nucleation_threshold_[i]);
     // Each boundary once (the stamp), in tet order; the order of candidates does not matter.
     ++stamp_;
     for (std::int64_t i = 0; i < tets; ++i) {
@@ -257,11 +254,20 @@ void Fracture::collect_nucleation_candidates(const double* u, const std::vector<
   outcome.bounded += evaluate_candidates(u, true, out);
 }
 
+void Fracture::flag_nucleation_tets(const double* u) {
+  // The step's shared stress pass: every tet of the nucleation region is booked in the stress
+  // cache and filtered from that one computation. The candidates of the crack front and of
+  // nucleation then find most of their tets' stresses already there.
+  stresses_.book_and_filter(m_, u, nucleation_tets_.data(), nucleation_threshold_.data(),
+                            static_cast<std::int64_t>(nucleation_tets_.size()), tet_flag_.data());
+}
+
 BreakOutcome Fracture::break_boundaries(const double* u, std::vector<std::uint8_t>& broken, std::int64_t step,
                                         std::vector<std::int32_t>& order) {
   BreakOutcome out;
   passing_.clear();
   stresses_.begin_step(static_cast<std::int64_t>(m_.tets.size()));
+  if (filters_nucleation()) flag_nucleation_tets(u);
   collect_front_candidates(u, broken, step, passing_, out);
   out.evaluated = static_cast<std::int64_t>(candidates_.size());
   collect_nucleation_candidates(u, broken, passing_, out);

@@ -16,7 +16,8 @@
 //   every step: a tet whose bound on the largest principal stress is below the weakest strength
 //   of its boundaries cannot start a crack (tensile_stress_may_reach), so only the boundaries of
 //   the other tets are evaluated; the filter is exact (the same breaks as evaluating every
-//   boundary, tested).
+//   boundary, tested). The filter is the step's shared stress pass: it books every tet of the
+//   nucleation region in the stress cache, which the candidates then read.
 //
 // Order. The candidates that pass break one at a time, largest ratio first (dW_I / (G_c A), or
 // dW / (G_c A) for the total release; ties by boundary id). After each break the passing
@@ -114,6 +115,8 @@ class Fracture {
   bool faces_carry() const { return settings_.closed_faces == ClosedFaces::kCarry; }
 
   std::int64_t front_size() const { return static_cast<std::int64_t>(front_.size()); }
+  // Tets of the nucleation region: the step's shared stress pass covers them all.
+  std::int64_t nucleation_tet_count() const { return static_cast<std::int64_t>(nucleation_tets_.size()); }
   // Tensile strength of a boundary (Pa): the Weibull draw, or the uniform strength.
   double strength(std::int32_t edge) const { return strength_.empty() ? settings_.tensile_strength : strength_[edge]; }
 
@@ -141,6 +144,9 @@ class Fracture {
   // many the release bound settled.
   std::int64_t evaluate_candidates(const double* u, bool nucleating, std::vector<Pending>& out);
   void build_nucleation_region();
+  bool filters_nucleation() const { return settings_.tensile_strength > 0 && !settings_.unfiltered_nucleation; }
+  // Books the stress of every tet of the nucleation region and sets its tet_flag_.
+  void flag_nucleation_tets(const double* u);
   void apply_break(std::int32_t edge, std::vector<std::uint8_t>& broken, std::int64_t step, const double* u);
   // Whether evaluate() would refuse the boundary for not opening or, nucleating, for its normal
   // stress below its strength: decided from those two terms alone (the same bits as the release's).

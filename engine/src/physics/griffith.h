@@ -53,28 +53,34 @@ TetStress tet_stress(const model::Model& m, const double* u, std::int64_t t);
 
 // The stresses the fracture stage reads in one step, each tet's computed once: a boundary shares
 // its tets with about 30 others, and the candidates of a step share most of theirs. Each step
-// (begin_step) forgets the last; `want` books a tet (serial), `compute_wanted` computes the booked
-// ones (in parallel), `refresh` recomputes a booked tet whose gradient a break has changed. The
-// values are tet_stress's, so every release computed from them has the same bits as without.
+// (begin_step) forgets the last; `book` computes one tet now (any thread, distinct tets), `want`
+// books a tet for later (serial), `compute_wanted` computes the booked ones (in parallel),
+// `refresh` recomputes a booked tet whose gradient a break has changed. The values are
+// tet_stress's, so every release computed from them has the same bits as without. Entries are
+// kept per tet (not packed), so the step's shared pass over the nucleation region (fracture.h)
+// and the candidates read one array with no indirection.
 class TetStressCache {
  public:
   void begin_step(std::int64_t tets);
   void want(std::int64_t t) {
     if (stamp_[t] == generation_) return;
     stamp_[t] = generation_;
-    slot_[t] = static_cast<std::int32_t>(stress_.size());
-    stress_.emplace_back();
     wanted_.push_back(t);
   }
+  // The step's shared pass: books every tet of tets[0, n) (distinct) and sets flags[i] to
+  // tensile_stress_may_reach(stress of tets[i], thresholds[i]), four tets at a time in vector
+  // lanes, each lane with the scalar arithmetic (the same bits as `want` and `compute_wanted`).
+  void book_and_filter(const model::Model& m, const double* u, const std::int64_t* tets, const double* thresholds,
+                       std::int64_t n, std::uint8_t* flags);
   bool has(std::int64_t t) const { return stamp_[t] == generation_; }
   void compute_wanted(const model::Model& m, const double* u);
   void refresh(const model::Model& m, const double* u, std::int64_t t) {
-    if (has(t)) stress_[slot_[t]] = entry(m, u, t);
+    if (has(t)) entry_[t] = entry(m, u, t);
   }
-  const TetStress& at(std::int64_t t) const { return stress_[slot_[t]].stress; }
+  const TetStress& at(std::int64_t t) const { return entry_[t].stress; }
   // The tet's strain energy V sigma:C^-1:sigma / 2 (J) and |sigma| (Frobenius, Pa).
-  double energy(std::int64_t t) const { return stress_[slot_[t]].energy; }
-  double stress_norm(std::int64_t t) const { return stress_[slot_[t]].norm; }
+  double energy(std::int64_t t) const { return entry_[t].energy; }
+  double stress_norm(std::int64_t t) const { return entry_[t].norm; }
 
  private:
   struct Entry {
@@ -82,10 +88,10 @@ class TetStressCache {
     double energy, norm;
   };
   static Entry entry(const model::Model& m, const double* u, std::int64_t t);
+  friend struct StressPass;
   std::uint64_t generation_ = 0;
   std::vector<std::uint64_t> stamp_;  // per tet: the generation that booked it
-  std::vector<std::int32_t> slot_;    // per tet: its place in stress_ (when booked)
-  std::vector<Entry> stress_;
+  std::vector<Entry> entry_;          // per tet, valid where booked this generation
   std::vector<std::int64_t> wanted_;  // booked but not yet computed
 };
 
@@ -120,7 +126,7 @@ void want_boundary_tets(const model::Model& m, std::int32_t edge, TetStressCache
 // boundary_release's bit for bit and do not depend on the thread count.
 void all_boundary_releases(const model::Model& m, const double* u, std::vector<BoundaryRelease>& out);
 
-// Whether the largest principal stress of tet t may reach `threshold`: false only where an upper
+// Whether the largest principal stress of a tet's stress may reach `threshold`: false only where an upper
 // bound proves it below. The normal stress averaged over the tets round a boundary,
 // sum_t a_t n.sigma_t.n / A, never exceeds the largest of them, so tets below a strength cannot
 // start a crack (the nucleation filter). The trigonometry-free bounds mean + sqrt(2/3) |deviator|
@@ -128,7 +134,7 @@ void all_boundary_releases(const model::Model& m, const double* u, std::vector<B
 // rounding. Every one of them is an upper bound, so the filter stays exact (the same breaks); the
 // closed form alone can answer differently where it is ill-conditioned (two equal largest
 // eigenvalues: it overshoots by ~1e-8 of the stress), which changes only the flagged-tet count.
-bool tensile_stress_may_reach(const model::Model& m, const double* u, std::int64_t t, double threshold);
+bool tensile_stress_may_reach(const TetStress& stress, double threshold);
 
 // Unit normal n = S / |S| of a boundary (reference configuration), oriented from a to b.
 std::array<double, 3> boundary_normal(const model::Model& m, std::int32_t edge);

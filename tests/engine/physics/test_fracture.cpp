@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 #include <omp.h>
 
+#include <Eigen/Dense>
 #include <cmath>
 #include <limits>
 
@@ -152,6 +153,91 @@ TEST(Griffith, StressCacheGivesTheGatherBitsAndTheReleaseBoundHoldsEverywhere) {
               static_cast<long long>(checked), tightest, static_cast<long long>(below));
   EXPECT_GT(checked, 500);
   EXPECT_GE(tightest, 0);
+}
+
+// The step's shared pass (book_and_filter: four tets in vector lanes) books each tet with the bits
+// of the one-tet path (want, compute_wanted) and flags it exactly as tensile_stress_may_reach does,
+// on tets of intact and broken gradients, for thresholds on both sides of their largest stress.
+TEST(Griffith, SharedStressPassGivesTheOneTetBitsAndFlags) {
+  model::Model m = testing::box_model({6 * kCell, 5 * kCell, 4 * kCell}, {6, 5, 4});
+  std::vector<double> u = wavy_field(m);
+  std::vector<std::uint8_t> broken(m.edges.size(), 0);
+  for (std::int32_t e = 0; e < static_cast<std::int32_t>(m.edges.size()); e += 13) break_edge(m, broken, e);
+  const std::int64_t tets = static_cast<std::int64_t>(m.tets.size());
+  std::vector<std::int64_t> ids;
+  for (std::int64_t t = 0; t < tets; t += 1 + t % 3) ids.push_back(t);  // a subset, not a multiple of 4
+  physics::TetStressCache one;
+  one.begin_step(tets);
+  for (std::int64_t t : ids) one.want(t);
+  one.compute_wanted(m, u.data());
+  std::vector<double> thresholds(ids.size());
+  for (std::size_t i = 0; i < ids.size(); ++i) {
+    const double* s = one.at(ids[i]).s;
+    // Around the tet's own stress scale, so that every test of the filter decides some of them.
+    thresholds[i] = (0.2 + 0.1 * static_cast<double>(i % 11)) * std::sqrt(s[0] * s[0] + s[4] * s[4] + s[8] * s[8]);
+  }
+  physics::TetStressCache shared;
+  shared.begin_step(tets);
+  std::vector<std::uint8_t> flags(ids.size(), 2);
+  shared.book_and_filter(m, u.data(), ids.data(), thresholds.data(), static_cast<std::int64_t>(ids.size()),
+                         flags.data());
+  std::int64_t flagged = 0;
+  for (std::size_t i = 0; i < ids.size(); ++i) {
+    const std::int64_t t = ids[i];
+    ASSERT_TRUE(shared.has(t));
+    for (int k = 0; k < 9; ++k) EXPECT_EQ(shared.at(t).s[k], one.at(t).s[k]) << "tet " << t;
+    EXPECT_EQ(shared.energy(t), one.energy(t)) << "tet " << t;
+    EXPECT_EQ(shared.stress_norm(t), one.stress_norm(t)) << "tet " << t;
+    EXPECT_EQ(flags[i], physics::tensile_stress_may_reach(one.at(t), thresholds[i]) ? 1 : 0) << "tet " << t;
+    flagged += flags[i];
+  }
+  std::printf("%zu tets, %lld flagged\n", ids.size(), static_cast<long long>(flagged));
+  EXPECT_GT(flagged, 0);
+  EXPECT_LT(flagged, static_cast<std::int64_t>(ids.size()));
+  EXPECT_FALSE(shared.has(2));  // tet 2 is not in the subset (0, 1, 3, 4, 6, ...)
+}
+
+// The nucleation filter may skip a tet only where its largest principal stress is below the
+// threshold: over random stresses, also with two or three equal largest eigenvalues (where the
+// closed form is ill-conditioned) and thresholds within 1e-12 of the eigenvalue, it never
+// answers false for a tet whose largest stress is at or above the threshold (Eigen's eigenvalue
+// lowered by 1e-13 of the stress), and it answers false for nearly every tet whose largest stress
+// lies 1e-6 of the stress below the threshold.
+TEST(Griffith, NucleationFilterNeverSkipsATetAtItsThreshold) {
+  std::uint64_t state = 987654321;
+  const auto uniform = [&state]() {
+    state = state * 6364136223846793005ull + 1442695040888963407ull;
+    return static_cast<double>(state >> 11) * 0x1p-53 * 2 - 1;  // [-1, 1)
+  };
+  std::int64_t checked = 0, tight = 0, below = 0;
+  for (int trial = 0; trial < 20000; ++trial) {
+    // sigma = Q diag(l) Q^T with a random rotation and eigenvalues of a few GPa, some repeated.
+    Eigen::Vector3d l(uniform(), uniform(), uniform());
+    if (trial % 4 == 1) l[1] = l[2];
+    if (trial % 4 == 2) l[0] = l[1] = l[2];
+    l *= 3e9;
+    const Eigen::Quaterniond q = Eigen::Quaterniond(uniform(), uniform(), uniform(), uniform()).normalized();
+    const Eigen::Matrix3d sigma = q.toRotationMatrix() * l.asDiagonal() * q.toRotationMatrix().transpose();
+    physics::TetStress st;
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j) st.s[3 * i + j] = 0.5 * (sigma(i, j) + sigma(j, i));
+    Eigen::Matrix3d sym;
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j) sym(i, j) = st.s[3 * i + j];
+    const double largest = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(sym).eigenvalues()[2];
+    const double scale = sym.norm();
+    for (double offset : {-1e-12, -1e-13, 0.0}) {
+      const double threshold = largest - 1e-13 * scale + offset * scale;  // at or just below lambda_max
+      EXPECT_TRUE(physics::tensile_stress_may_reach(st, threshold))
+          << "trial " << trial << ": lambda_max " << largest << " threshold " << threshold;
+      ++checked;
+    }
+    tight += 1;
+    below += physics::tensile_stress_may_reach(st, largest + 1e-6 * scale) ? 0 : 1;
+  }
+  std::printf("%lld thresholds at lambda_max all flagged; %lld of %lld tets skipped 1e-6 above it\n",
+              static_cast<long long>(checked), static_cast<long long>(below), static_cast<long long>(tight));
+  EXPECT_GT(below, 0.99 * static_cast<double>(tight));
 }
 
 // The stable dt is chosen once, from the intact mesh's element frequencies; breaks change the

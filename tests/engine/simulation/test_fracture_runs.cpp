@@ -289,6 +289,13 @@ TEST(FractureRuns, SameResultBitForBitOnOneAndTwoThreadsWhereTheThreadsSplitTheW
     testing::expect_parallel_model(two["nodes"].get<std::int64_t>(), two["tets"].get<std::int64_t>());
     if (s.glass.tensile_strength == 0) {
       EXPECT_GT(front.parallel_steps, 0);
+    } else {
+      Result<std::unique_ptr<Simulation>> sim = Simulation::create(s, {});
+      ASSERT_TRUE(sim.is_ok()) << sim.status().to_string();
+      const std::int64_t region = (*sim)->internals().fracture->nucleation_tet_count();
+      std::printf("nucleation region: %lld tets (the shared pass splits above %lld)\n", static_cast<long long>(region),
+                  static_cast<long long>(testing::kParallelPassTets));
+      EXPECT_GT(region, testing::kParallelPassTets);
     }
     EXPECT_GT(two["broken_facets"].get<long long>(), 10);
     EXPECT_EQ(two["threads"], 2);
