@@ -115,9 +115,11 @@ BoundaryRelease Fracture::boundary_release_now(std::int32_t edge, const double* 
   return boundary_release(m_, u, edge, stresses_);
 }
 
-bool Fracture::rejected_cheaply(const double* u, std::int32_t edge, bool nucleating) const {
-  // evaluate()'s first two tests, each on a term of the release with the release's own bits.
-  if (boundary_opening(m_, u, edge) <= 0) return true;
+bool Fracture::rejected_cheaply(const double* u, std::int32_t edge, bool nucleating, bool open) const {
+  // evaluate()'s first three tests, each on a term of the release with the release's own bits.
+  if (!open && boundary_opening(m_, u, edge) <= 0) return true;
+  if (settings_.compression_test == CompressionTest::kNormalStress && boundary_tension(m_, edge, stresses_) <= 0)
+    return true;
   return nucleating && settings_.tensile_strength > 0 &&
          boundary_normal_stress_area(m_, edge, stresses_) < strength(edge) * m_.edge_area[edge];
 }
@@ -195,10 +197,32 @@ void Fracture::collect_front_candidates(const double* u, const std::vector<std::
   candidates_.clear();
   for (std::int32_t id : front_)
     if (ready_step_[id] <= step) candidates_.push_back(id);
-  outcome.bounded += evaluate_candidates(u, false, out);
+  evaluate_candidates(u, false, out, outcome);
 }
 
-std::int64_t Fracture::evaluate_candidates(const double* u, bool nucleating, std::vector<Pending>& out) {
+std::int64_t Fracture::drop_closing_candidates(const double* u) {
+  const std::int64_t n = static_cast<std::int64_t>(candidates_.size());
+  opening_proven_.resize(n);
+#pragma omp parallel for schedule(static) if (n > kParallelCandidates)
+  for (std::int64_t i = 0; i < n; ++i)
+    opening_proven_[i] =
+        static_cast<std::int8_t>(opening_sign(m_, u, candidates_[i], bound_terms_[candidates_[i]].facet_norm_sum));
+  std::int64_t kept = 0;
+  for (std::int64_t i = 0; i < n; ++i) {
+    if (opening_proven_[i] < 0) continue;
+    candidates_[kept] = candidates_[i];
+    opening_proven_[kept++] = opening_proven_[i];
+  }
+  candidates_.resize(kept);
+  opening_proven_.resize(kept);
+  return n - kept;
+}
+
+void Fracture::evaluate_candidates(const double* u, bool nucleating, std::vector<Pending>& out, BreakOutcome& outcome) {
+  const bool shortcuts = !settings_.unbounded_release;
+  // Most of a front's boundaries are closing (a crack's faces, the compressed zone): their
+  // opening's sign, from their two nodes, refuses them before their tets are read.
+  if (shortcuts) outcome.closing += drop_closing_candidates(u);
   const std::int64_t n = static_cast<std::int64_t>(candidates_.size());
   std::vector<Pending>& r = results_;
   r.resize(n);
@@ -211,7 +235,6 @@ std::int64_t Fracture::evaluate_candidates(const double* u, bool nucleating, std
   // Most of a large front is in the relaxed wake of the crack: its tets hold less strain energy
   // than G_c A, which the bound proves without the release (the same decisions, tested).
   const double fail = 1 - 1e-12;
-  const bool shortcuts = !settings_.unbounded_release;
 #pragma omp parallel for schedule(dynamic, 256) reduction(+ : bounded) if (n > kParallelCandidates)
   for (std::int64_t i = 0; i < n; ++i) {
     const std::int32_t id = candidates_[i];
@@ -219,13 +242,13 @@ std::int64_t Fracture::evaluate_candidates(const double* u, bool nucleating, std
     if (shortcuts && release_upper_bound(m_, u, id, stresses_, bound_terms_[id]) <
                          fail * settings_.fracture_energy * m_.edge_area[id]) {
       bounded += 1;
-    } else if (!shortcuts || !rejected_cheaply(u, id, nucleating)) {
+    } else if (!shortcuts || !rejected_cheaply(u, id, nucleating, opening_proven_[i] > 0)) {
       r[i] = evaluate(boundary_release(m_, u, id, stresses_), id, nucleating, u);
     }
   }
   for (std::int64_t i = 0; i < n; ++i)
     if (r[i].ratio >= 1) out.push_back(r[i]);
-  return bounded;
+  outcome.bounded += bounded;
 }
 
 void Fracture::collect_nucleation_candidates(const double* u, const std::vector<std::uint8_t>& broken,
@@ -251,7 +274,7 @@ void Fracture::collect_nucleation_candidates(const double* u, const std::vector<
       if (nucleable_[e] && !broken[e] && !in_front_[e]) candidates_.push_back(e);
   }
   outcome.nucleating = static_cast<std::int64_t>(candidates_.size());
-  outcome.bounded += evaluate_candidates(u, true, out);
+  evaluate_candidates(u, true, out, outcome);
 }
 
 void Fracture::flag_nucleation_tets(const double* u) {

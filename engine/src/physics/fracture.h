@@ -79,6 +79,7 @@ struct BreakOutcome {
   std::int64_t nucleating = 0;    // of them, boundaries evaluated as nucleation candidates
   std::int64_t flagged_tets = 0;  // tets past the nucleation filter
   std::int64_t bounded = 0;       // candidates the release bound settled without their release
+  std::int64_t closing = 0;       // candidates opening_sign refused before their tets were read
 };
 
 struct CollisionOutcome {
@@ -140,17 +141,24 @@ class Fracture {
                                 std::vector<Pending>& out, BreakOutcome& outcome);
   void collect_nucleation_candidates(const double* u, const std::vector<std::uint8_t>& broken,
                                      std::vector<Pending>& out, BreakOutcome& outcome);
-  // Evaluates candidates_ from this step's stress cache and appends those that pass. Returns how
-  // many the release bound settled.
-  std::int64_t evaluate_candidates(const double* u, bool nucleating, std::vector<Pending>& out);
+  // Evaluates candidates_ from this step's stress cache, appends those that pass and counts the
+  // shortcuts taken (BreakOutcome::bounded, closing).
+  void evaluate_candidates(const double* u, bool nucleating, std::vector<Pending>& out, BreakOutcome& outcome);
   void build_nucleation_region();
   bool filters_nucleation() const { return settings_.tensile_strength > 0 && !settings_.unfiltered_nucleation; }
   // Books the stress of every tet of the nucleation region and sets its tet_flag_.
   void flag_nucleation_tets(const double* u);
   void apply_break(std::int32_t edge, std::vector<std::uint8_t>& broken, std::int64_t step, const double* u);
-  // Whether evaluate() would refuse the boundary for not opening or, nucleating, for its normal
-  // stress below its strength: decided from those two terms alone (the same bits as the release's).
-  bool rejected_cheaply(const double* u, std::int32_t edge, bool nucleating) const;
+  // Whether evaluate() would refuse the boundary for not opening, for a compressive normal stress
+  // (CompressionTest::kNormalStress) or, nucleating, for its normal stress below its strength:
+  // decided from those terms alone (the same bits as the release's).
+  // `open`: opening_sign has proven the opening positive.
+  bool rejected_cheaply(const double* u, std::int32_t edge, bool nucleating, bool open) const;
+  // Drops from candidates_ the boundaries whose opening opening_sign proves <= 0 (evaluate()
+  // refuses them), before any of their tets is booked; opening_proven_ keeps, per remaining
+  // candidate, whether it proved the opening positive.
+  // Returns how many it dropped.
+  std::int64_t drop_closing_candidates(const double* u);
   // The release of one boundary from this step's stresses (computing its tets' if not yet booked).
   BoundaryRelease boundary_release_now(std::int32_t edge, const double* u);
   // Puts the intact boundaries sharing a tet with `edge` on the front and lowers their ready step.
@@ -171,6 +179,7 @@ class Fracture {
   std::vector<double> nucleation_threshold_;   // per such tet: weakest strength of its nucleable edges
   std::vector<std::uint8_t> tet_flag_;         // per such tet: past the filter this step
   std::vector<std::int32_t> candidates_;       // scratch
+  std::vector<std::int8_t> opening_proven_;    // scratch, per candidate: opening_sign's answer
   TetStressCache stresses_;                    // this step's tet stresses
   // The break queue's buffers (break_boundaries), kept to allocate nothing per step.
   std::vector<Pending> passing_, pending_, results_;

@@ -55,6 +55,15 @@ inline double facet_normal_stress_area(const model::Model& m, std::int64_t t, in
   return m.facet_area[6 * t + e] * nsn;
 }
 
+// s_t.sigma_t.s_t of local edge e of tet t: the release's `tension` term, with its bits.
+inline double facet_tension(const model::Model& m, std::int64_t t, int e, const TetStress& st) {
+  const auto& s = m.facet_vector[6 * t + e];
+  const double* sg = st.s;
+  double sss = 0;
+  for (int i = 0; i < 3; ++i) sss += s[i] * (sg[3 * i] * s[0] + sg[3 * i + 1] * s[1] + sg[3 * i + 2] * s[2]);
+  return sss;
+}
+
 inline BoundaryRelease facet_release(const model::Model& m, std::int64_t t, int e, std::int32_t edge,
                                      const TetStress& st, const double* u) {
   const auto& tet = m.tets[t];
@@ -70,13 +79,13 @@ inline BoundaryRelease facet_release(const model::Model& m, std::int64_t t, int 
   const double ss = s[0] * s[0] + s[1] * s[1] + s[2] * s[2];
   // e:C:e = lambda (w.s)^2 + mu (|w|^2 |s|^2 + (w.s)^2) for e = sym(w (x) s).
   const double ece = m.material.lambda * ws * ws + m.material.mu * (ww * ss + ws * ws);
-  double sss = 0, nss = 0, ts[3];
+  double nss = 0, ts[3];
   const auto& n = m.edge_normal[edge];
   for (int i = 0; i < 3; ++i) {
     ts[i] = sg[3 * i] * s[0] + sg[3 * i + 1] * s[1] + sg[3 * i + 2] * s[2];
-    sss += s[i] * ts[i];
     nss += n[i] * ts[i];
   }
+  const double sss = facet_tension(m, t, e, st);
   // n is oriented from the boundary's a to b, s from the tet's local first node: the odd terms.
   const double sign = tet[model::kTetEdges[e][0]] == m.edges[edge][0] ? 1.0 : -1.0;
   const double a = m.facet_area[6 * t + e];
@@ -148,11 +157,31 @@ double boundary_opening(const model::Model& m, const double* u, std::int32_t edg
   return sum;
 }
 
+int opening_sign(const model::Model& m, const double* u, std::int32_t edge, double facet_norm_sum) {
+  const double* ua = u + 3 * m.edges[edge][0];
+  const double* ub = u + 3 * m.edges[edge][1];
+  const double w[3] = {ub[0] - ua[0], ub[1] - ua[1], ub[2] - ua[2]};  // the facets' own bits
+  const auto& n = m.edge_normal[edge];
+  const double opening = (w[0] * n[0] + w[1] * n[1] + w[2] * n[2]) * m.edge_projected_area[edge];
+  // |w| <= |w_0| + |w_1| + |w_2|; the pad is many times the two sums' rounding.
+  const double pad = 1e-12 * (std::abs(w[0]) + std::abs(w[1]) + std::abs(w[2])) * facet_norm_sum;
+  return opening > pad ? 1 : opening < -pad ? -1 : 0;
+}
+
 double boundary_normal_stress_area(const model::Model& m, std::int32_t edge, const TetStressCache& stresses) {
   double sum = 0;
   for (std::int64_t k = m.edge_facet_begin[edge]; k < m.edge_facet_begin[edge + 1]; ++k) {
     const std::int64_t t = m.edge_facets[k] / 6;
     sum += facet_normal_stress_area(m, t, static_cast<int>(m.edge_facets[k] % 6), m.edge_normal[edge], stresses.at(t));
+  }
+  return sum;
+}
+
+double boundary_tension(const model::Model& m, std::int32_t edge, const TetStressCache& stresses) {
+  double sum = 0;
+  for (std::int64_t k = m.edge_facet_begin[edge]; k < m.edge_facet_begin[edge + 1]; ++k) {
+    const std::int64_t t = m.edge_facets[k] / 6;
+    sum += facet_tension(m, t, static_cast<int>(m.edge_facets[k] % 6), stresses.at(t));
   }
   return sum;
 }

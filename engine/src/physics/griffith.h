@@ -115,9 +115,17 @@ double release_upper_bound(const model::Model& m, const double* u, std::int32_t 
                            const ReleaseBoundTerms& terms);
 // Two terms of boundary_release(m, u, edge, stresses) alone, with the same bits (the same
 // per-tet arithmetic, summed in the same order), for the criterion's cheap rejections: the opening
-// [u].S and the sum of a_t n.sigma_t.n.
+// [u].S, the sum of a_t n.sigma_t.n, and (below) the tension.
 double boundary_opening(const model::Model& m, const double* u, std::int32_t edge);
+// The sign of boundary_opening(m, u, edge) as computed, from the edge's two nodes alone: the sum
+// over its facets is [u].S, and S = n |S| (edge_normal, edge_projected_area). The two differ by
+// rounding, a few tens of ulps of |[u]| sum_t |s_t| (`facet_norm_sum`, release_bound_terms); +1 or
+// -1 where [u].n |S| lies beyond 1e-12 of that, so that the sum has that sign too; 0 where only
+// the sum can tell.
+int opening_sign(const model::Model& m, const double* u, std::int32_t edge, double facet_norm_sum);
 double boundary_normal_stress_area(const model::Model& m, std::int32_t edge, const TetStressCache& stresses);
+// The release's `tension`, sum of s_t.sigma_t.s_t, with its bits.
+double boundary_tension(const model::Model& m, std::int32_t edge, const TetStressCache& stresses);
 // Books every tet around the edge.
 void want_boundary_tets(const model::Model& m, std::int32_t edge, TetStressCache& stresses);
 

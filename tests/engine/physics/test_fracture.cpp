@@ -155,6 +155,57 @@ TEST(Griffith, StressCacheGivesTheGatherBitsAndTheReleaseBoundHoldsEverywhere) {
   EXPECT_GE(tightest, 0);
 }
 
+// opening_sign, from a boundary's two nodes, never contradicts the sign of the facet sum that the
+// criterion tests (boundary_opening): on a smooth field, on boundaries opened 100 times, and under
+// a simple shear, and with one boundary's jump tangential to it (its opening at rounding level,
+// where only the sum can tell and opening_sign must answer 0).
+TEST(Griffith, OpeningSignFromTheTwoNodesAgreesWithTheFacetSum) {
+  model::Model m = testing::box_model({6 * kCell, 5 * kCell, 4 * kCell}, {6, 5, 4});
+  const std::vector<physics::ReleaseBoundTerms> terms = physics::release_bound_terms(m);
+  std::vector<double> opened = wavy_field(m);
+  for (std::int32_t e = 0; e < static_cast<std::int32_t>(m.edges.size()); e += 11)
+    for (int i = 0; i < 3; ++i) opened[3 * m.edges[e][1] + i] *= 100;
+  std::vector<double> shear(3 * m.nodes, 0.0);
+  for (std::int64_t n = 0; n < m.nodes; ++n) shear[3 * n + 1] = 1e-3 * m.position[3 * n];
+  std::int64_t decided = 0, undecided = 0;
+  for (const std::vector<double>* u : {&opened, &shear}) {
+    for (std::int32_t e = 0; e < static_cast<std::int32_t>(m.edges.size()); ++e) {
+      const double sum = physics::boundary_opening(m, u->data(), e);
+      const int sign = physics::opening_sign(m, u->data(), e, terms[e].facet_norm_sum);
+      if (sign == 0) {
+        ++undecided;
+        continue;
+      }
+      ++decided;
+      EXPECT_EQ(sign > 0, sum > 0) << "edge " << e << ": sum " << sum;
+      EXPECT_EQ(sign < 0, sum < 0) << "edge " << e << ": sum " << sum;
+    }
+  }
+  // Each boundary alone with a jump normal to its normal, so that its opening is rounding: the
+  // two-node sign must leave it to the sum (or agree with it).
+  std::vector<double> u(3 * m.nodes, 0.0);
+  std::int64_t tangential = 0;
+  for (std::int32_t e = 0; e < static_cast<std::int32_t>(m.edges.size()); ++e) {
+    const auto& n = m.edge_normal[e];
+    const double t[3] = {0.3e-9, -0.7e-9, 0.5e-9};
+    const double tn = t[0] * n[0] + t[1] * n[1] + t[2] * n[2];
+    for (int i = 0; i < 3; ++i) u[3 * m.edges[e][1] + i] = t[i] - tn * n[i];
+    const double sum = physics::boundary_opening(m, u.data(), e);
+    const int sign = physics::opening_sign(m, u.data(), e, terms[e].facet_norm_sum);
+    tangential += sign == 0 ? 1 : 0;
+    if (sign != 0) {
+      EXPECT_EQ(sign > 0, sum > 0) << "tangential jump, edge " << e << ": sum " << sum;
+    }
+    for (int i = 0; i < 3; ++i) u[3 * m.edges[e][1] + i] = 0;
+  }
+  std::printf("%lld signs decided from the two nodes, %lld left to the sum; tangential jumps: %lld of %zu left\n",
+              static_cast<long long>(decided), static_cast<long long>(undecided), static_cast<long long>(tangential),
+              m.edges.size());
+  EXPECT_GT(tangential, static_cast<std::int64_t>(m.edges.size()) / 2);
+  EXPECT_GT(decided, static_cast<std::int64_t>(m.edges.size()));
+  EXPECT_GT(undecided, 0);
+}
+
 // The step's shared pass (book_and_filter: four tets in vector lanes) books each tet with the bits
 // of the one-tet path (want, compute_wanted) and flags it exactly as tensile_stress_may_reach does,
 // on tets of intact and broken gradients, for thresholds on both sides of their largest stress.

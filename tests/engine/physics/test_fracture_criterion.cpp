@@ -194,14 +194,16 @@ TEST(FractureCriterion, NucleationFilterGivesTheSameBreaksAsEvaluatingEveryBound
   EXPECT_LT(flagged, skipped_possible / 2);
 }
 
-// The release bound (a boundary whose tets hold less strain energy than G_c A cannot pass, so its
-// release is not computed) gives exactly the breaks of computing every candidate's release, in the
-// growing field above, while settling the candidates near its neutral plane (a real crack's
-// relaxed wake is where it settles most: bench_fracture).
+// The candidates' shortcuts give exactly the breaks of computing every candidate's release, in the
+// growing field above: the release bound (a boundary whose tets hold less strain energy than G_c A
+// cannot pass), which settles the candidates near its neutral plane (a real crack's relaxed wake
+// is where it settles most: bench_fracture), the opening's sign from a boundary's two nodes, which
+// refuses the closing half of the bent beam before any tet is read, and the exact opening,
+// tension and strength terms before the release.
 TEST(FractureCriterion, ReleaseBoundGivesTheSameBreaksAsComputingEveryRelease) {
   const model::Model m = jittered_cube(1e-6);
   std::vector<std::vector<std::int32_t>> orders;
-  std::int64_t bounded = 0, evaluated = 0;
+  std::int64_t bounded = 0, evaluated = 0, closing = 0;
   for (bool unbounded : {false, true}) {
     model::Model copy = m;
     physics::FractureSettings s = default_settings();
@@ -215,17 +217,19 @@ TEST(FractureCriterion, ReleaseBoundGivesTheSameBreaksAsComputingEveryRelease) {
       physics::BreakOutcome out = fracture.break_boundaries(u.data(), broken, step, order);
       if (unbounded) {
         EXPECT_EQ(out.bounded, 0);
+        EXPECT_EQ(out.closing, 0);
       } else {
-        bounded += out.bounded, evaluated += out.evaluated;
+        bounded += out.bounded, evaluated += out.evaluated, closing += out.closing;
       }
     }
     orders.push_back(order);
   }
-  std::printf("%zu breaks; the bound settled %lld of %lld evaluations\n", orders[0].size(),
-              static_cast<long long>(bounded), static_cast<long long>(evaluated));
+  std::printf("%zu breaks; of %lld evaluations the bound settled %lld and the opening's sign %lld\n", orders[0].size(),
+              static_cast<long long>(evaluated), static_cast<long long>(bounded), static_cast<long long>(closing));
   EXPECT_GT(orders[0].size(), 20u);
   EXPECT_EQ(orders[0], orders[1]);
   EXPECT_GT(bounded, 50);
+  EXPECT_GT(closing, 50);
 }
 
 }  // namespace
