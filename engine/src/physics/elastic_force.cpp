@@ -39,13 +39,18 @@ inline void stress_of(const model::Material& mat, const double h[9], double s[9]
   s[8] += mat.lambda * tr;
 }
 
-__attribute__((always_inline)) inline void tet_forces(const model::Model& m, std::int64_t t, const double* u,
-                                                      double* f) {
+__attribute__((always_inline)) inline void tet_forces(const model::Model& m, std::int64_t t, const double* u, double* f,
+                                                      double* energy) {
   const auto& tet = m.tets[t];
   const auto& g = m.grad[t];
   double h[9], s[9];
   displacement_gradient(g, tet, u, h);
   stress_of(m.material, h, s);
+  if (energy) {
+    double w = 0;  // tet_strain_energy's arithmetic
+    for (int i = 0; i < 9; ++i) w += s[i] * h[i];
+    energy[t] = 0.5 * g.volume * w;
+  }
   double f0[3] = {0, 0, 0};
   for (int a = 0; a < 3; ++a) {
     const double* ga = g.g + 3 * a;
@@ -69,7 +74,7 @@ typedef double Lanes __attribute__((vector_size(32)));
 __attribute__((always_inline)) inline Lanes lanes(double a, double b, double c, double d) { return Lanes{a, b, c, d}; }
 
 __attribute__((always_inline)) inline void tet_forces_x4(const model::Model& m, std::int64_t t, const double* u,
-                                                         double* f) {
+                                                         double* f, double* energy) {
   const std::array<std::int32_t, 4>* tet = &m.tets[t];
   const model::TetGradient* g = &m.grad[t];
   Lanes h[9];
@@ -97,6 +102,12 @@ __attribute__((always_inline)) inline void tet_forces_x4(const model::Model& m, 
   sg[4] += m.material.lambda * tr;
   sg[8] += m.material.lambda * tr;
   const Lanes volume = lanes(g[0].volume, g[1].volume, g[2].volume, g[3].volume);
+  if (energy) {
+    Lanes w = {0, 0, 0, 0};  // tet_strain_energy's arithmetic, lane by lane
+    for (int i = 0; i < 9; ++i) w += sg[i] * h[i];
+    const Lanes e = 0.5 * volume * w;
+    for (int k = 0; k < 4; ++k) energy[t + k] = e[k];
+  }
   Lanes fa[3][3], f0[3] = {{0, 0, 0, 0}, {0, 0, 0, 0}, {0, 0, 0, 0}};
   for (int a = 0; a < 3; ++a)
     for (int i = 0; i < 3; ++i) {
@@ -114,20 +125,21 @@ __attribute__((always_inline)) inline void tet_forces_x4(const model::Model& m, 
 }
 
 __attribute__((target_clones("avx2", "default"))) void sweep_block(const model::Model& m, std::int64_t begin,
-                                                                   std::int64_t end, const double* u, double* f) {
+                                                                   std::int64_t end, const double* u, double* f,
+                                                                   double* energy) {
   std::int64_t t = begin;
-  for (; t + 4 <= end; t += 4) tet_forces_x4(m, t, u, f);
-  for (; t < end; ++t) tet_forces(m, t, u, f);
+  for (; t + 4 <= end; t += 4) tet_forces_x4(m, t, u, f, energy);
+  for (; t < end; ++t) tet_forces(m, t, u, f, energy);
 }
 
-void sweep(const model::Model& m, const double* u, double* f) {
+void sweep(const model::Model& m, const double* u, double* f, double* energy) {
   const std::int64_t n3 = 3 * m.nodes;
 #pragma omp for schedule(static)
   for (std::int64_t i = 0; i < n3; ++i) f[i] = 0;
   for (const auto& begins : m.schedule.level_block_begin) {
     const std::int64_t blocks = static_cast<std::int64_t>(begins.size()) - 1;
 #pragma omp for schedule(dynamic, 1)
-    for (std::int64_t b = 0; b < blocks; ++b) sweep_block(m, begins[b], begins[b + 1], u, f);
+    for (std::int64_t b = 0; b < blocks; ++b) sweep_block(m, begins[b], begins[b + 1], u, f, energy);
   }
 }
 
@@ -137,16 +149,16 @@ void elastic_forces_scalar(const model::Model& m, const double* u, double* f) {
   for (std::int64_t i = 0; i < 3 * m.nodes; ++i) f[i] = 0;
   for (const auto& begins : m.schedule.level_block_begin)
     for (std::size_t b = 0; b + 1 < begins.size(); ++b)
-      for (std::int64_t t = begins[b]; t < begins[b + 1]; ++t) tet_forces(m, t, u, f);
+      for (std::int64_t t = begins[b]; t < begins[b + 1]; ++t) tet_forces(m, t, u, f, nullptr);
 }
 
-void elastic_forces(const model::Model& m, const double* u, double* f) {
+void elastic_forces(const model::Model& m, const double* u, double* f, double* tet_energy) {
   // Small models run on one thread: a parallel region costs more than their sweep.
   if (omp_in_parallel() || m.nodes < 10000) {
-    sweep(m, u, f);
+    sweep(m, u, f, tet_energy);
   } else {
 #pragma omp parallel
-    sweep(m, u, f);
+    sweep(m, u, f, tet_energy);
   }
 }
 
@@ -173,6 +185,10 @@ double tet_strain_energy(const model::Model& m, std::int64_t t, const double* u)
 double strain_energy(const model::Model& m, const double* u) {
   return ordered_sum(static_cast<std::int64_t>(m.tets.size()),
                      [&](std::int64_t t) { return tet_strain_energy(m, t, u); });
+}
+
+double strain_energy_of(const model::Model& m, const double* tet_energy) {
+  return ordered_sum(static_cast<std::int64_t>(m.tets.size()), [&](std::int64_t t) { return tet_energy[t]; });
 }
 
 }  // namespace pdsfem::physics

@@ -9,8 +9,10 @@
 namespace pdsfem::physics {
 
 // Overwrites f with the elastic forces of displacement u. Call inside or outside a parallel
-// region; it opens its own when called outside.
-void elastic_forces(const model::Model& m, const double* u, double* f);
+// region; it opens its own when called outside. With `tet_energy` (one value a tet), the sweep also
+// writes each tet's strain energy there, with tet_strain_energy's bits: a sample of the strain
+// energy then costs a sum (strain_energy_of) instead of a second pass over the tets.
+void elastic_forces(const model::Model& m, const double* u, double* f, double* tet_energy = nullptr);
 
 // The same forces one tet at a time on one thread: the reference that the vectorised, threaded
 // sweep must match bit for bit.
@@ -18,6 +20,9 @@ void elastic_forces_scalar(const model::Model& m, const double* u, double* f);
 
 // Strain energy 1/2 sum_t V_t sigma_t : eps_t (J), summed in schedule order.
 double strain_energy(const model::Model& m, const double* u);
+// The same sum of per-tet energies that elastic_forces wrote (the same bits as strain_energy at
+// that sweep's u).
+double strain_energy_of(const model::Model& m, const double* tet_energy);
 
 // Strain energy of one tet (J).
 double tet_strain_energy(const model::Model& m, std::int64_t tet, const double* u);

@@ -133,7 +133,13 @@ void Simulation::Impl::set_sphere(const physics::Sphere& s) {
 
 void Simulation::Impl::compute_forces() {
   const auto t0 = Clock::now();
-  physics::elastic_forces(model, state.u.data(), state.f.data());
+  double* energy = nullptr;
+  if (energy_wanted && at_final_positions) {
+    tet_energy.resize(model.tets.size());
+    energy = tet_energy.data();
+  }
+  physics::elastic_forces(model, state.u.data(), state.f.data(), energy);
+  tet_energy_ready = energy != nullptr;
   if (fracture) fracture->add_closure_forces(state.u.data(), state.f.data());
   state.forces_valid = true;
   seconds.forces += seconds_since(t0);
@@ -145,6 +151,7 @@ void Simulation::Impl::integrate_stage() {
       [this] { compute_forces(); }, &seconds.integrate,
       [this] {
         if (fracture) break_stage();
+        at_final_positions = true;
       });
   // The sphere moves freely between contact exchanges.
   for (int i = 0; i < 3; ++i) state.sphere.position[i] += dt * state.sphere.velocity[i];
@@ -246,7 +253,8 @@ void Simulation::Impl::sample_energy() {
   });
   const auto& V = state.sphere.velocity;
   double sphere_kinetic = 0.5 * impact.mass * (V[0] * V[0] + V[1] * V[1] + V[2] * V[2]);
-  double strain = physics::strain_energy(model, state.u.data());
+  double strain = tet_energy_ready ? physics::strain_energy_of(model, tet_energy.data())
+                                   : physics::strain_energy(model, state.u.data());
   if (fracture) strain += fracture->closure_energy(state.u.data());
   state.energy_history.push_back(
       {state.time, kinetic, sphere_kinetic, strain, state.fracture_energy, state.contact_loss, state.break_loss});
@@ -278,6 +286,10 @@ bool Simulation::Impl::finished() {
 
 void Simulation::step() {
   Impl& s = *impl_;
+  // observe_stage's test, as it will read after this step.
+  s.energy_wanted = static_cast<double>(s.state.step + 1) * s.dt + 0.5 * s.dt >= s.state.next_sample_time;
+  s.at_final_positions = false;
+  s.tet_energy_ready = false;
   s.integrate_stage();
   s.contact_stage();
   if (s.fracture) s.fracture_stage();

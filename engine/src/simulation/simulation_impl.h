@@ -44,6 +44,13 @@ struct Simulation::Impl {
   std::string stop_reason;
   std::atomic<bool> stop_requested{false};
   int threads = 1;
+  // Each tet's strain energy from the step's last force sweep, written when the step ends with an
+  // energy sample, so that the sample costs a sum rather than a second pass over the tets (the
+  // same bits). Never part of the state: a step that cannot use it computes the energy afresh.
+  std::vector<double> tet_energy;
+  bool energy_wanted = false;       // this step ends with an energy sample
+  bool at_final_positions = false;  // the step's last drift (and its breaks) are done
+  bool tet_energy_ready = false;    // tet_energy is at the current u and gradients
   // Checkpoint bookkeeping (simulation/checkpointing.cpp), never part of the state.
   std::int64_t last_checkpoint_step = -1;
   std::string last_checkpoint_path;

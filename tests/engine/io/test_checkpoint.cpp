@@ -459,11 +459,25 @@ TEST(Resume, FallsBackToThePreviousGoodCheckpointAndSaysWhy) {
   write_text(dir + "/ckpt-999999.h5.tmp", "partial");
   Child second = resume(dir, 2);
   ASSERT_EQ(second.exit_code, 0) << second.err;
+  // Skipped: the planted partial file and the truncated newest checkpoint. A SIGKILL that lands
+  // while the run writes its next checkpoint (a loaded machine reads the event late) leaves a
+  // partial file of its own, which must be skipped too.
   auto skipped = events(second, "checkpoint_skipped");
-  ASSERT_EQ(skipped.size(), 2u);
-  EXPECT_EQ(skipped[0]["path"], dir + "/ckpt-999999.h5.tmp");
-  EXPECT_EQ(skipped[1]["path"], newest);
-  EXPECT_NE(skipped[1]["reason"].get<std::string>().find("trailer"), std::string::npos) << skipped[1].dump();
+  std::vector<std::string> partial;
+  bool saw_newest = false;
+  for (const json& s : skipped) {
+    const std::string path = s["path"];
+    if (path == newest) {
+      saw_newest = true;
+      EXPECT_NE(s["reason"].get<std::string>().find("trailer"), std::string::npos) << s.dump();
+    } else {
+      EXPECT_EQ(path.substr(path.size() - 4), ".tmp") << s.dump();
+      partial.push_back(path);
+    }
+  }
+  EXPECT_TRUE(saw_newest);
+  EXPECT_NE(std::find(partial.begin(), partial.end(), dir + "/ckpt-999999.h5.tmp"), partial.end());
+  EXPECT_LE(skipped.size(), 3u);
   EXPECT_EQ(events(second, "resumed")[0]["step"], files[1].first);
   expect_same_run(dir);
 }

@@ -103,5 +103,33 @@ TEST(ElasticForces, SameBitsOnOneAndTwoThreads) {
   EXPECT_EQ(std::memcmp(f1.data(), reference.data(), f1.size() * sizeof(double)), 0);
 }
 
+// The energies the sweep writes beside its forces (for the energy samples) are tet_strain_energy's
+// bits in the vector lanes and the scalar tail, on one and two threads, and their sum is
+// strain_energy's; asking for them leaves the forces' bits alone.
+TEST(ElasticForces, EnergiesFromTheSweepAreTheStrainEnergyBits) {
+  model::Model m = testing::box_model({40e-6, 20e-6, 20e-6}, {40, 20, 20});
+  const std::int64_t tets = static_cast<std::int64_t>(m.tets.size());
+  std::int64_t tails = 0;  // blocks whose last tets take the scalar path
+  for (const auto& begins : m.schedule.level_block_begin)
+    for (std::size_t b = 0; b + 1 < begins.size(); ++b) tails += (begins[b + 1] - begins[b]) % 4 != 0 ? 1 : 0;
+  ASSERT_GT(tails, 0);
+  std::vector<double> u(3 * m.nodes), f(3 * m.nodes), plain(3 * m.nodes);
+  for (std::int64_t i = 0; i < 3 * m.nodes; ++i) u[i] = 1e-9 * std::sin(0.37 * static_cast<double>(i));
+  physics::elastic_forces(m, u.data(), plain.data());
+  const int saved = omp_get_max_threads();
+  for (int threads : {1, 2}) {
+    omp_set_num_threads(threads);
+    std::vector<double> energy(tets, -1.0);
+    physics::elastic_forces(m, u.data(), f.data(), energy.data());
+    EXPECT_EQ(std::memcmp(f.data(), plain.data(), f.size() * sizeof(double)), 0) << threads << " threads";
+    std::int64_t differ = 0;
+    for (std::int64_t t = 0; t < tets; ++t) differ += energy[t] == physics::tet_strain_energy(m, t, u.data()) ? 0 : 1;
+    EXPECT_EQ(differ, 0) << threads << " threads";
+    EXPECT_EQ(physics::strain_energy_of(m, energy.data()), physics::strain_energy(m, u.data()));
+    EXPECT_GT(physics::strain_energy(m, u.data()), 0);
+  }
+  omp_set_num_threads(saved);
+}
+
 }  // namespace
 }  // namespace pdsfem
