@@ -78,9 +78,6 @@ struct Model {
 // Builds the model of a mesh with the scene's material and the study's boundary conditions.
 Model build_model(const Scene& scene, const Mesh& mesh);
 
-// The tets around each node in increasing tet order, as CSR: tets[begin[n] .. begin[n + 1]).
-void tets_around_nodes(const Model& m, std::vector<std::int64_t>& begin, std::vector<std::int64_t>& tets);
-
 // Gradient and volume of one tet from its corner positions.
 TetGradient tet_gradient(const std::array<std::array<double, 3>, 4>& corners);
 

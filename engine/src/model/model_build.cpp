@@ -102,15 +102,4 @@ Model build_model(const Scene& scene, const Mesh& mesh) {
   return m;
 }
 
-void tets_around_nodes(const Model& m, std::vector<std::int64_t>& begin, std::vector<std::int64_t>& tets) {
-  begin.assign(m.nodes + 1, 0);
-  for (const auto& tet : m.tets)
-    for (std::int32_t n : tet) ++begin[n + 1];
-  for (std::int64_t n = 0; n < m.nodes; ++n) begin[n + 1] += begin[n];
-  tets.resize(begin.back());
-  std::vector<std::int64_t> fill(begin.begin(), begin.end() - 1);
-  for (std::int64_t t = 0; t < static_cast<std::int64_t>(m.tets.size()); ++t)
-    for (std::int32_t n : m.tets[t]) tets[fill[n]++] = t;
-}
-
 }  // namespace pdsfem::model

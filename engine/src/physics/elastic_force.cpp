@@ -6,11 +6,9 @@
 
 #include <omp.h>
 
-#include <algorithm>
 #include <cstring>
 
 #include "physics/ordered_sum.h"
-#include "physics/stress_lanes.h"
 
 namespace pdsfem::physics {
 namespace {
@@ -41,40 +39,30 @@ inline void stress_of(const model::Material& mat, const double h[9], double s[9]
   s[8] += mat.lambda * tr;
 }
 
-// The forces tet t puts on its four corners (out[a] on tet[a]); with `energy`, its strain energy
-// into energy[t] (tet_strain_energy's arithmetic).
-__attribute__((always_inline)) inline void tet_force_terms(const model::Model& m, std::int64_t t, const double* u,
-                                                           double out[4][3], double* energy) {
+__attribute__((always_inline)) inline void tet_forces(const model::Model& m, std::int64_t t, const double* u, double* f,
+                                                      double* energy) {
   const auto& tet = m.tets[t];
   const auto& g = m.grad[t];
   double h[9], s[9];
   displacement_gradient(g, tet, u, h);
   stress_of(m.material, h, s);
   if (energy) {
-    double w = 0;
+    double w = 0;  // tet_strain_energy's arithmetic
     for (int i = 0; i < 9; ++i) w += s[i] * h[i];
     energy[t] = 0.5 * g.volume * w;
   }
   double f0[3] = {0, 0, 0};
   for (int a = 0; a < 3; ++a) {
     const double* ga = g.g + 3 * a;
+    double* fa = f + 3 * tet[a + 1];
     for (int i = 0; i < 3; ++i) {
       double fi = -g.volume * (s[3 * i] * ga[0] + s[3 * i + 1] * ga[1] + s[3 * i + 2] * ga[2]);
-      out[a + 1][i] = fi;
+      fa[i] += fi;
       f0[i] -= fi;
     }
   }
-  for (int i = 0; i < 3; ++i) out[0][i] = f0[i];
-}
-
-__attribute__((always_inline)) inline void tet_forces(const model::Model& m, std::int64_t t, const double* u, double* f,
-                                                      double* energy) {
-  double terms[4][3];
-  tet_force_terms(m, t, u, terms, energy);
-  for (int a = 0; a < 4; ++a) {
-    double* fa = f + 3 * m.tets[t][a];
-    for (int i = 0; i < 3; ++i) fa[i] += terms[a][i];
-  }
+  double* fn0 = f + 3 * tet[0];
+  for (int i = 0; i < 3; ++i) fn0[i] += f0[i];
 }
 
 // Four tets at a time in vector lanes (GCC vector extensions: AVX2 where the CPU has it, pairs
@@ -86,7 +74,7 @@ typedef double Lanes __attribute__((vector_size(32)));
 __attribute__((always_inline)) inline Lanes lanes(double a, double b, double c, double d) { return Lanes{a, b, c, d}; }
 
 __attribute__((always_inline)) inline void tet_forces_x4(const model::Model& m, std::int64_t t, const double* u,
-                                                         double* f, double* energy, const StressObserver* observer) {
+                                                         double* f, double* energy) {
   const std::array<std::int32_t, 4>* tet = &m.tets[t];
   const model::TetGradient* g = &m.grad[t];
   Lanes h[9];
@@ -114,10 +102,6 @@ __attribute__((always_inline)) inline void tet_forces_x4(const model::Model& m, 
   sg[4] += m.material.lambda * tr;
   sg[8] += m.material.lambda * tr;
   const Lanes volume = lanes(g[0].volume, g[1].volume, g[2].volume, g[3].volume);
-  if (observer) {
-    const std::int64_t id[4] = {t, t + 1, t + 2, t + 3};
-    lanes4::observe(*observer, m.material, id, sg, volume);
-  }
   if (energy) {
     Lanes w = {0, 0, 0, 0};  // tet_strain_energy's arithmetic, lane by lane
     for (int i = 0; i < 9; ++i) w += sg[i] * h[i];
@@ -142,23 +126,20 @@ __attribute__((always_inline)) inline void tet_forces_x4(const model::Model& m, 
 
 __attribute__((target_clones("avx2", "default"))) void sweep_block(const model::Model& m, std::int64_t begin,
                                                                    std::int64_t end, const double* u, double* f,
-                                                                   double* energy, const StressObserver* observer) {
+                                                                   double* energy) {
   std::int64_t t = begin;
-  for (; t + 4 <= end; t += 4) tet_forces_x4(m, t, u, f, energy, observer);
-  for (; t < end; ++t) {
-    tet_forces(m, t, u, f, energy);
-    if (observer) lanes4::observe_one(*observer, m, u, t);
-  }
+  for (; t + 4 <= end; t += 4) tet_forces_x4(m, t, u, f, energy);
+  for (; t < end; ++t) tet_forces(m, t, u, f, energy);
 }
 
-void sweep(const model::Model& m, const double* u, double* f, double* energy, const StressObserver* observer) {
+void sweep(const model::Model& m, const double* u, double* f, double* energy) {
   const std::int64_t n3 = 3 * m.nodes;
 #pragma omp for schedule(static)
   for (std::int64_t i = 0; i < n3; ++i) f[i] = 0;
   for (const auto& begins : m.schedule.level_block_begin) {
     const std::int64_t blocks = static_cast<std::int64_t>(begins.size()) - 1;
 #pragma omp for schedule(dynamic, 1)
-    for (std::int64_t b = 0; b < blocks; ++b) sweep_block(m, begins[b], begins[b + 1], u, f, energy, observer);
+    for (std::int64_t b = 0; b < blocks; ++b) sweep_block(m, begins[b], begins[b + 1], u, f, energy);
   }
 }
 
@@ -171,49 +152,14 @@ void elastic_forces_scalar(const model::Model& m, const double* u, double* f) {
       for (std::int64_t t = begins[b]; t < begins[b + 1]; ++t) tet_forces(m, t, u, f, nullptr);
 }
 
-void elastic_forces(const model::Model& m, const double* u, double* f, double* tet_energy,
-                    const StressObserver* observer) {
+void elastic_forces(const model::Model& m, const double* u, double* f, double* tet_energy) {
   // Small models run on one thread: a parallel region costs more than their sweep.
   if (omp_in_parallel() || m.nodes < 10000) {
-    sweep(m, u, f, tet_energy, observer);
+    sweep(m, u, f, tet_energy);
   } else {
 #pragma omp parallel
-    sweep(m, u, f, tet_energy, observer);
+    sweep(m, u, f, tet_energy);
   }
-}
-
-ForceRepair::ForceRepair(const model::Model& m) {
-  model::tets_around_nodes(m, node_tet_begin_, node_tets_);
-  mended_.assign(m.nodes, 0);
-}
-
-void ForceRepair::repair(const model::Model& m, const double* u, double* f, const std::vector<std::int64_t>& changed,
-                         double* tet_energy) {
-  // The sweep adds each node's terms in increasing tet order (the block schedule numbers tets
-  // level by level, and a node's tets within a level lie in one block), starting from zero.
-  nodes_.clear();
-  for (std::int64_t t : changed)
-    for (std::int32_t n : m.tets[t])
-      if (!mended_[n]) mended_[n] = 1, nodes_.push_back(n);
-  tets_.clear();
-  for (std::int32_t n : nodes_) {
-    for (int i = 0; i < 3; ++i) f[3 * n + i] = 0;
-    for (std::int64_t k = node_tet_begin_[n]; k < node_tet_begin_[n + 1]; ++k) tets_.push_back(node_tets_[k]);
-  }
-  std::sort(tets_.begin(), tets_.end());
-  tets_.erase(std::unique(tets_.begin(), tets_.end()), tets_.end());
-  for (std::int64_t t : tets_) {
-    double terms[4][3];
-    tet_force_terms(m, t, u, terms, nullptr);
-    for (int a = 0; a < 4; ++a) {
-      const std::int32_t n = m.tets[t][a];
-      if (!mended_[n]) continue;
-      for (int i = 0; i < 3; ++i) f[3 * n + i] += terms[a][i];
-    }
-  }
-  for (std::int32_t n : nodes_) mended_[n] = 0;
-  if (tet_energy)
-    for (std::int64_t t : changed) tet_energy[t] = tet_strain_energy(m, t, u);
 }
 
 void tet_strain(const model::Model& m, std::int64_t t, const double* u, double eps[6]) {

@@ -2,11 +2,9 @@
 // Arrays are packed xyz, 3 * nodes long. Deterministic for any thread count (block schedule).
 #pragma once
 
-#include <cstdint>
 #include <vector>
 
 #include "model/model.h"
-#include "physics/griffith.h"
 
 namespace pdsfem::physics {
 
@@ -14,28 +12,7 @@ namespace pdsfem::physics {
 // region; it opens its own when called outside. With `tet_energy` (one value a tet), the sweep also
 // writes each tet's strain energy there, with tet_strain_energy's bits: a sample of the strain
 // energy then costs a sum (strain_energy_of) instead of a second pass over the tets.
-// With `observer`, the sweep also does the fracture stage's shared stress pass (griffith.h): the
-// tets of its region get their stress booked and their filter flag, with the bits of the pass the
-// fracture stage would do itself.
-void elastic_forces(const model::Model& m, const double* u, double* f, double* tet_energy = nullptr,
-                    const StressObserver* observer = nullptr);
-
-// Mends a sweep after some tets' gradients changed (breaks): every node of those tets gets its force
-// again from all its tets, in increasing tet order as the sweep adds them, so f ends with the bits
-// of a whole new sweep at u (tested); where `tet_energy` is given, the changed tets' energies too.
-class ForceRepair {
- public:
-  explicit ForceRepair(const model::Model& m);
-  // `changed`: the tets whose gradients changed, increasing and distinct.
-  void repair(const model::Model& m, const double* u, double* f, const std::vector<std::int64_t>& changed,
-              double* tet_energy);
-
- private:
-  std::vector<std::int64_t> node_tet_begin_, node_tets_;  // tets around each node, increasing
-  std::vector<std::uint8_t> mended_;                      // per node: mended in this call
-  std::vector<std::int32_t> nodes_;
-  std::vector<std::int64_t> tets_;
-};
+void elastic_forces(const model::Model& m, const double* u, double* f, double* tet_energy = nullptr);
 
 // The same forces one tet at a time on one thread: the reference that the vectorised, threaded
 // sweep must match bit for bit.

@@ -51,7 +51,16 @@ Fracture::Fracture(model::Model& m, const FractureSettings& settings) : m_(m), s
   }
   build_nucleation_region();
   bound_terms_ = release_bound_terms(m);
-  if (settings_.front_reach == FrontReach::kNodes) model::tets_around_nodes(m, node_tet_begin_, node_tets_);
+  if (settings_.front_reach == FrontReach::kNodes) {
+    node_tet_begin_.assign(m.nodes + 1, 0);
+    for (const auto& tet : m.tets)
+      for (std::int32_t n : tet) ++node_tet_begin_[n + 1];
+    for (std::int64_t n = 0; n < m.nodes; ++n) node_tet_begin_[n + 1] += node_tet_begin_[n];
+    node_tets_.resize(node_tet_begin_.back());
+    std::vector<std::int64_t> fill(node_tet_begin_.begin(), node_tet_begin_.end() - 1);
+    for (std::int64_t t = 0; t < static_cast<std::int64_t>(m.tets.size()); ++t)
+      for (std::int32_t n : m.tets[t]) node_tets_[fill[n]++] = t;
+  }
 }
 
 void Fracture::build_nucleation_region() {
@@ -65,8 +74,8 @@ void Fracture::build_nucleation_region() {
     nucleable_[e] = d2 <= r2;
   }
   nucleation_tets_.clear();
+  nucleation_threshold_.clear();
   const std::int64_t tets = static_cast<std::int64_t>(m_.tets.size());
-  tet_threshold_.assign(tets, std::numeric_limits<double>::infinity());
   for (std::int64_t t = 0; t < tets; ++t) {
     double weakest = std::numeric_limits<double>::infinity();
     for (int k = 0; k < 6; ++k) {
@@ -75,9 +84,9 @@ void Fracture::build_nucleation_region() {
     }
     if (weakest == std::numeric_limits<double>::infinity()) continue;
     nucleation_tets_.push_back(t);
-    tet_threshold_[t] = weakest;
+    nucleation_threshold_.push_back(weakest);
   }
-  tet_flag_.assign(tets, 0);
+  tet_flag_.assign(nucleation_tets_.size(), 0);
   edge_stamp_.assign(edges, 0);
 }
 
@@ -250,7 +259,7 @@ void Fracture::collect_nucleation_candidates(const double* u, const std::vector<
     // Each boundary once (the stamp), in tet order; the order of candidates does not matter.
     ++stamp_;
     for (std::int64_t i = 0; i < tets; ++i) {
-      if (!tet_flag_[nucleation_tets_[i]]) continue;
+      if (!tet_flag_[i]) continue;
       ++outcome.flagged_tets;
       for (int k = 0; k < 6; ++k) {
         const std::int32_t id = m_.tet_edge[6 * nucleation_tets_[i] + k];
@@ -268,31 +277,20 @@ void Fracture::collect_nucleation_candidates(const double* u, const std::vector<
   evaluate_candidates(u, true, out, outcome);
 }
 
-const StressObserver* Fracture::begin_observed_step() {
-  if (!filters_nucleation()) return nullptr;
-  stresses_.begin_step(static_cast<std::int64_t>(m_.tets.size()));
-  observer_ = StressObserver{&stresses_, tet_threshold_.data(), tet_flag_.data()};
-  observed_ = true;
-  return &observer_;
-}
-
 void Fracture::flag_nucleation_tets(const double* u) {
   // The step's shared stress pass: every tet of the nucleation region is booked in the stress
   // cache and filtered from that one computation. The candidates of the crack front and of
   // nucleation then find most of their tets' stresses already there.
-  stresses_.book_and_filter(m_, u, nucleation_tets_.data(), static_cast<std::int64_t>(nucleation_tets_.size()),
-                            tet_threshold_.data(), tet_flag_.data());
+  stresses_.book_and_filter(m_, u, nucleation_tets_.data(), nucleation_threshold_.data(),
+                            static_cast<std::int64_t>(nucleation_tets_.size()), tet_flag_.data());
 }
 
 BreakOutcome Fracture::break_boundaries(const double* u, std::vector<std::uint8_t>& broken, std::int64_t step,
                                         std::vector<std::int32_t>& order) {
   BreakOutcome out;
   passing_.clear();
-  if (!observed_) {
-    stresses_.begin_step(static_cast<std::int64_t>(m_.tets.size()));
-    if (filters_nucleation()) flag_nucleation_tets(u);
-  }
-  observed_ = false;
+  stresses_.begin_step(static_cast<std::int64_t>(m_.tets.size()));
+  if (filters_nucleation()) flag_nucleation_tets(u);
   collect_front_candidates(u, broken, step, passing_, out);
   out.evaluated = static_cast<std::int64_t>(candidates_.size());
   collect_nucleation_candidates(u, broken, passing_, out);

@@ -98,11 +98,6 @@ class Fracture {
   void restore(const std::vector<std::uint8_t>& broken, const std::vector<std::int64_t>& break_step = {},
                const std::vector<std::int32_t>& break_edge = {});
 
-  // The step's shared stress pass done by the force sweep (elastic_forces with this observer, at
-  // the u that break_boundaries then gets, before any gradient changes): starts the step's stress
-  // cache and returns the observer, or null where no nucleation filter runs. The next
-  // break_boundaries reads what the sweep booked instead of doing the pass itself.
-  const StressObserver* begin_observed_step();
   // Decides and applies this step's breaks: sets broken[edge], updates the model's gradients and
   // appends each broken edge id to `order` in the order applied.
   BreakOutcome break_boundaries(const double* u, std::vector<std::uint8_t>& broken, std::int64_t step,
@@ -181,10 +176,8 @@ class Fracture {
   std::vector<std::int64_t> ready_step_;
   std::vector<std::uint8_t> nucleable_;        // per edge: within nucleation_radius
   std::vector<std::int64_t> nucleation_tets_;  // tets holding a nucleable edge, increasing
-  std::vector<double> tet_threshold_;          // per tet: weakest strength of its nucleable edges (+inf: none)
-  std::vector<std::uint8_t> tet_flag_;         // per tet of the region: past the filter this step
-  StressObserver observer_;                    // handed to the force sweep (begin_observed_step)
-  bool observed_ = false;                      // this step's pass was done by the sweep
+  std::vector<double> nucleation_threshold_;   // per such tet: weakest strength of its nucleable edges
+  std::vector<std::uint8_t> tet_flag_;         // per such tet: past the filter this step
   std::vector<std::int32_t> candidates_;       // scratch
   std::vector<std::int8_t> opening_proven_;    // scratch, per candidate: opening_sign's answer
   TetStressCache stresses_;                    // this step's tet stresses

@@ -9,8 +9,6 @@
 #include <algorithm>
 #include <cmath>
 
-#include "physics/stress_lanes.h"
-
 namespace pdsfem::physics {
 
 TetStress tet_stress(const model::Model& m, const double* u, std::int64_t t) {
@@ -224,7 +222,7 @@ double release_upper_bound(const model::Model& m, const double* u, std::int32_t 
   return energy * (1 + 1e-12) + 1e-13 * magnitude;
 }
 
-TetStressCache::Entry TetStressCache::compute(const model::Model& m, const double* u, std::int64_t t) {
+TetStressCache::Entry TetStressCache::entry(const model::Model& m, const double* u, std::int64_t t) {
   Entry e{tet_stress(m, u, t), 0, 0};
   const double* s = e.stress.s;
   double ss = 0;
@@ -249,7 +247,7 @@ void TetStressCache::begin_step(std::int64_t tets) {
 void TetStressCache::compute_wanted(const model::Model& m, const double* u) {
   const std::int64_t n = static_cast<std::int64_t>(wanted_.size());
 #pragma omp parallel for schedule(static) if (n > 4096 && !omp_in_parallel())
-  for (std::int64_t i = 0; i < n; ++i) entry_[wanted_[i]] = compute(m, u, wanted_[i]);
+  for (std::int64_t i = 0; i < n; ++i) entry_[wanted_[i]] = entry(m, u, wanted_[i]);
   wanted_.clear();
 }
 
@@ -296,64 +294,132 @@ double largest_principal_bound(const TetStress& st) {
 
 }  // namespace
 
+namespace {
+
+// Four tets' values in vector lanes (GCC vector extensions, as in elastic_force.cpp): every lane
+// does exactly the scalar arithmetic, so a lane's bits are the scalar code's.
+#pragma GCC diagnostic ignored "-Wpsabi"  // Lanes never cross a call: every user is always_inline
+typedef double Lanes __attribute__((vector_size(32)));
+typedef std::int64_t LaneMask __attribute__((vector_size(32)));
+
+__attribute__((always_inline)) inline Lanes lanes_of(double x) { return Lanes{x, x, x, x}; }
+__attribute__((always_inline)) inline Lanes lanes(double a, double b, double c, double d) { return Lanes{a, b, c, d}; }
+__attribute__((always_inline)) inline Lanes lanes_abs(Lanes x) { return x < 0 ? -x : x; }
+__attribute__((always_inline)) inline Lanes lanes_max(Lanes a, Lanes b) { return a < b ? b : a; }  // std::max
+__attribute__((always_inline)) inline Lanes lanes_sqrt(Lanes x) {
+  return Lanes{std::sqrt(x[0]), std::sqrt(x[1]), std::sqrt(x[2]), std::sqrt(x[3])};
+}
+
+// The nucleation filter's trigonometry-free tests (tensile_stress_may_reach): a lane is set where
+// one of them proves the largest principal stress below the threshold.
+__attribute__((always_inline)) inline LaneMask proven_below(const Lanes* s, Lanes threshold) {
+  // The deviator's eigenvalues d_i sum to 0 with sum d_i^2 = |dev|^2, so d_max <= sqrt(2/3) |dev|.
+  // Padded like the exact bound (and by 1e-9 more): below the threshold it proves the exact bound is too.
+  const Lanes q = (s[0] + s[4] + s[8]) / 3;
+  const Lanes d0 = s[0] - q, d1 = s[4] - q, d2 = s[8] - q;
+  const Lanes dev = lanes_sqrt(d0 * d0 + d1 * d1 + d2 * d2 + 2 * (s[1] * s[1] + s[2] * s[2] + s[5] * s[5]));
+  const Lanes pad = 2e-9 * (lanes_abs(q) + dev);
+  const LaneMask by_deviator = q + std::sqrt(2.0 / 3.0) * dev + pad < threshold;
+  // Gershgorin: lambda_max <= max_i (sigma_ii + sum_j |sigma_ij|); its terms are below |q| + dev.
+  const Lanes g0 = s[0] + lanes_abs(s[1]) + lanes_abs(s[2]), g1 = s[4] + lanes_abs(s[1]) + lanes_abs(s[5]),
+              g2 = s[8] + lanes_abs(s[2]) + lanes_abs(s[5]);
+  const LaneMask by_gershgorin = lanes_max(g0, lanes_max(g1, g2)) + pad < threshold;
+  // Sylvester: lambda_max < t exactly when A = t I - sigma is positive definite, that is when its
+  // leading principal minors are positive. Every entry of A is at most S = |t| + |q| + dev, so a
+  // k x k minor is rounded by a few tens of ulps of S^k; one above 1e-13 S^k is positive in exact
+  // arithmetic too. With t = threshold - pad this proves what the padded closed form would, without
+  // its trigonometry; the closed form answers where a minor is too small to tell.
+  const Lanes t = threshold - pad;
+  const Lanes S = lanes_abs(t) + lanes_abs(q) + dev, S2 = S * S;
+  const Lanes a0 = t - s[0], a1 = t - s[4], a2 = t - s[8];
+  const Lanes minor2 = a0 * a1 - s[1] * s[1];
+  const Lanes minor3 =
+      a0 * (a1 * a2 - s[5] * s[5]) - s[1] * (s[1] * a2 + s[5] * s[2]) - s[2] * (s[1] * s[5] + a1 * s[2]);
+  const LaneMask by_sylvester = (a0 > 1e-13 * S) & (minor2 > 1e-13 * S2) & (minor3 > 1e-13 * S2 * S);
+  return by_deviator | by_gershgorin | by_sylvester;
+}
+
+}  // namespace
+
 bool tensile_stress_may_reach(const TetStress& st, double threshold) {
-  using namespace lanes4;
   Lanes s[9] = {};
   for (int k = 0; k < 9; ++k) s[k] = lanes_of(st.s[k]);
   if (proven_below(s, lanes_of(threshold))[0]) return false;
   return largest_principal_bound(st) >= threshold;
 }
 
-namespace {
-
 // The shared pass of TetStressCache::book_and_filter over tets[begin, end): four tets a step, each
-// lane computing tet_stress's stress with the scalar arithmetic, then stress_lanes.h's observe.
-__attribute__((target_clones("avx2", "default"))) void stress_pass(const model::Model& m, const double* u,
-                                                                   const std::int64_t* tets, std::int64_t begin,
-                                                                   std::int64_t end, const StressObserver& o) {
-  using namespace lanes4;
-  const double lambda = m.material.lambda, mu = m.material.mu;
-  std::int64_t i = begin;
-  for (; i + 4 <= end; i += 4) {
-    const std::int64_t id[4] = {tets[i], tets[i + 1], tets[i + 2], tets[i + 3]};
-    const std::array<std::int32_t, 4>* tet[4] = {&m.tets[id[0]], &m.tets[id[1]], &m.tets[id[2]], &m.tets[id[3]]};
-    const model::TetGradient* g[4] = {&m.grad[id[0]], &m.grad[id[1]], &m.grad[id[2]], &m.grad[id[3]]};
-    Lanes h[9] = {};
-    Lanes u0[3] = {};
-    for (int c = 0; c < 3; ++c)
-      u0[c] = lanes(u[3 * (*tet[0])[0] + c], u[3 * (*tet[1])[0] + c], u[3 * (*tet[2])[0] + c], u[3 * (*tet[3])[0] + c]);
-    for (int a = 0; a < 3; ++a) {
-      Lanes du[3] = {}, ga[3] = {};
-      for (int c = 0; c < 3; ++c) {
-        du[c] = lanes(u[3 * (*tet[0])[a + 1] + c], u[3 * (*tet[1])[a + 1] + c], u[3 * (*tet[2])[a + 1] + c],
-                      u[3 * (*tet[3])[a + 1] + c]) -
-                u0[c];
-        ga[c] = lanes(g[0]->g[3 * a + c], g[1]->g[3 * a + c], g[2]->g[3 * a + c], g[3]->g[3 * a + c]);
+// lane computing tet_stress, TetStressCache::entry and the filter's cheap tests with the scalar
+// arithmetic; a lane those tests cannot settle gets the closed form.
+struct StressPass {
+  __attribute__((target_clones("avx2", "default"))) static void run(const model::Model& m, const double* u,
+                                                                    const std::int64_t* tets, const double* thresholds,
+                                                                    std::int64_t begin, std::int64_t end,
+                                                                    TetStressCache& cache, std::uint8_t* flags) {
+    const double lambda = m.material.lambda, mu = m.material.mu;
+    const double energy_divisor = 3 * lambda + 2 * mu, energy_scale = 4 * mu;
+    std::int64_t i = begin;
+    for (; i + 4 <= end; i += 4) {
+      const std::int64_t id[4] = {tets[i], tets[i + 1], tets[i + 2], tets[i + 3]};
+      const std::array<std::int32_t, 4>* tet[4] = {&m.tets[id[0]], &m.tets[id[1]], &m.tets[id[2]], &m.tets[id[3]]};
+      const model::TetGradient* g[4] = {&m.grad[id[0]], &m.grad[id[1]], &m.grad[id[2]], &m.grad[id[3]]};
+      Lanes h[9] = {};
+      Lanes u0[3] = {};
+      for (int c = 0; c < 3; ++c)
+        u0[c] =
+            lanes(u[3 * (*tet[0])[0] + c], u[3 * (*tet[1])[0] + c], u[3 * (*tet[2])[0] + c], u[3 * (*tet[3])[0] + c]);
+      for (int a = 0; a < 3; ++a) {
+        Lanes du[3] = {}, ga[3] = {};
+        for (int c = 0; c < 3; ++c) {
+          du[c] = lanes(u[3 * (*tet[0])[a + 1] + c], u[3 * (*tet[1])[a + 1] + c], u[3 * (*tet[2])[a + 1] + c],
+                        u[3 * (*tet[3])[a + 1] + c]) -
+                  u0[c];
+          ga[c] = lanes(g[0]->g[3 * a + c], g[1]->g[3 * a + c], g[2]->g[3 * a + c], g[3]->g[3 * a + c]);
+        }
+        for (int r = 0; r < 3; ++r)
+          for (int c = 0; c < 3; ++c) h[3 * r + c] += du[r] * ga[c];
       }
+      const Lanes strain_trace = h[0] + h[4] + h[8];
+      Lanes sg[9] = {};
       for (int r = 0; r < 3; ++r)
-        for (int c = 0; c < 3; ++c) h[3 * r + c] += du[r] * ga[c];
+        for (int c = 0; c < 3; ++c) sg[3 * r + c] = mu * (h[3 * r + c] + h[3 * c + r]);
+      for (int r = 0; r < 3; ++r) sg[4 * r] += lambda * strain_trace;
+      Lanes ss = lanes_of(0);
+      for (int k = 0; k < 9; ++k) ss += sg[k] * sg[k];
+      const Lanes tr = sg[0] + sg[4] + sg[8];
+      const Lanes volume = lanes(g[0]->volume, g[1]->volume, g[2]->volume, g[3]->volume);
+      Lanes energy = volume * (ss - lambda * tr * tr / energy_divisor) / energy_scale;
+      energy = 0 < energy ? energy : lanes_of(0);  // std::max(0.0, energy)
+      const Lanes norm = lanes_sqrt(ss);
+      const LaneMask below =
+          proven_below(sg, lanes(thresholds[i], thresholds[i + 1], thresholds[i + 2], thresholds[i + 3]));
+      for (int k = 0; k < 4; ++k) {
+        TetStressCache::Entry& e = cache.entry_[id[k]];
+        for (int c = 0; c < 9; ++c) e.stress.s[c] = sg[c][k];
+        e.energy = energy[k];
+        e.norm = norm[k];
+        cache.stamp_[id[k]] = cache.generation_;
+        flags[i + k] = below[k] ? 0 : largest_principal_bound(e.stress) >= thresholds[i + k];
+      }
     }
-    const Lanes strain_trace = h[0] + h[4] + h[8];
-    Lanes sg[9] = {};
-    for (int r = 0; r < 3; ++r)
-      for (int c = 0; c < 3; ++c) sg[3 * r + c] = mu * (h[3 * r + c] + h[3 * c + r]);
-    for (int r = 0; r < 3; ++r) sg[4 * r] += lambda * strain_trace;
-    observe(o, m.material, id, sg, lanes(g[0]->volume, g[1]->volume, g[2]->volume, g[3]->volume));
+    for (; i < end; ++i) {
+      TetStressCache::Entry& e = cache.entry_[tets[i]];
+      e = TetStressCache::entry(m, u, tets[i]);
+      cache.stamp_[tets[i]] = cache.generation_;
+      flags[i] = tensile_stress_may_reach(e.stress, thresholds[i]);
+    }
   }
-  for (; i < end; ++i) observe_one(o, m, u, tets[i]);
-}
+};
 
-}  // namespace
-
-void TetStressCache::book_and_filter(const model::Model& m, const double* u, const std::int64_t* tets, std::int64_t n,
-                                     const double* threshold_by_tet, std::uint8_t* flag_by_tet) {
-  const StressObserver o{this, threshold_by_tet, flag_by_tet};
+void TetStressCache::book_and_filter(const model::Model& m, const double* u, const std::int64_t* tets,
+                                     const double* thresholds, std::int64_t n, std::uint8_t* flags) {
   // Chunks of a multiple of four tets, so a thread count changes no lane's neighbours; below
   // kParallelPassTets a parallel region costs more than it saves.
   constexpr std::int64_t kChunk = 1024, kParallelPassTets = 16 * kChunk;
   const std::int64_t chunks = (n + kChunk - 1) / kChunk;
 #pragma omp parallel for schedule(static) if (n > kParallelPassTets && !omp_in_parallel())
-  for (std::int64_t c = 0; c < chunks; ++c) stress_pass(m, u, tets, c * kChunk, std::min(n, (c + 1) * kChunk), o);
+  for (std::int64_t c = 0; c < chunks; ++c)
+    StressPass::run(m, u, tets, thresholds, c * kChunk, std::min(n, (c + 1) * kChunk), *this, flags);
 }
 
 void all_boundary_releases(const model::Model& m, const double* u, std::vector<BoundaryRelease>& out) {

@@ -53,60 +53,46 @@ TetStress tet_stress(const model::Model& m, const double* u, std::int64_t t);
 
 // The stresses the fracture stage reads in one step, each tet's computed once: a boundary shares
 // its tets with about 30 others, and the candidates of a step share most of theirs. Each step
-// (begin_step) forgets the last; the step's shared pass over the nucleation region books its tets
-// (book_and_filter here, or the force sweep through a StressObserver), `want` books a tet for
-// later (serial), `compute_wanted` computes the booked ones (in parallel), `refresh` recomputes a
-// booked tet whose gradient a break has changed. The values are tet_stress's, so every release
-// computed from them has the same bits as without. Entries are kept per tet (not packed), so the
-// pass and the candidates read one array with no indirection.
+// (begin_step) forgets the last; `book` computes one tet now (any thread, distinct tets), `want`
+// books a tet for later (serial), `compute_wanted` computes the booked ones (in parallel),
+// `refresh` recomputes a booked tet whose gradient a break has changed. The values are
+// tet_stress's, so every release computed from them has the same bits as without. Entries are
+// kept per tet (not packed), so the step's shared pass over the nucleation region (fracture.h)
+// and the candidates read one array with no indirection.
 class TetStressCache {
  public:
-  struct Entry {
-    TetStress stress;
-    double energy, norm;  // V sigma:C^-1:sigma / 2 (J) and |sigma| (Frobenius, Pa)
-  };
-  // The entry of tet t at u (the cache's arithmetic, which the vector lanes of stress_lanes.h repeat).
-  static Entry compute(const model::Model& m, const double* u, std::int64_t t);
-
   void begin_step(std::int64_t tets);
   void want(std::int64_t t) {
     if (stamp_[t] == generation_) return;
     stamp_[t] = generation_;
     wanted_.push_back(t);
   }
-  // Books tet t with its entry (any thread, distinct tets).
-  void put(std::int64_t t, const Entry& e) {
-    entry_[t] = e;
-    stamp_[t] = generation_;
-  }
-  // The step's shared pass: books every tet of tets[0, n) (distinct) and sets flag_by_tet[t] to
-  // tensile_stress_may_reach(stress of t, threshold_by_tet[t]), four tets at a time in vector
+  // The step's shared pass: books every tet of tets[0, n) (distinct) and sets flags[i] to
+  // tensile_stress_may_reach(stress of tets[i], thresholds[i]), four tets at a time in vector
   // lanes, each lane with the scalar arithmetic (the same bits as `want` and `compute_wanted`).
-  void book_and_filter(const model::Model& m, const double* u, const std::int64_t* tets, std::int64_t n,
-                       const double* threshold_by_tet, std::uint8_t* flag_by_tet);
+  void book_and_filter(const model::Model& m, const double* u, const std::int64_t* tets, const double* thresholds,
+                       std::int64_t n, std::uint8_t* flags);
   bool has(std::int64_t t) const { return stamp_[t] == generation_; }
   void compute_wanted(const model::Model& m, const double* u);
   void refresh(const model::Model& m, const double* u, std::int64_t t) {
-    if (has(t)) entry_[t] = compute(m, u, t);
+    if (has(t)) entry_[t] = entry(m, u, t);
   }
   const TetStress& at(std::int64_t t) const { return entry_[t].stress; }
+  // The tet's strain energy V sigma:C^-1:sigma / 2 (J) and |sigma| (Frobenius, Pa).
   double energy(std::int64_t t) const { return entry_[t].energy; }
   double stress_norm(std::int64_t t) const { return entry_[t].norm; }
 
  private:
+  struct Entry {
+    TetStress stress;
+    double energy, norm;
+  };
+  static Entry entry(const model::Model& m, const double* u, std::int64_t t);
+  friend struct StressPass;
   std::uint64_t generation_ = 0;
   std::vector<std::uint64_t> stamp_;  // per tet: the generation that booked it
   std::vector<Entry> entry_;          // per tet, valid where booked this generation
   std::vector<std::int64_t> wanted_;  // booked but not yet computed
-};
-
-// What a force sweep needs to do the fracture stage's shared stress pass on its way (it computes
-// every tet's stress at the same u with the same gradients): each tet whose threshold is finite
-// is booked in `cache` and gets its nucleation-filter flag.
-struct StressObserver {
-  TetStressCache* cache = nullptr;
-  const double* threshold = nullptr;  // per tet: the filter's threshold; +inf outside the region
-  std::uint8_t* flag = nullptr;       // per tet: tensile_stress_may_reach(stress, threshold)
 };
 
 // Release of one boundary: the tets around the edge, in the model's CSR order (increasing tet).

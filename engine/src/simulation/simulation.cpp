@@ -99,10 +99,8 @@ Result<std::unique_ptr<Simulation>> Simulation::create(const Scene& given, const
   if (!dt) return dt;
   impl->contact = std::make_unique<physics::SphereContact>(impl->model, scene.contact.model, scene.impactor.restitution,
                                                            scene.contact.friction);
-  if (scene.fracture.enabled) {
+  if (scene.fracture.enabled)
     impl->fracture = std::make_unique<physics::Fracture>(impl->model, fracture_settings(scene, *impl));
-    impl->force_repair = std::make_unique<physics::ForceRepair>(impl->model);
-  }
   impl->initialise_state();
   impl->setup_seconds = seconds_since(t0);
   return std::unique_ptr<Simulation>(new Simulation(std::move(impl)));
@@ -150,7 +148,11 @@ void Simulation::Impl::compute_forces() {
 void Simulation::Impl::integrate_stage() {
   integrate::advance(
       *scheme, dt, model, {state.u.data(), state.v.data(), state.f.data(), &state.forces_valid},
-      [this] { compute_forces(); }, &seconds.integrate, [this] { final_positions_stage(); });
+      [this] { compute_forces(); }, &seconds.integrate,
+      [this] {
+        if (fracture) break_stage();
+        at_final_positions = true;
+      });
   // The sphere moves freely between contact exchanges.
   for (int i = 0; i < 3; ++i) state.sphere.position[i] += dt * state.sphere.velocity[i];
   state.step += 1;
@@ -174,41 +176,6 @@ void Simulation::Impl::contact_stage() {
     state.separation_time = state.time;
   }
   seconds.contact += seconds_since(t0);
-}
-
-// After the step's last drift: the breaks at these positions. Where a nucleation filter runs, the
-// force sweep comes first and does the fracture stage's stress pass on its way (the same u, the
-// gradients before the breaks); breaks then change a few tets' gradients, and ForceRepair mends
-// the forces of their nodes to the bits of a sweep after the breaks, so the step's forces are
-// ready for its last kick without a second sweep.
-void Simulation::Impl::final_positions_stage() {
-  at_final_positions = true;
-  if (!fracture) return;
-  const physics::StressObserver* observer = fracture->begin_observed_step();
-  if (!observer) {
-    break_stage();
-    return;
-  }
-  auto t0 = Clock::now();
-  double* energy = nullptr;
-  if (energy_wanted) {
-    tet_energy.resize(model.tets.size());
-    energy = tet_energy.data();
-  }
-  physics::elastic_forces(model, state.u.data(), state.f.data(), energy, observer);
-  seconds.forces += seconds_since(t0);
-  const std::size_t first_break = state.break_edge.size();
-  break_stage();
-  t0 = Clock::now();
-  if (state.break_edge.size() > first_break) {
-    changed_tets.clear();
-    for_each_tet_of_breaks(first_break, [&](std::int64_t t) { changed_tets.push_back(t); });
-    force_repair->repair(model, state.u.data(), state.f.data(), changed_tets, energy);
-  }
-  fracture->add_closure_forces(state.u.data(), state.f.data());
-  state.forces_valid = true;
-  tet_energy_ready = energy != nullptr;
-  seconds.forces += seconds_since(t0);
 }
 
 // Breaks (Griffith) at the end-of-step positions, inside the integrator (its step number is the

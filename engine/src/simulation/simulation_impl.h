@@ -13,7 +13,6 @@
 #include "integrate/scheme.h"
 #include "model/model.h"
 #include "pdsfem/simulation.h"
-#include "physics/elastic_force.h"
 #include "physics/fracture.h"
 #include "physics/sphere_contact.h"
 #include "state/state.h"
@@ -38,9 +37,7 @@ struct Simulation::Impl {
   bool dt_override = false;             // a dt above the stability limit was allowed explicitly
   ImpactGeometry impact;
   std::unique_ptr<physics::SphereContact> contact;
-  std::unique_ptr<physics::Fracture> fracture;         // null when scene.fracture.enabled is false
-  std::unique_ptr<physics::ForceRepair> force_repair;  // with fracture: mends a sweep after breaks
-  std::vector<std::int64_t> changed_tets;              // scratch: the tets of a step's breaks
+  std::unique_ptr<physics::Fracture> fracture;  // null when scene.fracture.enabled is false
   sim::State state;
   StageSeconds seconds;
   double setup_seconds = 0, run_seconds = 0;
@@ -63,8 +60,7 @@ struct Simulation::Impl {
   void compute_forces();
   void integrate_stage();
   void contact_stage();
-  void final_positions_stage();                   // called by the integrator after the step's last drift
-  void break_stage();                             // the breaks at the end-of-step positions
+  void break_stage();                             // called by the integrator at the end-of-step positions
   void check_stability(std::size_t first_break);  // the tets of breaks first_break.. still within dt's limit
   double broken_tets_omega() const;               // the bound over the tets that hold a broken edge now (0: none)
   // Calls f(tet) once for each tet around the edges of breaks first.. (a tet shared by several of

@@ -5,9 +5,7 @@
 #include <omp.h>
 
 #include <Eigen/Dense>
-#include <algorithm>
 #include <cmath>
-#include <cstring>
 #include <limits>
 
 #include "engine/box_model.h"
@@ -208,12 +206,10 @@ TEST(Griffith, OpeningSignFromTheTwoNodesAgreesWithTheFacetSum) {
   EXPECT_GT(undecided, 0);
 }
 
-// The step's shared stress pass books each tet with the bits of the one-tet path (want,
-// compute_wanted) and flags it exactly as tensile_stress_may_reach does, on tets of intact and
-// broken gradients, for thresholds on both sides of their largest stress: done by the fracture
-// stage itself (book_and_filter) and by the force sweep through a StressObserver, whose forces
-// keep their bits.
-TEST(Griffith, SharedStressPassGivesTheOneTetBitsAndFlagsInTheStageAndInTheSweep) {
+// The step's shared pass (book_and_filter: four tets in vector lanes) books each tet with the bits
+// of the one-tet path (want, compute_wanted) and flags it exactly as tensile_stress_may_reach does,
+// on tets of intact and broken gradients, for thresholds on both sides of their largest stress.
+TEST(Griffith, SharedStressPassGivesTheOneTetBitsAndFlags) {
   model::Model m = testing::box_model({6 * kCell, 5 * kCell, 4 * kCell}, {6, 5, 4});
   std::vector<double> u = wavy_field(m);
   std::vector<std::uint8_t> broken(m.edges.size(), 0);
@@ -225,77 +221,31 @@ TEST(Griffith, SharedStressPassGivesTheOneTetBitsAndFlagsInTheStageAndInTheSweep
   one.begin_step(tets);
   for (std::int64_t t : ids) one.want(t);
   one.compute_wanted(m, u.data());
-  std::vector<double> threshold(tets, std::numeric_limits<double>::infinity());
+  std::vector<double> thresholds(ids.size());
   for (std::size_t i = 0; i < ids.size(); ++i) {
     const double* s = one.at(ids[i]).s;
     // Around the tet's own stress scale, so that every test of the filter decides some of them.
-    threshold[ids[i]] = (0.2 + 0.1 * static_cast<double>(i % 11)) * std::sqrt(s[0] * s[0] + s[4] * s[4] + s[8] * s[8]);
+    thresholds[i] = (0.2 + 0.1 * static_cast<double>(i % 11)) * std::sqrt(s[0] * s[0] + s[4] * s[4] + s[8] * s[8]);
   }
-  std::vector<double> plain(3 * m.nodes), f(3 * m.nodes);
-  physics::elastic_forces(m, u.data(), plain.data());
-  for (bool in_sweep : {false, true}) {
-    physics::TetStressCache shared;
-    shared.begin_step(tets);
-    std::vector<std::uint8_t> flag(tets, 2);
-    if (in_sweep) {
-      const physics::StressObserver observer{&shared, threshold.data(), flag.data()};
-      physics::elastic_forces(m, u.data(), f.data(), nullptr, &observer);
-      EXPECT_EQ(f, plain) << "the observer changed the forces";
-    } else {
-      shared.book_and_filter(m, u.data(), ids.data(), static_cast<std::int64_t>(ids.size()), threshold.data(),
-                             flag.data());
-    }
-    std::int64_t flagged = 0;
-    for (std::int64_t t : ids) {
-      ASSERT_TRUE(shared.has(t));
-      for (int k = 0; k < 9; ++k) EXPECT_EQ(shared.at(t).s[k], one.at(t).s[k]) << "tet " << t;
-      EXPECT_EQ(shared.energy(t), one.energy(t)) << "tet " << t;
-      EXPECT_EQ(shared.stress_norm(t), one.stress_norm(t)) << "tet " << t;
-      EXPECT_EQ(flag[t], physics::tensile_stress_may_reach(one.at(t), threshold[t]) ? 1 : 0) << "tet " << t;
-      flagged += flag[t];
-    }
-    std::printf("%s: %zu tets, %lld flagged\n", in_sweep ? "in the sweep" : "in the stage", ids.size(),
-                static_cast<long long>(flagged));
-    EXPECT_GT(flagged, 0);
-    EXPECT_LT(flagged, static_cast<std::int64_t>(ids.size()));
-    EXPECT_FALSE(shared.has(2));  // tet 2 is not in the subset (0, 1, 3, 4, 6, ...)
-    EXPECT_EQ(flag[2], 2);
+  physics::TetStressCache shared;
+  shared.begin_step(tets);
+  std::vector<std::uint8_t> flags(ids.size(), 2);
+  shared.book_and_filter(m, u.data(), ids.data(), thresholds.data(), static_cast<std::int64_t>(ids.size()),
+                         flags.data());
+  std::int64_t flagged = 0;
+  for (std::size_t i = 0; i < ids.size(); ++i) {
+    const std::int64_t t = ids[i];
+    ASSERT_TRUE(shared.has(t));
+    for (int k = 0; k < 9; ++k) EXPECT_EQ(shared.at(t).s[k], one.at(t).s[k]) << "tet " << t;
+    EXPECT_EQ(shared.energy(t), one.energy(t)) << "tet " << t;
+    EXPECT_EQ(shared.stress_norm(t), one.stress_norm(t)) << "tet " << t;
+    EXPECT_EQ(flags[i], physics::tensile_stress_may_reach(one.at(t), thresholds[i]) ? 1 : 0) << "tet " << t;
+    flagged += flags[i];
   }
-}
-
-// A sweep made before breaks, mended by ForceRepair on the broken boundaries' tets, has the bits
-// of a whole sweep after them, forces and energies, on one and two threads (the box is above the
-// sweep's parallel cut-off); without the mending the forces differ.
-TEST(Griffith, ForceRepairAfterBreaksGivesTheBitsOfANewSweep) {
-  model::Model m = testing::box_model({40e-6, 20e-6, 20e-6}, {40, 20, 20});
-  ASSERT_GT(m.nodes, testing::kParallelNodes);
-  const std::int64_t tets = static_cast<std::int64_t>(m.tets.size());
-  std::vector<double> u(3 * m.nodes);
-  for (std::int64_t i = 0; i < 3 * m.nodes; ++i) u[i] = 1e-9 * std::sin(0.37 * static_cast<double>(i));
-  physics::ForceRepair repair(m);
-  std::vector<std::uint8_t> broken(m.edges.size(), 0);
-  const int saved = omp_get_max_threads();
-  for (int threads : {1, 2}) {
-    omp_set_num_threads(threads);
-    std::vector<double> f(3 * m.nodes), energy(tets), fresh(3 * m.nodes), fresh_energy(tets);
-    physics::elastic_forces(m, u.data(), f.data(), energy.data());
-    // Break a scattered set of boundaries: their tets' gradients change.
-    std::vector<std::int64_t> changed;
-    for (std::int32_t e = 7 * threads; e < static_cast<std::int32_t>(m.edges.size()); e += 997) {
-      break_edge(m, broken, e);
-      for (std::int64_t k = m.edge_facet_begin[e]; k < m.edge_facet_begin[e + 1]; ++k)
-        changed.push_back(m.edge_facets[k] / 6);
-    }
-    std::sort(changed.begin(), changed.end());
-    changed.erase(std::unique(changed.begin(), changed.end()), changed.end());
-    physics::elastic_forces(m, u.data(), fresh.data(), fresh_energy.data());
-    EXPECT_NE(f, fresh) << "the breaks should change some forces";
-    repair.repair(m, u.data(), f.data(), changed, energy.data());
-    EXPECT_EQ(std::memcmp(f.data(), fresh.data(), f.size() * sizeof(double)), 0) << threads << " threads";
-    EXPECT_EQ(energy, fresh_energy) << threads << " threads";
-    std::printf("%d threads: %zu changed tets mended\n", threads, changed.size());
-  }
-  omp_set_num_threads(saved);
+  std::printf("%zu tets, %lld flagged\n", ids.size(), static_cast<long long>(flagged));
+  EXPECT_GT(flagged, 0);
+  EXPECT_LT(flagged, static_cast<std::int64_t>(ids.size()));
+  EXPECT_FALSE(shared.has(2));  // tet 2 is not in the subset (0, 1, 3, 4, 6, ...)
 }
 
 // The nucleation filter may skip a tet only where its largest principal stress is below the
