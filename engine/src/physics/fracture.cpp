@@ -224,6 +224,7 @@ void Fracture::evaluate_candidates(const double* u, bool nucleating, std::vector
   // opening's sign, from their two nodes, refuses them before their tets are read.
   if (shortcuts) outcome.closing += drop_closing_candidates(u);
   const std::int64_t n = static_cast<std::int64_t>(candidates_.size());
+  largest_batch_ = std::max(largest_batch_, n);
   std::vector<Pending>& r = results_;
   r.resize(n);
   std::int64_t bounded = 0;

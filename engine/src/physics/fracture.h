@@ -116,6 +116,11 @@ class Fracture {
   bool faces_carry() const { return settings_.closed_faces == ClosedFaces::kCarry; }
 
   std::int64_t front_size() const { return static_cast<std::int64_t>(front_.size()); }
+  // The most candidates one evaluation batch has held after the opening's sign dropped the closing
+  // ones, and the most tets one stress-cache batch computed, since construction: what decides
+  // whether the parallel loops ran (for the determinism tests).
+  std::int64_t largest_candidate_batch() const { return largest_batch_; }
+  std::int64_t largest_wanted_batch() const { return stresses_.largest_wanted_batch(); }
   // Tets of the nucleation region: the step's shared stress pass covers them all.
   std::int64_t nucleation_tet_count() const { return static_cast<std::int64_t>(nucleation_tets_.size()); }
   // Tensile strength of a boundary (Pa): the Weibull draw, or the uniform strength.
@@ -191,6 +196,7 @@ class Fracture {
   std::vector<std::int64_t> node_tet_begin_, node_tets_;  // tets around each node (FrontReach::kNodes)
   std::vector<std::int64_t> edge_stamp_;                  // per edge: the last collection that took it
   std::int64_t stamp_ = 0;
+  std::int64_t largest_batch_ = 0;
 };
 
 // The crack front seen from a point: at each sample time, the largest distance from `origin` of the

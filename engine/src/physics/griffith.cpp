@@ -8,6 +8,7 @@
 #include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace pdsfem::physics {
 
@@ -165,6 +166,8 @@ int opening_sign(const model::Model& m, const double* u, std::int32_t edge, doub
   const double opening = (w[0] * n[0] + w[1] * n[1] + w[2] * n[2]) * m.edge_projected_area[edge];
   // |w| <= |w_0| + |w_1| + |w_2|; the pad is many times the two sums' rounding.
   const double pad = 1e-12 * (std::abs(w[0]) + std::abs(w[1]) + std::abs(w[2])) * facet_norm_sum;
+  // A relative pad holds only above the subnormals (far below any physical jump): leave those to the sum.
+  if (!(pad >= std::numeric_limits<double>::min())) return 0;
   return opening > pad ? 1 : opening < -pad ? -1 : 0;
 }
 
@@ -246,6 +249,7 @@ void TetStressCache::begin_step(std::int64_t tets) {
 
 void TetStressCache::compute_wanted(const model::Model& m, const double* u) {
   const std::int64_t n = static_cast<std::int64_t>(wanted_.size());
+  largest_wanted_ = std::max(largest_wanted_, n);
 #pragma omp parallel for schedule(static) if (n > 4096 && !omp_in_parallel())
   for (std::int64_t i = 0; i < n; ++i) entry_[wanted_[i]] = entry(m, u, wanted_[i]);
   wanted_.clear();

@@ -53,8 +53,9 @@ TetStress tet_stress(const model::Model& m, const double* u, std::int64_t t);
 
 // The stresses the fracture stage reads in one step, each tet's computed once: a boundary shares
 // its tets with about 30 others, and the candidates of a step share most of theirs. Each step
-// (begin_step) forgets the last; `book` computes one tet now (any thread, distinct tets), `want`
-// books a tet for later (serial), `compute_wanted` computes the booked ones (in parallel),
+// (begin_step) forgets the last; `book_and_filter` computes a list of tets now (the step's shared
+// pass), `want` books a tet for later (serial), `compute_wanted` computes the booked ones (in
+// parallel),
 // `refresh` recomputes a booked tet whose gradient a break has changed. The values are
 // tet_stress's, so every release computed from them has the same bits as without. Entries are
 // kept per tet (not packed), so the step's shared pass over the nucleation region (fracture.h)
@@ -74,6 +75,9 @@ class TetStressCache {
                        std::int64_t n, std::uint8_t* flags);
   bool has(std::int64_t t) const { return stamp_[t] == generation_; }
   void compute_wanted(const model::Model& m, const double* u);
+  // The most tets one compute_wanted call has computed since the cache was made (for the tests
+  // that must see its parallel path).
+  std::int64_t largest_wanted_batch() const { return largest_wanted_; }
   void refresh(const model::Model& m, const double* u, std::int64_t t) {
     if (has(t)) entry_[t] = entry(m, u, t);
   }
@@ -93,6 +97,7 @@ class TetStressCache {
   std::vector<std::uint64_t> stamp_;  // per tet: the generation that booked it
   std::vector<Entry> entry_;          // per tet, valid where booked this generation
   std::vector<std::int64_t> wanted_;  // booked but not yet computed
+  std::int64_t largest_wanted_ = 0;
 };
 
 // Release of one boundary: the tets around the edge, in the model's CSR order (increasing tet).

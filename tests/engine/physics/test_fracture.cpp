@@ -142,6 +142,10 @@ TEST(Griffith, StressCacheGivesTheGatherBitsAndTheReleaseBoundHoldsEverywhere) {
     EXPECT_EQ(gather.released, cached.released);
     EXPECT_EQ(gather.opening, cached.opening);
     EXPECT_EQ(gather.normal_stress_area, cached.normal_stress_area);
+    // The cheap rejections' terms, each with the release's bits.
+    EXPECT_EQ(physics::boundary_opening(m, u.data(), e), gather.opening) << "edge " << e;
+    EXPECT_EQ(physics::boundary_tension(m, e, cache), gather.tension) << "edge " << e;
+    EXPECT_EQ(physics::boundary_normal_stress_area(m, e, cache), gather.normal_stress_area) << "edge " << e;
     const double bound = physics::release_upper_bound(m, u.data(), e, cache, terms[e]);
     EXPECT_GE(bound, gather.released) << "edge " << e;
     EXPECT_NEAR(bound, energy_around(m, e, u.data()), 1e-6 * bound) << "edge " << e;
@@ -216,7 +220,9 @@ TEST(Griffith, SharedStressPassGivesTheOneTetBitsAndFlags) {
   for (std::int32_t e = 0; e < static_cast<std::int32_t>(m.edges.size()); e += 13) break_edge(m, broken, e);
   const std::int64_t tets = static_cast<std::int64_t>(m.tets.size());
   std::vector<std::int64_t> ids;
-  for (std::int64_t t = 0; t < tets; t += 1 + t % 3) ids.push_back(t);  // a subset, not a multiple of 4
+  for (std::int64_t t = 0; t < tets; t += 1 + t % 3) ids.push_back(t);
+  ids.pop_back();  // 479 tets: not a multiple of 4, so the scalar tail runs too
+  ASSERT_NE(ids.size() % 4, 0u);
   physics::TetStressCache one;
   one.begin_step(tets);
   for (std::int64_t t : ids) one.want(t);

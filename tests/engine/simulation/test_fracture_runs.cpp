@@ -5,15 +5,18 @@
 // the opening test): it breaks thousands of boundaries in 20 ns on this small mesh, enough for
 // each check to see what it checks. The default criterion breaks a few hundred here.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <cmath>
 #include <cstdlib>
+#include <filesystem>
 #include <limits>
 
 #include "engine/simulation/run_scene.h"
 #include "model/material.h"
 #include "model/model.h"
 #include "pdsfem/simulation.h"
+#include "physics/elastic_force.h"
 #include "simulation/simulation_impl.h"
 
 namespace pdsfem {
@@ -280,15 +283,34 @@ TEST(FractureRuns, SameResultBitForBitOnOneAndTwoThreadsWhereTheThreadsSplitTheW
   by_default.fracture = Scene{}.fracture;
   for (const Scene& s : {testing::parallel_fracture_scene(), by_default}) {
     sim::State state;
-    nlohmann::json one = run(s, 1), two = testing::run_scene(s, 2, &state);
+    nlohmann::json one = run(s, 1);
+    // The 2-thread run by hand, to read what its fracture stage actually evaluated: the batch that
+    // decides the parallel loops is the front after the opening's sign dropped its closing part.
+    SimulationOptions options;
+    options.threads = 2;
+    Result<std::unique_ptr<Simulation>> twice = Simulation::create(s, options);
+    ASSERT_TRUE(twice.is_ok()) << twice.status().to_string();
+    ASSERT_TRUE((*twice)->run().is_ok());
+    const nlohmann::json two = (*twice)->result();
+    const std::string dir = ::testing::TempDir() + "pdsfem_parallel_fracture_" + std::to_string(::getpid());
+    std::filesystem::create_directories(dir);
+    state = testing::final_state(**twice, dir);
+    std::filesystem::remove_all(dir);
     print_summary(two);
+    const physics::Fracture& fracture = *(*twice)->internals().fracture;
     const testing::FrontCoverage front = testing::front_coverage(s, state, 0);
-    std::printf("largest front %lld candidates; %lld of %lld steps held more than %lld\n",
-                static_cast<long long>(front.largest_front), static_cast<long long>(front.parallel_steps),
-                static_cast<long long>(state.step), static_cast<long long>(testing::kParallelCandidates));
+    std::printf(
+        "largest front %lld candidates; %lld of %lld steps held more than %lld; largest batch evaluated "
+        "%lld candidates, largest stress batch %lld tets\n",
+        static_cast<long long>(front.largest_front), static_cast<long long>(front.parallel_steps),
+        static_cast<long long>(state.step), static_cast<long long>(testing::kParallelCandidates),
+        static_cast<long long>(fracture.largest_candidate_batch()),
+        static_cast<long long>(fracture.largest_wanted_batch()));
     testing::expect_parallel_model(two["nodes"].get<std::int64_t>(), two["tets"].get<std::int64_t>());
     if (s.glass.tensile_strength == 0) {
       EXPECT_GT(front.parallel_steps, 0);
+      EXPECT_GT(fracture.largest_candidate_batch(), testing::kParallelCandidates);
+      EXPECT_GT(fracture.largest_wanted_batch(), testing::kParallelCachedTets);
     } else {
       Result<std::unique_ptr<Simulation>> sim = Simulation::create(s, {});
       ASSERT_TRUE(sim.is_ok()) << sim.status().to_string();
@@ -303,6 +325,42 @@ TEST(FractureRuns, SameResultBitForBitOnOneAndTwoThreadsWhereTheThreadsSplitTheW
     EXPECT_EQ(one["state_hash"], two["state_hash"]);
     EXPECT_TRUE(testing::comparable_result(one) == testing::comparable_result(two))
         << nlohmann::json::diff(testing::comparable_result(one), testing::comparable_result(two)).dump();
+  }
+}
+
+// An energy sample reads the strain energy that the step's last force sweep wrote beside its
+// forces (simulation.cpp, tet_energy). In a cracking run, on leapfrog and on a scheme of four
+// drifts, every sample equals strain_energy at the sample's u with the gradients after that
+// step's breaks, plus the closed faces' energy, bit for bit, and every sample took the sweep's
+// values (the shortcut ran, also on steps that broke boundaries).
+TEST(FractureRuns, EnergySamplesFromTheSweepEqualTheStrainEnergyAtTheirStep) {
+  for (Scheme scheme : {Scheme::kLeapfrog, Scheme::kForestRuth}) {
+    Scene s = cracking_scene();
+    s.time.scheme = scheme;
+    s.time.end_time = 8e-9;
+    Result<std::unique_ptr<Simulation>> sim = Simulation::create(s, {});
+    ASSERT_TRUE(sim.is_ok()) << sim.status().to_string();
+    Simulation::Impl& in = (*sim)->internals();
+    std::size_t seen = in.state.energy_history.size();
+    std::int64_t checked = 0, from_sweep = 0, with_breaks = 0;
+    while ((*sim)->time() < s.time.end_time * (1 - 1e-12)) {
+      const std::int64_t broken_before = in.state.broken_count;
+      (*sim)->step();
+      if (in.state.energy_history.size() == seen) continue;
+      seen = in.state.energy_history.size();
+      const double expected =
+          physics::strain_energy(in.model, in.state.u.data()) + in.fracture->closure_energy(in.state.u.data());
+      EXPECT_EQ(in.state.energy_history.back().strain, expected) << "step " << in.state.step;
+      checked += 1;
+      from_sweep += in.tet_energy_ready ? 1 : 0;
+      with_breaks += in.state.broken_count > broken_before ? 1 : 0;
+    }
+    std::printf("%s: %lld samples, %lld from the sweep, %lld on steps that broke boundaries\n", scheme_name(scheme),
+                static_cast<long long>(checked), static_cast<long long>(from_sweep),
+                static_cast<long long>(with_breaks));
+    EXPECT_GT(checked, 10);
+    EXPECT_EQ(from_sweep, checked);
+    EXPECT_GT(with_breaks, 0);
   }
 }
 
