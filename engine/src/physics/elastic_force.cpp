@@ -9,6 +9,7 @@
 #include <cstring>
 
 #include "physics/ordered_sum.h"
+#include "physics/vector_lanes.h"
 
 namespace pdsfem::physics {
 namespace {
@@ -65,13 +66,11 @@ __attribute__((always_inline)) inline void tet_forces(const model::Model& m, std
   for (int i = 0; i < 3; ++i) fn0[i] += f0[i];
 }
 
-// Four tets at a time in vector lanes (GCC vector extensions: AVX2 where the CPU has it, pairs
-// of SSE2 otherwise). Each lane does exactly the scalar tet_forces arithmetic, and the lanes'
-// forces are scattered one tet after another in tet order, so the bits equal the scalar sweep's.
-#pragma GCC diagnostic ignored "-Wpsabi"  // Lanes never cross a call: every user is always_inline
-typedef double Lanes __attribute__((vector_size(32)));
-
-__attribute__((always_inline)) inline Lanes lanes(double a, double b, double c, double d) { return Lanes{a, b, c, d}; }
+// Four tets at a time in vector lanes (vector_lanes.h). Each lane does exactly the scalar
+// tet_forces arithmetic, and the lanes' forces are scattered one tet after another in tet order,
+// so the bits equal the scalar sweep's.
+using lanes4::Lanes;
+using lanes4::lanes;
 
 __attribute__((always_inline)) inline void tet_forces_x4(const model::Model& m, std::int64_t t, const double* u,
                                                          double* f, double* energy) {

@@ -10,6 +10,8 @@
 #include <cmath>
 #include <limits>
 
+#include "physics/vector_lanes.h"
+
 namespace pdsfem::physics {
 
 TetStress tet_stress(const model::Model& m, const double* u, std::int64_t t) {
@@ -296,23 +298,7 @@ double largest_principal_bound(const TetStress& st) {
   return q + 2 * p * std::cos(std::acos(r) / 3) + 1e-9 * scale;
 }
 
-}  // namespace
-
-namespace {
-
-// Four tets' values in vector lanes (GCC vector extensions, as in elastic_force.cpp): every lane
-// does exactly the scalar arithmetic, so a lane's bits are the scalar code's.
-#pragma GCC diagnostic ignored "-Wpsabi"  // Lanes never cross a call: every user is always_inline
-typedef double Lanes __attribute__((vector_size(32)));
-typedef std::int64_t LaneMask __attribute__((vector_size(32)));
-
-__attribute__((always_inline)) inline Lanes lanes_of(double x) { return Lanes{x, x, x, x}; }
-__attribute__((always_inline)) inline Lanes lanes(double a, double b, double c, double d) { return Lanes{a, b, c, d}; }
-__attribute__((always_inline)) inline Lanes lanes_abs(Lanes x) { return x < 0 ? -x : x; }
-__attribute__((always_inline)) inline Lanes lanes_max(Lanes a, Lanes b) { return a < b ? b : a; }  // std::max
-__attribute__((always_inline)) inline Lanes lanes_sqrt(Lanes x) {
-  return Lanes{std::sqrt(x[0]), std::sqrt(x[1]), std::sqrt(x[2]), std::sqrt(x[3])};
-}
+using namespace lanes4;  // four tets' values in vector lanes (vector_lanes.h)
 
 // The nucleation filter's trigonometry-free tests (tensile_stress_may_reach): a lane is set where
 // one of them proves the largest principal stress below the threshold.

@@ -55,8 +55,7 @@ TetStress tet_stress(const model::Model& m, const double* u, std::int64_t t);
 // its tets with about 30 others, and the candidates of a step share most of theirs. Each step
 // (begin_step) forgets the last; `book_and_filter` computes a list of tets now (the step's shared
 // pass), `want` books a tet for later (serial), `compute_wanted` computes the booked ones (in
-// parallel),
-// `refresh` recomputes a booked tet whose gradient a break has changed. The values are
+// parallel), `refresh` recomputes a booked tet whose gradient a break has changed. The values are
 // tet_stress's, so every release computed from them has the same bits as without. Entries are
 // kept per tet (not packed), so the step's shared pass over the nucleation region (fracture.h)
 // and the candidates read one array with no indirection.
@@ -139,8 +138,8 @@ void want_boundary_tets(const model::Model& m, std::int32_t edge, TetStressCache
 // boundary_release's bit for bit and do not depend on the thread count.
 void all_boundary_releases(const model::Model& m, const double* u, std::vector<BoundaryRelease>& out);
 
-// Whether the largest principal stress of a tet's stress may reach `threshold`: false only where an upper
-// bound proves it below. The normal stress averaged over the tets round a boundary,
+// Whether the largest principal value of a tet's stress may reach `threshold`: false only where an
+// upper bound proves it below. The normal stress averaged over the tets round a boundary,
 // sum_t a_t n.sigma_t.n / A, never exceeds the largest of them, so tets below a strength cannot
 // start a crack (the nucleation filter). The trigonometry-free bounds mean + sqrt(2/3) |deviator|
 // and Gershgorin settle most tets; the rest get the closed-form eigenvalue, padded against

@@ -117,14 +117,30 @@ TEST(Griffith, BrokenBoundaryReleasesExactlyTheFrozenStrainEnergy) {
   EXPECT_GT(checked, 50);
 }
 
+// A 6 x 5 x 4 cell box under wavy_field with every `every`-th boundary broken: tets of intact and
+// of broken gradients side by side.
+struct BrokenBox {
+  model::Model model;
+  std::vector<double> u;
+  std::vector<std::uint8_t> broken;
+};
+BrokenBox broken_box(std::int32_t every) {
+  BrokenBox b{testing::box_model({6 * kCell, 5 * kCell, 4 * kCell}, {6, 5, 4}), {}, {}};
+  b.u = wavy_field(b.model);
+  b.broken.assign(b.model.edges.size(), 0);
+  for (std::int32_t e = 0; e < static_cast<std::int32_t>(b.model.edges.size()); e += every)
+    break_edge(b.model, b.broken, e);
+  return b;
+}
+
 // The per-step stress cache gives the gather's release bit for bit, also on tets whose gradients
 // breaks have changed, and the release bound lies above every boundary's release as computed,
 // also where a crack has opened far beyond the strain of the field (large |[u]|).
 TEST(Griffith, StressCacheGivesTheGatherBitsAndTheReleaseBoundHoldsEverywhere) {
-  model::Model m = testing::box_model({6 * kCell, 5 * kCell, 4 * kCell}, {6, 5, 4});
-  std::vector<double> u = wavy_field(m);
-  std::vector<std::uint8_t> broken(m.edges.size(), 0);
-  for (std::int32_t e = 0; e < static_cast<std::int32_t>(m.edges.size()); e += 11) break_edge(m, broken, e);
+  BrokenBox box = broken_box(11);
+  model::Model& m = box.model;
+  std::vector<double>& u = box.u;
+  std::vector<std::uint8_t>& broken = box.broken;
   // Open the broken boundaries' second particles by 100x the field's displacement.
   for (std::int32_t e = 0; e < static_cast<std::int32_t>(m.edges.size()); e += 11)
     for (int i = 0; i < 3; ++i) u[3 * m.edges[e][1] + i] *= 100;
@@ -214,10 +230,9 @@ TEST(Griffith, OpeningSignFromTheTwoNodesAgreesWithTheFacetSum) {
 // of the one-tet path (want, compute_wanted) and flags it exactly as tensile_stress_may_reach does,
 // on tets of intact and broken gradients, for thresholds on both sides of their largest stress.
 TEST(Griffith, SharedStressPassGivesTheOneTetBitsAndFlags) {
-  model::Model m = testing::box_model({6 * kCell, 5 * kCell, 4 * kCell}, {6, 5, 4});
-  std::vector<double> u = wavy_field(m);
-  std::vector<std::uint8_t> broken(m.edges.size(), 0);
-  for (std::int32_t e = 0; e < static_cast<std::int32_t>(m.edges.size()); e += 13) break_edge(m, broken, e);
+  BrokenBox box = broken_box(13);
+  const model::Model& m = box.model;
+  const std::vector<double>& u = box.u;
   const std::int64_t tets = static_cast<std::int64_t>(m.tets.size());
   std::vector<std::int64_t> ids;
   for (std::int64_t t = 0; t < tets; t += 1 + t % 3) ids.push_back(t);
