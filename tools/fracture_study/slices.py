@@ -22,6 +22,7 @@ for row, arg in zip(axes, runs):
     w = 0.5 * h * 1e6
     a = c[np.abs(c[:, 0] - X / 2 * 1e6) < w]
     row[0].scatter(a[:, 2], a[:, 1], s=1, c="k"); row[0].set_xlim(Z * 1e6 - 1.2 * window, Z * 1e6 + 1); row[0].set_ylim(Y * 1e6 - window, Y * 1e6 + 1)
+    row[0].axvline(Z * 1e6, color="0.5", ls="--", lw=0.8); row[0].text(Z * 1e6 - 1, Y * 1e6 - window + 1, "chipping wall", rotation=90, ha="right", va="bottom", fontsize=7, color="0.4")
     row[0].set_aspect("equal"); row[0].set_xlabel("z (um), slab |x - X/2| < h/2"); row[0].set_ylabel("y (um)")
     row[0].set_title(label, fontsize=9, loc="left")
     zc = (Z - d) * 1e6 - 3
