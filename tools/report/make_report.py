@@ -312,10 +312,13 @@ def section_stability(bench, out, db):
 def scatter_pareto(ax, pts, labels, mark_default=None):
     xs = [p[0] for p in pts]
     ys = [max(p[1], 1e-7) for p in pts]
-    ax.loglog(xs, ys, "o", ms=4, color="tab:blue")
-    for x, y, lab in zip(xs, ys, labels):
-        ax.annotate(lab, (x, y), fontsize=5.5, xytext=(2, 2), textcoords="offset points")
+    ax.loglog(xs, ys, "o", ms=4, color="tab:blue", label="run (all listed in the table below)")
     front = pareto(list(zip(xs, ys)))
+    # Only the front and the defaults are named: thirty labels on one plot cover each other.
+    named = sorted(set(front) | set(mark_default or []), key=lambda i: xs[i])
+    for n, i in enumerate(named):
+        ax.annotate(labels[i], (xs[i], ys[i]), fontsize=7, xytext=(5, 6 if n % 2 == 0 else -11),
+                    textcoords="offset points")
     fx = [xs[i] for i in front]
     fy = [ys[i] for i in front]
     ax.step(fx, fy, where="post", color="tab:red", lw=1, label="Pareto front")
@@ -641,15 +644,19 @@ def compare_runs(jobs, labels, out, stem, title):
                     g(jaccard(j, ref), "%.3f"),
                     morph_class(j["result"]) + (" (" + morph_flags(j["result"]) + ")" if morph_flags(j["result"]) else "")]
                    for i, j in enumerate(jobs)]) + "\n"
-    fig, axes = plt.subplots(1, len(jobs) + 1, figsize=(3.0 * (len(jobs) + 1), 2.8), squeeze=False)
+    fig, axes = plt.subplots(1, len(jobs) + 1, figsize=(4.2 * (len(jobs) + 1), 3.6), squeeze=False,
+                             gridspec_kw={"width_ratios": [0.8] + [1] * len(jobs)})
     ax = axes[0][0]
+    ends = []
     for j, lab in zip(jobs, labels):
         t, f = force_curve(j)
         if len(t):
             ax.plot(t * 1e9, f, lw=1, label=lab)
-    tc = [j["result"].get("contact_time") or 0 for j in jobs]
-    if max(tc) > 0:  # the contact, not the quiet time after it
-        ax.set_xlim(0, 1.5e9 * max(tc))
+            loaded = np.nonzero(f > 0.02 * f.max())[0] if f.max() > 0 else []
+            if len(loaded):
+                ends.append(t[loaded[-1]])
+    if ends:  # the contact, not the quiet time after it (nor a graze at 1 % of the peak)
+        ax.set_xlim(0, 1.5e9 * max(ends))
     ax.set_xlabel("time (ns)")
     ax.set_ylabel("contact force, smoothed (N)")
     ax.legend(fontsize=6)
@@ -659,8 +666,8 @@ def compare_runs(jobs, labels, out, stem, title):
         pic = os.path.join(j["folder"] or "", "pictures", "crack_front.png")
         if os.path.exists(pic):
             ax.imshow(plt.imread(pic))
-        ax.set_title("%s: %s" % (lab, morph_class(j["result"])), fontsize=7)
-    fig.suptitle(title, fontsize=8)
+        ax.set_title("%s: %s" % (lab, morph_class(j["result"])), fontsize=9)
+    fig.suptitle(title, fontsize=10)
     md += "![%s](%s)\n\n" % (stem, savefig(fig, out, stem + ".png"))
     peaks = [j["result"]["peak_force"] for j in jobs]
     classes = [morph_class(j["result"]) for j in jobs]
