@@ -139,26 +139,32 @@ class DaemonTest(unittest.TestCase):
             campaign = json.load(f)
         campaign["base"]["output"] = {"checkpoint_interval": 0.2, "pictures": False}
         campaign["base"]["time"]["quiet_time"] = 1e-2  # run to end_time: long enough to be killed mid-run
-        campaign["base"]["time"]["end_time"] = 6e-8  # three times smoke's, so a run outlives its checkpoint
+        # Ten times smoke's (some 1200 steps, seconds of wall time), so that a run outlives its first
+        # checkpoints by far: at three times, a loaded machine once let the only checkpointed run
+        # end before the kill.
+        campaign["base"]["time"]["end_time"] = 2e-7
         d = self.daemon(engine="real", jobs=2)
         cid = d.submit(campaign)["campaign"]["id"]
 
         def checkpointed():
-            """{job id: step of the newest checkpoint its running attempt reported}"""
-            out = {}
+            """{job id: step of the newest checkpoint its running attempt reported}, once one of them
+            is less than half way, so that the kill comes long before that run could end"""
+            out, early = {}, False
             for job in d.jobs(cid):
                 attempts = d.get(f"/api/v1/jobs/{job['id']}").json()["attempts"]
                 if attempts and attempts[-1]["state"] == "RUNNING" and attempts[-1]["last_checkpoint"]:
                     name = os.path.basename(attempts[-1]["last_checkpoint"])
                     out[job["id"]] = int(name[len("ckpt-"):-len(".h5")])
-            return out
+                    early = early or job["progress"]["fraction"] < 0.5
+            return out if early else None
 
         # Killed once a run has a checkpoint, so the restart has something to resume from: a fresh
         # restart would give the same state_hash, so the hash alone cannot tell a resume happened.
-        before = d.wait_until(checkpointed, timeout=60, what="a real run's first checkpoint")
+        before = d.wait_until(checkpointed, timeout=120, what="a real run's first checkpoint, half way or less",
+                              describe=lambda: str(d.jobs(cid)))
         d.kill9()
         d2 = self.daemon(engine="real", jobs=2)
-        c = d2.wait_campaign(cid, timeout=120)
+        c = d2.wait_campaign(cid, timeout=240)
         self.assertEqual(c["counts"]["COMPLETE"], 3, d2.jobs(cid))
         resumed_jobs = 0
         for job in d2.jobs(cid):

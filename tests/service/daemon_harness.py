@@ -88,11 +88,13 @@ class Daemon:
     def jobs(self, cid):
         return self.get(f"/api/v1/jobs?campaign={cid}&limit=1000").json()["jobs"]
 
-    def wait_until(self, predicate, timeout=30, what="condition"):
+    def wait_until(self, predicate, timeout=30, what="condition", describe=None):
+        """PREDICATE's first true value; on a timeout, DESCRIBE() (where given) says what was seen."""
         deadline = time.time() + timeout
         while time.time() < deadline:
             value = predicate()
             if value:
                 return value
             time.sleep(0.05)
-        raise AssertionError(f"timed out waiting for {what}")
+        seen = f"; {describe()}" if describe else ""
+        raise AssertionError(f"timed out waiting for {what}{seen}")

@@ -3,13 +3,13 @@
 // `fake_engine run --resume DIR ...`, JSON progress lines on stdout, a checkpoint file every two
 // steps, DIR/result.json at the end, exit 3 after a checkpoint on SIGTERM, exit 2 on a resume
 // without a checkpoint. Its behaviour comes from the scene's name: "fail" exits 1, "slow" takes
-// 0.5 s a step instead of 0.05 s. With --defer-pictures the result's pictures are "pending";
-// `fake_engine render DIR` then "draws" them (0.2 s; 3 s for a scene named "slowrender", stopped
-// by SIGTERM with nothing drawn), records the draw in DIR/renders (one line a
-// draw, so tests can prove none is drawn twice) and in DIR/render-times (when, against the runs'
-// DIR/run-times), rewrites DIR/result.json and prints the outcome as one JSON line. It holds an exclusive lock on the
-// job folder (DIR/..) while it runs and exits 99 if another run of the same job holds it, so tests can prove no job
-// runs twice at once.
+// 0.5 s a step instead of 0.05 s, "stall" never gets past its first checkpoint (step 1, at once)
+// and waits for SIGTERM, as a run whose set-up outlasts its time limit does. With --defer-pictures the result's
+// pictures are "pending"; `fake_engine render DIR` then "draws" them (0.2 s; 3 s for a scene named "slowrender",
+// stopped by SIGTERM with nothing drawn), records the draw in DIR/renders (one line a draw, so tests can prove none is
+// drawn twice) and in DIR/render-times (when, against the runs' DIR/run-times), rewrites DIR/result.json and prints the
+// outcome as one JSON line. It holds an exclusive lock on the job folder (DIR/..) while it runs and exits 99 if another
+// run of the same job holds it, so tests can prove no job runs twice at once.
 #include <fcntl.h>
 #include <signal.h>
 #include <sys/file.h>
@@ -128,6 +128,12 @@ int main(int argc, char** argv) {
   if (name.find("fail") != std::string::npos) {
     std::fprintf(stderr, "fake_engine: failing as asked by the scene name\n");
     return 1;
+  }
+  if (name.find("stall") != std::string::npos) {
+    if (start < 1) write_checkpoint(dir, start = 1);
+    while (!g_stop) std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    write_checkpoint(dir, start);
+    return 3;
   }
   const double run_started = wall_seconds();
   const int steps = 10;

@@ -3,5 +3,5 @@
 # skip with the harness's reason, only where Slurm cannot start on this machine.
 add_test(NAME service.slurm_executor
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/slurm_executor_test.py $<TARGET_FILE:pdsfem>
-                 ${PROJECT_SOURCE_DIR})
-set_tests_properties(service.slurm_executor PROPERTIES TIMEOUT 900 SKIP_RETURN_CODE 77)
+                 ${PROJECT_SOURCE_DIR} $<TARGET_FILE:fake_engine>)
+set_tests_properties(service.slurm_executor PROPERTIES TIMEOUT 1800 SKIP_RETURN_CODE 77)

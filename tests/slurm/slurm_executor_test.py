@@ -12,9 +12,11 @@ Each case runs the real engine under `pdsfem serve --executor slurm`:
 - a job requeued mid-run (scontrol requeue, as preemption or a node's drain does) resumes from its
   checkpoint under the same Slurm job and ends with the state_hash of an uninterrupted run;
 - a run at its time limit is told to checkpoint (SIGUSR1 before the limit), requeues itself and
-  ends with the same state_hash.
+  ends with the same state_hash;
+- a run that never gets past its set-up before the signal (the fake engine's "stall") is requeued
+  twice from the same step, not a third time: the job fails with the reason.
 
-usage: slurm_executor_test.py PDSFEM SOURCE_DIR
+usage: slurm_executor_test.py PDSFEM SOURCE_DIR FAKE_ENGINE [CASE ...]
 """
 import json
 import os
@@ -33,6 +35,7 @@ from daemon_harness import Daemon  # noqa: E402
 
 BINARY = os.path.abspath(sys.argv[1]) if len(sys.argv) > 1 else "build/bin/pdsfem"
 SOURCE = os.path.abspath(sys.argv[2]) if len(sys.argv) > 2 else "."
+FAKE = os.path.abspath(sys.argv[3]) if len(sys.argv) > 3 else "build/bin/fake_engine"
 HARNESS = os.path.join(SOURCE, "tests", "slurm", "local_slurm.sh")
 SKIP = 77
 skipped_because = []  # the harness's reason, when Slurm cannot start here
@@ -43,8 +46,10 @@ def smoke():
         return json.load(f)
 
 
-def long_campaign(name, velocities, spacing=1.0e-6, end_time=6e-8):
-    """Real runs of about ten seconds that checkpoint every 0.2 s of wall time."""
+def long_campaign(name, velocities, spacing=1.0e-6, end_time=1.2e-7):
+    """Real runs of about ten seconds on one thread (4 s of set-up, 7 s of steps) that checkpoint
+    every 0.2 s of wall time: the cases act on a run after its first checkpoint, and it must still
+    be running then (at 6e-8 s it had 3.5 s left on an idle machine)."""
     c = smoke()
     c["name"] = name
     c["base"]["name"] = name
@@ -87,8 +92,8 @@ class SlurmExecutorTest(unittest.TestCase):
         # No job of this case is left to disturb the next.
         subprocess.run(["scancel", "--full", "--user", str(os.getuid())], env=self.env, timeout=60)
 
-    def daemon(self, extra=()):
-        d = Daemon(BINARY, self.data, jobs=3, env=self.env,
+    def daemon(self, extra=(), engine=None):
+        d = Daemon(BINARY, self.data, engine=engine, jobs=3, env=self.env,
                    extra=["--executor", "slurm", "--watch-seconds", "0.3", "--threads-per-job", "1"] + list(extra))
         self.daemons.append(d)
         return d.start()
@@ -99,28 +104,88 @@ class SlurmExecutorTest(unittest.TestCase):
         return r.stdout
 
     def slurm_field(self, job_id, key):
-        line = self.slurm("scontrol", "show", "job", "-o", job_id)
-        for field in line.split():
-            if field.startswith(key + "="):
-                return field[len(key) + 1:]
-        raise AssertionError(f"no {key} in {line}")
+        value = (self.slurm_fields(job_id, [key]) or {}).get(key)
+        self.assertIsNotNone(value, f"no {key} for Slurm job {job_id}")
+        return value
+
+    def slurm_fields(self, job_id, keys):
+        """{key: value} from `scontrol show job`, None for a job the controller no longer holds."""
+        r = subprocess.run(["scontrol", "show", "job", "-o", job_id], env=self.env, capture_output=True, text=True,
+                           timeout=60)
+        if r.returncode != 0:
+            return None
+        fields = dict(f.split("=", 1) for f in r.stdout.split() if "=" in f)
+        return {k: fields.get(k) for k in keys}
+
+    def let_requeues_go(self, d, job_id, released):
+        """Slurm holds a requeued job back (BeginTime, two minutes) so that the node has let go of it;
+        here each is let go after five seconds (at once, slurmd refuses it: "Job credential revoked"),
+        once per requeue: RELEASED holds the (handle, Restarts) pairs let go. Every attempt's Slurm
+        job is looked at, so that a second attempt, which the assertions refuse, cannot hang a case."""
+        for a in self.attempts(d, job_id):
+            if not a["handle"]:
+                continue
+            f = self.slurm_fields(a["handle"], ["JobState", "Reason", "Restarts"])
+            key = (a["handle"], f and f["Restarts"])
+            if f and f["JobState"] == "PENDING" and f["Reason"] == "BeginTime" and key not in released:
+                self.slurm("scontrol", "update", f"jobid={a['handle']}", "StartTime=now+5")
+                released.add(key)
+
+    def wait_through_requeues(self, d, cid, job_id, timeout, what):
+        """The campaign once it has finished, each requeue of its job let go on the way."""
+        released = set()
+
+        def finished():
+            self.let_requeues_go(d, job_id, released)
+            time.sleep(0.5)
+            return d.get(f"/api/v1/campaigns/{cid}").json()["finished"]
+        d.wait_until(finished, timeout=timeout, what=what, describe=lambda: self.what_was_seen(d, job_id))
+        return d.get(f"/api/v1/campaigns/{cid}").json()
+
+    def what_was_seen(self, d, job_id):
+        """For a timeout's message: the attempts, their Slurm jobs and the run's events but progress."""
+        attempts = self.attempts(d, job_id)
+        lines = [f"attempts {[(a['state'], a['handle'], a['reason']) for a in attempts]}"]
+        for a in attempts:
+            if a["handle"]:
+                lines.append(f"Slurm job {a['handle']}: " + str(self.slurm_fields(
+                    a["handle"], ["JobState", "Reason", "Restarts", "RunTime", "StartTime", "ExitCode"])))
+        text = d.get(f"/api/v1/jobs/{job_id}/artifacts/progress.jsonl").text
+        events = []
+        for line in text.splitlines():
+            e = json.loads(line) if line.startswith("{") else {"text": line}
+            if e.get("event") not in ("progress", "checkpoint"):
+                events.append({k: v for k, v in e.items() if k != "path"})
+        lines.append(f"events {events[-20:]}")
+        with open(self.data + ".log") as log:
+            lines.append("daemon log tail: " + log.read()[-2000:])
+        return "\n".join(lines)
 
     def attempts(self, d, job_id):
         return d.get(f"/api/v1/jobs/{job_id}").json()["attempts"]
 
-    def direct_state_hash(self, scene):
+    def start_direct_run(self, scene):
+        """An uninterrupted run of SCENE on one thread, beside the case's own: (process, folder)."""
         path = os.path.join(self.root, f"direct-{time.monotonic_ns()}")
         with open(path + ".json", "w") as f:
             json.dump(scene, f)
-        run = subprocess.run([BINARY, "run", path + ".json", "--out", path, "--progress", "none"],
-                             capture_output=True, text=True, timeout=300)
-        self.assertEqual(run.returncode, 0, run.stderr)
+        return subprocess.Popen([BINARY, "run", path + ".json", "--out", path, "--progress", "none", "--threads",
+                                 "1"], stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True), path
+
+    def direct_run_hash(self, proc, path):
+        _, err = proc.communicate(timeout=900)
+        self.assertEqual(proc.returncode, 0, err)
         with open(os.path.join(path, "result.json")) as f:
             return json.load(f)["state_hash"]
 
+    def direct_state_hash(self, scene):
+        return self.direct_run_hash(*self.start_direct_run(scene))
+
     def progress_events(self, d, job_id, kind):
         """The job's progress lines of one kind; every line, the batch script's too, must fit the schema."""
-        text = d.get(f"/api/v1/jobs/{job_id}/artifacts/progress.jsonl").text
+        return self.events_of(d.get(f"/api/v1/jobs/{job_id}/artifacts/progress.jsonl").text, kind)
+
+    def events_of(self, text, kind):
         lines = [json.loads(line) for line in text.splitlines() if line.startswith("{")]
         with open(os.path.join(SOURCE, "schemas", "progress.schema.json")) as f:
             schema = json.load(f)
@@ -210,11 +275,7 @@ class SlurmExecutorTest(unittest.TestCase):
         cid = d.submit(long_campaign("requeue", [300]))["campaign"]["id"]
         job, handle = self.wait_checkpoint(d, cid)
         self.slurm("scontrol", "requeue", handle)
-        # Slurm holds a requeued job back (BeginTime, two minutes) so that the node has let go of it;
-        # five seconds are enough here (at once, slurmd refuses it: "Job credential revoked").
-        d.wait_until(lambda: self.slurm_field(handle, "JobState") == "PENDING", timeout=60, what="the requeue")
-        self.slurm("scontrol", "update", f"jobid={handle}", "StartTime=now+5")
-        c = d.wait_campaign(cid, timeout=180)
+        c = self.wait_through_requeues(d, cid, job["id"], 180, "the requeued run to end")
         self.assertEqual(c["counts"]["COMPLETE"], 1, d.jobs(cid))
         full = d.get(f"/api/v1/jobs/{job['id']}").json()
         self.assertEqual([(a["state"], a["handle"]) for a in full["attempts"]], [("SUCCEEDED", handle)],
@@ -226,13 +287,13 @@ class SlurmExecutorTest(unittest.TestCase):
         self.assertEqual(full["result"]["state_hash"], self.direct_state_hash(full["scene"]))
 
     def test_a_run_at_its_time_limit_checkpoints_requeues_itself_and_ends_with_the_same_state_hash(self):
-        # Two minutes of limit, told 95 s before it: the run (about 65 s on an idle machine) is told
-        # to stop within its first 25-55 s (Slurm checks limits every half minute or so), so it is
-        # interrupted mid-run. Each resume must also get through its set-up within that window or it
-        # stops at the step it resumed from: with a 10-40 s window (one minute, 50 s) the suite's
-        # load once made nine resumes in a row stop that way.
-        d = self.daemon(extra=["--time-limit", "2", "--signal-lead", "95"])
-        cid = d.submit(long_campaign("limit", [300], spacing=0.8e-6, end_time=2.0e-7))["campaign"]["id"]
+        # Slurm sends the limit's signal at a check of its own, every half minute or so, and up to a
+        # minute earlier than asked (sbatch(1), --signal). Told 90 s before a three-minute limit, a
+        # run is stopped 30-120 s after it starts; with two minutes and 95 s the case timed out in CI,
+        # and here eight resumes in a row were stopped within 9 s, before their 8 s set-up was over. The run (about 150 s on
+        # one idle thread) outlasts the longest window, and each resume's set-up fits the shortest.
+        d = self.daemon(extra=["--time-limit", "3", "--signal-lead", "90"])
+        cid = d.submit(long_campaign("limit", [300], spacing=0.8e-6, end_time=6.0e-7))["campaign"]["id"]
 
         def submitted():
             job = d.jobs(cid)[0]
@@ -241,31 +302,50 @@ class SlurmExecutorTest(unittest.TestCase):
         # Not waiting for a checkpoint here: on a loaded machine the signal may come during the
         # set-up, and the run then stops at step 0 with its checkpoint, which is also this path.
         job, handle = d.wait_until(submitted, timeout=60, what="the Slurm job")
+        direct = self.start_direct_run(d.get(f"/api/v1/jobs/{job['id']}").json()["scene"])
 
-        released = set()
-
-        def finished():
-            # Slurm holds a requeued job back (BeginTime, two minutes); each requeue is let go after 5 s.
-            restarts = int(self.slurm_field(handle, "Restarts"))
-            if self.slurm_field(handle, "JobState") == "PENDING" and restarts >= 1 and restarts not in released:
-                self.slurm("scontrol", "update", f"jobid={handle}", "StartTime=now+5")
-                released.add(restarts)
-            time.sleep(0.5)
-            return d.get(f"/api/v1/campaigns/{cid}").json()["finished"]
-        d.wait_until(finished, timeout=600, what="the run to end through its requeues at the time limit")
-        c = d.get(f"/api/v1/campaigns/{cid}").json()
-        self.assertEqual(c["counts"]["COMPLETE"], 1, d.jobs(cid))
+        c = self.wait_through_requeues(d, cid, job["id"], 900, "the run to end through its requeues at the time limit")
+        self.assertEqual(c["counts"]["COMPLETE"], 1, self.what_was_seen(d, job["id"]))
         self.assertGreaterEqual(int(self.slurm_field(handle, "Restarts")), 1)
         full = d.get(f"/api/v1/jobs/{job['id']}").json()
         self.assertEqual([(a["state"], a["handle"]) for a in full["attempts"]], [("SUCCEEDED", handle)],
                          full["attempts"])
         self.assertTrue(self.progress_events(d, job["id"], "requeue"), "the script did not requeue at the limit")
         self.assertTrue(self.progress_events(d, job["id"], "resumed"), "the requeued run did not resume")
-        self.assertEqual(full["result"]["state_hash"], self.direct_state_hash(full["scene"]))
+        self.assertEqual(full["result"]["state_hash"], self.direct_run_hash(*direct))
 
+    def test_a_run_that_never_gets_past_its_set_up_before_the_limit_fails_saying_so(self):
+        # The fake engine's "stall" run checkpoints step 1 and then waits for the signal, as a run
+        # whose set-up outlasts the time before the limit's signal does. Requeued for ever, it would
+        # hold its allocation and never end: the third requeue from step 1 is refused.
+        d = self.daemon(extra=["--time-limit", "1", "--signal-lead", "50"], engine=FAKE)
+        cid = d.submit({"name": "stall",
+                        "base": {"name": "stall", "plate": {"size": [4e-5, 3e-5, 2e-5]},
+                                 "mesh": {"fine_spacing": 2e-6, "coarse_spacing": 2e-6}},
+                        "groups": [{"grid": {"impactor.velocity": [100]}}]})["campaign"]["id"]
+        job = d.wait_until(lambda: d.jobs(cid)[0], timeout=60, what="the job")
+        released = set()
+
+        def first_attempt_ended():
+            self.let_requeues_go(d, job["id"], released)
+            time.sleep(0.5)
+            attempts = self.attempts(d, job["id"])
+            return attempts[0] if attempts and attempts[0]["state"] not in ("INITIALIZING", "RUNNING") else None
+        first = d.wait_until(first_attempt_ended, timeout=600, what="the stalled attempt to end",
+                             describe=lambda: self.what_was_seen(d, job["id"]))
+        d.post(f"/api/v1/jobs/{job['id']}/cancel")
+        self.assertEqual(first["state"], "FAILED", first)
+        self.assertIn("exit code 4", first["reason"])
+        self.assertIn("got past step 1", first["reason"])
+        self.assertIn("not requeued", first["reason"])
+        # The job's artifacts are its newest attempt's by now: the first attempt's log from its folder.
+        with open(os.path.join(os.path.dirname(first["last_checkpoint"]), "progress.jsonl")) as f:
+            requeues = self.events_of(f.read(), "requeue")
+        self.assertEqual([e.get("step") for e in requeues], [1, 1], requeues)
+        self.assertEqual(int(self.slurm_field(first["handle"], "Restarts")), 2)
 
 if __name__ == "__main__":
-    outcome = unittest.main(argv=sys.argv[:1] + sys.argv[3:], verbosity=2, exit=False).result
+    outcome = unittest.main(argv=sys.argv[:1] + sys.argv[4:], verbosity=2, exit=False).result
     if skipped_because and outcome.wasSuccessful():
         print("skipped:", skipped_because[0], file=sys.stderr)
         sys.exit(SKIP)  # ctest: SKIP_RETURN_CODE

@@ -156,6 +156,8 @@ trap 'at_limit=1; stopping=1; stop_run' USR1
 run() {
   "$engine" run "$@" --threads "$threads" --progress json --defer-pictures &
   pid=$!
+  # A signal that came before the engine started is passed on now.
+  if [ "$stopping" -eq 1 ]; then stop_run; fi
   local rc
   while :; do
     wait "$pid"
@@ -175,6 +177,15 @@ run() {
 earlier_files() {
   ls -A "$folder" | grep -qv -e '^scene\.json$' -e '^progress\.jsonl$' -e '^stderr\.log$' -e '^slurm-job\.sh$'
 }
+# The step of the newest checkpoint the engine announced in progress.jsonl (this script's output),
+# -1 where there is none.
+newest_checkpoint() {
+  local step
+  step=$(grep '"event":"checkpoint"' "$folder/progress.jsonl" 2>/dev/null | tail -n 1 |
+    sed -n 's/.*"step":\([0-9][0-9]*\).*/\1/p')
+  echo "${step:--1}"
+}
+before=$(newest_checkpoint)
 if earlier_files; then
   run --resume "$folder"
   rc=$?
@@ -188,8 +199,22 @@ else
   rc=$?
 fi
 if [ "$at_limit" -eq 1 ] && [ "$rc" -eq 3 ]; then
-  # Checkpointed before the time limit: back into the queue, to resume from it.
-  echo '{"event":"requeue","reason":"time limit"}'
+  # Checkpointed before the time limit: back into the queue, to resume from it. A run whose set-up
+  # outlasts the time before the signal stops where it resumed and would be requeued for ever: the
+  # third requeue from one step is refused, and the job fails saying why.
+  step=$(newest_checkpoint)
+  stalled=0
+  if [ "$step" -le "$before" ]; then
+    stalled=$(grep -c "^{\"event\":\"requeue\",\"reason\":\"time limit\",\"step\":$step}\$" \
+      "$folder/progress.jsonl" 2>/dev/null)
+  fi
+  if [ "${stalled:-0}" -ge 2 ]; then
+    echo "error: the time limit's signal came three times before the run got past step $step: its" \
+      "set-up takes longer than the time limit less the signal's lead (pdsfem serve --time-limit," \
+      "--signal-lead) allow; not requeued" >&2
+    exit 4
+  fi
+  echo "{\"event\":\"requeue\",\"reason\":\"time limit\",\"step\":$step}"
   scontrol requeue "$SLURM_JOB_ID"
 fi
 exit "$rc"
