@@ -18,6 +18,7 @@ endfunction()
 pdsfem_service_test(test_campaign_expansion campaign_expansion_test.cpp)
 pdsfem_service_test(test_sqlite_store sqlite_store_test.cpp)
 pdsfem_service_test(test_slurm_state slurm_state_test.cpp)
+pdsfem_service_test(test_slurm_script slurm_script_test.cpp)
 
 # The test fixture that imitates `pdsfem run` for the executor's crash and cancel tests.
 add_executable(fake_engine fake_engine.cpp)

@@ -14,7 +14,7 @@ Each case runs the real engine under `pdsfem serve --executor slurm`:
 - a run at its time limit is told to checkpoint (SIGUSR1 before the limit), requeues itself and
   ends with the same state_hash;
 - a run that never gets past its set-up before the signal (the fake engine's "stall") is requeued
-  twice from the same step, not a third time: the job fails with the reason.
+  from the same step three times, not a fourth: the job fails with the reason and is not retried.
 
 usage: slurm_executor_test.py PDSFEM SOURCE_DIR FAKE_ENGINE [CASE ...]
 """
@@ -153,7 +153,10 @@ class SlurmExecutorTest(unittest.TestCase):
         text = d.get(f"/api/v1/jobs/{job_id}/artifacts/progress.jsonl").text
         events = []
         for line in text.splitlines():
-            e = json.loads(line) if line.startswith("{") else {"text": line}
+            try:
+                e = json.loads(line) if line.startswith("{") else {"text": line}
+            except json.JSONDecodeError:  # a line being written
+                e = {"text": line}
             if e.get("event") not in ("progress", "checkpoint"):
                 events.append({k: v for k, v in e.items() if k != "path"})
         lines.append(f"events {events[-20:]}")
@@ -169,8 +172,10 @@ class SlurmExecutorTest(unittest.TestCase):
         path = os.path.join(self.root, f"direct-{time.monotonic_ns()}")
         with open(path + ".json", "w") as f:
             json.dump(scene, f)
-        return subprocess.Popen([BINARY, "run", path + ".json", "--out", path, "--progress", "none", "--threads",
-                                 "1"], stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True), path
+        proc = subprocess.Popen([BINARY, "run", path + ".json", "--out", path, "--progress", "none", "--threads", "1"],
+                                stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+        self.addCleanup(proc.kill)  # a case that fails first leaves no run to load the next ones
+        return proc, path
 
     def direct_run_hash(self, proc, path):
         _, err = proc.communicate(timeout=900)
@@ -317,32 +322,27 @@ class SlurmExecutorTest(unittest.TestCase):
     def test_a_run_that_never_gets_past_its_set_up_before_the_limit_fails_saying_so(self):
         # The fake engine's "stall" run checkpoints step 1 and then waits for the signal, as a run
         # whose set-up outlasts the time before the limit's signal does. Requeued for ever, it would
-        # hold its allocation and never end: the third requeue from step 1 is refused.
+        # hold its allocation and never end: after two resumes that got no further than step 1, the
+        # third is not requeued, and the job ends without a retry (a retry would stall the same way).
         d = self.daemon(extra=["--time-limit", "1", "--signal-lead", "50"], engine=FAKE)
         cid = d.submit({"name": "stall",
                         "base": {"name": "stall", "plate": {"size": [4e-5, 3e-5, 2e-5]},
                                  "mesh": {"fine_spacing": 2e-6, "coarse_spacing": 2e-6}},
                         "groups": [{"grid": {"impactor.velocity": [100]}}]})["campaign"]["id"]
-        job = d.wait_until(lambda: d.jobs(cid)[0], timeout=60, what="the job")
-        released = set()
+        job = d.jobs(cid)[0]
+        c = self.wait_through_requeues(d, cid, job["id"], 600, "the stalled job to end")
+        self.assertEqual(c["counts"]["EXECUTOR_ERROR"], 1, self.what_was_seen(d, job["id"]))
+        full = d.get(f"/api/v1/jobs/{job['id']}").json()
+        self.assertEqual([a["state"] for a in full["attempts"]], ["FAILED"], full["attempts"])
+        reason = full["attempts"][0]["reason"]
+        self.assertIn("exit code 4", reason)
+        self.assertIn("three resumes in a row", reason)
+        self.assertIn("past step 1", reason)
+        self.assertIn("not requeued", reason)
+        requeues = self.progress_events(d, job["id"], "requeue")
+        self.assertEqual([e.get("step") for e in requeues], [1, 1, 1], requeues)
+        self.assertEqual(int(self.slurm_field(full["attempts"][0]["handle"], "Restarts")), 3)
 
-        def first_attempt_ended():
-            self.let_requeues_go(d, job["id"], released)
-            time.sleep(0.5)
-            attempts = self.attempts(d, job["id"])
-            return attempts[0] if attempts and attempts[0]["state"] not in ("INITIALIZING", "RUNNING") else None
-        first = d.wait_until(first_attempt_ended, timeout=600, what="the stalled attempt to end",
-                             describe=lambda: self.what_was_seen(d, job["id"]))
-        d.post(f"/api/v1/jobs/{job['id']}/cancel")
-        self.assertEqual(first["state"], "FAILED", first)
-        self.assertIn("exit code 4", first["reason"])
-        self.assertIn("got past step 1", first["reason"])
-        self.assertIn("not requeued", first["reason"])
-        # The job's artifacts are its newest attempt's by now: the first attempt's log from its folder.
-        with open(os.path.join(os.path.dirname(first["last_checkpoint"]), "progress.jsonl")) as f:
-            requeues = self.events_of(f.read(), "requeue")
-        self.assertEqual([e.get("step") for e in requeues], [1, 1], requeues)
-        self.assertEqual(int(self.slurm_field(first["handle"], "Restarts")), 2)
 
 if __name__ == "__main__":
     outcome = unittest.main(argv=sys.argv[:1] + sys.argv[4:], verbosity=2, exit=False).result

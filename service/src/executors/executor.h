@@ -38,6 +38,10 @@ enum class RunEndKind {
   kTimeLimit,    // killed at its time limit without having been requeued
 };
 
+// The exit status of a run that its time limit stopped again and again before it got past one
+// step (the Slurm batch script's refusal to requeue it once more): retrying it as it is cannot help.
+constexpr int kExitStalledAtTimeLimit = 4;
+
 struct RunObservation {
   enum class Phase { kWaiting, kRunning, kEnded } phase = Phase::kWaiting;
   std::string executor_state;  // the executor's own word for it ("PENDING", "RUNNING", "NODE_FAIL", ...)

@@ -477,8 +477,9 @@ void JobRunner::finish(Run& run, const RunObservation& end) {
   } else if (end.end == RunEndKind::kCanceled) {
     outcome = AttemptEnd::kCanceled;  // by someone else: recorded as such
     why = "canceled outside the daemon (" + end.executor_state + ")";
-  } else if (end.end == RunEndKind::kExited && end.exit_code == 2 && run.mode == "fresh") {
-    outcome = AttemptEnd::kBadInput;
+  } else if (end.end == RunEndKind::kExited &&
+             ((end.exit_code == 2 && run.mode == "fresh") || end.exit_code == kExitStalledAtTimeLimit)) {
+    outcome = AttemptEnd::kNotRetryable;
   }
   store_.end_attempt(c.job_id, c.attempt_id, outcome, end.exit_code, why);
   (outcome == AttemptEnd::kCanceled ? counters_.canceled : counters_.failed)++;

@@ -145,7 +145,7 @@ std::string SlurmExecutor::batch_script(const AttemptLaunch& l) const {
     << "engine=" << quoted(l.engine) << "\n"
     << "folder=" << quoted(l.folder) << "\n"
     << "threads=" << l.threads << "\n"
-    << R"(pid=0
+    << R"sh(pid=0
 at_limit=0
 stopping=0
 stop_run() { if [ "$pid" -gt 0 ]; then kill -TERM "$pid" 2>/dev/null; fi; }
@@ -154,9 +154,11 @@ trap 'at_limit=1; stopping=1; stop_run' USR1
 # Runs the engine in the background so that the traps above can reach it; a trap interrupts
 # `wait`, so it waits again until the engine has really ended, and returns its exit status.
 run() {
+  # Told to stop before the engine started: the newest checkpoint stands, as if it had just been
+  # written (a signal in the instant before the engine's handler is set is passed on below).
+  if [ "$stopping" -eq 1 ]; then return 3; fi
   "$engine" run "$@" --threads "$threads" --progress json --defer-pictures &
   pid=$!
-  # A signal that came before the engine started is passed on now.
   if [ "$stopping" -eq 1 ]; then stop_run; fi
   local rc
   while :; do
@@ -200,25 +202,24 @@ else
 fi
 if [ "$at_limit" -eq 1 ] && [ "$rc" -eq 3 ]; then
   # Checkpointed before the time limit: back into the queue, to resume from it. A run whose set-up
-  # outlasts the time before the signal stops where it resumed and would be requeued for ever: the
-  # third requeue from one step is refused, and the job fails saying why.
+  # outlasts the time before the signal stops where it resumed and would be requeued for ever:
+  # after two resumes in a row that got no further, a third is not requeued, and the job fails
+  # saying why (Slurm may signal a minute early, so one unlucky window is no proof).
   step=$(newest_checkpoint)
-  stalled=0
-  if [ "$step" -le "$before" ]; then
-    stalled=$(grep -c "^{\"event\":\"requeue\",\"reason\":\"time limit\",\"step\":$step}\$" \
-      "$folder/progress.jsonl" 2>/dev/null)
+  line="{\"event\":\"requeue\",\"reason\":\"time limit\",\"step\":$step}"
+  if [ "$step" -le "$before" ] &&
+    [ "$(grep -F '"event":"requeue"' "$folder/progress.jsonl" 2>/dev/null | tail -n 3 | grep -cxF "$line")" -eq 3 ]; then
+    echo "error: three resumes in a row were stopped by the time limit's signal before they got" \
+      "past step $step: the run's set-up takes longer than the time limit less the signal's lead" \
+      "(pdsfem serve --time-limit, --signal-lead) leaves; not requeued" >&2
+    exit )sh"
+    << kExitStalledAtTimeLimit << R"sh(
   fi
-  if [ "${stalled:-0}" -ge 2 ]; then
-    echo "error: the time limit's signal came three times before the run got past step $step: its" \
-      "set-up takes longer than the time limit less the signal's lead (pdsfem serve --time-limit," \
-      "--signal-lead) allow; not requeued" >&2
-    exit 4
-  fi
-  echo "{\"event\":\"requeue\",\"reason\":\"time limit\",\"step\":$step}"
+  echo "$line"
   scontrol requeue "$SLURM_JOB_ID"
 fi
 exit "$rc"
-)";
+)sh";
   return s.str();
 }
 

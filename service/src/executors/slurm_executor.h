@@ -9,9 +9,9 @@
 // - SIGTERM (scancel, a requeue, preemption) is passed to the run, which checkpoints and exits 3;
 // - with a time limit, Slurm sends SIGUSR1 `signal_lead_seconds` before it (--signal=B:USR1@LEAD):
 //   the run checkpoints and stops, and the script requeues its own job (scontrol requeue), which
-//   resumes from that checkpoint under the same job id. A run that comes to the signal a third
-//   time at one step (its set-up outlasts the time before the signal) is not requeued: the job
-//   fails with exit status 4 and says why on stderr, rather than going round for ever.
+//   resumes from that checkpoint under the same job id. After two resumes in a row that got no
+//   checkpoint past one step (a set-up that outlasts the time before the signal), a third is not
+//   requeued: it exits kExitStalledAtTimeLimit and says why on stderr, and the job is not retried.
 // Jobs outlive the daemon: a daemon that starts adopts its predecessor's jobs by their ids, and
 // finds one whose id it never recorded by its unique name.
 #pragma once

@@ -32,12 +32,12 @@ inline bool resubmission_runs_again(const std::string& s) {
 
 // How one attempt ended, as the executor saw it.
 enum class AttemptEnd {
-  kSucceeded,    // exit 0 and a readable result.json
-  kFailed,       // the run failed; retried while attempts remain
-  kBadInput,     // exit 2 on a fresh start: retrying cannot help
-  kCanceled,     // stopped because a cancel was requested
-  kInterrupted,  // stopped because the daemon is shutting down: requeued, not counted
-  kSystemError,  // the service could not start or watch the run
+  kSucceeded,     // exit 0 and a readable result.json
+  kFailed,        // the run failed; retried while attempts remain
+  kNotRetryable,  // retrying as it is cannot help: exit 2 on a fresh start, a run stalled at its time limit
+  kCanceled,      // stopped because a cancel was requested
+  kInterrupted,   // stopped because the daemon is shutting down: requeued, not counted
+  kSystemError,   // the service could not start or watch the run
 };
 
 }  // namespace pdsfem::service

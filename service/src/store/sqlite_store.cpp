@@ -472,10 +472,10 @@ Status JobStore::end_attempt(std::int64_t job_id, std::int64_t attempt_id, Attem
         " THEN 'EXECUTOR_ERROR' ELSE 'QUEUED' END WHERE id=?",
         {reason, t, job_id});
   } else if (s) {
-    std::string state = end == AttemptEnd::kCanceled      ? "CANCELED"
-                        : end == AttemptEnd::kInterrupted ? "QUEUED"
-                        : end == AttemptEnd::kBadInput    ? "EXECUTOR_ERROR"
-                                                          : "SYSTEM_ERROR";
+    std::string state = end == AttemptEnd::kCanceled       ? "CANCELED"
+                        : end == AttemptEnd::kInterrupted  ? "QUEUED"
+                        : end == AttemptEnd::kNotRetryable ? "EXECUTOR_ERROR"
+                                                           : "SYSTEM_ERROR";
     s = db_.exec(
         "UPDATE jobs SET state=CASE WHEN state='CANCELING' AND requeue=1 THEN 'QUEUED'"
         " WHEN state='CANCELING' THEN 'CANCELED' ELSE ? END, requeue=0, reason=?,"

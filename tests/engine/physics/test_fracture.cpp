@@ -227,8 +227,9 @@ TEST(Griffith, OpeningSignFromTheTwoNodesAgreesWithTheFacetSum) {
 }
 
 // The step's shared pass (book_and_filter: four tets in vector lanes) books each tet with the bits
-// of the one-tet path (want, compute_wanted) and flags it exactly as tensile_stress_may_reach does,
-// on tets of intact and broken gradients, for thresholds on both sides of their largest stress.
+// of the one-tet path (want, compute_wanted) and of tet_stress, and flags it exactly as
+// tensile_stress_may_reach does, on tets of intact and broken gradients, for thresholds on both
+// sides of their largest stress.
 TEST(Griffith, SharedStressPassGivesTheOneTetBitsAndFlags) {
   BrokenBox box = broken_box(13);
   const model::Model& m = box.model;
@@ -257,7 +258,12 @@ TEST(Griffith, SharedStressPassGivesTheOneTetBitsAndFlags) {
   for (std::size_t i = 0; i < ids.size(); ++i) {
     const std::int64_t t = ids[i];
     ASSERT_TRUE(shared.has(t));
-    for (int k = 0; k < 9; ++k) EXPECT_EQ(shared.at(t).s[k], one.at(t).s[k]) << "tet " << t;
+    // Against tet_stress itself, all nine components.
+    const physics::TetStress direct = physics::tet_stress(m, u.data(), t);
+    for (int k = 0; k < 9; ++k) {
+      EXPECT_EQ(shared.at(t).s[k], direct.s[k]) << "tet " << t << " component " << k;
+      EXPECT_EQ(one.at(t).s[k], direct.s[k]) << "tet " << t << " component " << k;
+    }
     EXPECT_EQ(shared.energy(t), one.energy(t)) << "tet " << t;
     EXPECT_EQ(shared.stress_norm(t), one.stress_norm(t)) << "tet " << t;
     EXPECT_EQ(flags[i], physics::tensile_stress_may_reach(one.at(t), thresholds[i]) ? 1 : 0) << "tet " << t;
