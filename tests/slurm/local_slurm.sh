@@ -43,8 +43,9 @@ host=$(hostname -s)
 cpus=$(nproc)
 mem=$(( $(awk '/MemTotal/ {print $2}' /proc/meminfo) / 1024 / 2 ))
 mkdir -p "$dir/state" "$dir/spool" "$dir/log"
-# Ports from the directory's name, so that two harnesses on one machine do not collide.
-base=$(( 20000 + $(cksum <<<"$dir" | cut -d' ' -f1) % 20000 ))
+# Ports from the directory's name, so that two harnesses on one machine do not collide, and below
+# the kernel's ephemeral range (32768 up by default), where another test's connection may hold one.
+base=$(( 20000 + $(cksum <<<"$dir" | cut -d' ' -f1) % 12000 ))
 
 dd if=/dev/urandom of="$dir/munge.key" bs=1024 count=1 status=none
 chmod 400 "$dir/munge.key"
@@ -89,10 +90,13 @@ CONF
 export SLURM_CONF=$dir/slurm.conf
 slurmctld -f "$SLURM_CONF" >"$dir/log/slurmctld.out" 2>&1 || skip "slurmctld did not start: $(tail -1 "$dir/log/slurmctld.out")"
 slurmd -f "$SLURM_CONF" >"$dir/log/slurmd.out" 2>&1 || skip "slurmd did not start: $(tail -1 "$dir/log/slurmd.out")"
-for _ in $(seq 100); do
+# A minute, not 20 s: in a clean-clone run of the suite (two tests at a time on 2 cores) the whole
+# test was once skipped after 30 s, its logs gone with its folder. A slow registration of slurmd
+# and a port taken in the ephemeral range (above) are the two causes this covers.
+for _ in $(seq 300); do
   if sinfo -h -o %T 2>/dev/null | grep -qx idle; then echo "SLURM_CONF=$SLURM_CONF"; exit 0; fi
   sleep 0.2
 done
 state=$(sinfo -h -o %T 2>&1 | head -1)
 stop_all
-skip "the node did not become idle in 20 s (state: $state; see $dir/log)"
+skip "the node did not become idle in 60 s (state: $state; see $dir/log)"
