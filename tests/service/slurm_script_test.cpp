@@ -10,6 +10,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <regex>
 #include <sstream>
 #include <string>
 
@@ -41,16 +42,7 @@ class SlurmScript : public ::testing::Test {
     fs::create_directories(dir_ / "attempt");
     fs::create_directories(dir_ / "bin");
     std::ofstream(dir_ / "attempt" / "scene.json") << "{}\n";
-    // `ENGINE run SCENE --out DIR ...` or `ENGINE run --resume DIR ...`: a checkpoint at step 1
-    // (a file, so that the next start resumes), then nothing until SIGTERM, then the checkpoint
-    // again and exit 3, as `pdsfem run` does when stopped.
-    write_executable(dir_ / "bin" / "engine", R"sh(#!/bin/bash
-if [ "$2" = --resume ]; then folder=$3; else folder=$4; fi
-trap 'echo "{\"event\":\"checkpoint\",\"path\":\"$folder/ckpt-1.h5\",\"step\":1}"; exit 3' TERM
-touch "$folder/ckpt-1.h5"
-echo "{\"event\":\"checkpoint\",\"path\":\"$folder/ckpt-1.h5\",\"step\":1}"
-while :; do sleep 0.02; done
-)sh");
+    write_engine(1);
     write_executable(dir_ / "bin" / "scontrol",
                      "#!/bin/bash\necho \"$*\" >> \"" + (dir_ / "scontrol.log").string() + "\"\n");
     SlurmConfig config;
@@ -64,6 +56,19 @@ while :; do sleep 0.02; done
   }
   void TearDown() override { fs::remove_all(dir_); }
 
+  // `ENGINE run SCENE --out DIR ...` or `ENGINE run --resume DIR ...`: a checkpoint at STEP (a
+  // file, so that the next start resumes), then nothing until SIGTERM, then the checkpoint again
+  // and exit 3, as `pdsfem run` does when stopped.
+  void write_engine(int step) {
+    const std::string text = R"sh(#!/bin/bash
+if [ "$2" = --resume ]; then folder=$3; else folder=$4; fi
+trap 'echo "{\"event\":\"checkpoint\",\"path\":\"$folder/ckpt-STEP.h5\",\"step\":STEP}"; exit 3' TERM
+touch "$folder/ckpt-STEP.h5"
+echo "{\"event\":\"checkpoint\",\"path\":\"$folder/ckpt-STEP.h5\",\"step\":STEP}"
+while :; do sleep 0.02; done
+)sh";
+    write_executable(dir_ / "bin" / "engine", std::regex_replace(text, std::regex("STEP"), std::to_string(step)));
+  }
   static void write_executable(const fs::path& p, const std::string& text) {
     std::ofstream(p) << text;
     fs::permissions(p, fs::perms::owner_all);
@@ -122,13 +127,7 @@ TEST_F(SlurmScript, ResumesThatNeverGetPastOneStepAreRequeuedTwiceThenRefused) {
 // A resume that gets past the step it resumed from is requeued, however many came before.
 TEST_F(SlurmScript, AResumeThatAdvancesIsRequeuedAgain) {
   for (int start = 1; start <= 3; ++start) EXPECT_EQ(start_and_signal(), 3) << "start " << start;
-  // The next start's engine checkpoints step 2 before the signal.
-  write_executable(dir_ / "bin" / "engine", R"sh(#!/bin/bash
-folder=$3
-trap 'echo "{\"event\":\"checkpoint\",\"path\":\"$folder/ckpt-2.h5\",\"step\":2}"; exit 3' TERM
-echo "{\"event\":\"checkpoint\",\"path\":\"$folder/ckpt-2.h5\",\"step\":2}"
-while :; do sleep 0.02; done
-)sh");
+  write_engine(2);  // the next start checkpoints step 2 before the signal
   EXPECT_EQ(start_and_signal(), 3) << read(dir_ / "attempt" / "stderr.log");
   EXPECT_EQ(count(read(dir_ / "scontrol.log"), "requeue 7"), 4);
   EXPECT_NE(read(dir_ / "attempt" / "progress.jsonl").find(R"({"event":"requeue","reason":"time limit","step":2})"),
