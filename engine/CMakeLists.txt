@@ -14,7 +14,7 @@ target_link_libraries(pdsfem_engine PRIVATE HDF5::HDF5)  # used only by src/io/
 target_compile_definitions(pdsfem_engine PRIVATE PDSFEM_VERSION="${PROJECT_VERSION}")
 
 target_sources(pdsfem_engine PRIVATE src/version.cpp src/run_folder.cpp)
-foreach(layer io mesh model physics integrate simulation analysis)
+foreach(layer io mesh model physics integrate parallel simulation analysis)
   include(src/${layer}/sources.cmake)
 endforeach()
 

@@ -12,6 +12,7 @@ packages=(
   python3 python3-numpy python3-h5py python3-matplotlib python3-jsonschema python3-requests
   python3-meshio
   chromium chromium-driver python3-selenium
+  openmpi-bin libopenmpi-dev
 )
 
 missing=()

@@ -5,7 +5,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup.sh
 build=${PDSFEM_BUILD_DIR:-build}
-cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=Release -DPDSFEM_WERROR=ON >/dev/null
+cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=Release -DPDSFEM_WERROR=ON -DPDSFEM_MPI=ON >/dev/null
 cmake --build "$build" -j"$(nproc)"
 bash scripts/check-format.sh
 cd "$build"

@@ -3,7 +3,9 @@
 #pragma once
 
 #include <cstdio>
+#include <memory>
 
+#include "pdsfem/ranks.h"
 #include "pdsfem/status.h"
 
 namespace pdsfem::cli {
@@ -16,7 +18,8 @@ inline int report_error(const Status& s) {
 
 int validate_command(int argc, char** argv);
 int mesh_command(int argc, char** argv);
-int run_command(int argc, char** argv);
+// With `ranks` (pdsfem-mpi), every rank runs this; rank 0 alone prints and writes files.
+int run_command(int argc, char** argv, std::shared_ptr<Ranks> ranks = nullptr);
 int render_command(int argc, char** argv);
 
 }  // namespace pdsfem::cli

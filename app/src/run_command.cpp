@@ -27,7 +27,7 @@ extern "C" void on_stop_signal(int) {
 
 }  // namespace
 
-int run_command(int argc, char** argv) {
+int run_command(int argc, char** argv, std::shared_ptr<Ranks> ranks) {
   CLI::App app{"Run one scene", "pdsfem run"};
   std::string scene_path, out_dir, resume_dir, progress = isatty(STDERR_FILENO) ? "bar" : "none";
   int threads = 0;
@@ -43,12 +43,20 @@ int run_command(int argc, char** argv) {
   app.add_option("--checkpoint-every-steps", checkpoint_every_steps, "also checkpoint every N steps (tests)")
       ->check(CLI::NonNegativeNumber)
       ->group("");
-  CLI11_PARSE(app, argc, argv);
+  const bool root = !ranks || ranks->rank() == 0;
+  if (!root) progress = "none";
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return root ? app.exit(e) : (e.get_exit_code() == 0 ? 0 : 2);
+  }
+  // Every rank reaches each of the checks below with the same arguments and files; only rank 0
+  // says why it stops.
+  auto fail = [&](const Status& st) { return root ? report_error(st) : st.exit_code(); };
   if (!resume_dir.empty() && (!scene_path.empty() || !out_dir.empty()))
-    return report_error(
-        Status::invalid("--resume", "--resume DIR takes neither SCENE nor --out: the run folder holds both"));
+    return fail(Status::invalid("--resume", "--resume DIR takes neither SCENE nor --out: the run folder holds both"));
   if (resume_dir.empty() && (scene_path.empty() || out_dir.empty()))
-    return report_error(Status::invalid("SCENE", "give SCENE.json and --out DIR, or --resume DIR"));
+    return fail(Status::invalid("SCENE", "give SCENE.json and --out DIR, or --resume DIR"));
 
   ProgressPrinter printer(progress == "json"  ? ProgressMode::kJson
                           : progress == "bar" ? ProgressMode::kBar
@@ -58,8 +66,9 @@ int run_command(int argc, char** argv) {
   options.out_dir = resume_dir.empty() ? out_dir : resume_dir;
   options.checkpoint_every_steps = checkpoint_every_steps;
   options.defer_pictures = defer_pictures;
-  options.on_progress = [&](const Progress& p) { printer.progress(p); };
-  options.on_event = [&](const nlohmann::json& e) {
+  options.ranks = ranks;
+  if (root) options.on_progress = [&](const Progress& p) { printer.progress(p); };
+  if (root) options.on_event = [&](const nlohmann::json& e) {
     printer.event(e);
     // People see what resume skipped even without --progress json.
     if (progress != "json" && e.value("event", "") == "checkpoint_skipped")
@@ -74,12 +83,15 @@ int run_command(int argc, char** argv) {
     sim = Simulation::resume(resume_dir, options);
   } else {
     Result<Scene> scene = scene_from_file(scene_path);
-    if (!scene) return report_error(scene.status());
-    Status st = write_run_scene(out_dir, *scene);
-    if (!st) return report_error(st);
+    if (!scene) return fail(scene.status());
+    Status st = root ? write_run_scene(out_dir, *scene) : Status::ok();
+    // The ranks step together from here: none starts unless all have their simulation.
+    if (ranks && ranks->all_max(st ? 0 : 1) > 0 && st) st = Status::io("rank 0 could not write the run's scene");
+    if (!st) return fail(st);
     sim = Simulation::create(*scene, options);
   }
-  if (!sim) return report_error(sim.status());
+  if (ranks && ranks->all_max(sim ? 0 : 1) > 0 && sim) sim = Status::internal("another rank could not set the run up");
+  if (!sim) return fail(sim.status());
   out_dir = options.out_dir;
   Status st;
   g_running.store(sim->get());  // sequentially consistent: not reordered past the load below
@@ -87,8 +99,8 @@ int run_command(int argc, char** argv) {
   st = (*sim)->run();
   g_running = nullptr;
   printer.finish();
-  if (!st) return report_error(st);
-  if (progress != "json") std::printf("%s/result.json\n", out_dir.c_str());
+  if (!st) return fail(st);
+  if (root && progress != "json") std::printf("%s/result.json\n", out_dir.c_str());
   return 0;
 }
 

@@ -1,4 +1,4 @@
-foreach(layer io mesh model physics integrate simulation analysis cli)
+foreach(layer io mesh model physics integrate parallel simulation analysis cli)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${layer}/CMakeLists.txt)
     add_subdirectory(${layer})
   endif()

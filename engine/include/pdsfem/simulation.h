@@ -15,6 +15,7 @@
 #include <string>
 
 #include "pdsfem/mesh.h"
+#include "pdsfem/ranks.h"
 #include "pdsfem/scene.h"
 #include "pdsfem/status.h"
 
@@ -42,6 +43,10 @@ struct SimulationOptions {
   // Leave the pictures to `pdsfem render DIR` (result.json says "pending"), so that drawing them is
   // off the run's critical path (the daemon draws them when no run waits for a slot).
   bool defer_pictures = false;
+  // The ranks of a run split over processes (pdsfem/ranks.h; docs/parallel.md); null or one rank:
+  // this process runs the whole scene. Every rank creates the Simulation from the same scene or
+  // run folder; rank 0 alone writes files and reports progress and events.
+  std::shared_ptr<Ranks> ranks;
 };
 
 class Simulation {

@@ -10,7 +10,7 @@ constexpr std::int64_t kParallelDofs = 30000;
 void advance(const SchemeTable& scheme, double dt, const model::Model& m, Dofs d, const std::function<void()>& forces,
              double* seconds, const std::function<void()>& at_final_positions) {
   using Clock = std::chrono::steady_clock;
-  const std::int64_t n3 = 3 * m.nodes;
+  const std::int64_t first = d.begin, n3 = d.end < 0 ? 3 * m.nodes : d.end;
   const double* w = m.inverse_mass_dof.data();
   std::size_t last_drift = 0;
   for (std::size_t k = 0; k < scheme.operations.size(); ++k)
@@ -27,12 +27,13 @@ void advance(const SchemeTable& scheme, double dt, const model::Model& m, Dofs d
     double* v = d.v;
     const double* f = d.f;
     if (op.drift) {
-#pragma omp parallel for schedule(static) if (n3 > kParallelDofs)
-      for (std::int64_t i = 0; i < n3; ++i) u[i] += c * v[i];
+#pragma omp parallel for schedule(static) if (n3 - first > kParallelDofs)
+      for (std::int64_t i = first; i < n3; ++i) u[i] += c * v[i];
       *d.forces_valid = false;
+      if (d.after_drift) d.after_drift();
     } else {
-#pragma omp parallel for schedule(static) if (n3 > kParallelDofs)
-      for (std::int64_t i = 0; i < n3; ++i) v[i] += c * f[i] * w[i];
+#pragma omp parallel for schedule(static) if (n3 - first > kParallelDofs)
+      for (std::int64_t i = first; i < n3; ++i) v[i] += c * f[i] * w[i];
     }
     if (seconds) *seconds += std::chrono::duration<double>(Clock::now() - t0).count();
     if (k == last_drift && at_final_positions) at_final_positions();

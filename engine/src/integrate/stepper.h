@@ -13,6 +13,10 @@ struct Dofs {
   double* v;
   double* f;
   bool* forces_valid;
+  // The dofs this process advances, [begin, end); end < 0: all of them. A rank of a decomposed run
+  // advances its own nodes' and has its ghosts' displacements sent after each drift.
+  std::int64_t begin = 0, end = -1;
+  std::function<void()> after_drift = {};
 };
 
 // Applies the scheme's drifts and kicks; `forces` must fill dofs.f from dofs.u. Time spent in

@@ -33,6 +33,16 @@ struct BlockSchedule {
   std::vector<std::vector<std::int64_t>> level_block_begin;
 };
 
+// A part of the schedule: the tets one rank of a decomposed run sweeps (parallel/decomposition.h).
+// Per level, the schedule's blocks in order, each a list of runs of consecutive tets; a block's runs
+// share nodes and go in order on one thread, and blocks of one level share none. Every node thus
+// receives its tets' forces in the schedule's order, as in the whole sweep.
+struct ScheduleSubset {
+  std::vector<std::array<std::int64_t, 2>> runs;                 // [first tet, end tet)
+  std::vector<std::vector<std::int64_t>> level_block_run_begin;  // block b's runs: [begin[b], begin[b+1])
+  std::vector<std::array<std::int64_t, 2>> node_runs;            // the nodes its tets touch: [first, end)
+};
+
 struct Model {
   Material material;
   std::array<double, 3> box;

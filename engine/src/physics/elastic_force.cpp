@@ -142,7 +142,30 @@ void sweep(const model::Model& m, const double* u, double* f, double* energy) {
   }
 }
 
+void sweep_subset(const model::Model& m, const model::ScheduleSubset& part, const double* u, double* f) {
+  const std::int64_t zero_runs = static_cast<std::int64_t>(part.node_runs.size());
+#pragma omp for schedule(static)
+  for (std::int64_t r = 0; r < zero_runs; ++r)
+    std::memset(f + 3 * part.node_runs[r][0], 0, 3 * (part.node_runs[r][1] - part.node_runs[r][0]) * sizeof(double));
+  for (const auto& begins : part.level_block_run_begin) {
+    const std::int64_t blocks = static_cast<std::int64_t>(begins.size()) - 1;
+#pragma omp for schedule(dynamic, 1)
+    for (std::int64_t b = 0; b < blocks; ++b)
+      for (std::int64_t r = begins[b]; r < begins[b + 1]; ++r)
+        sweep_block(m, part.runs[r][0], part.runs[r][1], u, f, nullptr);
+  }
+}
+
 }  // namespace
+
+void elastic_forces_of(const model::Model& m, const model::ScheduleSubset& part, const double* u, double* f) {
+  if (omp_in_parallel() || m.nodes < 10000) {
+    sweep_subset(m, part, u, f);
+  } else {
+#pragma omp parallel
+    sweep_subset(m, part, u, f);
+  }
+}
 
 void elastic_forces_scalar(const model::Model& m, const double* u, double* f) {
   for (std::int64_t i = 0; i < 3 * m.nodes; ++i) f[i] = 0;

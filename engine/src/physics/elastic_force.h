@@ -14,6 +14,11 @@ namespace pdsfem::physics {
 // energy then costs a sum (strain_energy_of) instead of a second pass over the tets.
 void elastic_forces(const model::Model& m, const double* u, double* f, double* tet_energy = nullptr);
 
+// The forces of one part of the schedule (a rank's tets): f is zeroed on the nodes the part touches
+// and receives those tets' forces there, in the schedule's order, so that on every node all of
+// whose tets are in the part it holds elastic_forces' bits. Other nodes' f is left as it was.
+void elastic_forces_of(const model::Model& m, const model::ScheduleSubset& part, const double* u, double* f);
+
 // The same forces one tet at a time on one thread: the reference that the vectorised, threaded
 // sweep must match bit for bit.
 void elastic_forces_scalar(const model::Model& m, const double* u, double* f);

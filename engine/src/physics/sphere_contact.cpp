@@ -36,8 +36,10 @@ SphereContact::SphereContact(const model::Model& m, ContactModel kind, double re
 
 void SphereContact::rebuild(const double* u, const double* v, const Sphere& s, double dt) {
   double max_u = 0, max_v = 0;
-  for (std::int64_t i = 0; i < 3 * m_.nodes; ++i) max_u = std::max(max_u, std::abs(u[i]));
-  for (std::int64_t i = 0; i < 3 * m_.nodes; ++i) max_v = std::max(max_v, std::abs(v[i]));
+  const std::int64_t first = 3 * own_begin_, end = own_end_ < 0 ? 3 * m_.nodes : 3 * own_end_;
+  for (std::int64_t i = first; i < end; ++i) max_u = std::max(max_u, std::abs(u[i]));
+  for (std::int64_t i = first; i < end; ++i) max_v = std::max(max_v, std::abs(v[i]));
+  if (max_over_ranks_) max_u = max_over_ranks_(max_u), max_v = max_over_ranks_(max_v);
   max_u *= std::sqrt(3.0), max_v *= std::sqrt(3.0);
   const double speed =
       max_v + std::sqrt(s.velocity[0] * s.velocity[0] + s.velocity[1] * s.velocity[1] + s.velocity[2] * s.velocity[2]);
@@ -90,8 +92,20 @@ void SphereContact::exchange(std::int64_t n, const double normal[3], double* v, 
   ++out.contacts;
 }
 
-ContactOutcome SphereContact::apply(const double* u, double* v, Sphere& s, double dt) {
+void SphereContact::own_nodes(std::int64_t begin, std::int64_t end, std::function<double(double)> max_over_ranks) {
+  own_begin_ = begin, own_end_ = end;
+  max_over_ranks_ = std::move(max_over_ranks);
+}
+
+const std::vector<std::int32_t>& SphereContact::prepare(const double* u, const double* v, const Sphere& s, double dt) {
   if (steps_left_-- <= 0) rebuild(u, v, s, dt);
+  prepared_ = true;
+  return candidates_;
+}
+
+ContactOutcome SphereContact::apply(const double* u, double* v, Sphere& s, double dt) {
+  if (!prepared_) prepare(u, v, s, dt);
+  prepared_ = false;
   ContactOutcome out;
   const double r2 = s.radius * s.radius;
   for (std::int32_t n : candidates_) {

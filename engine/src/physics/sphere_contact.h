@@ -5,6 +5,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <vector>
 
 #include "model/model.h"
@@ -27,8 +28,15 @@ class SphereContact {
   // friction: mu of ContactModel::kCoulomb (momentum_exchange.h).
   SphereContact(const model::Model& m, ContactModel kind, double restitution, double friction = 0);
 
+  // Rebuilds the candidate list when it has expired and returns it: the nodes whose u and v the
+  // next apply() reads. apply() calls it itself when the caller has not.
+  const std::vector<std::int32_t>& prepare(const double* u, const double* v, const Sphere& sphere, double dt);
   // Exchanges momentum between the sphere and every approaching particle inside it, in node order.
   ContactOutcome apply(const double* u, double* v, Sphere& sphere, double dt);
+
+  // A rank of a decomposed run: a rebuild's largest |u| and |v| are taken over the nodes it owns,
+  // [begin, end), and then over the ranks, so every rank builds the same list.
+  void own_nodes(std::int64_t begin, std::int64_t end, std::function<double(double)> max_over_ranks);
 
   std::int64_t candidate_count() const { return static_cast<std::int64_t>(candidates_.size()); }
 
@@ -47,6 +55,9 @@ class SphereContact {
   std::vector<std::int32_t> cell_nodes_;
   std::vector<std::int32_t> candidates_;
   std::int64_t steps_left_ = 0;  // the candidate list is valid for this many more calls
+  bool prepared_ = false;        // prepare() ran for the coming apply()
+  std::int64_t own_begin_ = 0, own_end_ = -1;
+  std::function<double(double)> max_over_ranks_;
 };
 
 }  // namespace pdsfem::physics

@@ -109,8 +109,15 @@ Status Simulation::Impl::checkpoint() {
   c.grad = io::grad_patch(model, state.broken);
   c.wall = wall_accounts(*this);
   const std::string path = options.out_dir + "/" + io::checkpoint_file_name(state.step);
-  Status st = io::make_directories(options.out_dir);
-  if (st) st = io::write_checkpoint_file(path, c, state);
+  // A decomposed run's checkpoint is the whole run's, written by rank 0 (the same file as an
+  // undivided run's, so a resume may take any number of ranks).
+  gather_state();
+  Status st = Status::ok();
+  if (writes_files()) {
+    st = io::make_directories(options.out_dir);
+    if (st) st = io::write_checkpoint_file(path, c, state);
+  }
+  if (any_rank(!st) && st) st = Status::io("rank 0 could not write " + path);
   if (!st) {
     return Status(st.code(), st.message() + (last_checkpoint_path.empty()
                                                  ? std::string("; no earlier checkpoint of this run")
@@ -118,6 +125,7 @@ Status Simulation::Impl::checkpoint() {
   }
   last_checkpoint_step = state.step;
   last_checkpoint_path = path;
+  if (!writes_files()) return Status::ok();
   st = io::prune_checkpoints(options.out_dir, scene.output.keep_checkpoints);
   seconds.output += std::chrono::duration<double>(Clock::now() - t0).count();
   emit(options, {{"event", "checkpoint"}, {"step", state.step}, {"path", path}});

@@ -83,7 +83,7 @@ nlohmann::json Simulation::result() const {
   json quality = {{"min_dihedral_deg", s.mesh_stats.quality.min_dihedral_deg},
                   {"min_radius_ratio", s.mesh_stats.quality.min_radius_ratio},
                   {"slivers", s.mesh_stats.quality.slivers}};
-  return json{
+  json r{
       {"scene", scene_to_json(s.scene)},
       {"engine_version", engine_version()},
       {"nodes", s.model.nodes},
@@ -149,6 +149,8 @@ nlohmann::json Simulation::result() const {
         {"output", s.seconds.output}}},
       {"state_hash", state_hash()},
   };
+  if (!s.decomposition_report.is_null()) r["decomposition"] = s.decomposition_report;
+  return r;
 }
 
 }  // namespace pdsfem

@@ -61,7 +61,8 @@ Status Simulation::run() {
   const auto start = Clock::now();
   auto last_report = start, last_checkpoint = start;
   while (!s.finished()) {
-    if (s.stop_requested.load()) {
+    // A decomposed run's ranks decide together: a stop asked of any of them stops all.
+    if (s.any_rank(s.stop_requested.load())) {
       s.run_seconds += std::chrono::duration<double>(Clock::now() - start).count();
       std::string where = "stopped on request at step " + std::to_string(s.state.step);
       if (s.options.out_dir.empty()) return Status(ErrorCode::kInterrupted, where);
@@ -76,8 +77,10 @@ Status Simulation::run() {
       return s.failure;
     }
     const auto now = Clock::now();
-    // Checkpoints read the state only; the wall clock decides when, never what.
-    if (s.checkpoint_due(std::chrono::duration<double>(now - last_checkpoint).count())) {
+    // Checkpoints read the state only; the wall clock decides when, never what (rank 0's clock,
+    // in a decomposed run).
+    const bool due = s.checkpoint_due(std::chrono::duration<double>(now - last_checkpoint).count());
+    if (s.any_rank(due && s.writes_files())) {
       Status st = s.checkpoint();
       if (!st) return st;
       last_checkpoint = Clock::now();
@@ -89,9 +92,11 @@ Status Simulation::run() {
     }
   }
   s.sample_energy();
+  s.gather_state();
+  s.report_decomposition();
   s.run_seconds += std::chrono::duration<double>(Clock::now() - start).count();
   if (s.options.on_progress) s.options.on_progress(progress_of(s, s.run_seconds));
-  if (!s.options.out_dir.empty()) {
+  if (!s.options.out_dir.empty() && s.writes_files()) {
     const auto t0 = Clock::now();
     Status st = io::make_directories(s.options.out_dir);
     if (st) st = write_histories(s, s.options.out_dir);

@@ -101,6 +101,21 @@ Result<std::unique_ptr<Simulation>> Simulation::create(const Scene& given, const
                                                            scene.contact.friction);
   if (scene.fracture.enabled)
     impl->fracture = std::make_unique<physics::Fracture>(impl->model, fracture_settings(scene, *impl));
+  if (options.ranks && options.ranks->size() > 1) {
+    // Breaks across a cut need a rank-independent rule for who breaks what (docs/parallel.md,
+    // "What is not split yet"); until it is built, a decomposed run refuses fracture.
+    if (impl->fracture)
+      return Status(ErrorCode::kUnsupported,
+                    "a run over " + std::to_string(options.ranks->size()) +
+                        " ranks does not model fracture yet; set fracture.enabled to false or run on one rank",
+                    "/fracture/enabled");
+    if (options.ranks->size() > impl->model.nodes)
+      return Status::invalid("ranks", "more ranks (" + std::to_string(options.ranks->size()) + ") than nodes (" +
+                                          std::to_string(impl->model.nodes) + ")");
+    impl->parts = std::make_unique<parallel::Decomposition>(impl->model, *options.ranks);
+    parallel::Decomposition* parts = impl->parts.get();
+    impl->contact->own_nodes(parts->node_begin(), parts->node_end(), [parts](double x) { return parts->max(x); });
+  }
   impl->initialise_state();
   impl->setup_seconds = seconds_since(t0);
   return std::unique_ptr<Simulation>(new Simulation(std::move(impl)));
@@ -138,7 +153,13 @@ void Simulation::Impl::compute_forces() {
     tet_energy.resize(model.tets.size());
     energy = tet_energy.data();
   }
-  physics::elastic_forces(model, state.u.data(), state.f.data(), energy);
+  if (parts) {
+    // The energy sample sums over every tet, which one rank does not sweep (sample_energy).
+    physics::elastic_forces_of(model, parts->work(), state.u.data(), state.f.data());
+    energy = nullptr;
+  } else {
+    physics::elastic_forces(model, state.u.data(), state.f.data(), energy);
+  }
   tet_energy_ready = energy != nullptr;
   if (fracture) fracture->add_closure_forces(state.u.data(), state.f.data());
   state.forces_valid = true;
@@ -146,9 +167,13 @@ void Simulation::Impl::compute_forces() {
 }
 
 void Simulation::Impl::integrate_stage() {
+  integrate::Dofs dofs{state.u.data(), state.v.data(), state.f.data(), &state.forces_valid};
+  if (parts) {
+    dofs.begin = 3 * parts->node_begin(), dofs.end = 3 * parts->node_end();
+    dofs.after_drift = [this] { parts->exchange_ghosts(state.u.data()); };
+  }
   integrate::advance(
-      *scheme, dt, model, {state.u.data(), state.v.data(), state.f.data(), &state.forces_valid},
-      [this] { compute_forces(); }, &seconds.integrate,
+      *scheme, dt, model, dofs, [this] { compute_forces(); }, &seconds.integrate,
       [this] {
         if (fracture) break_stage();
         at_final_positions = true;
@@ -163,6 +188,8 @@ void Simulation::Impl::contact_stage() {
   const auto t0 = Clock::now();
   physics::Sphere s = sphere();
   const double vy_before = s.velocity[1];
+  // Every rank runs the whole exchange, in node order, on the candidates' values from their owners.
+  if (parts) parts->share(contact->prepare(state.u.data(), state.v.data(), s, dt), state.u.data(), state.v.data());
   physics::ContactOutcome out = contact->apply(state.u.data(), state.v.data(), s, dt);
   set_sphere(s);
   state.contact_loss += out.energy_loss;
@@ -244,7 +271,43 @@ void Simulation::Impl::fracture_stage() {
   seconds.fracture += seconds_since(t0);
 }
 
+void Simulation::Impl::gather_state() {
+  if (!parts) return;
+  parts->gather(state.u, 3);
+  parts->gather(state.v, 3);
+  parts->gather(state.f, 3);
+}
+
+void Simulation::Impl::report_decomposition() {
+  if (!parts) return;
+  const auto& t = parts->traffic();
+  const std::vector<double> mine = {static_cast<double>(parts->node_end() - parts->node_begin()),
+                                    static_cast<double>(parts->ghost_nodes()),
+                                    static_cast<double>(parts->swept_tets()),
+                                    static_cast<double>(t.halo_doubles_sent),
+                                    static_cast<double>(t.share_doubles_sent),
+                                    static_cast<double>(t.gather_doubles_sent),
+                                    t.halo_seconds,
+                                    t.share_seconds,
+                                    t.gather_seconds};
+  const std::vector<double> all = options.ranks->all_gather(mine);
+  const char* names[] = {"owned_nodes",       "ghost_nodes",        "swept_tets",
+                         "halo_doubles_sent", "share_doubles_sent", "gather_doubles_sent",
+                         "halo_seconds",      "share_seconds",      "gather_seconds"};
+  nlohmann::json r = {
+      {"ranks", parts->size()}, {"halo_exchanges", t.halo_exchanges}, {"shares", t.shares}, {"gathers", t.gathers}};
+  for (std::size_t k = 0; k < mine.size(); ++k) {
+    nlohmann::json per_rank = nlohmann::json::array();
+    for (int q = 0; q < parts->size(); ++q) per_rank.push_back(all[q * mine.size() + k]);
+    r[names[k]] = per_rank;
+  }
+  decomposition_report = r;
+}
+
 void Simulation::Impl::sample_energy() {
+  // Both sums run over every node and tet, in the whole run's order: a decomposed run brings its
+  // state together first (at each sample, not each step).
+  if (parts) parts->gather(state.u, 3), parts->gather(state.v, 3);
   const double* v = state.v.data();
   const double* mass = model.mass.data();
   double kinetic = physics::ordered_sum(model.nodes, [&](std::int64_t n) {

@@ -12,6 +12,7 @@
 #include "integrate/mass_split_bound.h"
 #include "integrate/scheme.h"
 #include "model/model.h"
+#include "parallel/decomposition.h"
 #include "pdsfem/simulation.h"
 #include "physics/fracture.h"
 #include "physics/sphere_contact.h"
@@ -38,6 +39,9 @@ struct Simulation::Impl {
   ImpactGeometry impact;
   std::unique_ptr<physics::SphereContact> contact;
   std::unique_ptr<physics::Fracture> fracture;  // null when scene.fracture.enabled is false
+  // A run split over ranks (parallel/decomposition.h); null when this process runs it whole.
+  std::unique_ptr<parallel::Decomposition> parts;
+  nlohmann::json decomposition_report;  // each rank's share and traffic, gathered when the run ends
   sim::State state;
   StageSeconds seconds;
   double setup_seconds = 0, run_seconds = 0;
@@ -57,6 +61,12 @@ struct Simulation::Impl {
   std::optional<std::array<std::uint32_t, 4>> mesh_crc;  // of x, y, z, tets; computed once
 
   void initialise_state();
+  bool writes_files() const { return !parts || parts->rank() == 0; }
+  // A decomposed run's whole u, v and f on every rank (each rank's own nodes from it).
+  void gather_state();
+  // Whether any rank's `flag` is set (this rank's alone when not decomposed).
+  bool any_rank(bool flag) { return parts ? parts->max(flag ? 1.0 : 0.0) > 0 : flag; }
+  void report_decomposition();
   void compute_forces();
   void integrate_stage();
   void contact_stage();

@@ -1,0 +1,29 @@
+// The processes of a run split over several ranks (MPI, or anything else that can move bytes): the
+// few collective operations the engine's decomposition needs, behind an interface so that the
+// engine library itself needs no MPI. `pdsfem-mpi` (app/src/mpi_ranks.cpp) implements it on MPI.
+//
+// Every call is collective: all ranks make the same calls in the same order.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+namespace pdsfem {
+
+class Ranks {
+ public:
+  virtual ~Ranks() = default;
+  virtual int rank() const = 0;
+  virtual int size() const = 0;
+
+  // Sends send[i] to peers[i] and receives recv[i] from peers[i], whose sizes both sides know
+  // already (recv[i] is sized by the caller). Only the ranks named talk; peers may be empty.
+  virtual void exchange(const std::vector<int>& peers, const std::vector<std::vector<double>>& send,
+                        std::vector<std::vector<double>>& recv) = 0;
+  // Every rank's `mine`, concatenated in rank order, on every rank.
+  virtual std::vector<double> all_gather(const std::vector<double>& mine) = 0;
+  // The largest of every rank's value, on every rank (exact: a max does not round).
+  virtual double all_max(double value) = 0;
+};
+
+}  // namespace pdsfem

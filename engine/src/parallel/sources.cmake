@@ -1,0 +1,2 @@
+target_sources(pdsfem_engine PRIVATE
+  src/parallel/decomposition.cpp)

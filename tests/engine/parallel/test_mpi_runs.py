@@ -1,0 +1,139 @@
+"""pdsfem-mpi against the threaded engine: the same scene over 1 to 4 ranks (oversubscribed on this
+machine) ends on the threaded run's state hash, force history and energy history; a run resumed
+from a 2-rank checkpoint on 3 ranks ends there too; a cut runs through the sphere's contact zone;
+and what a decomposed run cannot do yet is refused with the field that asks for it.
+
+usage: test_mpi_runs.py PDSFEM PDSFEM_MPI SOURCE
+"""
+
+import json
+import os
+import shutil
+import subprocess
+import sys
+import tempfile
+import unittest
+
+PDSFEM, PDSFEM_MPI, SOURCE = (os.path.abspath(a) for a in sys.argv[1:4])
+sys.path.insert(0, os.path.join(SOURCE, "tests", "service"))
+import result_schemas_test  # noqa: E402
+
+result_schemas_test.SOURCE = SOURCE  # it reads its own argv otherwise
+
+# Open MPI refuses root without these, and a container runs tests as root.
+ENV = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1", OMPI_MCA_rmaps_base_oversubscribe="1")
+
+# A fracture-free impact (25 um sphere, 100 m/s) on a 40 x 30 x 30 um plate of uniform 1.2 um
+# spacing: 22,307 nodes, so that each of 4 ranks owns thousands and the threaded reference runs its
+# sweep, stepper and sums in parallel (tests/engine/parallel_paths.h). 10 ns: the contact has begun
+# and its waves have crossed several cuts.
+SCENE = {
+    "name": "mpi-elastic",
+    "plate": {"size": [4e-5, 3e-5, 3e-5]},
+    "impactor": {"edge_distance": 1.5e-5},
+    "mesh": {"fine_spacing": 1.2e-6, "coarse_spacing": 1.2e-6},
+    "fracture": {"enabled": False},
+    "time": {"end_time": 1e-8},
+    "output": {"pictures": False, "keep_checkpoints": 100},
+}
+
+
+def mpirun(ranks, *args):
+    return subprocess.run(["mpirun", "-np", str(ranks), PDSFEM_MPI, "run", *args, "--threads", "1"],
+                          capture_output=True, text=True, timeout=600, env=ENV)
+
+
+class MpiRuns(unittest.TestCase):
+    @classmethod
+    def setUpClass(cls):
+        cls.tmp = tempfile.mkdtemp(prefix="pdsfem-mpi-")
+        cls.scene = os.path.join(cls.tmp, "scene.json")
+        with open(cls.scene, "w") as f:
+            json.dump(SCENE, f)
+        cls.reference = os.path.join(cls.tmp, "threaded")
+        p = subprocess.run([PDSFEM, "run", cls.scene, "--out", cls.reference, "--threads", "2"],
+                           capture_output=True, text=True, timeout=600)
+        assert p.returncode == 0, p.stderr
+        cls.expected = cls.read(cls.reference)
+        cls.result_v = result_schemas_test.validator("result.schema.json")
+
+    @classmethod
+    def tearDownClass(cls):
+        shutil.rmtree(cls.tmp, ignore_errors=True)
+
+    @staticmethod
+    def read(folder):
+        with open(os.path.join(folder, "result.json")) as f:
+            result = json.load(f)
+        histories = {}
+        for name in ("force.csv", "energy.csv"):
+            with open(os.path.join(folder, name)) as f:
+                histories[name] = f.read()
+        return result, histories
+
+    def assert_same_run(self, folder, what):
+        result, histories = self.read(folder)
+        expected, expected_histories = self.expected
+        self.assertEqual(result["state_hash"], expected["state_hash"], what)
+        self.assertEqual(result["steps"], expected["steps"], what)
+        self.assertEqual(result["energy"], expected["energy"], what)
+        for name, text in histories.items():
+            self.assertEqual(text, expected_histories[name], f"{what}: {name}")
+        errors = [e.message for e in self.result_v.iter_errors(result)]
+        self.assertEqual(errors, [], what)
+        return result
+
+    def test_one_to_four_ranks_end_on_the_threaded_runs_bits(self):
+        for ranks in (1, 2, 3, 4):
+            with self.subTest(ranks=ranks):
+                out = os.path.join(self.tmp, f"ranks-{ranks}")
+                p = mpirun(ranks, self.scene, "--out", out)
+                self.assertEqual(p.returncode, 0, p.stderr)
+                result = self.assert_same_run(out, f"{ranks} ranks")
+                if ranks == 1:
+                    self.assertNotIn("decomposition", result)  # one rank runs the scene whole
+                    continue
+                d = result["decomposition"]
+                self.assertEqual(d["ranks"], ranks)
+                self.assertEqual(sum(d["owned_nodes"]), result["nodes"])
+                # Every rank has a cut, so ghosts, and its sweep repeats the tets on it.
+                self.assertTrue(all(g > 0 for g in d["ghost_nodes"]), d["ghost_nodes"])
+                self.assertGreater(sum(d["swept_tets"]), result["tets"])
+                self.assertTrue(all(h > 0 for h in d["halo_doubles_sent"]), d["halo_doubles_sent"])
+                if ranks == 4:
+                    # The sphere's candidates lie on both sides of a cut: two ranks or more own
+                    # some of them and send them to the rest each step.
+                    owners = [r for r, s in enumerate(d["share_doubles_sent"]) if s > 0]
+                    self.assertGreaterEqual(len(owners), 2, d["share_doubles_sent"])
+
+    def test_a_two_rank_checkpoint_resumes_on_three_ranks(self):
+        out = os.path.join(self.tmp, "resumed")
+        p = mpirun(2, self.scene, "--out", out, "--checkpoint-every-steps", "40")
+        self.assertEqual(p.returncode, 0, p.stderr)
+        checkpoints = sorted((f for f in os.listdir(out) if f.startswith("ckpt-") and f.endswith(".h5")),
+                             key=lambda f: int(f[5:-3]))
+        self.assertGreaterEqual(len(checkpoints), 2, checkpoints)
+        # Keep the first: the resumed run has most of the run left to do, on another rank count.
+        for f in checkpoints[1:] + ["result.json", "force.csv", "energy.csv"]:
+            os.remove(os.path.join(out, f))
+        p = mpirun(3, "--resume", out)
+        self.assertEqual(p.returncode, 0, p.stderr)
+        result = self.assert_same_run(out, "resumed from " + checkpoints[0] + " on 3 ranks")
+        self.assertEqual(result["decomposition"]["ranks"], 3)
+
+    def test_a_decomposed_run_refuses_fracture_naming_the_field(self):
+        scene = dict(SCENE, name="mpi-fracture", fracture={"enabled": True})
+        path = os.path.join(self.tmp, "fracture.json")
+        with open(path, "w") as f:
+            json.dump(scene, f)
+        p = mpirun(2, path, "--out", os.path.join(self.tmp, "fracture"))
+        self.assertNotEqual(p.returncode, 0)
+        lines = [l for l in p.stderr.splitlines() if l.startswith("error")]
+        # Rank 0 alone says why, once.
+        self.assertEqual(len(lines), 1, p.stderr)
+        self.assertIn("/fracture/enabled", lines[0])
+        self.assertIn("2 ranks", lines[0])
+
+
+if __name__ == "__main__":
+    unittest.main(argv=sys.argv[:1], verbosity=2)
