@@ -36,7 +36,18 @@ std::vector<std::int64_t> node_ranges(const model::Model& m, int ranks) {
 }
 
 Decomposition::Decomposition(const model::Model& m, Ranks& ranks)
-    : ranks_(ranks), rank_(ranks.rank()), size_(ranks.size()), range_(node_ranges(m, ranks.size())) {
+    : ranks_(ranks),
+      rank_(ranks.rank()),
+      size_(ranks.size()),
+      range_(node_ranges(m, ranks.size())),
+      // A node's term is its owner's; a tet's, every rank that sweeps it, its lowest node's first.
+      node_sum_(m.nodes, rank_, size_, [this](std::int64_t n, std::vector<int>& h) { h.assign(1, owner(n)); }),
+      tet_sum_(static_cast<std::int64_t>(m.tets.size()), rank_, size_, [this, &m](std::int64_t t, std::vector<int>& h) {
+        const auto& tet = m.tets[t];
+        h.assign(1, owner(lowest_node(tet)));
+        for (std::int32_t n : tet)
+          if (std::find(h.begin(), h.end(), owner(n)) == h.end()) h.push_back(owner(n));
+      }) {
   const std::int64_t lo = node_begin(), hi = node_end();
   auto mine = [&](std::int64_t n) { return n >= lo && n < hi; };
   auto touches_mine = [&](const std::array<std::int32_t, 4>& t) {

@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "model/model.h"
+#include "parallel/distributed_sum.h"
 #include "pdsfem/ranks.h"
 
 namespace pdsfem::parallel {
@@ -45,6 +46,16 @@ class Decomposition {
   void gather(std::vector<double>& values, int per_node);
   // The owners' u and v of `nodes` (sorted, no repeats) to every rank: a few nodes, every rank.
   void share(const std::vector<std::int32_t>& nodes, double* u, double* v);
+  // ordered_sum's total of a term a node (or a tet) that this rank can evaluate for its own nodes
+  // (for the tets it sweeps), with the whole run's bits (distributed_sum.h).
+  template <typename Term>
+  double sum_over_nodes(const Term& term) {
+    return node_sum_.sum(ranks_, term);
+  }
+  template <typename Term>
+  double sum_over_tets(const Term& term) {
+    return tet_sum_.sum(ranks_, term);
+  }
   // The largest of every rank's value (an exact, rank-independent reduction).
   double max(double value) { return ranks_.all_max(value); }
 
@@ -61,6 +72,7 @@ class Decomposition {
   Ranks& ranks_;
   int rank_, size_;
   std::vector<std::int64_t> range_;
+  DistributedSum node_sum_, tet_sum_;
   model::ScheduleSubset work_;
   std::int64_t swept_tets_ = 0;
   std::vector<int> peers_;

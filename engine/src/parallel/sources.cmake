@@ -1,2 +1,3 @@
 target_sources(pdsfem_engine PRIVATE
-  src/parallel/decomposition.cpp)
+  src/parallel/decomposition.cpp
+  src/parallel/distributed_sum.cpp)

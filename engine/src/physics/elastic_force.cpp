@@ -142,7 +142,8 @@ void sweep(const model::Model& m, const double* u, double* f, double* energy) {
   }
 }
 
-void sweep_subset(const model::Model& m, const model::ScheduleSubset& part, const double* u, double* f) {
+void sweep_subset(const model::Model& m, const model::ScheduleSubset& part, const double* u, double* f,
+                  double* energy) {
   const std::int64_t zero_runs = static_cast<std::int64_t>(part.node_runs.size());
 #pragma omp for schedule(static)
   for (std::int64_t r = 0; r < zero_runs; ++r)
@@ -152,18 +153,19 @@ void sweep_subset(const model::Model& m, const model::ScheduleSubset& part, cons
 #pragma omp for schedule(dynamic, 1)
     for (std::int64_t b = 0; b < blocks; ++b)
       for (std::int64_t r = begins[b]; r < begins[b + 1]; ++r)
-        sweep_block(m, part.runs[r][0], part.runs[r][1], u, f, nullptr);
+        sweep_block(m, part.runs[r][0], part.runs[r][1], u, f, energy);
   }
 }
 
 }  // namespace
 
-void elastic_forces_of(const model::Model& m, const model::ScheduleSubset& part, const double* u, double* f) {
+void elastic_forces_of(const model::Model& m, const model::ScheduleSubset& part, const double* u, double* f,
+                       double* tet_energy) {
   if (omp_in_parallel() || m.nodes < 10000) {
-    sweep_subset(m, part, u, f);
+    sweep_subset(m, part, u, f, tet_energy);
   } else {
 #pragma omp parallel
-    sweep_subset(m, part, u, f);
+    sweep_subset(m, part, u, f, tet_energy);
   }
 }
 

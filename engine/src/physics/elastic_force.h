@@ -16,8 +16,10 @@ void elastic_forces(const model::Model& m, const double* u, double* f, double* t
 
 // The forces of one part of the schedule (a rank's tets): f is zeroed on the nodes the part touches
 // and receives those tets' forces there, in the schedule's order, so that on every node all of
-// whose tets are in the part it holds elastic_forces' bits. Other nodes' f is left as it was.
-void elastic_forces_of(const model::Model& m, const model::ScheduleSubset& part, const double* u, double* f);
+// whose tets are in the part it holds elastic_forces' bits. Other nodes' f is left as it was; with
+// `tet_energy`, the part's tets' strain energies are written there (elastic_forces' bits).
+void elastic_forces_of(const model::Model& m, const model::ScheduleSubset& part, const double* u, double* f,
+                       double* tet_energy = nullptr);
 
 // The same forces one tet at a time on one thread: the reference that the vectorised, threaded
 // sweep must match bit for bit.

@@ -8,9 +8,12 @@
 
 namespace pdsfem::physics {
 
+// The chunk length; parallel/distributed_sum.h splits the same chunks over ranks.
+constexpr std::int64_t kOrderedSumChunk = 4096;
+
 template <typename Term>
 double ordered_sum(std::int64_t n, const Term& term) {
-  constexpr std::int64_t kChunk = 4096;
+  constexpr std::int64_t kChunk = kOrderedSumChunk;
   const std::int64_t chunks = (n + kChunk - 1) / kChunk;
   std::vector<double> partial(chunks, 0.0);
 #pragma omp parallel for schedule(static) if (chunks > 4)

@@ -154,9 +154,7 @@ void Simulation::Impl::compute_forces() {
     energy = tet_energy.data();
   }
   if (parts) {
-    // The energy sample sums over every tet, which one rank does not sweep (sample_energy).
-    physics::elastic_forces_of(model, parts->work(), state.u.data(), state.f.data());
-    energy = nullptr;
+    physics::elastic_forces_of(model, parts->work(), state.u.data(), state.f.data(), energy);
   } else {
     physics::elastic_forces(model, state.u.data(), state.f.data(), energy);
   }
@@ -305,19 +303,26 @@ void Simulation::Impl::report_decomposition() {
 }
 
 void Simulation::Impl::sample_energy() {
-  // Both sums run over every node and tet, in the whole run's order: a decomposed run brings its
-  // state together first (at each sample, not each step).
-  if (parts) parts->gather(state.u, 3), parts->gather(state.v, 3);
   const double* v = state.v.data();
   const double* mass = model.mass.data();
-  double kinetic = physics::ordered_sum(model.nodes, [&](std::int64_t n) {
+  auto kinetic_of = [&](std::int64_t n) {
     const double* vn = v + 3 * n;
     return 0.5 * mass[n] * (vn[0] * vn[0] + vn[1] * vn[1] + vn[2] * vn[2]);
-  });
+  };
+  // A decomposed run adds the same terms in the same order, each from a rank that holds it.
+  double kinetic = parts ? parts->sum_over_nodes(kinetic_of) : physics::ordered_sum(model.nodes, kinetic_of);
   const auto& V = state.sphere.velocity;
   double sphere_kinetic = 0.5 * impact.mass * (V[0] * V[0] + V[1] * V[1] + V[2] * V[2]);
-  double strain = tet_energy_ready ? physics::strain_energy_of(model, tet_energy.data())
-                                   : physics::strain_energy(model, state.u.data());
+  double strain = 0;
+  if (parts) {
+    const double* u = state.u.data();
+    strain = tet_energy_ready
+                 ? parts->sum_over_tets([&](std::int64_t t) { return tet_energy[t]; })
+                 : parts->sum_over_tets([&](std::int64_t t) { return physics::tet_strain_energy(model, t, u); });
+  } else {
+    strain = tet_energy_ready ? physics::strain_energy_of(model, tet_energy.data())
+                              : physics::strain_energy(model, state.u.data());
+  }
   if (fracture) strain += fracture->closure_energy(state.u.data());
   state.energy_history.push_back(
       {state.time, kinetic, sphere_kinetic, strain, state.fracture_energy, state.contact_loss, state.break_loss});
