@@ -21,3 +21,7 @@ target_link_libraries(bench_stability PRIVATE pdsfem_engine pdsfem_warnings pdsf
 add_executable(probe_nucleation probe_nucleation.cpp)
 target_include_directories(probe_nucleation PRIVATE ${PROJECT_SOURCE_DIR}/engine/src ${PROJECT_SOURCE_DIR}/tests)
 target_link_libraries(probe_nucleation PRIVATE pdsfem_engine pdsfem_warnings pdsfem_fp OpenMP::OpenMP_CXX nlohmann_json::nlohmann_json Eigen3::Eigen)
+
+add_executable(bench_decomposition bench_decomposition.cpp)
+target_include_directories(bench_decomposition PRIVATE ${PROJECT_SOURCE_DIR}/engine/src ${PROJECT_SOURCE_DIR}/tests)
+target_link_libraries(bench_decomposition PRIVATE pdsfem_engine pdsfem_warnings pdsfem_fp OpenMP::OpenMP_CXX)

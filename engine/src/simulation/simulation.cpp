@@ -102,13 +102,6 @@ Result<std::unique_ptr<Simulation>> Simulation::create(const Scene& given, const
   if (scene.fracture.enabled)
     impl->fracture = std::make_unique<physics::Fracture>(impl->model, fracture_settings(scene, *impl));
   if (options.ranks && options.ranks->size() > 1) {
-    // Breaks across a cut need a rank-independent rule for who breaks what (docs/parallel.md,
-    // "What is not split yet"); until it is built, a decomposed run refuses fracture.
-    if (impl->fracture)
-      return Status(ErrorCode::kUnsupported,
-                    "a run over " + std::to_string(options.ranks->size()) +
-                        " ranks does not model fracture yet; set fracture.enabled to false or run on one rank",
-                    "/fracture/enabled");
     if (options.ranks->size() > impl->model.nodes)
       return Status::invalid("ranks", "more ranks (" + std::to_string(options.ranks->size()) + ") than nodes (" +
                                           std::to_string(impl->model.nodes) + ")");
@@ -209,6 +202,9 @@ void Simulation::Impl::break_stage() {
   const auto t0 = Clock::now();
   const std::int64_t step = state.step + 1;
   const std::size_t first_break = state.break_edge.size();
+  // A decomposed run breaks on every rank alike, from the whole end-of-step u (docs/parallel.md,
+  // "Fracture"): the same candidates, the same cascade, the same gradients everywhere.
+  if (parts) parts->gather(state.u, 3);
   physics::BreakOutcome b = fracture->break_boundaries(state.u.data(), state.broken, step, state.break_edge);
   state.break_step.resize(state.break_edge.size(), step);
   if (b.breaks > 0) {
@@ -264,6 +260,8 @@ double Simulation::Impl::broken_tets_omega() const {
 // Crack-face collisions (closed_faces "collide"), after the sphere contact.
 void Simulation::Impl::fracture_stage() {
   const auto t0 = Clock::now();
+  // Every rank runs the collisions in face order on the whole v (u is whole since the breaks).
+  if (parts && !fracture->faces_carry()) parts->gather(state.v, 3);
   physics::CollisionOutcome c = fracture->collide(state.u.data(), state.v.data());
   state.contact_loss += c.energy_loss;
   seconds.fracture += seconds_since(t0);

@@ -10,31 +10,13 @@
 #include <random>
 #include <stdexcept>
 
+#include "engine/parallel/silent_ranks.h"
 #include "engine/parallel_paths.h"
 #include "parallel/decomposition.h"
 #include "physics/elastic_force.h"
 
 namespace pdsfem {
 namespace {
-
-// A rank that is never asked to talk: building a decomposition reads only rank() and size().
-class SilentRanks final : public Ranks {
- public:
-  SilentRanks(int rank, int size) : rank_(rank), size_(size) {}
-  int rank() const override { return rank_; }
-  int size() const override { return size_; }
-  void exchange(const std::vector<int>&, const std::vector<std::vector<double>>&,
-                std::vector<std::vector<double>>&) override {
-    throw std::logic_error("a decomposition's set-up talked");
-  }
-  std::vector<double> all_gather(const std::vector<double>&) override {
-    throw std::logic_error("a decomposition's set-up talked");
-  }
-  double all_max(double) override { throw std::logic_error("a decomposition's set-up talked"); }
-
- private:
-  int rank_, size_;
-};
 
 const model::Model& plate() {
   static const model::Model m = [] {
@@ -83,7 +65,7 @@ TEST(Decomposition, EachRankSweepsTheTetsTouchingItsNodesAndOwnsTheWholeSweepsBi
   physics::elastic_forces(m, u.data(), whole.data());
   for (int size = 1; size <= 4; ++size)
     for (int rank = 0; rank < size; ++rank) {
-      SilentRanks ranks(rank, size);
+      testing::SilentRanks ranks(rank, size);
       parallel::Decomposition d(m, ranks);
       const std::int64_t lo = d.node_begin(), hi = d.node_end();
       std::vector<char> swept(m.tets.size(), 0);
@@ -108,10 +90,10 @@ TEST(Decomposition, EachRankSweepsTheTetsTouchingItsNodesAndOwnsTheWholeSweepsBi
 TEST(Decomposition, WhatARankSendsIsWhatItsPeerExpects) {
   const model::Model& m = plate();
   for (int size = 2; size <= 4; ++size) {
-    std::vector<std::unique_ptr<SilentRanks>> ranks;
+    std::vector<std::unique_ptr<testing::SilentRanks>> ranks;
     std::vector<std::unique_ptr<parallel::Decomposition>> parts;
     for (int r = 0; r < size; ++r) {
-      ranks.push_back(std::make_unique<SilentRanks>(r, size));
+      ranks.push_back(std::make_unique<testing::SilentRanks>(r, size));
       parts.push_back(std::make_unique<parallel::Decomposition>(m, *ranks.back()));
     }
     for (int r = 0; r < size; ++r) {

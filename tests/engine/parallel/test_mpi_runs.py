@@ -1,7 +1,7 @@
 """pdsfem-mpi against the threaded engine: the same scene over 1 to 4 ranks (oversubscribed on this
 machine) ends on the threaded run's state hash, force history and energy history; a run resumed
 from a 2-rank checkpoint on 3 ranks ends there too; a cut runs through the sphere's contact zone;
-and what a decomposed run cannot do yet is refused with the field that asks for it.
+and two cracking runs, whose cuts run through the crack, end on the threaded run's bits too.
 
 usage: test_mpi_runs.py PDSFEM PDSFEM_MPI SOURCE
 """
@@ -71,9 +71,9 @@ class MpiRuns(unittest.TestCase):
                 histories[name] = f.read()
         return result, histories
 
-    def assert_same_run(self, folder, what):
+    def assert_same_run(self, folder, what, expected=None):
         result, histories = self.read(folder)
-        expected, expected_histories = self.expected
+        expected, expected_histories = expected or self.expected
         self.assertEqual(result["state_hash"], expected["state_hash"], what)
         self.assertEqual(result["steps"], expected["steps"], what)
         self.assertEqual(result["energy"], expected["energy"], what)
@@ -121,18 +121,39 @@ class MpiRuns(unittest.TestCase):
         result = self.assert_same_run(out, "resumed from " + checkpoints[0] + " on 3 ranks")
         self.assertEqual(result["decomposition"]["ranks"], 3)
 
-    def test_a_decomposed_run_refuses_fracture_naming_the_field(self):
-        scene = dict(SCENE, name="mpi-fracture", fracture={"enabled": True})
-        path = os.path.join(self.tmp, "fracture.json")
-        with open(path, "w") as f:
-            json.dump(scene, f)
-        p = mpirun(2, path, "--out", os.path.join(self.tmp, "fracture"))
-        self.assertNotEqual(p.returncode, 0)
-        lines = [l for l in p.stderr.splitlines() if l.startswith("error")]
-        # Rank 0 alone says why, once.
-        self.assertEqual(len(lines), 1, p.stderr)
-        self.assertIn("/fracture/enabled", lines[0])
-        self.assertIn("2 ranks", lines[0])
+    def test_cracking_runs_end_on_the_threaded_runs_bits(self):
+        # tests/engine/parallel_paths.h's cracking impact (300 m/s, 5 um from the wall, graded from
+        # 0.8 um; 15,500 nodes): by the energy condition alone it breaks thousands of boundaries in
+        # 5 ns, so the cuts run through the crack. Both treatments of closed faces: "carry" adds
+        # closure springs in the sweep, "collide" exchanges momentum across faces after the sphere.
+        for closed in ("carry", "collide"):
+            scene = {
+                "name": f"mpi-fracture-{closed}",
+                "plate": {"size": [4e-5, 3e-5, 3e-5]},
+                "impactor": {"velocity": 300, "edge_distance": 5e-6},
+                "glass": {"tensile_strength": 0},
+                "mesh": {"fine_spacing": 8e-7, "coarse_spacing": 2e-6, "fine_radius": 1e-5, "grading": 0.3},
+                "fracture": {"release": "total", "compression_test": "opening", "closed_faces": closed},
+                "time": {"end_time": 5e-9},
+                "output": {"pictures": False},
+            }
+            path = os.path.join(self.tmp, f"fracture-{closed}.json")
+            with open(path, "w") as f:
+                json.dump(scene, f)
+            reference = os.path.join(self.tmp, f"fracture-{closed}-threaded")
+            p = subprocess.run([PDSFEM, "run", path, "--out", reference, "--threads", "2"],
+                               capture_output=True, text=True, timeout=600)
+            self.assertEqual(p.returncode, 0, p.stderr)
+            expected = self.read(reference)
+            self.assertGreater(expected[0]["broken_facets"], 1000, closed)
+            for ranks in (2, 3):
+                with self.subTest(closed=closed, ranks=ranks):
+                    out = os.path.join(self.tmp, f"fracture-{closed}-{ranks}")
+                    p = mpirun(ranks, path, "--out", out)
+                    self.assertEqual(p.returncode, 0, p.stderr)
+                    self.assert_same_run(out, f"{closed}, {ranks} ranks", expected)
+                    with open(os.path.join(out, "cracks.xdmf")) as a, open(os.path.join(reference, "cracks.xdmf")) as b:
+                        self.assertEqual(a.read(), b.read())
 
 
 if __name__ == "__main__":
