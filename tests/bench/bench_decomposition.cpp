@@ -21,7 +21,6 @@
 #include "pdsfem/mesh.h"
 #include "pdsfem/scene.h"
 
-
 int main(int argc, char** argv) {
   pdsfem::Scene s;
   s.name = "bench-decomposition";
