@@ -78,6 +78,9 @@ int run_command(int argc, char** argv, std::shared_ptr<Ranks> ranks) {
   // comes) is kept, and the run stops at its first step with a checkpoint, as it would later.
   std::signal(SIGTERM, on_stop_signal);
   std::signal(SIGINT, on_stop_signal);
+  // mpirun passes SIGUSR1 on to every rank and keeps their exit status; a SIGTERM it answers by
+  // killing them itself. The daemon stops a run over ranks with SIGUSR1.
+  if (ranks) std::signal(SIGUSR1, on_stop_signal);
   Result<std::unique_ptr<Simulation>> sim = Status::internal("no simulation");
   if (!resume_dir.empty()) {
     sim = Simulation::resume(resume_dir, options);

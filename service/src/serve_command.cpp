@@ -12,11 +12,13 @@
 #include <CLI/CLI.hpp>
 #include <cerrno>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <memory>
 #include <random>
+#include <sstream>
 #include <thread>
 
 #include "client/client_defaults.h"
@@ -41,6 +43,8 @@ struct ServeOptions {
   int port = kDefaultPort;
   int jobs = 1;
   int threads_per_job = 1;
+  int ranks_per_job = 1;
+  std::string mpi_engine;  // default: pdsfem-mpi beside this executable
   int max_attempts = 3;
   std::string token_file;
   std::string engine;  // the executable that runs scenes; default: this one
@@ -127,6 +131,23 @@ std::string self_executable() {
   return ec ? std::string("/proc/self/exe") : self.string();
 }
 
+// mpirun on PATH and pdsfem-mpi (--mpi-engine, or beside this executable), both executable.
+Result<std::string> find_mpi_launch(const ServeOptions& o, std::string& mpi_engine) {
+  mpi_engine = o.mpi_engine.empty() ? self_executable() + "-mpi" : o.mpi_engine;
+  if (::access(mpi_engine.c_str(), X_OK) != 0)
+    return Status::invalid("--ranks-per-job",
+                           "runs of " + std::to_string(o.ranks_per_job) + " ranks need pdsfem-mpi, " + "and " +
+                               mpi_engine + " is not an executable (build with -DPDSFEM_MPI=ON, or give --mpi-engine)");
+  const char* path = std::getenv("PATH");
+  std::stringstream dirs(path ? path : "");
+  for (std::string dir; std::getline(dirs, dir, ':');) {
+    const std::string candidate = (dir.empty() ? "." : dir) + "/mpirun";
+    if (::access(candidate.c_str(), X_OK) == 0) return fs::absolute(candidate).string();
+  }
+  return Status::invalid("--ranks-per-job", "runs of " + std::to_string(o.ranks_per_job) +
+                                                " ranks need mpirun on PATH (Debian's openmpi-bin)");
+}
+
 int serve(const ServeOptions& o) {
   Result<std::string> token = load_token(o.token_file);
   if (!token) return std::fprintf(stderr, "pdsfem serve: %s\n", token.status().message().c_str()), 2;
@@ -167,6 +188,7 @@ int serve(const ServeOptions& o) {
   runner_config.data_dir = data.string();
   runner_config.jobs = o.jobs;
   runner_config.threads_per_job = o.threads_per_job;
+  runner_config.ranks_per_job = o.ranks_per_job;
   runner_config.owner = owner;
   runner_config.lease_seconds = o.lease_seconds;
   runner_config.cancel_grace_seconds = o.cancel_grace;
@@ -176,7 +198,13 @@ int serve(const ServeOptions& o) {
     runner_config.watch_seconds = o.watch_seconds > 0 ? o.watch_seconds : 5;
     runner_config.render_slots = o.render_jobs > 0 ? o.render_jobs : 1;  // pictures are drawn here
   } else {
-    executor = std::make_unique<LocalExecutor>();
+    std::string mpirun;
+    if (o.ranks_per_job > 1) {
+      Result<std::string> found = find_mpi_launch(o, runner_config.mpi_engine);
+      if (!found) return std::fprintf(stderr, "pdsfem serve: %s\n", found.status().to_string().c_str()), 2;
+      mpirun = found.value();
+    }
+    executor = std::make_unique<LocalExecutor>(mpirun);
     if (o.watch_seconds > 0) runner_config.watch_seconds = o.watch_seconds;
     runner_config.render_slots = o.render_jobs;
   }
@@ -202,8 +230,8 @@ int serve(const ServeOptions& o) {
   runner.start();
   std::string url = "http://" + o.bind + ":" + std::to_string(o.port);
   std::ofstream(data / "daemon.json") << nlohmann::json{{"pid", ::getpid()}, {"url", url}}.dump() << "\n";
-  std::printf("pdsfem serve: listening on %s, data %s, %d job(s) x %d thread(s) on the %s executor\n", url.c_str(),
-              data.c_str(), o.jobs, o.threads_per_job, o.executor.c_str());
+  std::printf("pdsfem serve: listening on %s, data %s, %d job(s) x %d rank(s) x %d thread(s) on the %s executor\n",
+              url.c_str(), data.c_str(), o.jobs, o.ranks_per_job, o.threads_per_job, o.executor.c_str());
   std::fflush(stdout);
   std::thread listener([&server] { server.listen_after_bind(); });
   int signal = 0;
@@ -231,6 +259,11 @@ int serve_command(int argc, char** argv) {
   app.add_option("--threads-per-job", o.threads_per_job, "threads of each run")
       ->capture_default_str()
       ->check(CLI::Range(1, 1024));
+  app.add_option("--ranks-per-job", o.ranks_per_job,
+                 "MPI ranks of each run: mpirun of pdsfem-mpi, each rank --threads-per-job threads (local executor)")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 1024));
+  app.add_option("--mpi-engine", o.mpi_engine, "pdsfem-mpi for --ranks-per-job (default: beside this pdsfem)");
   app.add_option("--max-attempts", o.max_attempts, "attempts before a job fails")
       ->capture_default_str()
       ->check(CLI::Range(1, 100));
@@ -270,6 +303,12 @@ int serve_command(int argc, char** argv) {
   if (o.executor != "slurm" && slurm_only) {
     std::fprintf(stderr,
                  "pdsfem serve: --partition, --account, --time-limit and --signal-lead need --executor slurm\n");
+    return 2;
+  }
+  if (o.ranks_per_job > 1 && o.executor == "slurm") {
+    std::fprintf(stderr,
+                 "pdsfem serve: --ranks-per-job above 1 runs mpirun here and needs --executor local; srun under "
+                 "Slurm is not built yet (docs/parallel.md)\n");
     return 2;
   }
   if (Status s = check_slurm_time_limit(o.slurm.time_limit); !s) {

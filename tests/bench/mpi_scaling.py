@@ -8,7 +8,9 @@ gather traffic per step and per node with the seconds each took. Every run must 
 state hash; the script stops if one does not.
 
 usage: mpi_scaling.py PDSFEM PDSFEM_MPI WORKDIR [--spacing 1.2e-6] [--size 80e-6 60e-6 60e-6]
-                      [--end-time 2e-8] [--repeats 3]
+                      [--end-time 2e-8] [--repeats 3] [--scene SCENE.json]
+
+--scene runs that scene instead (pictures off), e.g. a cracking Table 2 cell.
 """
 
 import argparse
@@ -50,6 +52,7 @@ def main():
     a.add_argument("--size", type=float, nargs=3, default=[80e-6, 60e-6, 60e-6])
     a.add_argument("--end-time", type=float, default=2e-8)
     a.add_argument("--repeats", type=int, default=3)
+    a.add_argument("--scene", help="a scene file to run instead of the generated fracture-free plate")
     args = a.parse_args()
     os.makedirs(args.workdir, exist_ok=True)
     scene = {
@@ -61,6 +64,10 @@ def main():
         "time": {"end_time": args.end_time},
         "output": {"pictures": False},
     }
+    if args.scene:
+        with open(args.scene) as f:
+            scene = json.load(f)
+        scene.setdefault("output", {})["pictures"] = False
     scene_path = os.path.join(args.workdir, "scene.json")
     with open(scene_path, "w") as f:
         json.dump(scene, f)
@@ -89,6 +96,7 @@ def main():
         raise SystemExit(f"the runs disagree: state hashes {sorted(hashes)}")
     r = last["threaded, 1 thread"]
     node_steps = r["nodes"] * r["steps"]
+    stages = {name: {k: round(v, 2) for k, v in res["stage_seconds"].items() if v > 0} for name, res in last.items()}
     print(f"machine: {cpu_model()}, {os.cpu_count()} cores")
     print(f"scene: {r['nodes']} nodes, {r['tets']} tets, {r['steps']} steps, state hash {hashes.pop()}")
     base = statistics.median(seconds["threaded, 1 thread"])
@@ -98,6 +106,9 @@ def main():
         runs = " ".join(f"{x:.2f}" for x in s)
         mem = "/".join(f"{x / 1024:.0f}" for x in rss[name])
         print(f"{name:26s} {m:9.2f} {runs:>22s} {node_steps / m / 1e6:14.2f} {base / m:9.2f} {mem:>14s}")
+    print(f"broken boundaries: {r['broken_facets']}")
+    for name, st in stages.items():
+        print(f"  stage seconds, {name} (last run): {st}")
     d = last["MPI, 2 ranks x 1 thread"]["decomposition"]
     steps = r["steps"]
     print("2 ranks: per rank", ", ".join(f"{k} {d[k]}" for k in ("owned_nodes", "ghost_nodes", "swept_tets")))

@@ -49,3 +49,11 @@ add_test(NAME service.metrics_promtool
          COMMAND ${PDSFEM_SERVICE_PY} ${CMAKE_CURRENT_SOURCE_DIR}/metrics_promtool_test.py $<TARGET_FILE:pdsfem>
                  $<TARGET_FILE:fake_engine>)
 set_tests_properties(service.metrics_promtool PROPERTIES TIMEOUT 900 SKIP_RETURN_CODE 77)
+
+# The daemon running each job over 2 MPI ranks (--ranks-per-job; built with -DPDSFEM_MPI=ON).
+if(PDSFEM_MPI)
+  add_test(NAME service.daemon_mpi
+           COMMAND ${PDSFEM_SERVICE_PY} ${CMAKE_CURRENT_SOURCE_DIR}/daemon_mpi_test.py $<TARGET_FILE:pdsfem>
+                   $<TARGET_FILE:pdsfem-mpi> ${PROJECT_SOURCE_DIR})
+  set_tests_properties(service.daemon_mpi PROPERTIES TIMEOUT 600)
+endif()

@@ -26,6 +26,10 @@ struct AttemptLaunch {
   std::string engine;  // the pdsfem executable, as the executor's machines see it
   int threads = 1;
   std::string name;  // unique to the attempt, for people and for finding a run again ("pdsfem-a<id>")
+  // MPI ranks of the run (docs/parallel.md); above 1, `mpi_engine` (pdsfem-mpi) runs it under
+  // mpirun, each rank with `threads` threads. The local executor only.
+  int ranks = 1;
+  std::string mpi_engine;
 };
 
 // How a run ended, as the executor saw it. The runner turns it into the attempt's end.

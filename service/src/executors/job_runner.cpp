@@ -301,7 +301,8 @@ void JobRunner::start_attempt(const Claim& claim) {
   Result<std::string> handle = status;
   bool executor_refused = false;  // the executor could not start it (as opposed to the service)
   if (status) {
-    AttemptLaunch launch{run.folder, config_.engine, config_.threads_per_job, attempt_name(claim)};
+    AttemptLaunch launch{run.folder,          config_.engine,        config_.threads_per_job,
+                         attempt_name(claim), config_.ranks_per_job, config_.mpi_engine};
     handle = executor_.start(launch);
     executor_refused = !handle;
   }

@@ -35,7 +35,9 @@ struct RunnerConfig {
   std::string data_dir;  // jobs/ is created under it
   int jobs = 1;          // runs at once (submitted at once, for a scheduler)
   int threads_per_job = 1;
-  std::string owner;  // this daemon's lease owner id
+  int ranks_per_job = 1;   // above 1: mpirun of mpi_engine (the local executor)
+  std::string mpi_engine;  // pdsfem-mpi
+  std::string owner;       // this daemon's lease owner id
   double lease_seconds = 30;
   double heartbeat_seconds = 2;
   double cancel_grace_seconds = 10;  // SIGTERM, then SIGKILL after this long

@@ -5,6 +5,7 @@
 
 #include <signal.h>
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <filesystem>
 
@@ -46,6 +47,13 @@ bool parse_local_handle(const std::string& handle, pid_t& pid, std::string& star
 Result<ChildProcess> LocalExecutor::spawn(const AttemptLaunch& launch, bool resume) {
   const fs::path folder(launch.folder);
   std::vector<std::string> argv = {launch.engine, "run"};
+  if (launch.ranks > 1) {
+    // The ranks share the machine with the daemon's other runs: no binding to cores, which two
+    // runs' mpiruns would each make from core 0.
+    argv = {mpirun_, "-np", std::to_string(launch.ranks), "--bind-to", "none", "--oversubscribe"};
+    if (::geteuid() == 0) argv.push_back("--allow-run-as-root");
+    argv.insert(argv.end(), {launch.mpi_engine, "run"});
+  }
   if (resume)
     argv.insert(argv.end(), {"--resume", launch.folder});
   else
@@ -119,7 +127,9 @@ void LocalExecutor::cancel(const std::string& handle) {
   auto it = children_.find(handle);
   if (it == children_.end()) return;
   it->second.canceled = true;
-  signal_group(it->second.process.pid, SIGTERM);
+  // mpirun passes SIGUSR1 on to the ranks, which checkpoint and exit 3; on SIGTERM it would kill
+  // them itself and exit 1.
+  signal_group(it->second.process.pid, it->second.launch.ranks > 1 ? SIGUSR1 : SIGTERM);
 }
 
 void LocalExecutor::kill(const std::string& handle) {

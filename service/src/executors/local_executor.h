@@ -18,6 +18,8 @@ namespace pdsfem::service {
 
 class LocalExecutor final : public Executor {
  public:
+  // `mpirun`: the absolute path of Open MPI's mpirun, for runs of more than one rank.
+  explicit LocalExecutor(std::string mpirun = {}) : mpirun_(std::move(mpirun)) {}
   std::string name() const override { return "local"; }
   bool runs_outlive_daemon() const override { return false; }
   bool start_failures_are_transient() const override { return false; }
@@ -38,6 +40,7 @@ class LocalExecutor final : public Executor {
   Result<ChildProcess> spawn(const AttemptLaunch& launch, bool resume);
 
   std::map<std::string, Child> children_;  // by handle
+  std::string mpirun_;
 };
 
 // "PID:START" of a child, and back; false when `handle` is not of that form.

@@ -1,0 +1,132 @@
+#!/usr/bin/python3
+"""`pdsfem serve --ranks-per-job 2`: the daemon runs each job as `mpirun -np 2 pdsfem-mpi run`.
+A campaign completes with the bits of the threaded engine, a cancel stops both ranks at a
+checkpoint, and flags that cannot work are refused at start with the flag named.
+
+usage: daemon_mpi_test.py PDSFEM PDSFEM_MPI SOURCE_DIR
+"""
+import json
+import os
+import shutil
+import subprocess
+import sys
+import tempfile
+import time
+import unittest
+
+from daemon_harness import Daemon
+
+PDSFEM, PDSFEM_MPI, SOURCE = (os.path.abspath(a) for a in sys.argv[1:4])
+
+
+def ranks_of(folder):
+    """The pids of live pdsfem-mpi ranks working in FOLDER (from /proc)."""
+    pids = []
+    for pid in filter(str.isdigit, os.listdir("/proc")):
+        try:
+            with open(f"/proc/{pid}/cmdline", "rb") as f:
+                argv = f.read().split(b"\0")
+        except OSError:
+            continue
+        if argv and argv[0].endswith(b"pdsfem-mpi") and any(folder.encode() in a for a in argv):
+            pids.append(int(pid))
+    return pids
+
+
+class DaemonOverRanks(unittest.TestCase):
+    def setUp(self):
+        self.tmp = tempfile.mkdtemp(prefix="pdsfem-daemon-mpi-")
+        self.data = os.path.join(self.tmp, "data")
+        self.daemons = []
+
+    def tearDown(self):
+        for d in self.daemons:
+            d.stop()
+            d.close()
+        shutil.rmtree(self.tmp, ignore_errors=True)
+
+    def daemon(self, *extra):
+        d = Daemon(PDSFEM, self.data, jobs=1,
+                   extra=["--ranks-per-job", "2", "--threads-per-job", "1", "--mpi-engine", PDSFEM_MPI, *extra])
+        self.daemons.append(d)
+        return d.start()
+
+    def folder_of(self, job):
+        return os.path.join(self.data, "jobs", job["key"], f"attempt-{job['attempts'][-1]['number']}")
+
+    def test_a_campaign_over_two_ranks_ends_on_the_threaded_bits(self):
+        d = self.daemon()
+        with open(os.path.join(SOURCE, "tests", "service", "e2e_tiny.json")) as f:
+            campaign = json.load(f)  # 100 and 300 m/s, fracture on: the 300 m/s run breaks
+        out = d.submit(campaign)
+        c = d.wait_campaign(out["campaign"]["id"], timeout=200)
+        self.assertEqual(c["counts"]["COMPLETE"], 2, d.jobs(out["campaign"]["id"]))
+        for row in d.jobs(out["campaign"]["id"]):
+            job = d.get(f"/api/v1/jobs/{row['id']}").json()
+            result = json.loads(d.get(f"/api/v1/jobs/{row['id']}/artifacts/result.json").text)
+            self.assertEqual(result["decomposition"]["ranks"], 2)
+            # The same scene, run by the threaded engine outside the daemon.
+            direct = os.path.join(self.tmp, f"direct-{row['id']}")
+            p = subprocess.run([PDSFEM, "run", os.path.join(self.folder_of(job), "scene.json"), "--out", direct,
+                                "--threads", "2"], capture_output=True, text=True, timeout=300)
+            self.assertEqual(p.returncode, 0, p.stderr)
+            with open(os.path.join(direct, "result.json")) as f:
+                expected = json.load(f)
+            self.assertEqual(result["state_hash"], expected["state_hash"], job["key"])
+            self.assertEqual(result["broken_facets"], expected["broken_facets"])
+
+    def test_a_cancel_stops_both_ranks_at_a_checkpoint(self):
+        d = self.daemon()
+        with open(os.path.join(SOURCE, "tests", "service", "e2e_tiny.json")) as f:
+            base = json.load(f)["base"]
+        # Long and fracture-free: 22,307 nodes for 1 us, about half a minute of stepping on 2 ranks,
+        # a checkpoint every 2 s of wall time.
+        base.update(name="long", plate={"size": [4e-5, 3e-5, 3e-5]}, fracture={"enabled": False})
+        base["impactor"]["edge_distance"] = 1.5e-5
+        base["mesh"] = {"fine_spacing": 1.2e-6, "coarse_spacing": 1.2e-6}
+        base["time"] = {"end_time": 1e-6, "quiet_time": 1e-2}
+        base["output"] = {"pictures": False, "checkpoint_interval": 2}
+        out = d.submit({"name": "long", "base": base, "groups": [{"grid": {"impactor.velocity": [100]}}]})
+        cid = out["campaign"]["id"]
+
+        def running_with_checkpoint():
+            jobs = d.jobs(cid)
+            if not jobs:
+                return None
+            job = d.get(f"/api/v1/jobs/{jobs[0]['id']}").json()
+            a = job["attempts"][-1] if job["attempts"] else None
+            return job if a and a["state"] == "RUNNING" and a["last_checkpoint"] else None
+
+        job = d.wait_until(running_with_checkpoint, timeout=120, what="a checkpointed run over 2 ranks")
+        folder = self.folder_of(job)
+        self.assertEqual(len(ranks_of(folder)), 2, "two pdsfem-mpi ranks")
+        self.assertEqual(d.post(f"/api/v1/jobs/{job['id']}/cancel").json()["state"], "CANCELING")
+        done = d.wait_until(lambda: (lambda j: j if j["state"] == "CANCELED" else None)(
+            d.get(f"/api/v1/jobs/{job['id']}").json()), timeout=60, what="CANCELED",
+            describe=lambda: f"job {d.get(f'/api/v1/jobs/{job[chr(105) + chr(100)]}').json()}, ranks {ranks_of(folder)}, "
+                             f"stderr {open(os.path.join(folder, 'stderr.log')).read()[-2000:]}")
+        attempt = done["attempts"][-1]
+        self.assertEqual(attempt["state"], "CANCELED")
+        # The ranks checkpointed and exited 3 (mpirun keeps their status), within the grace time.
+        self.assertEqual(attempt["exit_status"], 3, attempt)
+        with open(os.path.join(folder, "stderr.log")) as f:
+            self.assertIn("stopped on request", f.read())
+        d.wait_until(lambda: not ranks_of(folder), timeout=10, what="the ranks to exit")
+        checkpoints = [f for f in os.listdir(folder) if f.startswith("ckpt-") and f.endswith(".h5")]
+        self.assertTrue(checkpoints, os.listdir(folder))
+
+    def test_flags_that_cannot_work_are_refused_at_start(self):
+        cases = [
+            (["--mpi-engine", os.path.join(self.tmp, "no-such-pdsfem-mpi")], "--ranks-per-job"),
+            (["--mpi-engine", PDSFEM_MPI, "--executor", "slurm"], "--executor local"),
+        ]
+        for extra, named in cases:
+            with self.subTest(extra=extra):
+                p = subprocess.run([PDSFEM, "serve", "--data", self.data, "--port", "1", "--ranks-per-job", "2",
+                                    *extra], capture_output=True, text=True, timeout=30)
+                self.assertEqual(p.returncode, 2, p.stderr)
+                self.assertIn(named, p.stderr)
+
+
+if __name__ == "__main__":
+    unittest.main(argv=sys.argv[:1], verbosity=2)
