@@ -228,16 +228,18 @@ void Fracture::evaluate_candidates(const double* u, bool nucleating, std::vector
   std::vector<Pending>& r = results_;
   r.resize(n);
   std::int64_t bounded = 0;
+  // Over ranks, this rank's slice of the candidates (the rest come from the others, below).
+  const auto [first, end] = split_.size > 1 ? slice(n, split_.rank) : std::pair<std::int64_t, std::int64_t>{0, n};
   // Each candidate's tets once (the step's stress cache), then per candidate the bound, and the
   // release only where the bound does not settle it: never more work than a sweep of every tet and
   // edge, and far less on a front in a crack's wake.
-  for (std::int32_t id : candidates_) want_boundary_tets(m_, id, stresses_);
+  for (std::int64_t i = first; i < end; ++i) want_boundary_tets(m_, candidates_[i], stresses_);
   stresses_.compute_wanted(m_, u);
   // Most of a large front is in the relaxed wake of the crack: its tets hold less strain energy
   // than G_c A, which the bound proves without the release (the same decisions, tested).
   const double fail = 1 - 1e-12;
-#pragma omp parallel for schedule(dynamic, 256) reduction(+ : bounded) if (n > kParallelCandidates)
-  for (std::int64_t i = 0; i < n; ++i) {
+#pragma omp parallel for schedule(dynamic, 256) reduction(+ : bounded) if (end - first > kParallelCandidates)
+  for (std::int64_t i = first; i < end; ++i) {
     const std::int32_t id = candidates_[i];
     r[i] = Pending{-1, 0, id, nucleating};
     if (shortcuts && release_upper_bound(m_, u, id, stresses_, bound_terms_[id]) <
@@ -246,6 +248,14 @@ void Fracture::evaluate_candidates(const double* u, bool nucleating, std::vector
     } else if (!shortcuts || !rejected_cheaply(u, id, nucleating, opening_proven_[i] > 0)) {
       r[i] = evaluate(boundary_release(m_, u, id, stresses_), id, nucleating, u);
     }
+  }
+  if (split_.size > 1) {
+    // Every rank's ratios and releases, in candidate order: the slices are in rank order.
+    std::vector<double> mine;
+    mine.reserve(2 * (end - first));
+    for (std::int64_t i = first; i < end; ++i) mine.push_back(r[i].ratio), mine.push_back(r[i].released);
+    const std::vector<double> all = split_.all_gather(mine);
+    for (std::int64_t i = 0; i < n; ++i) r[i] = Pending{all[2 * i], all[2 * i + 1], candidates_[i], nucleating};
   }
   for (std::int64_t i = 0; i < n; ++i)
     if (r[i].ratio >= 1) out.push_back(r[i]);
@@ -282,8 +292,33 @@ void Fracture::flag_nucleation_tets(const double* u) {
   // The step's shared stress pass: every tet of the nucleation region is booked in the stress
   // cache and filtered from that one computation. The candidates of the crack front and of
   // nucleation then find most of their tets' stresses already there.
-  stresses_.book_and_filter(m_, u, nucleation_tets_.data(), nucleation_threshold_.data(),
-                            static_cast<std::int64_t>(nucleation_tets_.size()), tet_flag_.data());
+  const std::int64_t n = static_cast<std::int64_t>(nucleation_tets_.size());
+  if (split_.size <= 1) {
+    stresses_.book_and_filter(m_, u, nucleation_tets_.data(), nucleation_threshold_.data(), n, tet_flag_.data());
+    return;
+  }
+  // Over ranks, each books and filters its slice; the flags travel 32 to a double (an integer
+  // below 2^32, exact), and the tets of the other slices are computed where a candidate needs them.
+  const auto [first, end] = slice(n, split_.rank);
+  stresses_.book_and_filter(m_, u, nucleation_tets_.data() + first, nucleation_threshold_.data() + first, end - first,
+                            tet_flag_.data() + first);
+  std::vector<double> mine;
+  for (std::int64_t i = first; i < end; i += 32) {
+    std::uint32_t bits = 0;
+    for (std::int64_t k = i; k < std::min(end, i + 32); ++k)
+      bits |= static_cast<std::uint32_t>(tet_flag_[k] != 0) << (k - i);
+    mine.push_back(static_cast<double>(bits));
+  }
+  const std::vector<double> all = split_.all_gather(mine);
+  std::size_t at = 0;
+  for (int r = 0; r < split_.size; ++r) {
+    const auto [lo, hi] = slice(n, r);
+    for (std::int64_t i = lo; i < hi; i += 32) {
+      const auto bits = static_cast<std::uint32_t>(all[at++]);
+      for (std::int64_t k = i; k < std::min(hi, i + 32); ++k)
+        tet_flag_[k] = static_cast<std::uint8_t>((bits >> (k - i)) & 1u);
+    }
+  }
 }
 
 BreakOutcome Fracture::break_boundaries(const double* u, std::vector<std::uint8_t>& broken, std::int64_t step,

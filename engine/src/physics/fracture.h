@@ -36,6 +36,7 @@
 
 #include <array>
 #include <cstdint>
+#include <functional>
 #include <limits>
 #include <vector>
 
@@ -114,6 +115,18 @@ class Fracture {
   // The closed faces' energy, sum of k_n g^2 / 2 (J): strain energy for the ledger.
   double closure_energy(const double* u) const;
   bool faces_carry() const { return settings_.closed_faces == ClosedFaces::kCarry; }
+
+  // A run over ranks (docs/parallel.md, "Fracture"): every rank runs the stage whole from the same
+  // u, except the step's shared stress pass and the candidates' evaluation, which it splits into
+  // contiguous slices, one a rank, each rank doing its own and `all_gather` (every rank's values,
+  // concatenated in rank order) bringing back the rest. Each value is computed as the whole stage
+  // computes it, so the breaks are the same. BreakOutcome's counts of bounded and flagged work
+  // are then this rank's.
+  struct WorkSplit {
+    int rank = 0, size = 1;
+    std::function<std::vector<double>(const std::vector<double>&)> all_gather;
+  };
+  void split_work(WorkSplit split) { split_ = std::move(split); }
 
   std::int64_t front_size() const { return static_cast<std::int64_t>(front_.size()); }
   // The most candidates one evaluation batch has held after the opening's sign dropped the closing
@@ -197,6 +210,11 @@ class Fracture {
   std::vector<std::int64_t> edge_stamp_;                  // per edge: the last collection that took it
   std::int64_t stamp_ = 0;
   std::int64_t largest_batch_ = 0;
+  WorkSplit split_;
+  // This rank's slice [first, second) of n items.
+  std::pair<std::int64_t, std::int64_t> slice(std::int64_t n, int rank) const {
+    return {n * rank / split_.size, n * (rank + 1) / split_.size};
+  }
 };
 
 // The crack front seen from a point: at each sample time, the largest distance from `origin` of the

@@ -108,6 +108,11 @@ Result<std::unique_ptr<Simulation>> Simulation::create(const Scene& given, const
     impl->parts = std::make_unique<parallel::Decomposition>(impl->model, *options.ranks);
     parallel::Decomposition* parts = impl->parts.get();
     impl->contact->own_nodes(parts->node_begin(), parts->node_end(), [parts](double x) { return parts->max(x); });
+    if (impl->fracture) {
+      std::shared_ptr<Ranks> ranks = options.ranks;
+      impl->fracture->split_work(
+          {ranks->rank(), ranks->size(), [ranks](const std::vector<double>& mine) { return ranks->all_gather(mine); }});
+    }
   }
   impl->initialise_state();
   impl->setup_seconds = seconds_since(t0);
