@@ -20,6 +20,9 @@ int validate_command(int argc, char** argv);
 int mesh_command(int argc, char** argv);
 // With `ranks` (pdsfem-mpi), every rank runs this; rank 0 alone prints and writes files.
 int run_command(int argc, char** argv, std::shared_ptr<Ranks> ranks = nullptr);
+// SIGTERM and SIGINT (and, over ranks, SIGUSR1) ask the run for a checkpointed stop, also one that
+// comes before the run has started. run_command installs them; pdsfem-mpi does it before MPI starts.
+void install_stop_signals(bool over_ranks);
 int render_command(int argc, char** argv);
 
 }  // namespace pdsfem::cli

@@ -27,6 +27,14 @@ extern "C" void on_stop_signal(int) {
 
 }  // namespace
 
+void install_stop_signals(bool over_ranks) {
+  std::signal(SIGTERM, on_stop_signal);
+  std::signal(SIGINT, on_stop_signal);
+  // mpirun passes SIGUSR1 on to every rank and keeps their exit status; a SIGTERM or SIGINT it
+  // answers by killing them itself. The daemon stops a run over ranks with SIGUSR1.
+  if (over_ranks) std::signal(SIGUSR1, on_stop_signal);
+}
+
 int run_command(int argc, char** argv, std::shared_ptr<Ranks> ranks) {
   CLI::App app{"Run one scene", "pdsfem run"};
   std::string scene_path, out_dir, resume_dir, progress = isatty(STDERR_FILENO) ? "bar" : "none";
@@ -48,7 +56,7 @@ int run_command(int argc, char** argv, std::shared_ptr<Ranks> ranks) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return root ? app.exit(e) : (e.get_exit_code() == 0 ? 0 : 2);
+    return root ? app.exit(e) : e.get_exit_code();
   }
   // Every rank reaches each of the checks below with the same arguments and files; only rank 0
   // says why it stops.
@@ -76,16 +84,15 @@ int run_command(int argc, char** argv, std::shared_ptr<Ranks> ranks) {
   };
   // From here on: a stop asked for during the set-up (a scheduler's signal comes whenever it
   // comes) is kept, and the run stops at its first step with a checkpoint, as it would later.
-  std::signal(SIGTERM, on_stop_signal);
-  std::signal(SIGINT, on_stop_signal);
-  // mpirun passes SIGUSR1 on to every rank and keeps their exit status; a SIGTERM it answers by
-  // killing them itself. The daemon stops a run over ranks with SIGUSR1.
-  if (ranks) std::signal(SIGUSR1, on_stop_signal);
+  install_stop_signals(ranks != nullptr);
   Result<std::unique_ptr<Simulation>> sim = Status::internal("no simulation");
   if (!resume_dir.empty()) {
     sim = Simulation::resume(resume_dir, options);
   } else {
     Result<Scene> scene = scene_from_file(scene_path);
+    // A file that only some ranks could read (another machine's view of it) stops them all.
+    if (ranks && ranks->all_max(scene ? 0 : 1) > 0 && scene)
+      scene = Status::io("another rank could not read " + scene_path);
     if (!scene) return fail(scene.status());
     Status st = root ? write_run_scene(out_dir, *scene) : Status::ok();
     // The ranks step together from here: none starts unless all have their simulation.
@@ -95,6 +102,13 @@ int run_command(int argc, char** argv, std::shared_ptr<Ranks> ranks) {
   }
   if (ranks && ranks->all_max(sim ? 0 : 1) > 0 && sim) sim = Status::internal("another rank could not set the run up");
   if (!sim) return fail(sim.status());
+  // Every rank resumed the same checkpoint (each reads the folder itself).
+  if (ranks) {
+    const auto step = static_cast<double>((*sim)->steps());
+    if (ranks->all_max(step) != -ranks->all_max(-step))
+      return fail(Status::corrupt("the ranks resumed from different checkpoints of " + options.out_dir +
+                                  " (is the folder the same file system on every rank?)"));
+  }
   out_dir = options.out_dir;
   Status st;
   g_running.store(sim->get());  // sequentially consistent: not reordered past the load below

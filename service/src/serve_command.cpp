@@ -133,7 +133,8 @@ std::string self_executable() {
 
 // mpirun on PATH and pdsfem-mpi (--mpi-engine, or beside this executable), both executable.
 Result<std::string> find_mpi_launch(const ServeOptions& o, std::string& mpi_engine) {
-  mpi_engine = o.mpi_engine.empty() ? self_executable() + "-mpi" : o.mpi_engine;
+  // Beside the engine the threaded runs use, so that both are the same build.
+  mpi_engine = o.mpi_engine.empty() ? (o.engine.empty() ? self_executable() : o.engine) + "-mpi" : o.mpi_engine;
   if (::access(mpi_engine.c_str(), X_OK) != 0)
     return Status::invalid("--ranks-per-job",
                            "runs of " + std::to_string(o.ranks_per_job) + " ranks need pdsfem-mpi, " + "and " +
@@ -142,7 +143,9 @@ Result<std::string> find_mpi_launch(const ServeOptions& o, std::string& mpi_engi
   std::stringstream dirs(path ? path : "");
   for (std::string dir; std::getline(dirs, dir, ':');) {
     const std::string candidate = (dir.empty() ? "." : dir) + "/mpirun";
-    if (::access(candidate.c_str(), X_OK) == 0) return fs::absolute(candidate).string();
+    std::error_code ec;
+    if (fs::is_regular_file(candidate, ec) && ::access(candidate.c_str(), X_OK) == 0)
+      return fs::absolute(candidate).string();
   }
   return Status::invalid("--ranks-per-job", "runs of " + std::to_string(o.ranks_per_job) +
                                                 " ranks need mpirun on PATH (Debian's openmpi-bin)");

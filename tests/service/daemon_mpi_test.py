@@ -1,7 +1,8 @@
 #!/usr/bin/python3
 """`pdsfem serve --ranks-per-job 2`: the daemon runs each job as `mpirun -np 2 pdsfem-mpi run`.
 A campaign completes with the bits of the threaded engine, a cancel stops both ranks at a
-checkpoint, and flags that cannot work are refused at start with the flag named.
+checkpoint, a daemon killed with -9 leaves no rank behind and the next one resumes the run to the
+same bits, and flags that cannot work are refused at start with the flag named.
 
 usage: daemon_mpi_test.py PDSFEM PDSFEM_MPI SOURCE_DIR
 """
@@ -77,16 +78,7 @@ class DaemonOverRanks(unittest.TestCase):
 
     def test_a_cancel_stops_both_ranks_at_a_checkpoint(self):
         d = self.daemon()
-        with open(os.path.join(SOURCE, "tests", "service", "e2e_tiny.json")) as f:
-            base = json.load(f)["base"]
-        # Long and fracture-free: 22,307 nodes for 1 us, about half a minute of stepping on 2 ranks,
-        # a checkpoint every 2 s of wall time.
-        base.update(name="long", plate={"size": [4e-5, 3e-5, 3e-5]}, fracture={"enabled": False})
-        base["impactor"]["edge_distance"] = 1.5e-5
-        base["mesh"] = {"fine_spacing": 1.2e-6, "coarse_spacing": 1.2e-6}
-        base["time"] = {"end_time": 1e-6, "quiet_time": 1e-2}
-        base["output"] = {"pictures": False, "checkpoint_interval": 2}
-        out = d.submit({"name": "long", "base": base, "groups": [{"grid": {"impactor.velocity": [100]}}]})
+        out = d.submit(self.long_campaign(1e-6))
         cid = out["campaign"]["id"]
 
         def running_with_checkpoint():
@@ -114,6 +106,49 @@ class DaemonOverRanks(unittest.TestCase):
         d.wait_until(lambda: not ranks_of(folder), timeout=10, what="the ranks to exit")
         checkpoints = [f for f in os.listdir(folder) if f.startswith("ckpt-") and f.endswith(".h5")]
         self.assertTrue(checkpoints, os.listdir(folder))
+
+    def long_campaign(self, end_time):
+        with open(os.path.join(SOURCE, "tests", "service", "e2e_tiny.json")) as f:
+            base = json.load(f)["base"]
+        # Fracture-free on 22,307 nodes, a checkpoint every 2 s of wall time.
+        base.update(name="long", plate={"size": [4e-5, 3e-5, 3e-5]}, fracture={"enabled": False})
+        base["impactor"]["edge_distance"] = 1.5e-5
+        base["mesh"] = {"fine_spacing": 1.2e-6, "coarse_spacing": 1.2e-6}
+        base["time"] = {"end_time": end_time, "quiet_time": 1e-2}
+        base["output"] = {"pictures": False, "checkpoint_interval": 2}
+        return {"name": "long", "base": base, "groups": [{"grid": {"impactor.velocity": [100]}}]}
+
+    def test_a_killed_daemon_leaves_no_rank_behind_and_the_next_one_resumes(self):
+        d = self.daemon()
+        cid = d.submit(self.long_campaign(3e-7))["campaign"]["id"]
+
+        def running_with_checkpoint():
+            jobs = d.jobs(cid)
+            job = d.get(f"/api/v1/jobs/{jobs[0]['id']}").json() if jobs else None
+            a = job["attempts"][-1] if job and job["attempts"] else None
+            return job if a and a["state"] == "RUNNING" and a["last_checkpoint"] else None
+
+        job = d.wait_until(running_with_checkpoint, timeout=120, what="a checkpointed run over 2 ranks")
+        folder = self.folder_of(job)
+        self.assertEqual(len(ranks_of(folder)), 2)
+        d.kill9()
+        # mpirun dies with the daemon (PR_SET_PDEATHSIG), and each rank with its mpirun.
+        d.wait_until(lambda: not ranks_of(folder), timeout=15, what="the ranks to die with the daemon",
+                     describe=lambda: f"ranks {ranks_of(folder)}")
+        self.daemons.remove(d)
+        d.close()
+        d = self.daemon()
+        c = d.wait_campaign(cid, timeout=200)
+        self.assertEqual(c["counts"]["COMPLETE"], 1, d.jobs(cid))
+        full = d.get(f"/api/v1/jobs/{job['id']}").json()
+        self.assertEqual(full["attempts"][-1]["mode"], "resume", full["attempts"])
+        result = json.loads(d.get(f"/api/v1/jobs/{job['id']}/artifacts/result.json").text)
+        direct = os.path.join(self.tmp, "direct-long")
+        p = subprocess.run([PDSFEM, "run", os.path.join(folder, "scene.json"), "--out", direct, "--threads", "2"],
+                           capture_output=True, text=True, timeout=300)
+        self.assertEqual(p.returncode, 0, p.stderr)
+        with open(os.path.join(direct, "result.json")) as f:
+            self.assertEqual(result["state_hash"], json.load(f)["state_hash"])
 
     def test_flags_that_cannot_work_are_refused_at_start(self):
         cases = [

@@ -155,8 +155,10 @@ void Decomposition::gather(std::vector<double>& values, int per_node) {
   const auto t0 = Clock::now();
   std::vector<double> mine(values.begin() + per_node * node_begin(), values.begin() + per_node * node_end());
   traffic_.gather_doubles_sent += static_cast<std::int64_t>(mine.size());
-  // The ranges are contiguous and in rank order, so the concatenation is the whole array.
-  values = ranks_.all_gather(mine);
+  // The ranges are contiguous and in rank order, so the concatenation is the whole array. Copied
+  // into the array's own storage: callers hold pointers into it.
+  const std::vector<double> all = ranks_.all_gather(mine);
+  std::copy(all.begin(), all.end(), values.begin());
   ++traffic_.gathers;
   traffic_.gather_seconds += seconds_since(t0);
 }

@@ -125,10 +125,11 @@ Status Simulation::Impl::checkpoint() {
   }
   last_checkpoint_step = state.step;
   last_checkpoint_path = path;
-  if (!writes_files()) return Status::ok();
-  st = io::prune_checkpoints(options.out_dir, scene.output.keep_checkpoints);
+  if (writes_files()) st = io::prune_checkpoints(options.out_dir, scene.output.keep_checkpoints);
+  // The ranks go on, or stop, together.
+  if (any_rank(!st) && st) st = Status::io("rank 0 could not prune the checkpoints of " + options.out_dir);
   seconds.output += std::chrono::duration<double>(Clock::now() - t0).count();
-  emit(options, {{"event", "checkpoint"}, {"step", state.step}, {"path", path}});
+  if (writes_files()) emit(options, {{"event", "checkpoint"}, {"step", state.step}, {"path", path}});
   return st;
 }
 

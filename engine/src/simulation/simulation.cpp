@@ -130,7 +130,9 @@ void Simulation::Impl::initialise_state() {
   state.sphere.position = {impact.impact_point[0], impact.impact_point[1] + impact.radius, impact.impact_point[2]};
   state.sphere.velocity = {0, -scene.impactor.velocity, 0};
   state.initial_energy = 0.5 * impact.mass * scene.impactor.velocity * scene.impactor.velocity;
-  sample_energy();
+  // The initial state is whole (and zero) on every rank: this sample needs no other rank, so
+  // create() makes no collective call and a rank that fails in it cannot leave the others waiting.
+  sample_energy(true);
   state.next_sample_time = scene.output.sample_interval;
 }
 
@@ -305,7 +307,8 @@ void Simulation::Impl::report_decomposition() {
   decomposition_report = r;
 }
 
-void Simulation::Impl::sample_energy() {
+void Simulation::Impl::sample_energy(bool whole) {
+  parallel::Decomposition* parts = whole ? nullptr : this->parts.get();
   const double* v = state.v.data();
   const double* mass = model.mass.data();
   auto kinetic_of = [&](std::int64_t n) {

@@ -90,7 +90,8 @@ struct Simulation::Impl {
   void fracture_stage();  // crack-face collisions
   void observe_stage();
   bool finished();
-  void sample_energy();
+  // `whole`: every array is whole on every rank (the initial state), so the sample talks to no one.
+  void sample_energy(bool whole = false);
   // After a step: the scene's wall-clock interval (or options.checkpoint_every_steps) has passed.
   bool checkpoint_due(double wall_seconds_since_last) const;
   // Writes a checkpoint of the current step into options.out_dir (none if that step has one).
