@@ -74,7 +74,9 @@ class Simulation {
 
   // The result document (DESIGN.md "Interfaces"); complete after run().
   nlohmann::json result() const;
-  // Hex digest of the displacements, velocities, broken set and sphere state.
+  // Hex digest of the displacements, velocities, broken set and sphere state. In a run over ranks
+  // each rank holds the whole state only after run() (and at its checkpoints); between step()s it
+  // holds its own nodes', so hash after run().
   std::string state_hash() const;
 
   double time() const;
