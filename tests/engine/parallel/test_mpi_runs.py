@@ -38,9 +38,9 @@ SCENE = {
 }
 
 
-def mpirun(ranks, *args):
-    return subprocess.run(["mpirun", "-np", str(ranks), PDSFEM_MPI, "run", *args, "--threads", "1"],
-                          capture_output=True, text=True, timeout=600, env=ENV)
+def mpirun(ranks, *args, threads=1):
+    return subprocess.run(["mpirun", "-np", str(ranks), "--bind-to", "none", PDSFEM_MPI, "run", *args, "--threads",
+                           str(threads)], capture_output=True, text=True, timeout=600, env=ENV)
 
 
 class MpiRuns(unittest.TestCase):
@@ -100,6 +100,12 @@ class MpiRuns(unittest.TestCase):
                 self.assertTrue(all(g > 0 for g in d["ghost_nodes"]), d["ghost_nodes"])
                 self.assertGreater(sum(d["swept_tets"]), result["tets"])
                 self.assertTrue(all(h > 0 for h in d["halo_doubles_sent"]), d["halo_doubles_sent"])
+                if ranks == 2:
+                    # Threads inside the ranks: the sweep's blocks and the stepper in parallel.
+                    out2 = os.path.join(self.tmp, "ranks-2-threads-2")
+                    p = mpirun(2, self.scene, "--out", out2, threads=2)
+                    self.assertEqual(p.returncode, 0, p.stderr)
+                    self.assert_same_run(out2, "2 ranks x 2 threads")
                 if ranks == 4:
                     # The sphere's candidates lie on both sides of a cut: two ranks or more own
                     # some of them and send them to the rest each step.
@@ -146,12 +152,12 @@ class MpiRuns(unittest.TestCase):
             self.assertEqual(p.returncode, 0, p.stderr)
             expected = self.read(reference)
             self.assertGreater(expected[0]["broken_facets"], 1000, closed)
-            for ranks in (2, 3):
-                with self.subTest(closed=closed, ranks=ranks):
-                    out = os.path.join(self.tmp, f"fracture-{closed}-{ranks}")
-                    p = mpirun(ranks, path, "--out", out)
+            for ranks, threads in ((2, 1), (3, 1), (2, 2)):
+                with self.subTest(closed=closed, ranks=ranks, threads=threads):
+                    out = os.path.join(self.tmp, f"fracture-{closed}-{ranks}-{threads}")
+                    p = mpirun(ranks, path, "--out", out, threads=threads)
                     self.assertEqual(p.returncode, 0, p.stderr)
-                    self.assert_same_run(out, f"{closed}, {ranks} ranks", expected)
+                    self.assert_same_run(out, f"{closed}, {ranks} ranks x {threads} threads", expected)
                     with open(os.path.join(out, "cracks.xdmf")) as a, open(os.path.join(reference, "cracks.xdmf")) as b:
                         self.assertEqual(a.read(), b.read())
 
