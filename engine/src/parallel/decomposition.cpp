@@ -163,24 +163,28 @@ void Decomposition::gather(std::vector<double>& values, int per_node) {
   traffic_.gather_seconds += seconds_since(t0);
 }
 
-void Decomposition::share(const std::vector<std::int32_t>& nodes, double* u, double* v) {
+std::vector<std::int32_t> Decomposition::share(const std::vector<std::int32_t>& mine, double* u, double* v) {
   const auto t0 = Clock::now();
-  std::vector<double> mine;
-  for (std::int32_t n : nodes) {
-    if (owner(n) != rank_) continue;
-    for (int k = 0; k < 3; ++k) mine.push_back(u[3 * n + k]);
-    for (int k = 0; k < 3; ++k) mine.push_back(v[3 * n + k]);
+  std::vector<double> packed;
+  packed.reserve(7 * mine.size());
+  for (std::int32_t n : mine) {
+    packed.push_back(static_cast<double>(n));  // exact: ids are below 2^31
+    for (int k = 0; k < 3; ++k) packed.push_back(u[3 * n + k]);
+    for (int k = 0; k < 3; ++k) packed.push_back(v[3 * n + k]);
   }
-  traffic_.share_doubles_sent += static_cast<std::int64_t>(mine.size());
-  // Sorted nodes and ranges in rank order: the concatenation follows `nodes`.
-  const std::vector<double> all = ranks_.all_gather(mine);
-  const double* in = all.data();
-  for (std::int32_t n : nodes) {
+  traffic_.share_doubles_sent += static_cast<std::int64_t>(packed.size());
+  const std::vector<double> all = ranks_.all_gather(packed);
+  std::vector<std::int32_t> nodes;
+  nodes.reserve(all.size() / 7);
+  for (const double* in = all.data(); in < all.data() + all.size();) {
+    const auto n = static_cast<std::int32_t>(*in++);
     for (int k = 0; k < 3; ++k) u[3 * n + k] = *in++;
     for (int k = 0; k < 3; ++k) v[3 * n + k] = *in++;
+    nodes.push_back(n);
   }
   ++traffic_.shares;
   traffic_.share_seconds += seconds_since(t0);
+  return nodes;
 }
 
 }  // namespace pdsfem::parallel

@@ -44,8 +44,9 @@ class Decomposition {
   void exchange_ghosts(double* u);
   // Every rank's own nodes' values (`per_node` a node) into everyone's full-length array.
   void gather(std::vector<double>& values, int per_node);
-  // The owners' u and v of `nodes` (sorted, no repeats) to every rank: a few nodes, every rank.
-  void share(const std::vector<std::int32_t>& nodes, double* u, double* v);
+  // Every rank's `mine` (nodes it owns, sorted) with their u and v, to every rank: returns all of
+  // them in node order (the ranges are in rank order) and writes their u and v into the arrays.
+  std::vector<std::int32_t> share(const std::vector<std::int32_t>& mine, double* u, double* v);
   // ordered_sum's total of a term a node (or a tet) that this rank can evaluate for its own nodes
   // (for the tets it sweeps), with the whole run's bits (distributed_sum.h).
   template <typename Term>

@@ -103,14 +103,38 @@ const std::vector<std::int32_t>& SphereContact::prepare(const double* u, const d
   return candidates_;
 }
 
+namespace {
+
+// The node's offset from the sphere's centre, d = x + u - c, and |d|^2.
+double offset(const model::Model& m, const double* u, const Sphere& s, std::int32_t n, double d[3]) {
+  double d2 = 0;
+  for (int i = 0; i < 3; ++i) d[i] = m.position[3 * n + i] + u[3 * n + i] - s.position[i], d2 += d[i] * d[i];
+  return d2;
+}
+
+}  // namespace
+
+std::vector<std::int32_t> SphereContact::inside(const double* u, const Sphere& s, std::int64_t begin,
+                                                std::int64_t end) const {
+  std::vector<std::int32_t> nodes;
+  double d[3];
+  for (std::int32_t n : candidates_)
+    if (n >= begin && n < end && offset(m_, u, s, n, d) < s.radius * s.radius) nodes.push_back(n);
+  return nodes;
+}
+
 ContactOutcome SphereContact::apply(const double* u, double* v, Sphere& s, double dt) {
   if (!prepared_) prepare(u, v, s, dt);
+  return apply_to(candidates_, u, v, s);
+}
+
+ContactOutcome SphereContact::apply_to(const std::vector<std::int32_t>& nodes, const double* u, double* v, Sphere& s) {
   prepared_ = false;
   ContactOutcome out;
   const double r2 = s.radius * s.radius;
-  for (std::int32_t n : candidates_) {
-    double d[3], d2 = 0;
-    for (int i = 0; i < 3; ++i) d[i] = m_.position[3 * n + i] + u[3 * n + i] - s.position[i], d2 += d[i] * d[i];
+  for (std::int32_t n : nodes) {
+    double d[3];
+    const double d2 = offset(m_, u, s, n, d);
     if (d2 >= r2) continue;
     double len = std::sqrt(d2);
     double normal[3] = {d[0] / len, d[1] / len, d[2] / len};

@@ -186,9 +186,17 @@ void Simulation::Impl::contact_stage() {
   const auto t0 = Clock::now();
   physics::Sphere s = sphere();
   const double vy_before = s.velocity[1];
-  // Every rank runs the whole exchange, in node order, on the candidates' values from their owners.
-  if (parts) parts->share(contact->prepare(state.u.data(), state.v.data(), s, dt), state.u.data(), state.v.data());
-  physics::ContactOutcome out = contact->apply(state.u.data(), state.v.data(), s, dt);
+  physics::ContactOutcome out;
+  if (parts) {
+    // Every rank runs the whole exchange, in node order, over the candidates inside the sphere:
+    // each rank finds its own (u alone decides) and sends them with their u and v.
+    contact->prepare(state.u.data(), state.v.data(), s, dt);
+    const std::vector<std::int32_t> inside = parts->share(
+        contact->inside(state.u.data(), s, parts->node_begin(), parts->node_end()), state.u.data(), state.v.data());
+    out = contact->apply_to(inside, state.u.data(), state.v.data(), s);
+  } else {
+    out = contact->apply(state.u.data(), state.v.data(), s, dt);
+  }
   set_sphere(s);
   state.contact_loss += out.energy_loss;
   // Force on the glass along the impact direction: the sphere's momentum change per step.
