@@ -305,8 +305,15 @@ void Simulation::Impl::report_decomposition() {
   const char* names[] = {"owned_nodes",       "ghost_nodes",        "swept_tets",
                          "halo_doubles_sent", "share_doubles_sent", "gather_doubles_sent",
                          "halo_seconds",      "share_seconds",      "gather_seconds"};
-  nlohmann::json r = {
-      {"ranks", parts->size()}, {"halo_exchanges", t.halo_exchanges}, {"shares", t.shares}, {"gathers", t.gathers}};
+  // Broken boundaries whose two particles different ranks own: the crack crosses a cut there.
+  std::int64_t cut_breaks = 0;
+  for (std::size_t e = 0; e < state.broken.size(); ++e)
+    if (state.broken[e] && parts->owner(model.edges[e][0]) != parts->owner(model.edges[e][1])) ++cut_breaks;
+  nlohmann::json r = {{"ranks", parts->size()},
+                      {"halo_exchanges", t.halo_exchanges},
+                      {"shares", t.shares},
+                      {"gathers", t.gathers},
+                      {"cut_breaks", cut_breaks}};
   for (std::size_t k = 0; k < mine.size(); ++k) {
     nlohmann::json per_rank = nlohmann::json::array();
     for (int q = 0; q < parts->size(); ++q) per_rank.push_back(all[q * mine.size() + k]);

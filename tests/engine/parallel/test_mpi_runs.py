@@ -157,7 +157,9 @@ class MpiRuns(unittest.TestCase):
                     out = os.path.join(self.tmp, f"fracture-{closed}-{ranks}-{threads}")
                     p = mpirun(ranks, path, "--out", out, threads=threads)
                     self.assertEqual(p.returncode, 0, p.stderr)
-                    self.assert_same_run(out, f"{closed}, {ranks} ranks x {threads} threads", expected)
+                    result = self.assert_same_run(out, f"{closed}, {ranks} ranks x {threads} threads", expected)
+                    # The crack runs through a cut: boundaries broke whose particles two ranks own.
+                    self.assertGreater(result["decomposition"]["cut_breaks"], 0)
                     with open(os.path.join(out, "cracks.xdmf")) as a, open(os.path.join(reference, "cracks.xdmf")) as b:
                         self.assertEqual(a.read(), b.read())
 
