@@ -324,7 +324,9 @@ class SlurmExecutorTest(unittest.TestCase):
         # whose set-up outlasts the time before the limit's signal does. Requeued for ever, it would
         # hold its allocation and never end: after two resumes that got no further than step 1, the
         # third is not requeued, and the job ends without a retry (a retry would stall the same way).
-        d = self.daemon(extra=["--time-limit", "1", "--signal-lead", "50"], engine=FAKE)
+        # A 2-minute limit and a 50 s lead: Slurm signals up to a minute early, so never sooner than
+        # 10 s after a start (with a 1-minute limit it once came before the script's first line).
+        d = self.daemon(extra=["--time-limit", "2", "--signal-lead", "50"], engine=FAKE)
         cid = d.submit({"name": "stall",
                         "base": {"name": "stall", "plate": {"size": [4e-5, 3e-5, 2e-5]},
                                  "mesh": {"fine_spacing": 2e-6, "coarse_spacing": 2e-6}},

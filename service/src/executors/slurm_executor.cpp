@@ -141,17 +141,20 @@ std::string SlurmExecutor::batch_script(const AttemptLaunch& l) const {
   s << "# One attempt of a pdsfem job, written by `pdsfem serve --executor slurm`, which submits it\n"
     << "# with --output=progress.jsonl and --error=stderr.log in this folder\n"
     << "# (service/src/executors/slurm_executor.h says what it promises).\n"
-    << "set -u\n"
-    << "engine=" << quoted(l.engine) << "\n"
-    << "folder=" << quoted(l.folder) << "\n"
-    << "threads=" << l.threads << "\n"
+    // The traps first: Slurm may send the limit's signal as soon as a requeued job starts, and
+    // bash dies of a USR1 that comes before its trap.
     << R"sh(pid=0
 at_limit=0
 stopping=0
 stop_run() { if [ "$pid" -gt 0 ]; then kill -TERM "$pid" 2>/dev/null; fi; }
 trap 'stopping=1; stop_run' TERM
 trap 'at_limit=1; stopping=1; stop_run' USR1
-# Runs the engine in the background so that the traps above can reach it; a trap interrupts
+)sh"
+    << "set -u\n"
+    << "engine=" << quoted(l.engine) << "\n"
+    << "folder=" << quoted(l.folder) << "\n"
+    << "threads=" << l.threads << "\n"
+    << R"sh(# Runs the engine in the background so that the traps above can reach it; a trap interrupts
 # `wait`, so it waits again until the engine has really ended, and returns its exit status.
 run() {
   # Told to stop before the engine started: the newest checkpoint stands, as if it had just been
