@@ -52,6 +52,16 @@ class DaemonOverRanks(unittest.TestCase):
         self.daemons.append(d)
         return d.start()
 
+    def wait_for_checkpointed_run(self, d, cid):
+        """The campaign's one job, once its running attempt has written a checkpoint."""
+        def running_with_checkpoint():
+            jobs = d.jobs(cid)
+            job = d.get(f"/api/v1/jobs/{jobs[0]['id']}").json() if jobs else None
+            a = job["attempts"][-1] if job and job["attempts"] else None
+            return job if a and a["state"] == "RUNNING" and a["last_checkpoint"] else None
+
+        return d.wait_until(running_with_checkpoint, timeout=120, what="a checkpointed run over 2 ranks")
+
     def folder_of(self, job):
         return os.path.join(self.data, "jobs", job["key"], f"attempt-{job['attempts'][-1]['number']}")
 
@@ -81,15 +91,7 @@ class DaemonOverRanks(unittest.TestCase):
         out = d.submit(self.long_campaign(1e-6))
         cid = out["campaign"]["id"]
 
-        def running_with_checkpoint():
-            jobs = d.jobs(cid)
-            if not jobs:
-                return None
-            job = d.get(f"/api/v1/jobs/{jobs[0]['id']}").json()
-            a = job["attempts"][-1] if job["attempts"] else None
-            return job if a and a["state"] == "RUNNING" and a["last_checkpoint"] else None
-
-        job = d.wait_until(running_with_checkpoint, timeout=120, what="a checkpointed run over 2 ranks")
+        job = self.wait_for_checkpointed_run(d, cid)
         folder = self.folder_of(job)
         self.assertEqual(len(ranks_of(folder)), 2, "two pdsfem-mpi ranks")
         self.assertEqual(d.post(f"/api/v1/jobs/{job['id']}/cancel").json()["state"], "CANCELING")
@@ -121,14 +123,7 @@ class DaemonOverRanks(unittest.TestCase):
     def test_a_killed_daemon_leaves_no_rank_behind_and_the_next_one_resumes(self):
         d = self.daemon()
         cid = d.submit(self.long_campaign(3e-7))["campaign"]["id"]
-
-        def running_with_checkpoint():
-            jobs = d.jobs(cid)
-            job = d.get(f"/api/v1/jobs/{jobs[0]['id']}").json() if jobs else None
-            a = job["attempts"][-1] if job and job["attempts"] else None
-            return job if a and a["state"] == "RUNNING" and a["last_checkpoint"] else None
-
-        job = d.wait_until(running_with_checkpoint, timeout=120, what="a checkpointed run over 2 ranks")
+        job = self.wait_for_checkpointed_run(d, cid)
         folder = self.folder_of(job)
         self.assertEqual(len(ranks_of(folder)), 2)
         d.kill9()
