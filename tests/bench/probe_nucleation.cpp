@@ -20,6 +20,10 @@
 //                      contact (centroid r < a) and in the rim (a <= r < 1.5 a), breaks, nucleations.
 //   OUTDIR/monitor.csv the top-surface tets (a corner on y = Y, centroid r < 10 um): id, centroid.
 //   OUTDIR/monitor.f32 per step and monitored tet: sigma_1, sigma_3, sigma_yy (Pa, float32, row-major).
+//   OUTDIR/fragments.csv every detached fragment at the end: particles, volume, reference centroid
+//                      (r, depth), mean cell (volume / particles)^(1/3), the steps of the first and the
+//                      last break on its boundary (the last one detached it) and how many of those
+//                      breaks were nucleations.
 //   OUTDIR/summary.json first contact, separation, dt, counts.
 #include <Eigen/Dense>
 #include <cmath>
@@ -30,6 +34,7 @@
 #include <string>
 #include <vector>
 
+#include "analysis/fragments.h"
 #include "pdsfem/scene.h"
 #include "pdsfem/simulation.h"
 #include "physics/elastic_force.h"
@@ -74,6 +79,49 @@ std::array<double, 3> centroid(const pdsfem::model::Model& m, std::int64_t t) {
   for (int k = 0; k < 4; ++k)
     for (int i = 0; i < 3; ++i) c[i] += 0.25 * m.position[3 * m.tets[t][k] + i];
   return c;
+}
+
+}  // namespace
+
+namespace {
+
+// Every detached fragment and when its boundary broke (see the header).
+void write_fragments(const std::string& path, const pdsfem::Simulation::Impl& s,
+                     const std::vector<std::uint8_t>& break_front) {
+  const auto& m = s.model;
+  const auto& st = s.state;
+  const pdsfem::analysis::Fragments fr = pdsfem::analysis::find_fragments(m, st.broken);
+  const std::size_t count = fr.list.size();
+  std::vector<double> centroid(3 * count, 0.0);
+  for (std::int64_t n = 0; n < m.nodes; ++n)
+    for (int i = 0; i < 3; ++i) centroid[3 * fr.component[n] + i] += m.position[3 * n + i];
+  std::vector<std::int64_t> first(count, -1), last(count, -1), breaks(count, 0), nucleations(count, 0);
+  for (std::size_t k = 0; k < st.break_edge.size(); ++k) {
+    const std::int32_t e = st.break_edge[k];
+    const std::int32_t a = fr.component[m.edges[e][0]], b = fr.component[m.edges[e][1]];
+    if (a == b) continue;  // inside one piece
+    for (std::int32_t c : {a, b}) {
+      if (first[c] < 0) first[c] = st.break_step[k];
+      last[c] = std::max(last[c], st.break_step[k]);
+      ++breaks[c];
+      if (!break_front[e]) ++nucleations[c];
+    }
+  }
+  const auto P = s.impact.impact_point;
+  std::FILE* f = std::fopen(path.c_str(), "w");
+  if (!f) return;
+  std::fprintf(f, "fragment,particles,volume,x,y,z,r,depth,cell,first_step,last_step,boundary_breaks,nucleations\n");
+  for (std::size_t c = 1; c < count; ++c) {
+    const auto& g = fr.list[c];
+    double x[3];
+    for (int i = 0; i < 3; ++i) x[i] = centroid[3 * c + i] / static_cast<double>(g.nodes);
+    const double r = std::hypot(x[0] - P[0], x[2] - P[2]);
+    std::fprintf(f, "%zu,%ld,%.6e,%.6e,%.6e,%.6e,%.6e,%.6e,%.6e,%ld,%ld,%ld,%ld\n", c, static_cast<long>(g.nodes),
+                 g.volume, x[0], x[1], x[2], r, P[1] - x[1], std::cbrt(g.volume / static_cast<double>(g.nodes)),
+                 static_cast<long>(first[c]), static_cast<long>(last[c]), static_cast<long>(breaks[c]),
+                 static_cast<long>(nucleations[c]));
+  }
+  std::fclose(f);
 }
 
 }  // namespace
@@ -150,6 +198,7 @@ int main(int argc, char** argv) {
                "avg_syz,avg_sxz,avg_sxy,ratio_strength,r,depth,a,inside,penetration,force,separated\n");
 
   std::vector<std::uint8_t> logged_broken(m.edges.size(), 0);  // the log replayed: broken before each break
+  std::vector<std::uint8_t> break_front(m.edges.size(), 0);    // the break of each edge was on a front
   std::vector<float> row(3 * mon.size());
   std::int64_t nucleations = 0;
   double force_peak = 0;
@@ -211,6 +260,7 @@ int main(int argc, char** argv) {
           for (int j = 0; j < 6; ++j) front = front || logged_broken[m.tet_edge[6 * t + j]];
         }
         logged_broken[e] = 1;
+        break_front[e] = front ? 1 : 0;
         // Pre-step gradients of the tets round e, the values, then the current gradients back.
         std::vector<std::pair<std::int64_t, pdsfem::model::TetGradient>> saved;
         for (std::int64_t q = m.edge_facet_begin[e]; q < m.edge_facet_begin[e + 1]; ++q) {
@@ -256,6 +306,7 @@ int main(int argc, char** argv) {
   std::fclose(fmon);
   std::fclose(fsteps);
   std::fclose(fbreaks);
+  write_fragments(out_dir + "/fragments.csv", s, break_front);
   nlohmann::json sum = {{"dt", s.dt},
                         {"steps", st.step},
                         {"stop_reason", s.stop_reason},

@@ -28,12 +28,20 @@ struct PlateParams {
   std::array<double, 3> size = {150e-6, 150e-6, 60e-6};  // m: X (along the edge), Y (depth), Z
 };
 
+enum class ContactLaw { kExchange, kPenalty };
+
 struct ImpactorParams {
   double diameter = 25e-6;      // m
   double density = 7874.0;      // kg/m^3 (steel)
   double velocity = 100.0;      // m/s, into the plate (-y)
   double edge_distance = 5e-6;  // m, d: impact point to the chipping wall z = Z
   double restitution = 1.0;     // e_ipt of the sphere-particle momentum exchange (Hertz-matched)
+  // How the sphere pushes the glass (docs/fracture.md section 22): kExchange, the study's momentum
+  // exchange with restitution, particle by particle; kPenalty, a force k_i (R - |x_i - c|) along the
+  // normal on every particle inside the sphere, with k_i / m_i = penalty_stiffness omega_max^2 (the
+  // dt bound's).
+  ContactLaw contact_law = ContactLaw::kExchange;
+  double penalty_stiffness = 0.1;  // dimensionless, (0, 1]
 };
 
 struct MeshParams {
@@ -148,6 +156,7 @@ Status validate_scene(const Scene& scene);
 
 const char* scheme_name(Scheme scheme);
 const char* contact_model_name(ContactModel model);
+const char* contact_law_name(ContactLaw law);
 const char* compression_test_name(CompressionTest test);
 const char* release_mode_name(ReleaseMode mode);
 const char* front_reach_name(FrontReach reach);

@@ -347,6 +347,10 @@ PennyCrack find_penny(const std::vector<Element>& el, const ImpactFrame& f, doub
   return best;
 }
 
+// The resolution guard's factor (analysis/resolution_guard.h): cells coarser than this many crack
+// spacings are graded ones.
+constexpr double kCoarseCellFactor = 1.5;
+
 void describe_fragments(const model::Model& model, const std::vector<std::uint8_t>& broken, const ImpactFrame& frame,
                         const MorphologyThresholds& t, Morphology& out) {
   const Fragments fragments = find_fragments(model, broken);
@@ -360,6 +364,11 @@ void describe_fragments(const model::Model& model, const std::vector<std::uint8_
     out.debris.count += 1;
     out.debris.particles += fragments.list[i].nodes;
     out.debris.volume += fragments.list[i].volume;
+    const double cell = std::cbrt(fragments.list[i].volume / static_cast<double>(fragments.list[i].nodes));
+    if (cell > kCoarseCellFactor * out.spacing) {
+      out.debris.coarse_count += 1;
+      out.debris.coarse_volume += fragments.list[i].volume;
+    }
   }
   if (out.chip.exists && frame.edge_distance > 0) {
     out.chip_width_over_d = out.chip.width / frame.edge_distance;
@@ -516,7 +525,12 @@ nlohmann::json morphology_to_json(const Morphology& m) {
         {"width", m.penny_crack.width}}},
       {"side", {{"exists", m.side}, {"area", m.side_area}}},
       {"fragments", {{"count", m.fragments}, {"main_body_volume", m.main_body_volume}, {"largest", fragments}}},
-      {"debris", {{"count", m.debris.count}, {"particles", m.debris.particles}, {"volume", m.debris.volume}}},
+      {"debris",
+       {{"count", m.debris.count},
+        {"particles", m.debris.particles},
+        {"volume", m.debris.volume},
+        {"coarse_count", m.debris.coarse_count},
+        {"coarse_volume", m.debris.coarse_volume}}},
       {"crushed_zone",
        {{"boundaries", m.crushed.boundaries}, {"volume", m.crushed.volume}, {"depth", m.crushed.depth}}},
       {"sheet_dimension", m.sheet_dimension},

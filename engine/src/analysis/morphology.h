@@ -106,6 +106,10 @@ struct PennyCrack {
 struct Debris {
   std::int64_t count = 0, particles = 0;
   double volume = 0;  // m^3
+  // The part of it in coarse cells: fragments whose mean cell, (volume / particles)^(1/3), is
+  // coarser than 1.5 times the crack's spacing (graded cells, where a crack is under-resolved).
+  std::int64_t coarse_count = 0;
+  double coarse_volume = 0;  // m^3
 };
 
 // Damage under the contact: broken boundaries whose midpoint lies within the Hertz contact

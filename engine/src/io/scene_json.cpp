@@ -25,26 +25,6 @@ void read_glass(io::JsonReader& r, GlassParams& g) {
   r.number("tensile_strength", g.tensile_strength, 0, 1e12);
 }
 
-void read_impactor(io::JsonReader& r, ImpactorParams& p) {
-  r.number("diameter", p.diameter, 0, 1, true);
-  r.number("density", p.density, 0, 1e5, true);
-  r.number("velocity", p.velocity, 0, 1e4, true);
-  r.number("edge_distance", p.edge_distance, 0, 1, true);
-  r.number("restitution", p.restitution, 0, 1);
-}
-
-void read_mesh(io::JsonReader& r, MeshParams& m) {
-  r.number("fine_spacing", m.fine_spacing, 0, 1, true);
-  r.number("coarse_spacing", m.coarse_spacing, 0, 1, true);
-  r.number_or_word("fine_radius", m.fine_radius, 0, 1, "auto", m.fine_radius_auto);
-  r.number("grading", m.grading, 0, 10, true);
-  std::int64_t seed = static_cast<std::int64_t>(m.seed);
-  r.integer("seed", seed, 0, std::numeric_limits<std::int64_t>::max());
-  m.seed = static_cast<std::uint64_t>(seed);
-  r.number("jitter", m.jitter, 0, 0.3);
-  r.number("max_nodes", m.max_nodes, 1, 2e9);
-}
-
 // Reads `key` as the name of one of `values` (named by `name`) into `out`; a bad value's error
 // lists the names.
 template <typename E>
@@ -60,6 +40,28 @@ void choose_one(io::JsonReader& r, const char* key, std::initializer_list<E> val
       }
     return false;
   });
+}
+
+void read_impactor(io::JsonReader& r, ImpactorParams& p) {
+  r.number("diameter", p.diameter, 0, 1, true);
+  r.number("density", p.density, 0, 1e5, true);
+  r.number("velocity", p.velocity, 0, 1e4, true);
+  r.number("edge_distance", p.edge_distance, 0, 1, true);
+  r.number("restitution", p.restitution, 0, 1);
+  choose_one(r, "contact_law", {ContactLaw::kExchange, ContactLaw::kPenalty}, contact_law_name, p.contact_law);
+  r.number("penalty_stiffness", p.penalty_stiffness, 0, 1, true);
+}
+
+void read_mesh(io::JsonReader& r, MeshParams& m) {
+  r.number("fine_spacing", m.fine_spacing, 0, 1, true);
+  r.number("coarse_spacing", m.coarse_spacing, 0, 1, true);
+  r.number_or_word("fine_radius", m.fine_radius, 0, 1, "auto", m.fine_radius_auto);
+  r.number("grading", m.grading, 0, 10, true);
+  std::int64_t seed = static_cast<std::int64_t>(m.seed);
+  r.integer("seed", seed, 0, std::numeric_limits<std::int64_t>::max());
+  m.seed = static_cast<std::uint64_t>(seed);
+  r.number("jitter", m.jitter, 0, 0.3);
+  r.number("max_nodes", m.max_nodes, 1, 2e9);
 }
 
 void read_contact(io::JsonReader& r, ContactParams& c) {
@@ -148,6 +150,8 @@ const char* contact_model_name(ContactModel model) {
   return "?";
 }
 
+const char* contact_law_name(ContactLaw law) { return law == ContactLaw::kPenalty ? "penalty" : "exchange"; }
+
 const char* front_reach_name(FrontReach reach) { return reach == FrontReach::kEdge ? "edge" : "nodes"; }
 
 const char* closed_faces_name(ClosedFaces faces) { return faces == ClosedFaces::kCollide ? "collide" : "carry"; }
@@ -196,6 +200,26 @@ Status validate_scene(const Scene& s) {
     return Status::invalid("/impactor/edge_distance", "impact point must lie on the plate: edge_distance " +
                                                           fmt(s.impactor.edge_distance) +
                                                           " must be < plate.size[2] = " + fmt(box[2]));
+  }
+  // A parameter of the other contact law would be silently ignored: refuse it unless at its default.
+  const ImpactorParams defaults;
+  if (s.impactor.contact_law == ContactLaw::kPenalty && s.impactor.restitution != defaults.restitution) {
+    return Status::invalid("/impactor/restitution",
+                           "applies to the momentum exchange (impactor.contact_law "
+                           "\"exchange\") only; the penalty contact stores and returns the "
+                           "energy, so leave restitution at 1, got " +
+                               fmt(s.impactor.restitution));
+  }
+  if (s.impactor.contact_law == ContactLaw::kExchange && s.impactor.penalty_stiffness != defaults.penalty_stiffness) {
+    return Status::invalid("/impactor/penalty_stiffness",
+                           "applies to the penalty contact (impactor.contact_law \"penalty\") only, got " +
+                               fmt(s.impactor.penalty_stiffness));
+  }
+  if (s.impactor.contact_law == ContactLaw::kPenalty && s.contact.model != ContactModel::kFrictionless) {
+    return Status::invalid("/contact/model",
+                           std::string("the penalty contact (impactor.contact_law \"penalty\") pushes ") +
+                               "along the normal only; contact.model must be \"frictionless\", got \"" +
+                               contact_model_name(s.contact.model) + "\"");
   }
   double min_side = std::min({box[0], box[1], box[2]});
   if (!(s.mesh.fine_spacing * 4 <= min_side)) {
@@ -266,7 +290,9 @@ nlohmann::json scene_to_json(const Scene& s) {
         {"density", s.impactor.density},
         {"velocity", s.impactor.velocity},
         {"edge_distance", s.impactor.edge_distance},
-        {"restitution", s.impactor.restitution}}},
+        {"restitution", s.impactor.restitution},
+        {"contact_law", contact_law_name(s.impactor.contact_law)},
+        {"penalty_stiffness", s.impactor.penalty_stiffness}}},
       {"mesh",
        {{"fine_spacing", s.mesh.fine_spacing},
         {"coarse_spacing", s.mesh.coarse_spacing},

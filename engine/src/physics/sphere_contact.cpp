@@ -12,8 +12,9 @@
 
 namespace pdsfem::physics {
 
-SphereContact::SphereContact(const model::Model& m, ContactModel kind, double restitution, double friction)
-    : m_(m), kind_(kind), restitution_(restitution), friction_(friction) {
+SphereContact::SphereContact(const model::Model& m, ContactModel kind, double restitution, double friction,
+                             PenaltyLaw penalty)
+    : m_(m), kind_(kind), restitution_(restitution), friction_(friction), penalty_(penalty) {
   const double volume = m.box[0] * m.box[1] * m.box[2];
   // About 8 nodes per cell on average.
   cell_size_ = std::cbrt(8.0 * volume / std::max<std::int64_t>(1, m.nodes));
@@ -92,6 +93,19 @@ void SphereContact::exchange(std::int64_t n, const double normal[3], double* v, 
   ++out.contacts;
 }
 
+void SphereContact::push(std::int64_t n, const double normal[3], double depth, double* v, Sphere& s,
+                         ContactOutcome& out) const {
+  const double m = m_.mass[n], dv = penalty_.dt * penalty_.rate * depth;  // the push per unit mass
+  for (int i = 0; i < 3; ++i) {
+    if (m_.inverse_mass_dof[3 * n + i] == 0) continue;  // a fixed component takes no part
+    v[3 * n + i] += dv * normal[i];
+    s.velocity[i] -= m * dv * normal[i] / s.mass;
+  }
+  out.stored_energy += 0.5 * m * penalty_.rate * depth * depth;
+  out.inside_mass += m;
+  ++out.contacts;
+}
+
 void SphereContact::own_nodes(std::int64_t begin, std::int64_t end, std::function<double(double)> max_over_ranks) {
   own_begin_ = begin, own_end_ = end;
   max_over_ranks_ = std::move(max_over_ranks);
@@ -138,6 +152,10 @@ ContactOutcome SphereContact::apply_to(const std::vector<std::int32_t>& nodes, c
     if (d2 >= r2) continue;
     double len = std::sqrt(d2);
     double normal[3] = {d[0] / len, d[1] / len, d[2] / len};
+    if (penalty_.rate > 0) {
+      push(n, normal, s.radius - len, v, s, out);
+      continue;
+    }
     const double* vn = v + 3 * n;
     double approach =
         (vn[0] - s.velocity[0]) * normal[0] + (vn[1] - s.velocity[1]) * normal[1] + (vn[2] - s.velocity[2]) * normal[2];

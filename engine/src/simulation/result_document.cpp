@@ -93,6 +93,7 @@ nlohmann::json Simulation::result() const {
       {"mesh_fine_radius", s.scene.mesh.fine_radius},
       {"scheme", s.scheme->name},
       {"contact_model", contact_model_name(s.scene.contact.model)},
+      {"contact_law", contact_law_name(s.scene.impactor.contact_law)},
       {"steps", s.state.step},
       {"dt", s.dt},
       {"dt_limit", s.dt_limit},

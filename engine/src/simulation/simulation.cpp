@@ -34,7 +34,10 @@ Status choose_dt(Simulation::Impl& s) {
   s.omega_regular = freq.omega_regular;
   s.dt_limit = s.scheme->stability_limit / s.omega_max;
   if (!s.scene.time.dt) {
-    s.dt = s.scene.time.safety * s.dt_limit;
+    // A penalty contact adds up to contact_bound() to the operator's spectrum (penalty_rate), so
+    // dt also keeps omega_max^2 + contact_bound() below the limit.
+    s.dt = std::min(s.scene.time.safety * s.dt_limit,
+                    s.scheme->stability_limit / std::sqrt(s.omega_max * s.omega_max + s.contact_bound()));
     return Status::ok();
   }
   s.dt = *s.scene.time.dt;
@@ -98,7 +101,7 @@ Result<std::unique_ptr<Simulation>> Simulation::create(const Scene& given, const
   Status dt = choose_dt(*impl);
   if (!dt) return dt;
   impl->contact = std::make_unique<physics::SphereContact>(impl->model, scene.contact.model, scene.impactor.restitution,
-                                                           scene.contact.friction);
+                                                           scene.contact.friction, impl->penalty_law());
   if (scene.fracture.enabled)
     impl->fracture = std::make_unique<physics::Fracture>(impl->model, fracture_settings(scene, *impl));
   if (options.ranks && options.ranks->size() > 1) {
@@ -199,6 +202,15 @@ void Simulation::Impl::contact_stage() {
   }
   set_sphere(s);
   state.contact_loss += out.energy_loss;
+  contact_stored = out.stored_energy;
+  if (out.inside_mass > kPenaltyMassShare * impact.mass && failure) {
+    char msg[256];
+    std::snprintf(msg, sizeof msg,
+                  "step %lld: the particles inside the sphere weigh %.4g of its mass, more than the %.2g the penalty "
+                  "contact's stability bound allows for; lower impactor.penalty_stiffness or use \"exchange\"",
+                  static_cast<long long>(state.step), out.inside_mass / impact.mass, kPenaltyMassShare);
+    failure = Status(ErrorCode::kUnsupported, msg, "/impactor/contact_law");
+  }
   // Force on the glass along the impact direction: the sphere's momentum change per step.
   state.force_history.push_back(impact.mass * (s.velocity[1] - vy_before) / dt);
   if (out.contacts > 0) {
@@ -240,7 +252,7 @@ void Simulation::Impl::break_stage() {
 // does not settle it). A tet past it ends the run with an error: dt is never silently unstable.
 void Simulation::Impl::check_stability(std::size_t first_break) {
   if (dt_override) return;  // the user chose a dt above the limit
-  const double limit = std::pow(scheme->stability_limit / dt, 2);
+  const double limit = std::pow(scheme->stability_limit / dt, 2) - contact_bound();
   const std::vector<std::uint8_t>* springs = fracture->faces_carry() ? &state.broken : nullptr;
   double worst = 0;
   std::int64_t worst_tet = -1;
@@ -261,6 +273,26 @@ void Simulation::Impl::check_stability(std::size_t first_break) {
     // start such a run afresh instead of recording its failure.
     failure = Status(ErrorCode::kUnsupported, msg, "/time/safety");
   }
+}
+
+// The penalty's k_i / m_i (1/s^2): impactor.penalty_stiffness times omega_max^2 of the dt bound, a
+// property of the mesh, so a smaller time.safety changes the step and not the contact (0 under
+// momentum exchange). The contact adds K_c = sum_i k_i (e_i - e_S)(e_i - e_S)^T (x) n n^T to the
+// stiffness, particle i against the sphere S; the largest eigenvalue of M^-1 K_c is r (1 + m_in /
+// M), m_in the pushed particles' mass (the rank-one coupling to the sphere). While m_in <=
+// kPenaltyMassShare M (checked every step) that is at most contact_bound(), and by Weyl's
+// inequality the whole operator stays below (limit / dt)^2 while the glass's elements stay below
+// (limit / dt)^2 - contact_bound(), which dt's choice and check_stability ensure.
+double Simulation::Impl::penalty_rate() const {
+  if (scene.impactor.contact_law != ContactLaw::kPenalty) return 0;
+  return scene.impactor.penalty_stiffness * omega_max * omega_max;
+}
+
+double Simulation::Impl::contact_bound() const { return penalty_rate() * (1 + kPenaltyMassShare); }
+
+physics::PenaltyLaw Simulation::Impl::penalty_law() const {
+  if (penalty_rate() == 0) return {};
+  return {penalty_rate(), dt};
 }
 
 double Simulation::Impl::broken_tets_omega() const {
@@ -344,7 +376,9 @@ void Simulation::Impl::sample_energy(bool whole) {
     strain = tet_energy_ready ? physics::strain_energy_of(model, tet_energy.data())
                               : physics::strain_energy(model, state.u.data());
   }
+  // The potentials the dynamics holds besides the glass's: closed faces' springs, the penalty's.
   if (fracture) strain += fracture->closure_energy(state.u.data());
+  strain += contact_stored;
   state.energy_history.push_back(
       {state.time, kinetic, sphere_kinetic, strain, state.fracture_energy, state.contact_loss, state.break_loss});
 }

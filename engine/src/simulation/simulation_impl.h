@@ -32,6 +32,12 @@ struct Simulation::Impl {
   model::Model model;
   const integrate::SchemeTable* scheme = nullptr;
   double dt = 0, dt_limit = 0, omega_max = 0, omega_regular = 0;
+  // The penalty contact's potential at the end of the last step (J); recomputed every step, so a
+  // resumed run needs no record of it.
+  double contact_stored = 0;
+  // A penalty's stability bound holds while the pushed particles weigh at most this share of the
+  // sphere (see penalty_rate).
+  static constexpr double kPenaltyMassShare = 0.05;
   double omega_uniform_split = 0;       // the element bound with rho V / 4 per node (engine 0.4's), for reference
   integrate::MassSplitBound stability;  // omega_max's bound; checks every tet a break changes
   Status failure = Status::ok();        // set by a stage that cannot go on; run() returns it
@@ -71,6 +77,9 @@ struct Simulation::Impl {
   void integrate_stage();
   void contact_stage();
   void break_stage();                             // called by the integrator at the end-of-step positions
+  double penalty_rate() const;                    // k_i / m_i of a penalty contact, 1/s^2 (0: exchange)
+  double contact_bound() const;                   // what the contact adds to the operator's spectrum at most
+  physics::PenaltyLaw penalty_law() const;        // the contact's law for the chosen dt
   void check_stability(std::size_t first_break);  // the tets of breaks first_break.. still within dt's limit
   double broken_tets_omega() const;               // the bound over the tets that hold a broken edge now (0: none)
   // Calls f(tet) once for each tet around the edges of breaks first.. (a tet shared by several of

@@ -405,6 +405,17 @@ TEST(Resume, SigkillAtSeveralPointsResumesBitForBitFromTheLastCheckpoint) {
 // gather's (parallel_paths.h): stopped by SIGTERM on 1 thread halfway, resumed on 2, the run must
 // end with the uninterrupted 1-thread run's result and histories, and the resumed part must have
 // taken the parallel paths.
+// A fresh 1-thread run of `scene` stopped by SIGTERM once it reports step steps / 2.
+Child stop_halfway(const std::string& dir, const Scene& scene, std::int64_t steps) {
+  bool sent = false;
+  return run_fresh(
+      dir,
+      [&](const json& j, pid_t pid) {
+        if (!sent && j.value("step", std::int64_t{0}) >= steps / 2) ::kill(pid, SIGTERM), sent = true;
+      },
+      {}, 1, scene);
+}
+
 TEST(Resume, OnTwoThreadsAfterOneEndsBitForBitWhereTheThreadsSplitTheWork) {
   Scene scene = testing::parallel_fracture_scene();
   scene.output = small_scene().output;
@@ -416,13 +427,7 @@ TEST(Resume, OnTwoThreadsAfterOneEndsBitForBitWhereTheThreadsSplitTheWork) {
   testing::expect_parallel_model(reference["nodes"].get<std::int64_t>(), reference["tets"].get<std::int64_t>());
 
   const std::string dir = fresh_dir("parallel_resume");
-  bool sent = false;
-  Child first = run_fresh(
-      dir,
-      [&](const json& j, pid_t pid) {
-        if (!sent && j.value("step", std::int64_t{0}) >= steps / 2) ::kill(pid, SIGTERM), sent = true;
-      },
-      {}, 1, scene);
+  Child first = stop_halfway(dir, scene, steps);
   ASSERT_EQ(first.exit_code, 3) << first.err;
   Child second = resume(dir, 2);
   ASSERT_EQ(second.exit_code, 0) << second.err;
@@ -442,6 +447,26 @@ TEST(Resume, OnTwoThreadsAfterOneEndsBitForBitWhereTheThreadsSplitTheWork) {
       static_cast<long long>(steps), static_cast<long long>(resumed_at), static_cast<long long>(front.largest_front),
       static_cast<long long>(front.parallel_steps), static_cast<long long>(testing::kParallelCandidates));
   EXPECT_GT(front.parallel_steps, 0);
+}
+
+// The penalty contact's potential is not in a checkpoint (it follows from u and the sphere): a run
+// stopped halfway through the contact must still end, resumed, with the uninterrupted run's result
+// and histories, the energy history included.
+TEST(Resume, APenaltyContactRunStoppedDuringTheContactResumesBitForBit) {
+  Scene scene = small_scene();
+  scene.impactor.contact_law = ContactLaw::kPenalty;
+  const std::string ref = fresh_dir("penalty_reference");
+  Child whole = run_fresh(ref, {}, {}, 1, scene);
+  ASSERT_EQ(whole.exit_code, 0) << whole.err;
+  const json reference = json::parse(read_text(ref + "/result.json"));
+  ASSERT_EQ(reference["contact_law"], "penalty");
+  const std::int64_t steps = reference["steps"].get<std::int64_t>();
+  const std::string dir = fresh_dir("penalty_resume");
+  Child first = stop_halfway(dir, scene, steps);
+  ASSERT_EQ(first.exit_code, 3) << first.err;
+  Child second = resume(dir, 1);
+  ASSERT_EQ(second.exit_code, 0) << second.err;
+  expect_same_run(dir, ref);
 }
 
 TEST(Resume, FallsBackToThePreviousGoodCheckpointAndSaysWhy) {

@@ -1,6 +1,7 @@
 // The contact models never reverse the tangential relative velocity except the study's, which
 // reverses it by design: the impulse alone on many random contacts, and a sphere striking a box
-// obliquely (every particle it touches).
+// obliquely (every particle it touches). The penalty law pushes every particle inside the sphere by
+// its depth, along the normal, and books its potential.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -112,6 +113,45 @@ TEST(SphereContact, ObliqueHitKeepsTheSignOfTheTangentialRelativeVelocity) {
       EXPECT_EQ(reversed, 0);
     }
   }
+}
+
+// Every particle inside the sphere gets dt r depth along its outward normal, whether it approaches
+// or not; none outside does; the sphere takes the opposite momentum; the potential and the pushed
+// mass are those of the particles inside.
+TEST(SphereContact, PenaltyPushesEveryParticleInsideByItsDepthAlongTheNormal) {
+  model::Model m = testing::box_model({20e-6, 10e-6, 20e-6}, {10, 5, 10});
+  testing::set_rollers(m, {});
+  const double rate = 3e20, dt = 2e-11;
+  physics::SphereContact contact(m, ContactModel::kFrictionless, 1.0, 0.0, {rate, dt});
+  physics::Sphere sphere{12.5e-6, 1e-9, {10e-6, 10e-6 + 12.5e-6 - 1.5e-6, 10e-6}, {0, -100, 0}};
+  std::vector<double> u(3 * m.nodes, 0.0), v(3 * m.nodes, 0.0);
+  for (std::int64_t a = 0; a < m.nodes; ++a) v[3 * a + 1] = -200;  // receding from the sphere: no exchange would act
+  const std::vector<double> v0 = v;
+  const physics::Sphere s0 = sphere;
+  physics::ContactOutcome out = contact.apply(u.data(), v.data(), sphere, dt);
+  ASSERT_GT(out.contacts, 3);
+  double p[3] = {s0.mass * (sphere.velocity[0] - s0.velocity[0]), s0.mass * (sphere.velocity[1] - s0.velocity[1]),
+                 s0.mass * (sphere.velocity[2] - s0.velocity[2])};
+  double stored = 0, mass = 0;
+  int inside = 0;
+  for (std::int64_t a = 0; a < m.nodes; ++a) {
+    double n[3], d2 = 0;
+    for (int i = 0; i < 3; ++i) n[i] = m.position[3 * a + i] - s0.position[i], d2 += n[i] * n[i];
+    const double len = std::sqrt(d2), depth = s0.radius - len;
+    for (double& x : n) x /= len;
+    for (int i = 0; i < 3; ++i) {
+      const double push = depth > 0 && m.inverse_mass_dof[3 * a + i] != 0 ? dt * rate * depth * n[i] : 0.0;
+      EXPECT_NEAR(v[3 * a + i] - v0[3 * a + i], push, 1e-9 * std::abs(dt * rate * s0.radius)) << "node " << a;
+      p[i] += m.mass[a] * (v[3 * a + i] - v0[3 * a + i]);
+    }
+    if (depth > 0) stored += 0.5 * m.mass[a] * rate * depth * depth, mass += m.mass[a], ++inside;
+  }
+  EXPECT_EQ(out.contacts, inside);
+  EXPECT_NEAR(out.stored_energy, stored, 1e-12 * stored);
+  EXPECT_NEAR(out.inside_mass, mass, 1e-12 * mass);
+  EXPECT_EQ(out.energy_loss, 0.0);
+  const double scale = s0.mass * std::abs(sphere.velocity[1] - s0.velocity[1]);
+  for (double x : p) EXPECT_NEAR(x, 0.0, 1e-9 * scale);
 }
 
 }  // namespace

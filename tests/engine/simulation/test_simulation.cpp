@@ -1,5 +1,5 @@
-// Whole runs: a fracture-free sphere impact against Hertz theory, determinism across thread
-// counts, the refusal of an unstable dt, and the stopping rules.
+// Whole runs: a fracture-free sphere impact against Hertz theory (both contact laws), determinism
+// across thread counts, the refusal of an unstable dt, and the stopping rules.
 #include <gtest/gtest.h>
 #include <omp.h>
 
@@ -67,6 +67,98 @@ TEST(HertzImpact, PeakForceAndContactTimeAgreeWithHertzAndContactTimeConvergesUn
   std::printf("changes: peak %.4f then %.4f, contact time %.4f then %.4f\n", peak[1] - peak[0], peak[2] - peak[1],
               time[1] - time[0], time[2] - time[1]);
   EXPECT_LT(std::abs(time[2] - time[1]), std::abs(time[1] - time[0]));
+}
+
+// The raw force's step-to-step change, rms over the steps where the smoothed force is above a
+// tenth of its peak, over that peak: how much the contact rattles.
+double force_rattle(const std::vector<double>& raw) {
+  double peak = 0;
+  for (double f : raw) peak = std::max(peak, f);
+  double sum = 0;
+  int n = 0;
+  for (std::size_t i = 1; i < raw.size(); ++i)
+    if (raw[i] > 0.1 * peak && raw[i - 1] > 0.1 * peak) sum += (raw[i] - raw[i - 1]) * (raw[i] - raw[i - 1]), ++n;
+  return n > 0 ? std::sqrt(sum / n) / peak : 0;
+}
+
+// The largest departure of the ledger's total from the initial energy over the run, relative.
+double worst_ledger_error(const sim::State& st) {
+  double e0 = 0, worst = 0;
+  for (std::size_t k = 0; k < st.energy_history.size(); ++k) {
+    const auto& e = st.energy_history[k];
+    const double total = e.kinetic_glass + e.kinetic_sphere + e.strain + e.fracture + e.contact_loss + e.break_loss;
+    if (k == 0) e0 = total;
+    worst = std::max(worst, std::abs(total - e0));
+  }
+  return e0 > 0 ? worst / e0 : 0;
+}
+
+// The penalty contact (impactor.contact_law "penalty", docs/fracture.md section 22) on the Hertz
+// sequence: its compliance, k_i / m_i = 0.1 omega_max^2, costs 15% of the peak force at h = 2 um
+// and 8% at 1 um (contact time +16% and +8%), so the test asserts that both errors shrink by at
+// least a third when h halves rather than a 5% bound; it does not rattle as the exchange does
+// (step-to-step force change 0.4% of the peak against 45% at 2 um); and its ledger, which books
+// the penalty's potential with the strain energy, closes to the scheme's order over the whole
+// contact (2.6%, 0.67%, 0.18% at safety 0.9, 0.45, 0.225: the potential would not shrink with dt).
+TEST(HertzImpact, PenaltyContactConvergesToHertzWithoutTheExchangesRattleAndItsLedgerCloses) {
+  Scene coarse = hertz_refined_scene(1.0), fine = hertz_refined_scene(2.0);
+  Scene exchange = coarse;
+  coarse.impactor.contact_law = fine.impactor.contact_law = ContactLaw::kPenalty;
+  sim::State st_coarse, st_fine, st_exchange, st_half;
+  nlohmann::json c = testing::run_scene(coarse, 0, &st_coarse), f = testing::run_scene(fine, 0, &st_fine);
+  testing::run_scene(exchange, 0, &st_exchange);
+  Scene half = coarse;
+  half.time.safety = coarse.time.safety / 2;
+  testing::run_scene(half, 0, &st_half);
+  auto force_error = [](const nlohmann::json& r) {
+    return std::abs(r["peak_force"].get<double>() / r["hertz_peak_force"].get<double>() - 1);
+  };
+  auto time_error = [](const nlohmann::json& r) {
+    return std::abs(r["contact_time"].get<double>() / r["hertz_contact_time"].get<double>() - 1);
+  };
+  std::printf(
+      "penalty: |F/F_H - 1| %.4f -> %.4f, |t/t_H - 1| %.4f -> %.4f; rattle %.4f (exchange %.4f); ledger %.2e "
+      "-> %.2e at half the step\n",
+      force_error(c), force_error(f), time_error(c), time_error(f), force_rattle(st_coarse.force_history),
+      force_rattle(st_exchange.force_history), worst_ledger_error(st_coarse), worst_ledger_error(st_half));
+  EXPECT_LT(force_error(f), 0.67 * force_error(c));
+  EXPECT_LT(time_error(f), 0.67 * time_error(c));
+  EXPECT_LT(force_error(f), 0.10);
+  EXPECT_LT(force_rattle(st_coarse.force_history), 0.01);
+  EXPECT_LT(force_rattle(st_coarse.force_history), 0.1 * force_rattle(st_exchange.force_history));
+  EXPECT_LT(worst_ledger_error(st_coarse), 0.01);
+  EXPECT_GT(worst_ledger_error(st_coarse), 2.5 * worst_ledger_error(st_half));
+  EXPECT_EQ(c["contact_law"], "penalty");
+}
+
+// dt keeps omega_max^2 (1 + 1.05 penalty_stiffness) below the limit: a stiff penalty shortens the
+// step, a soft one leaves the safety's step.
+TEST(StableDt, APenaltyStifferThanTheSafetysMarginShortensTheStep) {
+  Scene s = hertz_scene(2.0e-6);
+  auto exchange = Simulation::create(s, {});
+  ASSERT_TRUE(exchange.is_ok());
+  s.impactor.contact_law = ContactLaw::kPenalty;
+  auto soft = Simulation::create(s, {});
+  s.impactor.penalty_stiffness = 1.0;
+  auto stiff = Simulation::create(s, {});
+  ASSERT_TRUE(soft.is_ok() && stiff.is_ok());
+  EXPECT_EQ((*soft)->dt(), (*exchange)->dt());
+  EXPECT_NEAR((*stiff)->dt() / (*exchange)->dt(), 1 / (s.time.safety * std::sqrt(1 + 1.05)), 1e-12);
+}
+
+// The penalty's stability bound assumes the pushed particles weigh at most 5% of the sphere; a
+// sphere of glass-like lightness breaks that at its first contact, and the run stops saying so
+// rather than running on a step it no longer proves stable.
+TEST(StableDt, APenaltyRunWhosePushedParticlesOutweighTheBoundsShareStopsSayingWhy) {
+  Scene s = hertz_scene(2.0e-6);
+  s.impactor.contact_law = ContactLaw::kPenalty;
+  s.impactor.density = 1.0;  // kg/m^3: the 25 um sphere weighs 8e-15 kg, about two surface particles
+  auto sim = Simulation::create(s, {});
+  ASSERT_TRUE(sim.is_ok()) << sim.status().to_string();
+  Status st = (*sim)->run();
+  ASSERT_FALSE(st.is_ok());
+  EXPECT_EQ(st.field(), "/impactor/contact_law") << st.to_string();
+  EXPECT_NE(st.message().find("weigh"), std::string::npos) << st.message();
 }
 
 // On a mesh above every serial cut-off (parallel_paths.h) the force sweep, the kick and drift and
