@@ -23,6 +23,10 @@ using Clock = std::chrono::steady_clock;
 
 double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
+// Under a penalty contact the glass's elements keep at least this much room (in lambda) above the
+// intact bound for the rises breaks cause, at most 4.5% as measured (docs/stability.md).
+constexpr double kBreakRoom = 1.1;
+
 // Chooses dt: the scene's, if it respects the scheme's limit (or the override allows it), or
 // safety times the limit. The limit comes from the balanced mass-split bound of omega_max
 // (integrate/mass_split_bound.h), a guaranteed upper bound of the assembled one.
@@ -34,10 +38,12 @@ Status choose_dt(Simulation::Impl& s) {
   s.omega_regular = freq.omega_regular;
   s.dt_limit = s.scheme->stability_limit / s.omega_max;
   if (!s.scene.time.dt) {
-    // A penalty contact adds up to contact_bound() to the operator's spectrum (penalty_rate), so
-    // dt also keeps omega_max^2 + contact_bound() below the limit.
-    s.dt = std::min(s.scene.time.safety * s.dt_limit,
-                    s.scheme->stability_limit / std::sqrt(s.omega_max * s.omega_max + s.contact_bound()));
+    s.dt = s.scene.time.safety * s.dt_limit;
+    // A penalty contact adds up to contact_bound() to the operator's spectrum (penalty_rate); dt
+    // keeps it below the limit with room for breaks above the glass's intact bound.
+    if (s.contact_bound() > 0)
+      s.dt = std::min(
+          s.dt, s.scheme->stability_limit / std::sqrt(kBreakRoom * s.omega_max * s.omega_max + s.contact_bound()));
     return Status::ok();
   }
   s.dt = *s.scene.time.dt;

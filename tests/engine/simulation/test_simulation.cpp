@@ -131,8 +131,8 @@ TEST(HertzImpact, PenaltyContactConvergesToHertzWithoutTheExchangesRattleAndItsL
   EXPECT_EQ(c["contact_law"], "penalty");
 }
 
-// dt keeps omega_max^2 (1 + 1.05 penalty_stiffness) below the limit: a stiff penalty shortens the
-// step, a soft one leaves the safety's step.
+// dt keeps 1.1 omega_max^2 + 1.05 penalty_stiffness omega_max^2 below the limit (room for breaks
+// and the penalty): a stiff penalty shortens the step, a soft one leaves the safety's step.
 TEST(StableDt, APenaltyStifferThanTheSafetysMarginShortensTheStep) {
   Scene s = hertz_scene(2.0e-6);
   auto exchange = Simulation::create(s, {});
@@ -143,7 +143,7 @@ TEST(StableDt, APenaltyStifferThanTheSafetysMarginShortensTheStep) {
   auto stiff = Simulation::create(s, {});
   ASSERT_TRUE(soft.is_ok() && stiff.is_ok());
   EXPECT_EQ((*soft)->dt(), (*exchange)->dt());
-  EXPECT_NEAR((*stiff)->dt() / (*exchange)->dt(), 1 / (s.time.safety * std::sqrt(1 + 1.05)), 1e-12);
+  EXPECT_NEAR((*stiff)->dt() / (*exchange)->dt(), 1 / (s.time.safety * std::sqrt(1.1 + 1.05)), 1e-12);
 }
 
 // The penalty's stability bound assumes the pushed particles weigh at most 5% of the sphere; a
