@@ -206,14 +206,15 @@ int main(int argc, char** argv) {
     // The step's breaks happen inside the integrator, at the end-of-step positions (contact does
     // not move the glass, so the stresses below are those the breaks saw, with their gradients).
     const std::size_t before = st.break_edge.size();
+    s.contact_start_stage();  // a penalty's first half kick
     s.integrate_stage();
     // contact_stage, with the exchange count kept (same operations as Simulation::Impl::contact_stage).
     pdsfem::physics::Sphere sph = s.sphere();
-    const double vy_before = sph.velocity[1];
     pdsfem::physics::ContactOutcome out = s.contact->apply(st.u.data(), st.v.data(), sph, s.dt);
     s.set_sphere(sph);
     st.contact_loss += out.energy_loss;
-    st.force_history.push_back(s.impact.mass * (sph.velocity[1] - vy_before) / s.dt);
+    s.contact_stored = out.stored_energy;
+    st.force_history.push_back(s.impact.mass * (sph.velocity[1] - s.sphere_vy_at_start) / s.dt);
     if (out.contacts > 0) {
       if (st.first_contact_time < 0) st.first_contact_time = st.time;
       st.last_contact_time = st.time;

@@ -11,6 +11,8 @@
 #include <numeric>
 #include <optional>
 
+#include "analysis/resolution_guard.h"
+
 namespace pdsfem::analysis {
 namespace {
 
@@ -347,10 +349,6 @@ PennyCrack find_penny(const std::vector<Element>& el, const ImpactFrame& f, doub
   return best;
 }
 
-// The resolution guard's factor (analysis/resolution_guard.h): cells coarser than this many crack
-// spacings are graded ones.
-constexpr double kCoarseCellFactor = 1.5;
-
 void describe_fragments(const model::Model& model, const std::vector<std::uint8_t>& broken, const ImpactFrame& frame,
                         const MorphologyThresholds& t, Morphology& out) {
   const Fragments fragments = find_fragments(model, broken);
@@ -365,7 +363,8 @@ void describe_fragments(const model::Model& model, const std::vector<std::uint8_
     out.debris.particles += fragments.list[i].nodes;
     out.debris.volume += fragments.list[i].volume;
     const double cell = std::cbrt(fragments.list[i].volume / static_cast<double>(fragments.list[i].nodes));
-    if (cell > kCoarseCellFactor * out.spacing) {
+    // The resolution guard's factor: cells coarser than this many crack spacings are graded ones.
+    if (cell > ResolutionGuard{}.coarse_factor * out.spacing) {
       out.debris.coarse_count += 1;
       out.debris.coarse_volume += fragments.list[i].volume;
     }

@@ -215,11 +215,21 @@ Status validate_scene(const Scene& s) {
                            "applies to the penalty contact (impactor.contact_law \"penalty\") only, got " +
                                fmt(s.impactor.penalty_stiffness));
   }
-  if (s.impactor.contact_law == ContactLaw::kPenalty && s.contact.model != ContactModel::kFrictionless) {
+  // contact.model is the sphere's, and the crack faces' only when they collide.
+  if (s.impactor.contact_law == ContactLaw::kPenalty && s.contact.model != ContactModel::kFrictionless &&
+      s.fracture.closed_faces != ClosedFaces::kCollide) {
     return Status::invalid("/contact/model",
                            std::string("the penalty contact (impactor.contact_law \"penalty\") pushes ") +
-                               "along the normal only; contact.model must be \"frictionless\", got \"" +
+                               "along the normal only, and closed faces carry; contact.model must be "
+                               "\"frictionless\", got \"" +
                                contact_model_name(s.contact.model) + "\"");
+  }
+  // The push is a leapfrog kick; the other schemes' sub-kicks would not see it.
+  if (s.impactor.contact_law == ContactLaw::kPenalty && s.time.scheme != Scheme::kLeapfrog) {
+    return Status::invalid("/time/scheme",
+                           std::string("the penalty contact (impactor.contact_law \"penalty\") is ") +
+                               "integrated as a leapfrog kick; time.scheme must be \"leapfrog\", got \"" +
+                               scheme_name(s.time.scheme) + "\"");
   }
   double min_side = std::min({box[0], box[1], box[2]});
   if (!(s.mesh.fine_spacing * 4 <= min_side)) {

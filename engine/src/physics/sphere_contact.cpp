@@ -97,8 +97,9 @@ void SphereContact::push(std::int64_t n, const double normal[3], double depth, d
                          ContactOutcome& out) const {
   const double m = m_.mass[n], dv = penalty_.dt * penalty_.rate * depth;  // the push per unit mass
   for (int i = 0; i < 3; ++i) {
-    if (m_.inverse_mass_dof[3 * n + i] == 0) continue;  // a fixed component takes no part
-    v[3 * n + i] += dv * normal[i];
+    // A fixed component does not move (its support takes the push), but the sphere feels the
+    // whole reaction: -dU/dc of the potential it is booked with.
+    if (m_.inverse_mass_dof[3 * n + i] != 0) v[3 * n + i] += dv * normal[i];
     s.velocity[i] -= m * dv * normal[i] / s.mass;
   }
   out.stored_energy += 0.5 * m * penalty_.rate * depth * depth;
@@ -135,6 +136,18 @@ std::vector<std::int32_t> SphereContact::inside(const double* u, const Sphere& s
   for (std::int32_t n : candidates_)
     if (n >= begin && n < end && offset(m_, u, s, n, d) < s.radius * s.radius) nodes.push_back(n);
   return nodes;
+}
+
+double SphereContact::potential(const double* u, const Sphere& s) const {
+  if (penalty_.rate == 0) return 0;
+  double sum = 0, d[3];
+  for (std::int64_t n = 0; n < m_.nodes; ++n) {
+    const double d2 = offset(m_, u, s, static_cast<std::int32_t>(n), d);
+    if (d2 >= s.radius * s.radius) continue;
+    const double depth = s.radius - std::sqrt(d2);
+    sum += 0.5 * m_.mass[n] * penalty_.rate * depth * depth;
+  }
+  return sum;
 }
 
 ContactOutcome SphereContact::apply(const double* u, double* v, Sphere& s, double dt) {

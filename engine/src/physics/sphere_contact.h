@@ -27,8 +27,9 @@ struct ContactOutcome {
 };
 
 // The penalty law: each particle inside the sphere, at depth R - |x - c|, feels k_i depth along the
-// outward normal, with k_i / m_i = rate (1/s^2), applied as an impulse over dt (the step's last
-// kick, at the end-of-step positions). rate 0: momentum exchange.
+// outward normal, with k_i / m_i = rate (1/s^2), applied as an impulse over dt per call (the
+// simulation calls it with half its step, twice at the same positions: see contact_stage). The
+// sphere takes the whole reaction. rate 0: momentum exchange.
 struct PenaltyLaw {
   double rate = 0, dt = 0;
 };
@@ -56,6 +57,9 @@ class SphereContact {
   // A rank of a decomposed run: a rebuild's largest |u| and |v| are taken over the nodes it owns,
   // [begin, end), and then over the ranks, so every rank builds the same list.
   void own_nodes(std::int64_t begin, std::int64_t end, std::function<double(double)> max_over_ranks);
+
+  // The penalty's potential sum 1/2 k_i depth_i^2 at u, over every node (0 under exchange).
+  double potential(const double* u, const Sphere& sphere) const;
 
   std::int64_t candidate_count() const { return static_cast<std::int64_t>(candidates_.size()); }
 

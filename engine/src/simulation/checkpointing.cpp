@@ -80,6 +80,8 @@ void restore(Simulation::Impl& s, io::Checkpoint&& c) {
   for (std::size_t i = 0; i < g.tets.size(); ++i) s.model.grad[g.tets[i]] = g.grad[i];
   s.state = std::move(c.state);
   restore_wall(s, c.meta.wall);
+  // Not stored: it follows from u and the sphere (a run resumed at its last step samples it).
+  s.contact_stored = s.contact->potential(s.state.u.data(), s.sphere());
 }
 
 std::string no_checkpoint_message(const std::string& dir) {

@@ -36,24 +36,27 @@ Status choose_dt(Simulation::Impl& s) {
   s.omega_max = s.stability.omega_max();
   s.omega_uniform_split = freq.omega_max;
   s.omega_regular = freq.omega_regular;
-  s.dt_limit = s.scheme->stability_limit / s.omega_max;
+  // A penalty contact adds up to contact_bound() to the operator's spectrum (penalty_rate): the
+  // limit is that of the glass and the contact together.
+  const double omega2 = s.omega_max * s.omega_max;
+  s.dt_limit = s.scheme->stability_limit / std::sqrt(omega2 + s.contact_bound());
   if (!s.scene.time.dt) {
-    s.dt = s.scene.time.safety * s.dt_limit;
-    // A penalty contact adds up to contact_bound() to the operator's spectrum (penalty_rate); dt
-    // keeps it below the limit with room for breaks above the glass's intact bound.
+    s.dt = s.scene.time.safety * s.scheme->stability_limit / s.omega_max;
+    // With a penalty, dt also leaves the glass room for breaks above its intact bound.
     if (s.contact_bound() > 0)
-      s.dt = std::min(
-          s.dt, s.scheme->stability_limit / std::sqrt(kBreakRoom * s.omega_max * s.omega_max + s.contact_bound()));
+      s.dt = std::min(s.dt, s.scheme->stability_limit / std::sqrt(kBreakRoom * omega2 + s.contact_bound()));
     return Status::ok();
   }
   s.dt = *s.scene.time.dt;
   if (s.dt > s.dt_limit) {
     if (!s.scene.time.allow_unstable_dt) {
-      char msg[256];
-      std::snprintf(msg, sizeof msg,
-                    "dt = %.6g s exceeds the stability limit %.6g s of scheme %s on this mesh (omega_max = %.6g rad/s, "
-                    "limit omega*dt < %.4f); set time.allow_unstable_dt to run it anyway",
-                    s.dt, s.dt_limit, s.scheme->name, s.omega_max, s.scheme->stability_limit);
+      char msg[320];
+      std::snprintf(
+          msg, sizeof msg,
+          "dt = %.6g s exceeds the stability limit %.6g s of scheme %s on this mesh (omega_max = %.6g rad/s%s, "
+          "limit omega*dt < %.4f); set time.allow_unstable_dt to run it anyway",
+          s.dt, s.dt_limit, s.scheme->name, s.omega_max,
+          s.contact_bound() > 0 ? ", with the penalty contact's share" : "", s.scheme->stability_limit);
       return Status::invalid("/time/dt", msg);
     }
     s.dt_override = true;
@@ -191,21 +194,35 @@ void Simulation::Impl::integrate_stage() {
   state.time = static_cast<double>(state.step) * dt;
 }
 
+// The sphere's exchange, or push, on the candidates inside it, in node order. A decomposed run's
+// ranks each find their own (u alone decides) and send them with their u and v, and every rank
+// then runs the whole list.
+physics::ContactOutcome Simulation::Impl::touch(physics::Sphere& s) {
+  if (!parts) return contact->apply(state.u.data(), state.v.data(), s, dt);
+  contact->prepare(state.u.data(), state.v.data(), s, dt);
+  const std::vector<std::int32_t> inside = parts->share(
+      contact->inside(state.u.data(), s, parts->node_begin(), parts->node_end()), state.u.data(), state.v.data());
+  return contact->apply_to(inside, state.u.data(), state.v.data(), s);
+}
+
+// A penalty's push is split in two half kicks at the same positions, one after the step (so that
+// the velocities a sample or a checkpoint sees are the leapfrog's synchronous ones) and one here,
+// before the next step's first kick: together they are the whole push of a leapfrog at those
+// positions, and a resumed run recomputes this half from u and the sphere alone.
+void Simulation::Impl::contact_start_stage() {
+  sphere_vy_at_start = state.sphere.velocity[1];
+  if (penalty_rate() == 0) return;
+  const auto t0 = Clock::now();
+  physics::Sphere s = sphere();
+  touch(s);
+  set_sphere(s);
+  seconds.contact += seconds_since(t0);
+}
+
 void Simulation::Impl::contact_stage() {
   const auto t0 = Clock::now();
   physics::Sphere s = sphere();
-  const double vy_before = s.velocity[1];
-  physics::ContactOutcome out;
-  if (parts) {
-    // Every rank runs the whole exchange, in node order, over the candidates inside the sphere:
-    // each rank finds its own (u alone decides) and sends them with their u and v.
-    contact->prepare(state.u.data(), state.v.data(), s, dt);
-    const std::vector<std::int32_t> inside = parts->share(
-        contact->inside(state.u.data(), s, parts->node_begin(), parts->node_end()), state.u.data(), state.v.data());
-    out = contact->apply_to(inside, state.u.data(), state.v.data(), s);
-  } else {
-    out = contact->apply(state.u.data(), state.v.data(), s, dt);
-  }
+  const physics::ContactOutcome out = touch(s);
   set_sphere(s);
   state.contact_loss += out.energy_loss;
   contact_stored = out.stored_energy;
@@ -213,12 +230,12 @@ void Simulation::Impl::contact_stage() {
     char msg[256];
     std::snprintf(msg, sizeof msg,
                   "step %lld: the particles inside the sphere weigh %.4g of its mass, more than the %.2g the penalty "
-                  "contact's stability bound allows for; lower impactor.penalty_stiffness or use \"exchange\"",
+                  "contact's stability bound allows for; use \"exchange\" for so light an impactor",
                   static_cast<long long>(state.step), out.inside_mass / impact.mass, kPenaltyMassShare);
     failure = Status(ErrorCode::kUnsupported, msg, "/impactor/contact_law");
   }
-  // Force on the glass along the impact direction: the sphere's momentum change per step.
-  state.force_history.push_back(impact.mass * (s.velocity[1] - vy_before) / dt);
+  // Force on the glass along the impact direction: the sphere's momentum change over the step.
+  state.force_history.push_back(impact.mass * (s.velocity[1] - sphere_vy_at_start) / dt);
   if (out.contacts > 0) {
     if (state.first_contact_time < 0) state.first_contact_time = state.time;
     state.last_contact_time = state.time;
@@ -269,12 +286,13 @@ void Simulation::Impl::check_stability(std::size_t first_break) {
     if (lambda > worst) worst = lambda, worst_tet = t;
   });
   if (worst > limit && failure) {
-    char msg[320];
+    char msg[400];
     std::snprintf(msg, sizeof msg,
                   "step %lld: breaks raised the element bound of tet %lld to omega = %.6g rad/s, above the limit "
-                  "%.6g rad/s of dt = %.6g s (scheme %s); rerun with a smaller time.safety",
+                  "%.6g rad/s of dt = %.6g s (scheme %s); rerun with a smaller time.safety%s",
                   static_cast<long long>(state.step + 1), static_cast<long long>(worst_tet), std::sqrt(worst),
-                  std::sqrt(limit), dt, scheme->name);
+                  std::sqrt(limit), dt, scheme->name,
+                  contact_bound() > 0 ? " or a smaller impactor.penalty_stiffness" : "");
     // Not kInvalidInput: its exit status 2 is what a refused resume exits with, and the daemon would
     // start such a run afresh instead of recording its failure.
     failure = Status(ErrorCode::kUnsupported, msg, "/time/safety");
@@ -298,7 +316,7 @@ double Simulation::Impl::contact_bound() const { return penalty_rate() * (1 + kP
 
 physics::PenaltyLaw Simulation::Impl::penalty_law() const {
   if (penalty_rate() == 0) return {};
-  return {penalty_rate(), dt};
+  return {penalty_rate(), 0.5 * dt};  // two half kicks a step (contact_start_stage)
 }
 
 double Simulation::Impl::broken_tets_omega() const {
@@ -419,6 +437,7 @@ void Simulation::step() {
   s.energy_wanted = static_cast<double>(s.state.step + 1) * s.dt + 0.5 * s.dt >= s.state.next_sample_time;
   s.at_final_positions = false;
   s.tet_energy_ready = false;
+  s.contact_start_stage();
   s.integrate_stage();
   s.contact_stage();
   if (s.fracture) s.fracture_stage();

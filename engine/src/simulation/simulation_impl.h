@@ -35,6 +35,7 @@ struct Simulation::Impl {
   // The penalty contact's potential at the end of the last step (J); recomputed every step, so a
   // resumed run needs no record of it.
   double contact_stored = 0;
+  double sphere_vy_at_start = 0;  // the sphere's vy before this step's contact stages
   // A penalty's stability bound holds while the pushed particles weigh at most this share of the
   // sphere (see penalty_rate).
   static constexpr double kPenaltyMassShare = 0.05;
@@ -75,6 +76,8 @@ struct Simulation::Impl {
   void report_decomposition();
   void compute_forces();
   void integrate_stage();
+  physics::ContactOutcome touch(physics::Sphere& s);  // the contact on the sphere's inside candidates
+  void contact_start_stage();                         // a penalty's first half kick (see contact_stage)
   void contact_stage();
   void break_stage();                             // called by the integrator at the end-of-step positions
   double penalty_rate() const;                    // k_i / m_i of a penalty contact, 1/s^2 (0: exchange)

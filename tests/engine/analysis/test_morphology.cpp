@@ -212,6 +212,8 @@ TEST(Morphology, SmallPieceAtTheWallIsDebrisNotAChip) {
   EXPECT_EQ(m.debris.count, 1);
   EXPECT_EQ(m.debris.particles, m.largest_fragments[0].nodes);
   EXPECT_NEAR(m.debris.volume, m.largest_fragments[0].volume, 1e-12 * m.debris.volume);
+  EXPECT_EQ(m.debris.coarse_count, 0);  // cells of the crack's own spacing: not graded ones
+  EXPECT_EQ(m.debris.coarse_volume, 0.0);
 }
 
 // The sheet measure tells a crack surface from a volume of broken cells: a cone flank counts about

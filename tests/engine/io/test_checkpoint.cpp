@@ -449,9 +449,10 @@ TEST(Resume, OnTwoThreadsAfterOneEndsBitForBitWhereTheThreadsSplitTheWork) {
   EXPECT_GT(front.parallel_steps, 0);
 }
 
-// The penalty contact's potential is not in a checkpoint (it follows from u and the sphere): a run
-// stopped halfway through the contact must still end, resumed, with the uninterrupted run's result
-// and histories, the energy history included.
+// The penalty contact's potential and its pending half kick are not in a checkpoint (they follow
+// from u and the sphere): a run stopped halfway through the contact (the 20 ns run lies inside the
+// 25 um sphere's 40 ns of contact at 100 m/s) must still end, resumed, with the uninterrupted run's
+// result and histories, the energy history included.
 TEST(Resume, APenaltyContactRunStoppedDuringTheContactResumesBitForBit) {
   Scene scene = small_scene();
   scene.impactor.contact_law = ContactLaw::kPenalty;

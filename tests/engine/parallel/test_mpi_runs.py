@@ -128,7 +128,9 @@ class MpiRuns(unittest.TestCase):
         out = os.path.join(self.tmp, "penalty-4")
         p = mpirun(4, path, "--out", out)
         self.assertEqual(p.returncode, 0, p.stderr)
-        self.assert_same_run(out, "penalty, 4 ranks", expected)
+        d = self.assert_same_run(out, "penalty, 4 ranks", expected)["decomposition"]
+        owners = [r for r, s in enumerate(d["share_doubles_sent"]) if s > 0]
+        self.assertGreaterEqual(len(owners), 2, d["share_doubles_sent"])
 
     def test_a_two_rank_checkpoint_resumes_on_three_ranks(self):
         out = os.path.join(self.tmp, "resumed")

@@ -116,11 +116,12 @@ TEST(SphereContact, ObliqueHitKeepsTheSignOfTheTangentialRelativeVelocity) {
 }
 
 // Every particle inside the sphere gets dt r depth along its outward normal, whether it approaches
-// or not; none outside does; the sphere takes the opposite momentum; the potential and the pushed
-// mass are those of the particles inside.
+// or not, except on a fixed component; none outside does; the sphere takes the whole reaction,
+// fixed components included (its support holds the particle); the potential and the pushed mass
+// are those of the particles inside.
 TEST(SphereContact, PenaltyPushesEveryParticleInsideByItsDepthAlongTheNormal) {
   model::Model m = testing::box_model({20e-6, 10e-6, 20e-6}, {10, 5, 10});
-  testing::set_rollers(m, {});
+  testing::set_rollers(m, {1});  // the top face fixed in y: its particles take no y push
   const double rate = 3e20, dt = 2e-11;
   physics::SphereContact contact(m, ContactModel::kFrictionless, 1.0, 0.0, {rate, dt});
   physics::Sphere sphere{12.5e-6, 1e-9, {10e-6, 10e-6 + 12.5e-6 - 1.5e-6, 10e-6}, {0, -100, 0}};
@@ -130,28 +131,32 @@ TEST(SphereContact, PenaltyPushesEveryParticleInsideByItsDepthAlongTheNormal) {
   const physics::Sphere s0 = sphere;
   physics::ContactOutcome out = contact.apply(u.data(), v.data(), sphere, dt);
   ASSERT_GT(out.contacts, 3);
-  double p[3] = {s0.mass * (sphere.velocity[0] - s0.velocity[0]), s0.mass * (sphere.velocity[1] - s0.velocity[1]),
-                 s0.mass * (sphere.velocity[2] - s0.velocity[2])};
-  double stored = 0, mass = 0;
-  int inside = 0;
+  double reaction[3] = {0, 0, 0}, stored = 0, mass = 0;
+  int inside = 0, fixed = 0;
   for (std::int64_t a = 0; a < m.nodes; ++a) {
     double n[3], d2 = 0;
     for (int i = 0; i < 3; ++i) n[i] = m.position[3 * a + i] - s0.position[i], d2 += n[i] * n[i];
     const double len = std::sqrt(d2), depth = s0.radius - len;
     for (double& x : n) x /= len;
     for (int i = 0; i < 3; ++i) {
-      const double push = depth > 0 && m.inverse_mass_dof[3 * a + i] != 0 ? dt * rate * depth * n[i] : 0.0;
-      EXPECT_NEAR(v[3 * a + i] - v0[3 * a + i], push, 1e-9 * std::abs(dt * rate * s0.radius)) << "node " << a;
-      p[i] += m.mass[a] * (v[3 * a + i] - v0[3 * a + i]);
+      const double push = depth > 0 ? dt * rate * depth * n[i] : 0.0;
+      const bool free = m.inverse_mass_dof[3 * a + i] != 0;
+      EXPECT_NEAR(v[3 * a + i] - v0[3 * a + i], free ? push : 0.0, 1e-9 * std::abs(dt * rate * s0.radius))
+          << "node " << a;
+      reaction[i] -= m.mass[a] * push;
+      if (depth > 0 && !free) ++fixed;
     }
     if (depth > 0) stored += 0.5 * m.mass[a] * rate * depth * depth, mass += m.mass[a], ++inside;
   }
+  EXPECT_GT(fixed, 0);
   EXPECT_EQ(out.contacts, inside);
   EXPECT_NEAR(out.stored_energy, stored, 1e-12 * stored);
+  EXPECT_NEAR(contact.potential(u.data(), s0), stored, 1e-12 * stored);
   EXPECT_NEAR(out.inside_mass, mass, 1e-12 * mass);
   EXPECT_EQ(out.energy_loss, 0.0);
   const double scale = s0.mass * std::abs(sphere.velocity[1] - s0.velocity[1]);
-  for (double x : p) EXPECT_NEAR(x, 0.0, 1e-9 * scale);
+  for (int i = 0; i < 3; ++i)
+    EXPECT_NEAR(s0.mass * (sphere.velocity[i] - s0.velocity[i]), reaction[i], 1e-9 * scale) << "component " << i;
 }
 
 }  // namespace

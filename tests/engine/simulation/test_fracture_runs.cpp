@@ -401,5 +401,32 @@ TEST(FractureRuns, ARunWhoseBrokenTetsPassTheLimitOfItsStepStopsSayingWhy) {
   EXPECT_EQ((*sim)->steps(), 1);
 }
 
+// Under a stiff penalty (kappa 0.45, which sets the step) the check after breaks keeps the
+// penalty's share out of the limit: the intact bound passes at the chosen step and fails 5% above
+// it, where without the share it would still pass; and at the chosen step the glass keeps 10% room
+// in lambda above its intact bound for the breaks' rises (at most 4.5% measured).
+TEST(FractureRuns, AStiffPenaltysStepKeepsRoomForTheContactAndTheBreaks) {
+  Scene scene = cracking_scene();
+  scene.impactor.contact_law = ContactLaw::kPenalty;
+  scene.impactor.penalty_stiffness = 0.45;
+  Result<std::unique_ptr<Simulation>> sim = Simulation::create(scene, {});
+  ASSERT_TRUE(sim.is_ok()) << sim.status().to_string();
+  Simulation::Impl& s = (*sim)->internals();
+  const double omega2 = s.omega_max * s.omega_max;
+  EXPECT_LT(s.dt, scene.time.safety * s.scheme->stability_limit / s.omega_max);  // the penalty sets it
+  const double room = (std::pow(s.scheme->stability_limit / s.dt, 2) - s.contact_bound()) / omega2;
+  EXPECT_NEAR(room, 1.1, 1e-9);
+  EXPECT_NEAR(s.contact_bound() / omega2, 1.05 * 0.45, 1e-12);
+  const std::int64_t worst = s.stability.tet();
+  s.state.break_edge.push_back(s.model.tet_edge[6 * worst]);
+  const double chosen = s.dt;
+  s.check_stability(0);
+  EXPECT_TRUE(s.failure.is_ok()) << s.failure.to_string();
+  s.dt = 1.05 * chosen;
+  s.check_stability(0);
+  EXPECT_FALSE(s.failure.is_ok()) << "the check left out the penalty's share";
+  EXPECT_NE(s.failure.message().find("penalty_stiffness"), std::string::npos) << s.failure.message();
+}
+
 }  // namespace
 }  // namespace pdsfem

@@ -97,9 +97,10 @@ double worst_ledger_error(const sim::State& st) {
 // sequence: its compliance, k_i / m_i = 0.1 omega_max^2, costs 15% of the peak force at h = 2 um
 // and 8% at 1 um (contact time +16% and +8%), so the test asserts that both errors shrink by at
 // least a third when h halves rather than a 5% bound; it does not rattle as the exchange does
-// (step-to-step force change 0.4% of the peak against 45% at 2 um); and its ledger, which books
-// the penalty's potential with the strain energy, closes to the scheme's order over the whole
-// contact (2.6%, 0.67%, 0.18% at safety 0.9, 0.45, 0.225: the potential would not shrink with dt).
+// (step-to-step force change 0.4% of the peak against 33%); and its ledger, which books the
+// penalty's potential with the strain energy and samples the synchronous velocities (the push is
+// two half kicks), closes over the whole contact to 6.5e-6 at safety 0.45 and 1.4e-6 at 0.225: a
+// potential left out would not shrink with dt (31% with it left out, a mutant).
 TEST(HertzImpact, PenaltyContactConvergesToHertzWithoutTheExchangesRattleAndItsLedgerCloses) {
   Scene coarse = hertz_refined_scene(1.0), fine = hertz_refined_scene(2.0);
   Scene exchange = coarse;
@@ -126,7 +127,7 @@ TEST(HertzImpact, PenaltyContactConvergesToHertzWithoutTheExchangesRattleAndItsL
   EXPECT_LT(force_error(f), 0.10);
   EXPECT_LT(force_rattle(st_coarse.force_history), 0.01);
   EXPECT_LT(force_rattle(st_coarse.force_history), 0.1 * force_rattle(st_exchange.force_history));
-  EXPECT_LT(worst_ledger_error(st_coarse), 0.01);
+  EXPECT_LT(worst_ledger_error(st_coarse), 1e-4);
   EXPECT_GT(worst_ledger_error(st_coarse), 2.5 * worst_ledger_error(st_half));
   EXPECT_EQ(c["contact_law"], "penalty");
 }
@@ -146,19 +147,24 @@ TEST(StableDt, APenaltyStifferThanTheSafetysMarginShortensTheStep) {
   EXPECT_NEAR((*stiff)->dt() / (*exchange)->dt(), 1 / (s.time.safety * std::sqrt(1.1 + 1.05)), 1e-12);
 }
 
-// The penalty's stability bound assumes the pushed particles weigh at most 5% of the sphere; a
-// sphere of glass-like lightness breaks that at its first contact, and the run stops saying so
-// rather than running on a step it no longer proves stable.
+// The penalty's stability bound assumes the pushed particles weigh at most 5% of the sphere. A
+// sphere of density 20 kg/m^3 (1.6e-13 kg) pushes 7.1% of its mass at its first contact on this
+// mesh, and the run stops saying so rather than running on a step it no longer proves stable; at
+// 40 kg/m^3 (3.5%, and less later) the run goes through.
 TEST(StableDt, APenaltyRunWhosePushedParticlesOutweighTheBoundsShareStopsSayingWhy) {
   Scene s = hertz_scene(2.0e-6);
   s.impactor.contact_law = ContactLaw::kPenalty;
-  s.impactor.density = 1.0;  // kg/m^3: the 25 um sphere weighs 8e-15 kg, about two surface particles
+  s.impactor.density = 20.0;
   auto sim = Simulation::create(s, {});
   ASSERT_TRUE(sim.is_ok()) << sim.status().to_string();
   Status st = (*sim)->run();
   ASSERT_FALSE(st.is_ok());
   EXPECT_EQ(st.field(), "/impactor/contact_law") << st.to_string();
-  EXPECT_NE(st.message().find("weigh"), std::string::npos) << st.message();
+  EXPECT_NE(st.message().find("weigh 0.07"), std::string::npos) << st.message();
+  s.impactor.density = 40.0;
+  auto heavier = Simulation::create(s, {});
+  ASSERT_TRUE(heavier.is_ok());
+  EXPECT_TRUE((*heavier)->run().is_ok());
 }
 
 // On a mesh above every serial cut-off (parallel_paths.h) the force sweep, the kick and drift and
