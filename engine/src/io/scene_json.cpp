@@ -215,12 +215,12 @@ Status validate_scene(const Scene& s) {
                            "applies to the penalty contact (impactor.contact_law \"penalty\") only, got " +
                                fmt(s.impactor.penalty_stiffness));
   }
-  // contact.model is the sphere's, and the crack faces' only when they collide.
+  // contact.model is the sphere's, and the crack faces' only when there is fracture and they collide.
   if (s.impactor.contact_law == ContactLaw::kPenalty && s.contact.model != ContactModel::kFrictionless &&
-      s.fracture.closed_faces != ClosedFaces::kCollide) {
+      !(s.fracture.enabled && s.fracture.closed_faces == ClosedFaces::kCollide)) {
     return Status::invalid("/contact/model",
                            std::string("the penalty contact (impactor.contact_law \"penalty\") pushes ") +
-                               "along the normal only, and closed faces carry; contact.model must be "
+                               "along the normal only, and no closed faces collide; contact.model must be "
                                "\"frictionless\", got \"" +
                                contact_model_name(s.contact.model) + "\"");
   }

@@ -28,8 +28,10 @@ double seconds_since(Clock::time_point t0) { return std::chrono::duration<double
 constexpr double kBreakRoom = 1.1;
 
 // Chooses dt: the scene's, if it respects the scheme's limit (or the override allows it), or
-// safety times the limit. The limit comes from the balanced mass-split bound of omega_max
-// (integrate/mass_split_bound.h), a guaranteed upper bound of the assembled one.
+// safety times the limit (under a penalty contact, no more than the step that leaves the glass
+// kBreakRoom beside the contact's share). The limit comes from the balanced mass-split bound of
+// omega_max (integrate/mass_split_bound.h), a guaranteed upper bound of the assembled one, and
+// the penalty's share.
 Status choose_dt(Simulation::Impl& s) {
   integrate::ElementFrequency freq = integrate::element_frequency(s.model);
   s.stability = integrate::MassSplitBound::balanced(s.model);
@@ -41,7 +43,7 @@ Status choose_dt(Simulation::Impl& s) {
   const double omega2 = s.omega_max * s.omega_max;
   s.dt_limit = s.scheme->stability_limit / std::sqrt(omega2 + s.contact_bound());
   if (!s.scene.time.dt) {
-    s.dt = s.scene.time.safety * s.scheme->stability_limit / s.omega_max;
+    s.dt = s.scene.time.safety * (s.scheme->stability_limit / s.omega_max);  // engine 0.5's bits
     // With a penalty, dt also leaves the glass room for breaks above its intact bound.
     if (s.contact_bound() > 0)
       s.dt = std::min(s.dt, s.scheme->stability_limit / std::sqrt(kBreakRoom * omega2 + s.contact_bound()));

@@ -145,6 +145,15 @@ TEST(StableDt, APenaltyStifferThanTheSafetysMarginShortensTheStep) {
   ASSERT_TRUE(soft.is_ok() && stiff.is_ok());
   EXPECT_EQ((*soft)->dt(), (*exchange)->dt());
   EXPECT_NEAR((*stiff)->dt() / (*exchange)->dt(), 1 / (s.time.safety * std::sqrt(1.1 + 1.05)), 1e-12);
+  // A time.dt stable for the glass alone but not beside the penalty is refused with the limit.
+  s.time.dt = 0.8 * (*exchange)->dt() / s.time.safety;
+  auto refused = Simulation::create(s, {});
+  ASSERT_FALSE(refused.is_ok());
+  EXPECT_EQ(refused.status().field(), "/time/dt");
+  EXPECT_NE(refused.status().message().find("penalty"), std::string::npos) << refused.status().message();
+  s.impactor.contact_law = ContactLaw::kExchange;
+  s.impactor.penalty_stiffness = ImpactorParams{}.penalty_stiffness;
+  EXPECT_TRUE(Simulation::create(s, {}).is_ok());  // the same dt under the exchange
 }
 
 // The penalty's stability bound assumes the pushed particles weigh at most 5% of the sphere. A
