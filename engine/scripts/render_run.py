@@ -381,7 +381,8 @@ def render_energy(run_dir, result, out_path, dpi):
     ns = [x * 1e9 for x in table["time_s"]]
     fig, ax = plt.subplots(figsize=(8, 5))
     names = {"kinetic_glass_J": "kinetic, glass", "kinetic_sphere_J": "kinetic, sphere", "strain_J": "strain",
-             "fracture_J": "fracture (G_c A)", "contact_loss_J": "contact loss", "break_loss_J": "break loss (release beyond G_c A)"}
+             "fracture_J": "fracture (G_c A)", "contact_loss_J": "contact loss", "break_loss_J": "break loss (release beyond G_c A)",
+             "damping_loss_J": "damping loss (time.damping)"}
     for column in accounts:
         label = names.get(column, column[:-2].replace("_", " "))
         ax.plot(ns, [v / scale for v in table[column]], label=label, linewidth=1.6)

@@ -9,7 +9,11 @@
 //                      (nucleation), and its stress right before this step's fracture stage: the
 //                      averaged normal stress sum_t a_t n.sigma_t.n / A, the principal stresses of its
 //                      tets (max sigma_1, min sigma_3, and those of the area-averaged tensor), the
-//                      geometry r (from the load axis), depth Y - y, a(t) and r < a(t).
+//                      geometry r (from the load axis), depth Y - y, a(t) and r < a(t), and how fast
+//                      it was loaded: the normal strain rate n.(B v).n averaged like the stress
+//                      (edot_nn), the largest principal strain rate of that average (edot_1), and the
+//                      normal stress's rise over the last 20 steps, per second (sdot_lag; the past u
+//                      taken with the same gradients).
 //                      Pre-break values: the fracture stage does not change u, so u after it is the
 //                      u it decided on; the tets' gradients are set back to those of the broken set
 //                      before this step (set_broken_tet_gradient) while the values are computed,
@@ -24,6 +28,8 @@
 //                      (r, depth), mean cell (volume / particles)^(1/3), the steps of the first and the
 //                      last break on its boundary (the last one detached it) and how many of those
 //                      breaks were nucleations.
+//   OUTDIR/break_fragments.csv per break in log order: the fragments (Fragments::list indices, 0 the
+//                      body) on its two sides at the end.
 //   OUTDIR/summary.json first contact, separation, dt, counts.
 #include <Eigen/Dense>
 #include <cmath>
@@ -56,6 +62,17 @@ void stress_of(const pdsfem::model::Model& m, std::int64_t t, const double* u, d
   const double lam = m.material.lambda, mu = m.material.mu, tr = e[0] + e[1] + e[2];
   for (int i = 0; i < 3; ++i) sig[i] = lam * tr + 2 * mu * e[i];
   for (int i = 3; i < 6; ++i) sig[i] = mu * e[i];  // engineering shears
+}
+
+// n.eps.n for a strain in engineering shears (xx yy zz yz xz xy).
+double normal_part(const double eps[6], const std::array<double, 3>& n) {
+  return n[0] * n[0] * eps[0] + n[1] * n[1] * eps[1] + n[2] * n[2] * eps[2] + n[1] * n[2] * eps[3] +
+         n[0] * n[2] * eps[4] + n[0] * n[1] * eps[5];
+}
+
+double normal_stress(const double sig[6], const std::array<double, 3>& n) {
+  return n[0] * n[0] * sig[0] + n[1] * n[1] * sig[1] + n[2] * n[2] * sig[2] +
+         2 * (n[1] * n[2] * sig[3] + n[0] * n[2] * sig[4] + n[0] * n[1] * sig[5]);
 }
 
 void principal_of(const double sig[6], double& s1, double& s3) {
@@ -106,6 +123,14 @@ void write_fragments(const std::string& path, const pdsfem::Simulation::Impl& s,
       ++breaks[c];
       if (!break_front[e]) ++nucleations[c];
     }
+  }
+  if (std::FILE* g = std::fopen((path.substr(0, path.rfind('/')) + "/break_fragments.csv").c_str(), "w")) {
+    std::fprintf(g, "idx,side_a,side_b\n");
+    for (std::size_t k = 0; k < st.break_edge.size(); ++k) {
+      const std::int32_t e = st.break_edge[k];
+      std::fprintf(g, "%zu,%d,%d\n", k, fr.component[m.edges[e][0]], fr.component[m.edges[e][1]]);
+    }
+    std::fclose(g);
   }
   const auto P = s.impact.impact_point;
   std::FILE* f = std::fopen(path.c_str(), "w");
@@ -195,11 +220,14 @@ int main(int argc, char** argv) {
                "s1max_under,s1max_rim,breaks,nucleations\n");
   std::fprintf(fbreaks,
                "idx,step,time,edge,x,y,z,front,sigma_n_avg,s1_max,s1_min,s3_min,avg_s1,avg_s3,avg_sxx,avg_syy,avg_szz,"
-               "avg_syz,avg_sxz,avg_sxy,ratio_strength,r,depth,a,inside,penetration,force,separated\n");
+               "avg_syz,avg_sxz,avg_sxy,ratio_strength,r,depth,a,inside,penetration,force,separated,edot_nn,edot_1,"
+               "sdot_lag\n");
 
   std::vector<std::uint8_t> logged_broken(m.edges.size(), 0);  // the log replayed: broken before each break
   std::vector<std::uint8_t> break_front(m.edges.size(), 0);    // the break of each edge was on a front
   std::vector<float> row(3 * mon.size());
+  constexpr int kLag = 20;                              // steps back for sdot_lag
+  std::vector<std::vector<double>> u_past(kLag, st.u);  // ring buffer of end-of-step u
   std::int64_t nucleations = 0;
   double force_peak = 0;
   while (!s.finished()) {
@@ -283,6 +311,24 @@ int main(int argc, char** argv) {
         for (int i = 0; i < 6; ++i) avg[i] /= wsum;
         double as1, as3;
         principal_of(avg, as1, as3);
+        // Loading rate: the strain rate from v, and the normal stress's rise from u kLag steps back.
+        const auto& nrm = m.edge_normal[e];
+        const std::vector<double>& u_lag = u_past[st.step % kLag];
+        double edot[6] = {0, 0, 0, 0, 0, 0}, sig_lag[6] = {0, 0, 0, 0, 0, 0};
+        for (std::int64_t q = m.edge_facet_begin[e]; q < m.edge_facet_begin[e + 1]; ++q) {
+          const std::int64_t t = m.edge_facets[q] / 6;
+          const double w = m.facet_area[m.edge_facets[q]] / wsum;
+          double et[6], sl[6];
+          pdsfem::physics::tet_strain(m, t, st.v.data(), et);
+          stress_of(m, t, u_lag.data(), sl);
+          for (int i = 0; i < 6; ++i) edot[i] += w * et[i], sig_lag[i] += w * sl[i];
+        }
+        const double edot_nn = normal_part(edot, nrm);
+        double etens[6] = {edot[0], edot[1], edot[2], 0.5 * edot[3], 0.5 * edot[4], 0.5 * edot[5]};
+        double edot_1, edot_3;
+        principal_of(etens, edot_1, edot_3);
+        const double sdot_lag =
+            st.step >= kLag ? (normal_stress(avg, nrm) - normal_stress(sig_lag, nrm)) / (kLag * s.dt) : 0.0;
         for (auto& [t, g] : saved) m.grad[t] = g;
 
         const auto& ed = m.edges[e];
@@ -292,14 +338,15 @@ int main(int argc, char** argv) {
         if (!front) ++nucleations, ++nuc_step;
         std::fprintf(fbreaks,
                      "%zu,%ld,%.6e,%d,%.6e,%.6e,%.6e,%d,%.6e,%.6e,%.6e,%.6e,%.6e,%.6e,%.6e,%.6e,%.6e,%.6e,%.6e,%.6e,"
-                     "%.6e,%.6e,%.6e,%.6e,%d,%.6e,%.6e,%d\n",
+                     "%.6e,%.6e,%.6e,%.6e,%d,%.6e,%.6e,%d,%.6e,%.6e,%.6e\n",
                      k, static_cast<long>(st.step), st.time, e, mid[0], mid[1], mid[2], front ? 1 : 0, sigma_n, s1_max,
                      s1_min, s3_min, as1, as3, avg[0], avg[1], avg[2], avg[3], avg[4], avg[5],
                      sigma_n / s.fracture->strength(e), r, Y - mid[1], a, r < a ? 1 : 0, pen, force,
-                     st.separation_time >= 0 ? 1 : 0);
+                     st.separation_time >= 0 ? 1 : 0, edot_nn, edot_1, sdot_lag);
       }
     }
     s.observe_stage();
+    u_past[st.step % kLag] = st.u;
     std::fprintf(fsteps, "%ld,%.6e,%.9e,%.6e,%.6e,%d,%.6e,%.6e,%d,%.6e,%.6e,%.6e,%.6e,%zu,%d\n",
                  static_cast<long>(st.step), st.time, st.sphere.position[1], st.sphere.velocity[1], force, out.contacts,
                  pen, a, in_a, mean, sd, s1_under, s1_rim, after - before, nuc_step);

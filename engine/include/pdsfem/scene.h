@@ -115,8 +115,13 @@ struct TimeParams {
   std::optional<double> dt;        // s; empty: safety * stable limit
   double safety = 0.9;             // fraction of the stable dt used when dt is empty
   bool allow_unstable_dt = false;  // explicit override to study instability
-  double end_time = 100e-9;        // s
-  double quiet_time = 10e-9;       // s without breaks after separation that ends a run
+  // Stiffness-proportional damping of the mesh's highest modes: the ratio of critical damping at
+  // omega_max of the dt bound, so beta = 2 damping / omega_max and a mode of frequency omega is
+  // damped at damping * omega / omega_max, which vanishes as the mesh is refined. Leapfrog only;
+  // it shortens the stable step by sqrt(1 + damping^2) - damping (docs/stability.md).
+  double damping = 0;
+  double end_time = 100e-9;   // s
+  double quiet_time = 10e-9;  // s without breaks after separation that ends a run
 };
 
 struct OutputParams {

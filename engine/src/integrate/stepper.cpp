@@ -31,6 +31,15 @@ void advance(const SchemeTable& scheme, double dt, const model::Model& m, Dofs d
       for (std::int64_t i = first; i < n3; ++i) u[i] += c * v[i];
       *d.forces_valid = false;
       if (d.after_drift) d.after_drift();
+    } else if (d.damping) {
+      const double* fd = d.damping;
+      double* work = d.damping_work;
+#pragma omp parallel for schedule(static) if (n3 - first > kParallelDofs)
+      for (std::int64_t i = first; i < n3; ++i) {
+        const double before = v[i];
+        v[i] = before + c * (f[i] + fd[i]) * w[i];
+        work[i] += 0.5 * c * fd[i] * (before + v[i]);
+      }
     } else {
 #pragma omp parallel for schedule(static) if (n3 - first > kParallelDofs)
       for (std::int64_t i = first; i < n3; ++i) v[i] += c * f[i] * w[i];

@@ -17,6 +17,11 @@ struct Dofs {
   // advances its own nodes' and has its ghosts' displacements sent after each drift.
   std::int64_t begin = 0, end = -1;
   std::function<void()> after_drift = {};
+  // A damping force (null: none) the kicks add to f, and where each dof books its work: a kick's
+  // share of the kinetic energy change, c f_d . (v_before + v_after) / 2, exactly the part of
+  // c (f + f_d) . (v_before + v_after) / 2 that f_d does, so the ledger closes as without it.
+  const double* damping = nullptr;
+  double* damping_work = nullptr;
 };
 
 // Applies the scheme's drifts and kicks; `forces` must fill dofs.f from dofs.u. Time spent in

@@ -27,8 +27,10 @@ namespace {
 constexpr char kFormatName[] = "pdsfem-checkpoint";
 constexpr char kTrailerMagic[16] = {'p', 'd', 's', 'f', 'e', 'm', '-', 'c', 'k', 'p', 't', '-', 'e', 'n', 'd', '\n'};
 constexpr std::size_t kTrailerBytes = 32;
-constexpr char kEnergyColumns[] = "time,kinetic_glass,kinetic_sphere,strain,fracture,contact_loss,break_loss";
-static_assert(sizeof(sim::EnergySample) == 7 * sizeof(double), "energy_history is stored as [n, 7] doubles");
+constexpr char kEnergyColumns[] =
+    "time,kinetic_glass,kinetic_sphere,strain,fracture,contact_loss,break_loss,damping_loss";
+constexpr hsize_t kEnergyCount = 8;
+static_assert(sizeof(sim::EnergySample) == kEnergyCount * sizeof(double), "energy_history is stored as [n, 8] doubles");
 static_assert(sizeof(model::TetGradient) == 10 * sizeof(double), "grad is stored as [k, 10] doubles");
 
 std::uint32_t crc32_of(const void* data, std::size_t bytes, std::uint32_t crc = 0) {
@@ -217,7 +219,11 @@ void write_state(hid_t file, const sim::State& s) {
   write_dataset(h, "sphere_velocity", s.sphere.velocity.data(), 3);
   write_vector(h, "force_history", s.force_history);
   write_dataset(h, "energy_history", reinterpret_cast<const double*>(s.energy_history.data()), s.energy_history.size(),
-                7);
+                kEnergyCount);
+  if (!s.damping_work.empty()) {  // time.damping > 0
+    write_dataset(h, "damping_force", s.damping_force.data(), s.damping_force.size() / 3, 3);
+    write_dataset(h, "damping_work", s.damping_work.data(), s.damping_work.size() / 3, 3);
+  }
   H5Id e(check_id(H5Dopen2(h, "energy_history", H5P_DEFAULT), "energy_history"), H5Dclose);
   write_string_attr(e.get(), "columns", kEnergyColumns);
   write_attr<std::uint8_t>(h, "forces_valid", s.forces_valid ? 1 : 0);
@@ -446,9 +452,14 @@ void read_state(hid_t file, const MeshDigest& mesh, sim::State& s) {
   s.sphere.position = to_array<double, 3>(read_dataset<double>(h, "/state", "sphere_position", 3));
   s.sphere.velocity = to_array<double, 3>(read_dataset<double>(h, "/state", "sphere_velocity", 3));
   s.force_history = read_dataset<double>(h, "/state", "force_history", -1);
-  std::vector<double> energy = read_dataset<double>(h, "/state", "energy_history", -1, 7);
-  s.energy_history.resize(energy.size() / 7);
+  std::vector<double> energy = read_dataset<double>(h, "/state", "energy_history", -1, kEnergyCount);
+  s.energy_history.resize(energy.size() / kEnergyCount);
   std::memcpy(s.energy_history.data(), energy.data(), energy.size() * sizeof(double));
+  // Present exactly when the run is damped; the simulation checks that against its scene.
+  if (H5Lexists(h, "damping_work", H5P_DEFAULT) > 0) {
+    s.damping_force = read_dataset<double>(h, "/state", "damping_force", mesh.nodes, 3);
+    s.damping_work = read_dataset<double>(h, "/state", "damping_work", mesh.nodes, 3);
+  }
   s.forces_valid = read_attr<std::uint8_t>(h, "forces_valid", "/state") != 0;
   s.step = read_attr<std::int64_t>(h, "step", "/state");
   s.time = read_attr<double>(h, "time", "/state");

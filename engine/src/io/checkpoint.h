@@ -20,7 +20,8 @@
 
 namespace pdsfem::io {
 
-inline constexpr int kCheckpointFormatVersion = 3;  // 2: energy_history gained break_loss; 3: stage times by name
+// 2: energy_history gained break_loss; 3: stage times by name; 4: damping_loss, the damping state
+inline constexpr int kCheckpointFormatVersion = 4;
 
 // Identity of the mesh a state belongs to: the mesh is rebuilt from the scene on resume and must
 // come out the same, byte for byte.

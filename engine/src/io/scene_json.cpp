@@ -77,6 +77,7 @@ void read_time(io::JsonReader& r, TimeParams& t) {
   r.optional_number("dt", t.dt, 0, 1e-3);
   r.number("safety", t.safety, 0, 1, true);
   r.boolean("allow_unstable_dt", t.allow_unstable_dt);
+  r.number("damping", t.damping, 0, 0.5);
   r.number("end_time", t.end_time, 0, 1e-2, true);
   r.number("quiet_time", t.quiet_time, 0, 1e-2);
 }
@@ -231,6 +232,14 @@ Status validate_scene(const Scene& s) {
                                "integrated as a leapfrog kick; time.scheme must be \"leapfrog\", got \"" +
                                scheme_name(s.time.scheme) + "\"");
   }
+  // The damping force is a leapfrog kick's; its stability limit (and the ledger's booking) is that
+  // scheme's.
+  if (s.time.damping > 0 && s.time.scheme != Scheme::kLeapfrog) {
+    return Status::invalid("/time/damping", std::string("the damping of the mesh's highest modes is ") +
+                                                "integrated as a leapfrog kick; time.scheme must be \"leapfrog\" "
+                                                "when time.damping > 0, got \"" +
+                                                scheme_name(s.time.scheme) + "\"");
+  }
   double min_side = std::min({box[0], box[1], box[2]});
   if (!(s.mesh.fine_spacing * 4 <= min_side)) {
     return Status::invalid("/mesh/fine_spacing", "must be at most a quarter of the smallest plate side (" +
@@ -329,6 +338,7 @@ nlohmann::json scene_to_json(const Scene& s) {
         {"dt", dt},
         {"safety", s.time.safety},
         {"allow_unstable_dt", s.time.allow_unstable_dt},
+        {"damping", s.time.damping},
         {"end_time", s.time.end_time},
         {"quiet_time", s.time.quiet_time}}},
       {"output",

@@ -56,6 +56,7 @@ std::string Simulation::state_hash() const {
   h.add(s.sphere.position.data(), sizeof s.sphere.position);
   h.add(s.sphere.velocity.data(), sizeof s.sphere.velocity);
   h.add(&s.step, sizeof s.step);
+  if (!s.damping_work.empty()) h.add_vector(s.damping_work);  // undamped runs keep their hashes
   char hex[17];
   std::snprintf(hex, sizeof hex, "%016llx", static_cast<unsigned long long>(h.value()));
   return hex;
@@ -74,7 +75,8 @@ nlohmann::json Simulation::result() const {
   for (double f : force) peak = std::max(peak, f);
   for (double f : s.state.force_history) peak_raw = std::max(peak_raw, f);
   const sim::EnergySample e = s.state.energy_history.empty() ? sim::EnergySample{} : s.state.energy_history.back();
-  const double total = e.kinetic_glass + e.kinetic_sphere + e.strain + e.fracture + e.contact_loss + s.state.break_loss;
+  const double total =
+      e.kinetic_glass + e.kinetic_sphere + e.strain + e.fracture + e.contact_loss + s.state.break_loss + e.damping_loss;
   const physics::CrackFront front = physics::crack_front(s.model, s.state.break_step, s.state.break_edge, s.dt,
                                                          s.impact.impact_point, kCrackFrontSample, kCrackFrontWindow);
   const double contact_time =
@@ -99,6 +101,7 @@ nlohmann::json Simulation::result() const {
       {"dt_limit", s.dt_limit},
       {"dt_override", s.dt_override},
       {"omega_max", s.omega_max},
+      {"damping", {{"ratio", s.scene.time.damping}, {"beta", s.damping_beta}}},
       {"omega_uniform_split", s.omega_uniform_split},
       {"omega_broken_tets", s.broken_tets_omega()},
       {"simulated_time", s.state.time},
@@ -133,6 +136,7 @@ nlohmann::json Simulation::result() const {
         {"fracture", e.fracture},
         {"contact_loss", e.contact_loss},
         {"break_loss", s.state.break_loss},
+        {"damping_loss", e.damping_loss},
         {"total", total},
         {"relative_error",
          s.state.initial_energy > 0 ? std::abs(total - s.state.initial_energy) / s.state.initial_energy : 0}}},

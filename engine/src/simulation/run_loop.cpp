@@ -47,10 +47,10 @@ Status write_histories(const Simulation::Impl& s, const std::string& dir) {
   if (!st) return st;
   std::ostringstream energy;
   energy.precision(12);
-  energy << "time_s,kinetic_glass_J,kinetic_sphere_J,strain_J,fracture_J,contact_loss_J,break_loss_J\n";
+  energy << "time_s,kinetic_glass_J,kinetic_sphere_J,strain_J,fracture_J,contact_loss_J,break_loss_J,damping_loss_J\n";
   for (const auto& e : s.state.energy_history)
     energy << e.time << ',' << e.kinetic_glass << ',' << e.kinetic_sphere << ',' << e.strain << ',' << e.fracture << ','
-           << e.contact_loss << ',' << e.break_loss << '\n';
+           << e.contact_loss << ',' << e.break_loss << ',' << e.damping_loss << '\n';
   return io::write_file_atomically(dir + "/energy.csv", energy.str());
 }
 

@@ -27,6 +27,17 @@ double seconds_since(Clock::time_point t0) { return std::chrono::duration<double
 // intact bound for the rises breaks cause, at most 4.5% as measured (docs/stability.md).
 constexpr double kBreakRoom = 1.1;
 
+// The longest leapfrog step that keeps M - dt C / 2 - dt^2 K / 4 positive definite, the condition
+// under which leapfrog with the damping force -C v of the half-step velocity keeps a positive
+// energy that never grows (docs/stability.md), for glass elements up to `lambda` (1/s^2), damped
+// with C = beta K, and a contact that adds up to `contact` undamped: the positive root of
+// (lambda + contact) dt^2 / 4 + beta lambda dt / 2 = 1. Without damping it is 2 / sqrt(lambda +
+// contact), the undamped limit.
+double stable_step(double lambda, double contact, double beta) {
+  const double a = 0.25 * (lambda + contact), b = 0.5 * beta * lambda;
+  return 2 / (b + std::sqrt(b * b + 4 * a));
+}
+
 // Chooses dt: the scene's, if it respects the scheme's limit (or the override allows it), or
 // safety times the limit (under a penalty contact, no more than the step that leaves the glass
 // kBreakRoom beside the contact's share). The limit comes from the balanced mass-split bound of
@@ -41,7 +52,19 @@ Status choose_dt(Simulation::Impl& s) {
   // A penalty contact adds up to contact_bound() to the operator's spectrum (penalty_rate): the
   // limit is that of the glass and the contact together.
   const double omega2 = s.omega_max * s.omega_max;
-  s.dt_limit = s.scheme->stability_limit / std::sqrt(omega2 + s.contact_bound());
+  s.damping_beta = 2 * s.scene.time.damping / s.omega_max;
+  if (s.damping_beta > 0) {
+    // Leapfrog only (validate_scene): its limit 2 is inside stable_step.
+    s.dt_limit = stable_step(omega2, s.contact_bound(), s.damping_beta);
+    if (!s.scene.time.dt) {
+      s.dt = s.scene.time.safety * stable_step(omega2, 0, s.damping_beta);
+      if (s.contact_bound() > 0)
+        s.dt = std::min(s.dt, stable_step(kBreakRoom * omega2, s.contact_bound(), s.damping_beta));
+      return Status::ok();
+    }
+  } else {
+    s.dt_limit = s.scheme->stability_limit / std::sqrt(omega2 + s.contact_bound());
+  }
   if (!s.scene.time.dt) {
     s.dt = s.scene.time.safety * (s.scheme->stability_limit / s.omega_max);  // engine 0.5's bits
     // With a penalty, dt also leaves the glass room for breaks above its intact bound.
@@ -55,10 +78,11 @@ Status choose_dt(Simulation::Impl& s) {
       char msg[320];
       std::snprintf(
           msg, sizeof msg,
-          "dt = %.6g s exceeds the stability limit %.6g s of scheme %s on this mesh (omega_max = %.6g rad/s%s, "
+          "dt = %.6g s exceeds the stability limit %.6g s of scheme %s on this mesh (omega_max = %.6g rad/s%s%s, "
           "limit omega*dt < %.4f); set time.allow_unstable_dt to run it anyway",
           s.dt, s.dt_limit, s.scheme->name, s.omega_max,
-          s.contact_bound() > 0 ? ", with the penalty contact's share" : "", s.scheme->stability_limit);
+          s.contact_bound() > 0 ? ", with the penalty contact's share" : "",
+          s.damping_beta > 0 ? ", shortened by time.damping" : "", s.scheme->stability_limit);
       return Status::invalid("/time/dt", msg);
     }
     s.dt_override = true;
@@ -140,6 +164,7 @@ void Simulation::Impl::initialise_state() {
   state.v.assign(n3, 0.0);
   state.f.assign(n3, 0.0);
   state.broken.assign(model.edges.size(), 0);
+  if (damping_beta > 0) state.damping_force.assign(n3, 0.0), state.damping_work.assign(n3, 0.0);
   // The sphere starts touching the top face at the impact point, moving into the plate (-y).
   state.sphere.position = {impact.impact_point[0], impact.impact_point[1] + impact.radius, impact.impact_point[2]};
   state.sphere.velocity = {0, -scene.impactor.velocity, 0};
@@ -174,12 +199,30 @@ void Simulation::Impl::compute_forces() {
   }
   tet_energy_ready = energy != nullptr;
   if (fracture) fracture->add_closure_forces(state.u.data(), state.f.data());
+  if (damping_beta > 0) damping_forces();
   state.forces_valid = true;
   seconds.forces += seconds_since(t0);
 }
 
+// -beta K v at the half-step velocity, by the elastic sweep (the glass's stiffness only: closed
+// faces' springs and the contact are not damped). A decomposed rank sweeps its own tets, which
+// need the ghosts' v as well as their u.
+void Simulation::Impl::damping_forces() {
+  double* fd = state.damping_force.data();
+  std::int64_t begin = 0, end = 3 * model.nodes;
+  if (parts) {
+    parts->exchange_ghosts(state.v.data());
+    physics::elastic_forces_of(model, parts->work(), state.v.data(), fd, nullptr);
+    begin = 3 * parts->node_begin(), end = 3 * parts->node_end();
+  } else {
+    physics::elastic_forces(model, state.v.data(), fd, nullptr);
+  }
+  for (std::int64_t i = begin; i < end; ++i) fd[i] *= damping_beta;
+}
+
 void Simulation::Impl::integrate_stage() {
   integrate::Dofs dofs{state.u.data(), state.v.data(), state.f.data(), &state.forces_valid};
+  if (damping_beta > 0) dofs.damping = state.damping_force.data(), dofs.damping_work = state.damping_work.data();
   if (parts) {
     dofs.begin = 3 * parts->node_begin(), dofs.end = 3 * parts->node_end();
     dofs.after_drift = [this] { parts->exchange_ghosts(state.u.data()); };
@@ -277,7 +320,7 @@ void Simulation::Impl::break_stage() {
 // does not settle it). A tet past it ends the run with an error: dt is never silently unstable.
 void Simulation::Impl::check_stability(std::size_t first_break) {
   if (dt_override) return;  // the user chose a dt above the limit
-  const double limit = std::pow(scheme->stability_limit / dt, 2) - contact_bound();
+  const double limit = element_limit();
   const std::vector<std::uint8_t>* springs = fracture->faces_carry() ? &state.broken : nullptr;
   double worst = 0;
   std::int64_t worst_tet = -1;
@@ -316,6 +359,13 @@ double Simulation::Impl::penalty_rate() const {
 
 double Simulation::Impl::contact_bound() const { return penalty_rate() * (1 + kPenaltyMassShare); }
 
+// Undamped: (limit / dt)^2 less the contact's share. Damped (leapfrog): the lambda at which
+// stable_step(lambda, contact_bound(), beta) is dt, (4 - contact dt^2) / (dt^2 + 2 beta dt).
+double Simulation::Impl::element_limit() const {
+  if (damping_beta > 0) return (4 - contact_bound() * dt * dt) / (dt * (dt + 2 * damping_beta));
+  return std::pow(scheme->stability_limit / dt, 2) - contact_bound();
+}
+
 physics::PenaltyLaw Simulation::Impl::penalty_law() const {
   if (penalty_rate() == 0) return {};
   return {penalty_rate(), 0.5 * dt};  // two half kicks a step (contact_start_stage)
@@ -345,6 +395,7 @@ void Simulation::Impl::gather_state() {
   parts->gather(state.u, 3);
   parts->gather(state.v, 3);
   parts->gather(state.f, 3);
+  if (!state.damping_work.empty()) parts->gather(state.damping_force, 3), parts->gather(state.damping_work, 3);
 }
 
 void Simulation::Impl::report_decomposition() {
@@ -405,8 +456,14 @@ void Simulation::Impl::sample_energy(bool whole) {
   // The potentials the dynamics holds besides the glass's: closed faces' springs, the penalty's.
   if (fracture) strain += fracture->closure_energy(state.u.data());
   strain += contact_stored;
-  state.energy_history.push_back(
-      {state.time, kinetic, sphere_kinetic, strain, state.fracture_energy, state.contact_loss, state.break_loss});
+  double damping_loss = 0;
+  if (!state.damping_work.empty()) {
+    const double* work = state.damping_work.data();
+    auto lost_at = [&](std::int64_t n) { return -(work[3 * n] + work[3 * n + 1] + work[3 * n + 2]); };
+    damping_loss = parts ? parts->sum_over_nodes(lost_at) : physics::ordered_sum(model.nodes, lost_at);
+  }
+  state.energy_history.push_back({state.time, kinetic, sphere_kinetic, strain, state.fracture_energy,
+                                  state.contact_loss, state.break_loss, damping_loss});
 }
 
 void Simulation::Impl::observe_stage() {

@@ -39,7 +39,9 @@ struct Simulation::Impl {
   // A penalty's stability bound holds while the pushed particles weigh at most this share of the
   // sphere (see penalty_rate).
   static constexpr double kPenaltyMassShare = 0.05;
-  double omega_uniform_split = 0;       // the element bound with rho V / 4 per node (engine 0.4's), for reference
+  double omega_uniform_split = 0;  // the element bound with rho V / 4 per node (engine 0.4's), for reference
+  // time.damping's beta = 2 damping / omega_max (s): the damping force is -beta K v (0: none).
+  double damping_beta = 0;
   integrate::MassSplitBound stability;  // omega_max's bound; checks every tet a break changes
   Status failure = Status::ok();        // set by a stage that cannot go on; run() returns it
   bool dt_override = false;             // a dt above the stability limit was allowed explicitly
@@ -75,13 +77,17 @@ struct Simulation::Impl {
   bool any_rank(bool flag) { return parts ? parts->max(flag ? 1.0 : 0.0) > 0 : flag; }
   void report_decomposition();
   void compute_forces();
+  void damping_forces();  // state.damping_force from state.v (time.damping > 0)
   void integrate_stage();
   physics::ContactOutcome touch(physics::Sphere& s);  // the contact on the sphere's inside candidates
   void contact_start_stage();                         // a penalty's first half kick (see contact_stage)
   void contact_stage();
-  void break_stage();                             // called by the integrator at the end-of-step positions
-  double penalty_rate() const;                    // k_i / m_i of a penalty contact, 1/s^2 (0: exchange)
-  double contact_bound() const;                   // what the contact adds to the operator's spectrum at most
+  void break_stage();            // called by the integrator at the end-of-step positions
+  double penalty_rate() const;   // k_i / m_i of a penalty contact, 1/s^2 (0: exchange)
+  double contact_bound() const;  // what the contact adds to the operator's spectrum at most
+  // The largest element eigenvalue (1/s^2) the step dt keeps stable, with the contact's share
+  // and the damping (see stable_step).
+  double element_limit() const;
   physics::PenaltyLaw penalty_law() const;        // the contact's law for the chosen dt
   void check_stability(std::size_t first_break);  // the tets of breaks first_break.. still within dt's limit
   double broken_tets_omega() const;               // the bound over the tets that hold a broken edge now (0: none)

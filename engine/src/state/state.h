@@ -17,7 +17,7 @@ struct SphereState {
 };
 
 struct EnergySample {
-  double time, kinetic_glass, kinetic_sphere, strain, fracture, contact_loss, break_loss;
+  double time, kinetic_glass, kinetic_sphere, strain, fracture, contact_loss, break_loss, damping_loss;
 };
 
 struct State {
@@ -44,6 +44,12 @@ struct State {
   double fracture_energy = 0;  // G_c times broken area
   double contact_loss = 0;     // sphere and crack-face collisions
   double break_loss = 0;       // strain energy released by breaks beyond G_c A (physics/fracture.h)
+  // Damping of the mesh's highest modes (time.damping > 0; empty otherwise): the damping force
+  // -beta K v of the last force sweep, which the kicks use until the next one (a checkpoint between
+  // them holds it, as it holds f), and the work each dof's damping force has done so far (J; its
+  // negated sum is the damping loss). Kept per dof so that every thread and rank count adds the
+  // same terms in the same order.
+  std::vector<double> damping_force, damping_work;
 
   // Contact record: raw force on the glass along the impact direction per step (N).
   std::vector<double> force_history;

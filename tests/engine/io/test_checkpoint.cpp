@@ -200,8 +200,10 @@ sim::State sample_state(std::int64_t nodes, std::int64_t edges) {
   for (int i = 0; i < 123; ++i) s.force_history.push_back(0.01 * i);
   s.first_contact_time = 1e-10, s.last_contact_time = 1.2e-8, s.separation_time = -1;
   for (int i = 0; i < 5; ++i)
-    s.energy_history.push_back({i * 1e-9, 1.0 * i, 2.0 * i, 3.0 * i, 4.0 * i, 5.0 * i, 6.0 * i});
+    s.energy_history.push_back({i * 1e-9, 1.0 * i, 2.0 * i, 3.0 * i, 4.0 * i, 5.0 * i, 6.0 * i, 7.0 * i});
   s.next_sample_time = 5.5e-9;
+  for (std::int64_t i = 0; i < 3 * nodes; ++i)
+    s.damping_force.push_back(-2e-3 * i), s.damping_work.push_back(-7e-15 * i);
   return s;
 }
 
@@ -225,7 +227,7 @@ bool same_bits(const std::vector<T>& a, const std::vector<T>& b) {
 
 TEST(CheckpointFile, StateLayoutIsCoveredByTheCheckpoint) {
   // A new State field must be written and read by io/checkpoint.cpp (and this size updated).
-  EXPECT_EQ(sizeof(sim::State), 352u) << "State changed: add the new field to the checkpoint";
+  EXPECT_EQ(sizeof(sim::State), 400u) << "State changed: add the new field to the checkpoint";
 }
 
 TEST(CheckpointFile, EveryStateFieldRoundTripsBitForBit) {
@@ -238,6 +240,7 @@ TEST(CheckpointFile, EveryStateFieldRoundTripsBitForBit) {
   ASSERT_TRUE(r) << r.status().to_string();
   const sim::State& t = r->state;
   EXPECT_TRUE(same_bits(s.u, t.u) && same_bits(s.v, t.v) && same_bits(s.f, t.f));
+  EXPECT_TRUE(same_bits(s.damping_force, t.damping_force) && same_bits(s.damping_work, t.damping_work));
   EXPECT_TRUE(same_bits(s.broken, t.broken));
   EXPECT_TRUE(same_bits(s.break_step, t.break_step) && same_bits(s.break_edge, t.break_edge));
   EXPECT_TRUE(same_bits(s.force_history, t.force_history));
@@ -449,6 +452,22 @@ TEST(Resume, OnTwoThreadsAfterOneEndsBitForBitWhereTheThreadsSplitTheWork) {
   EXPECT_GT(front.parallel_steps, 0);
 }
 
+// `scene` stopped halfway on 1 thread and resumed on `threads` ends with the uninterrupted 1-thread
+// run's result, histories and hash; returns that run's result.
+json expect_stopped_run_resumes_bit_for_bit(const Scene& scene, const std::string& name, int threads) {
+  const std::string ref = fresh_dir(name + "_reference");
+  Child whole = run_fresh(ref, {}, {}, 1, scene);
+  EXPECT_EQ(whole.exit_code, 0) << whole.err;
+  const json reference = json::parse(read_text(ref + "/result.json"));
+  const std::string dir = fresh_dir(name + "_resume");
+  Child first = stop_halfway(dir, scene, reference["steps"].get<std::int64_t>());
+  EXPECT_EQ(first.exit_code, 3) << first.err;
+  Child second = resume(dir, threads);
+  EXPECT_EQ(second.exit_code, 0) << second.err;
+  expect_same_run(dir, ref);
+  return reference;
+}
+
 // The penalty contact's potential and its pending half kick are not in a checkpoint (they follow
 // from u and the sphere): a run stopped halfway through the contact (the 20 ns run lies inside the
 // 25 um sphere's 40 ns of contact at 100 m/s) must still end, resumed, with the uninterrupted run's
@@ -456,18 +475,16 @@ TEST(Resume, OnTwoThreadsAfterOneEndsBitForBitWhereTheThreadsSplitTheWork) {
 TEST(Resume, APenaltyContactRunStoppedDuringTheContactResumesBitForBit) {
   Scene scene = small_scene();
   scene.impactor.contact_law = ContactLaw::kPenalty;
-  const std::string ref = fresh_dir("penalty_reference");
-  Child whole = run_fresh(ref, {}, {}, 1, scene);
-  ASSERT_EQ(whole.exit_code, 0) << whole.err;
-  const json reference = json::parse(read_text(ref + "/result.json"));
-  ASSERT_EQ(reference["contact_law"], "penalty");
-  const std::int64_t steps = reference["steps"].get<std::int64_t>();
-  const std::string dir = fresh_dir("penalty_resume");
-  Child first = stop_halfway(dir, scene, steps);
-  ASSERT_EQ(first.exit_code, 3) << first.err;
-  Child second = resume(dir, 1);
-  ASSERT_EQ(second.exit_code, 0) << second.err;
-  expect_same_run(dir, ref);
+  EXPECT_EQ(expect_stopped_run_resumes_bit_for_bit(scene, "penalty", 1)["contact_law"], "penalty");
+}
+
+// A damped run (time.damping) keeps the damping force of its last sweep and each dof's booked work
+// in its checkpoints: stopped halfway on 1 thread and resumed on 2, it must end with the
+// uninterrupted run's result, hash (which includes the work) and energy history.
+TEST(Resume, ADampedRunResumesBitForBitWithItsDampingForceAndWork) {
+  Scene scene = small_scene();
+  scene.time.damping = 0.1;
+  EXPECT_GT(expect_stopped_run_resumes_bit_for_bit(scene, "damped", 2)["energy"]["damping_loss"].get<double>(), 0);
 }
 
 TEST(Resume, FallsBackToThePreviousGoodCheckpointAndSaysWhy) {

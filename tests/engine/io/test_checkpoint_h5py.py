@@ -66,7 +66,7 @@ def check_crc(dataset):
 def check_contents(path, step):
     with h5py.File(path, "r") as f:
         assert f.attrs["format"] == b"pdsfem-checkpoint" or f.attrs["format"] == "pdsfem-checkpoint"
-        assert int(f.attrs["format_version"]) == 3
+        assert int(f.attrs["format_version"]) == 4
         assert int(f.attrs["step"]) == step
         assert float(f.attrs["dt"]) > 0
         scene = json.loads(f["scene"][()])
@@ -86,7 +86,8 @@ def check_contents(path, step):
                 assert d.shape == shape, (name, d.shape, shape)
             check_crc(d)
         check_crc(f["scene"])
-        assert f["state/energy_history"].shape[1] == 7
+        assert f["state/energy_history"].shape[1] == 8
+        assert "damping_work" not in f["state"]  # an undamped scene keeps none
         assert f["model/patched_grad"].shape == (f["model/patched_tets"].shape[0], 10)
         assert f["state/u"].dtype == np.float64 and f["state/broken"].dtype == np.uint8
         for key in ("forces_valid", "step", "time", "broken_count", "broken_area", "last_break_time", "initial_energy",

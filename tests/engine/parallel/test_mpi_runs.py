@@ -1,7 +1,7 @@
 """pdsfem-mpi against the threaded engine: the same scene over 1 to 4 ranks (oversubscribed on this
 machine) ends on the threaded run's state hash, force history and energy history; a run resumed
 from a 2-rank checkpoint on 3 ranks ends there too; a cut runs through the sphere's contact zone,
-under momentum exchange and under the penalty contact; and two cracking runs, whose cuts run through the crack, end on the threaded run's bits too.
+under momentum exchange and under the penalty contact; a damped run (time.damping) ends there too; and two cracking runs, whose cuts run through the crack, end on the threaded run's bits too.
 
 usage: test_mpi_runs.py PDSFEM PDSFEM_MPI SOURCE
 """
@@ -112,17 +112,21 @@ class MpiRuns(unittest.TestCase):
                     owners = [r for r, s in enumerate(d["share_doubles_sent"]) if s > 0]
                     self.assertGreaterEqual(len(owners), 2, d["share_doubles_sent"])
 
-    def test_the_penalty_contact_over_ranks_ends_on_the_threaded_runs_bits(self):
-        # The penalty pushes every candidate inside the sphere, on both sides of the cuts.
-        scene = dict(SCENE, name="mpi-penalty", impactor={"edge_distance": 1.5e-5, "contact_law": "penalty"})
-        path = os.path.join(self.tmp, "penalty.json")
+    def threaded_reference(self, scene, name):
+        """Writes `scene` as NAME.json, runs it threaded on 2 threads; returns its path and read run."""
+        path = os.path.join(self.tmp, name + ".json")
         with open(path, "w") as f:
             json.dump(scene, f)
-        reference = os.path.join(self.tmp, "penalty-threaded")
+        reference = os.path.join(self.tmp, name + "-threaded")
         p = subprocess.run([PDSFEM, "run", path, "--out", reference, "--threads", "2"],
                            capture_output=True, text=True, timeout=600)
         self.assertEqual(p.returncode, 0, p.stderr)
-        expected = self.read(reference)
+        return path, self.read(reference)
+
+    def test_the_penalty_contact_over_ranks_ends_on_the_threaded_runs_bits(self):
+        # The penalty pushes every candidate inside the sphere, on both sides of the cuts.
+        scene = dict(SCENE, name="mpi-penalty", impactor={"edge_distance": 1.5e-5, "contact_law": "penalty"})
+        path, expected = self.threaded_reference(scene, "penalty")
         self.assertEqual(expected[0]["contact_law"], "penalty")
         self.assertNotEqual(expected[0]["state_hash"], self.expected[0]["state_hash"])  # not the exchange's run
         out = os.path.join(self.tmp, "penalty-4")
@@ -131,6 +135,17 @@ class MpiRuns(unittest.TestCase):
         d = self.assert_same_run(out, "penalty, 4 ranks", expected)["decomposition"]
         owners = [r for r, s in enumerate(d["share_doubles_sent"]) if s > 0]
         self.assertGreaterEqual(len(owners), 2, d["share_doubles_sent"])
+
+    def test_a_damped_run_over_ranks_ends_on_the_threaded_runs_bits(self):
+        # time.damping sweeps v over each rank's tets (the ghosts' v sent first) and books each
+        # dof's work on its owner; 3 ranks must end on the threaded run's bits, damping loss included.
+        scene = dict(SCENE, name="mpi-damped", time={"end_time": 1e-8, "damping": 0.1})
+        path, expected = self.threaded_reference(scene, "damped")
+        self.assertGreater(expected[0]["energy"]["damping_loss"], 0)
+        out = os.path.join(self.tmp, "damped-3")
+        p = mpirun(3, path, "--out", out)
+        self.assertEqual(p.returncode, 0, p.stderr)
+        self.assert_same_run(out, "damped, 3 ranks", expected)
 
     def test_a_two_rank_checkpoint_resumes_on_three_ranks(self):
         out = os.path.join(self.tmp, "resumed")

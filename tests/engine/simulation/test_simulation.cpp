@@ -86,7 +86,8 @@ double worst_ledger_error(const sim::State& st) {
   double e0 = 0, worst = 0;
   for (std::size_t k = 0; k < st.energy_history.size(); ++k) {
     const auto& e = st.energy_history[k];
-    const double total = e.kinetic_glass + e.kinetic_sphere + e.strain + e.fracture + e.contact_loss + e.break_loss;
+    const double total =
+        e.kinetic_glass + e.kinetic_sphere + e.strain + e.fracture + e.contact_loss + e.break_loss + e.damping_loss;
     if (k == 0) e0 = total;
     worst = std::max(worst, std::abs(total - e0));
   }
@@ -130,6 +131,74 @@ TEST(HertzImpact, PenaltyContactConvergesToHertzWithoutTheExchangesRattleAndItsL
   EXPECT_LT(worst_ledger_error(st_coarse), 1e-4);
   EXPECT_GT(worst_ledger_error(st_coarse), 2.5 * worst_ledger_error(st_half));
   EXPECT_EQ(c["contact_law"], "penalty");
+}
+
+// time.damping (docs/stability.md, docs/fracture.md section 23) on the Hertz sequence (h = 2 and
+// 1 um), under both contact laws, with damping 0.1 (beta = 2 damping / omega_max):
+// - under the exchange, the peak force and the contact time stay within 5% of Hertz (measured
+//   0.984 / 0.990 and 0.971 / 0.996); the penalty's peak moves by less than 1% at 2 um (its own
+//   compliance keeps it 15% below Hertz there, see the penalty's test);
+// - the ledger, which books the damping force's share of every kick, ends closed to less than a
+//   tenth of what the damping took (so a booking left out would fail), and under the penalty,
+//   whose ledger is tight all along, departs by less than 1e-4 at any sample (1.3e-5 measured);
+// - beta shrinks with h, and the energy the damping takes falls by more than a quarter when h
+//   halves (0.47 and 0.63 of it measured): it damps the mesh's modes, not the glass.
+TEST(HertzImpact, DampingTheMeshsHighestModesKeepsHertzClosesTheLedgerAndFadesUnderRefinement) {
+  std::printf("law fine_spacing_um F/F_hertz t_c/t_c_hertz damping_loss/E0 final_ledger worst_ledger\n");
+  for (ContactLaw law : {ContactLaw::kExchange, ContactLaw::kPenalty}) {
+    std::vector<double> lost;
+    for (double factor : {1.0, 2.0}) {
+      Scene s = hertz_refined_scene(factor);
+      s.impactor.contact_law = law;
+      s.time.damping = 0.1;
+      sim::State st;
+      nlohmann::json r = testing::run_scene(s, 0, &st);
+      const double f = r["peak_force"].get<double>() / r["hertz_peak_force"].get<double>();
+      const double t = r["contact_time"].get<double>() / r["hertz_contact_time"].get<double>();
+      const double loss = r["energy"]["damping_loss"].get<double>() / r["energy"]["initial"].get<double>();
+      const double final_error = r["energy"]["relative_error"].get<double>();
+      std::printf("%s %.2f %.4f %.4f %.3e %.2e %.2e\n", r["contact_law"].get<std::string>().c_str(), 2.0 / factor, f, t,
+                  loss, final_error, worst_ledger_error(st));
+      EXPECT_DOUBLE_EQ(r["damping"]["beta"].get<double>(), 0.2 / r["omega_max"].get<double>());
+      EXPECT_LT(final_error, 0.1 * loss) << "factor " << factor;
+      if (law == ContactLaw::kExchange) {
+        EXPECT_NEAR(f, 1.0, 0.05) << "factor " << factor;
+        EXPECT_NEAR(t, 1.0, 0.05) << "factor " << factor;
+      } else {
+        EXPECT_LT(worst_ledger_error(st), 1e-4) << "factor " << factor;
+        if (factor == 1.0) {
+          s.time.damping = 0;
+          const nlohmann::json plain = run(s);
+          EXPECT_NEAR(f / (plain["peak_force"].get<double>() / plain["hertz_peak_force"].get<double>()), 1, 0.01);
+        }
+      }
+      lost.push_back(loss);
+    }
+    EXPECT_LT(lost[1], 0.75 * lost[0]);
+  }
+}
+
+// Leapfrog with the damping force of the half-step velocity keeps a positive energy that never
+// grows while M - dt C / 2 - dt^2 K / 4 stays positive definite; with C = beta K that is
+// (omega dt)^2 + 4 damping (omega dt) <= 4 at omega_max, so the step shortens by
+// sqrt(1 + damping^2) - damping, and a time.dt between the two limits is refused naming it.
+TEST(StableDt, DampingShortensTheStepToTheDampedLeapfrogLimit) {
+  Scene s = hertz_scene(2.0e-6);
+  auto plain = Simulation::create(s, {});
+  s.time.damping = 0.2;
+  auto damped = Simulation::create(s, {});
+  ASSERT_TRUE(plain.is_ok() && damped.is_ok());
+  const double factor = std::sqrt(1 + 0.2 * 0.2) - 0.2;
+  EXPECT_NEAR((*damped)->dt() / (*plain)->dt(), factor, 1e-12);
+  const double plain_limit = (*plain)->result()["dt_limit"].get<double>();
+  EXPECT_NEAR((*damped)->result()["dt_limit"].get<double>() / plain_limit, factor, 1e-12);
+  s.time.dt = 0.95 * plain_limit;
+  auto refused = Simulation::create(s, {});
+  ASSERT_FALSE(refused.is_ok());
+  EXPECT_EQ(refused.status().field(), "/time/dt");
+  EXPECT_NE(refused.status().message().find("time.damping"), std::string::npos) << refused.status().message();
+  s.time.damping = 0;
+  EXPECT_TRUE(Simulation::create(s, {}).is_ok());  // the same dt undamped
 }
 
 // dt keeps 1.1 omega_max^2 + 1.05 penalty_stiffness omega_max^2 below the limit (room for breaks
@@ -187,6 +256,19 @@ TEST(Determinism, SameResultBitForBitOnOneAndTwoThreadsWhereTheThreadsSplitTheWo
   testing::expect_parallel_model(one["nodes"].get<std::int64_t>(), one["tets"].get<std::int64_t>());
   EXPECT_EQ(two["threads"], 2);
   EXPECT_GT(one["peak_force"].get<double>(), 0);  // the sphere is in contact
+  EXPECT_EQ(one["state_hash"], two["state_hash"]);
+  EXPECT_TRUE(testing::comparable_result(one) == testing::comparable_result(two))
+      << nlohmann::json::diff(testing::comparable_result(one), testing::comparable_result(two)).dump();
+}
+
+// The damping adds a second sweep (of v) and a kick that books each dof's work: on the mesh above
+// every serial cut-off, 1 and 2 threads must still agree on every bit, the damping loss included.
+TEST(Determinism, ADampedRunIsTheSameBitForBitOnOneAndTwoThreads) {
+  Scene s = testing::parallel_elastic_scene();
+  s.time.damping = 0.1;
+  nlohmann::json one = run(s, 1), two = run(s, 2);
+  testing::expect_parallel_model(one["nodes"].get<std::int64_t>(), one["tets"].get<std::int64_t>());
+  EXPECT_GT(one["energy"]["damping_loss"].get<double>(), 0);
   EXPECT_EQ(one["state_hash"], two["state_hash"]);
   EXPECT_TRUE(testing::comparable_result(one) == testing::comparable_result(two))
       << nlohmann::json::diff(testing::comparable_result(one), testing::comparable_result(two)).dump();
