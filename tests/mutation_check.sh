@@ -46,6 +46,9 @@ mutants=(
   "dt bound: balancing moves mass away from the stiff tets|engine/src/integrate/mass_split_bound.cpp|      for (int a = 0; a < 4; ++a) weight[4 * t + a] = w[4 * t + a] * lambda[t];|      for (int a = 0; a < 4; ++a) weight[4 * t + a] = w[4 * t + a] / lambda[t];|MassSplitBound"
   "dt bound: a broken tet's closure springs left out|engine/src/integrate/mass_split_bound.cpp|      if (!(*broken)[edge]) continue;|      continue;|MassSplitBound"
   "dt: the check after breaks never fires|engine/src/simulation/simulation.cpp|  if (worst > limit && failure) {|  if (false && worst > limit && failure) {|PassTheLimit"
+  "damping: a kick's share of the damping's work left unbooked|engine/src/integrate/stepper.cpp|        work[i] += 0.5 * c * fd[i] * (before + v[i]);|        work[i] += 0 * c * fd[i] * (before + v[i]);|DampingTheMeshs"
+  "damping: dt left at the undamped limit|engine/src/simulation/simulation.cpp|      s.dt = s.scene.time.safety * stable_step(omega2, 0, s.damping_beta);|      s.dt = s.scene.time.safety * stable_step(omega2, 0, 0);|DampingShortens"
+  "damping: a resume zeroes the damping force of the last sweep|engine/src/io/checkpoint.cpp|    s.damping_force = read_dataset<double>(h, \"/state\", \"damping_force\", mesh.nodes, 3);|    s.damping_force.assign(3 * mesh.nodes, 0.0);|ADampedRun"
   "slurm: a job cancelled with scancel read as lost (requeued and run again)|service/src/executors/slurm_state.cpp|    o.end = RunEndKind::kCanceled;|    o.end = RunEndKind::kLost;|SlurmState"
   "slurm: a restarted daemon adopts nothing (its jobs are requeued and run twice)|service/src/executors/job_runner.cpp|    adopted = store_.adopt_stale(config_.owner, config_.lease_seconds, executor_.name());|    adopted = std::vector<AdoptedAttempt>{};|service.slurm_executor"
 )
