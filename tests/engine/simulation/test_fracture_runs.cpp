@@ -428,5 +428,44 @@ TEST(FractureRuns, AStiffPenaltysStepKeepsRoomForTheContactAndTheBreaks) {
   EXPECT_NE(s.failure.message().find("penalty_stiffness"), std::string::npos) << s.failure.message();
 }
 
+// Breaks leave the cells beside them ringing at the mesh's top frequencies, and the ringing frees
+// the debris round the crack (docs/fracture.md section 23). The smoke campaign's 500 m/s case
+// (10 um sphere, d = 5 um, 2 um cells), on three mesh seeds, undamped at the step the damped run
+// takes (safety 0.8145 = 0.9 (sqrt(1.01) - 0.1), so the step is not what differs) and with
+// time.damping 0.1: the damped runs leave less than 0.6 of the debris volume on every seed
+// (measured 0.38, 0.27 and 0.29) and fewer fragments in all (11, 7, 7 against 22, 18, 29). On
+// these coarse cells the damping takes 7% of the impact energy (1-2% at 0.75 um).
+TEST(FractureRuns, DampingTheMeshsTopModesLeavesLessDebrisAtTheSameStep) {
+  Scene s;
+  s.name = "smoke-500";
+  s.plate.size = {40e-6, 30e-6, 20e-6};
+  s.impactor.diameter = 10e-6;
+  s.impactor.edge_distance = 5e-6;
+  s.impactor.velocity = 500;
+  s.mesh.fine_spacing = s.mesh.coarse_spacing = 2e-6;
+  s.time.end_time = 20e-9;
+  int fragments[2] = {0, 0};
+  for (std::uint64_t seed : {1, 2, 3}) {
+    s.mesh.seed = seed;
+    Scene plain = s, damped = s;
+    plain.time.safety = 0.9 * (std::sqrt(1.01) - 0.1);
+    damped.time.damping = 0.1;
+    const nlohmann::json a = run(plain), b = run(damped);
+    EXPECT_NEAR(b["dt"].get<double>() / a["dt"].get<double>(), 1, 1e-9);
+    const double va = a["morphology"]["debris"]["volume"].get<double>();
+    const double vb = b["morphology"]["debris"]["volume"].get<double>();
+    const int fa = a["morphology"]["fragments"]["count"].get<int>(),
+              fb = b["morphology"]["fragments"]["count"].get<int>();
+    std::printf(
+        "seed %d: undamped %d fragments, %.1f um^3 of debris; damped %d, %.1f um^3 (%.2f of the energy damped)\n",
+        static_cast<int>(seed), fa, va * 1e18, fb, vb * 1e18,
+        b["energy"]["damping_loss"].get<double>() / b["energy"]["initial"].get<double>());
+    EXPECT_GT(va, 0) << "seed " << seed;
+    EXPECT_LT(vb, 0.6 * va) << "seed " << seed;
+    fragments[0] += fa, fragments[1] += fb;
+  }
+  EXPECT_LT(fragments[1], fragments[0]);
+}
+
 }  // namespace
 }  // namespace pdsfem
