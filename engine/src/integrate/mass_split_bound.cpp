@@ -10,9 +10,13 @@
 // rounds come within 0.6% of 36 and of 200 (docs/stability.md); a stronger exponent (1.5) diverges on
 // graded meshes, and so does tracking lambda between eigensolves by its top eigenvector. Skipping
 // the tets with slack does not pay either: balancing raises every tet toward the largest value.
-// A round costs about 1.4 us a tet on one core (0.3 s on the 235k tets of a Table 2 mesh); stopping
-// once a round gains under 0.5% would halve the set-up for a 0.6% looser bound, and is not done so
-// that the runs of docs/report (made with 12 rounds) stay reproducible bit for bit.
+// The first round takes each tet's eigenvalue from the eigensolver, about 1.4 us a tet on one core
+// (0.3 s on the 235k tets of a Table 2 mesh); the later ones by Laguerre's method from the bound the
+// previous round gives (top_eigenvalue_from_above), which costs about half, and agrees with the
+// eigensolver to within rounding: the shares, rounded to floats, came out the same bit for bit on
+// every mesh checked (docs/stability.md), so dt and the runs did too. Stopping once a round gains
+// under 0.5% would halve the set-up again for a 0.6% looser bound, and is not done so that the runs
+// of docs/report (made with 12 rounds) stay reproducible bit for bit.
 #include "integrate/mass_split_bound.h"
 
 #include <Eigen/Dense>
@@ -48,6 +52,55 @@ Mat6 element_gram(const Mat612& c, const double* w) {
   return g;
 }
 
+// The largest eigenvalue of the symmetric positive semi-definite G, from an upper bound `above` of
+// it: Laguerre's method on p(x) = det(x I - G), whose roots are all real, so that from the right of
+// the largest root it decreases monotonically to that root, cubically for a simple one, and takes
+// a few steps even from far above (Newton, tried first, crawled there). With A = x I - G = L L^T
+// (a Cholesky factorisation, which exists exactly while x > lambda_max) and Y = L^-1:
+// p'/p = tr(A^-1) = |Y|_F^2 and -(p'/p)' = tr(A^-2) = |Y^T Y|_F^2. The iteration stops when its
+// step is below a few ulps of x or the factorisation fails (x is then within rounding of
+// lambda_max), returning the last x. Within about 1e-15 of the eigensolver's value at a fraction of
+// its cost: it serves the balancing rounds, whose values only weight the next split (the bound
+// itself is evaluated by the eigensolver, tet_eigenvalue).
+double laguerre_top(const Mat6& g, double above) {
+  constexpr int n = 6;
+  double x = above;
+  for (int iteration = 0; iteration < 50; ++iteration) {
+    double l[n][n];
+    for (int j = 0; j < n; ++j) {
+      double d = x - g(j, j);
+      for (int k = 0; k < j; ++k) d -= l[j][k] * l[j][k];
+      if (!(d > 0)) return x;  // x is at lambda_max within rounding
+      l[j][j] = std::sqrt(d);
+      for (int i = j + 1; i < n; ++i) {
+        double v = -g(i, j);
+        for (int k = 0; k < j; ++k) v -= l[i][k] * l[j][k];
+        l[i][j] = v / l[j][j];
+      }
+    }
+    double y[n][n] = {};  // L^-1, lower triangular, column by column (forward substitution)
+    for (int c = 0; c < n; ++c)
+      for (int i = c; i < n; ++i) {
+        double v = i == c ? 1.0 : 0.0;
+        for (int k = c; k < i; ++k) v -= l[i][k] * y[k][c];
+        y[i][c] = v / l[i][i];
+      }
+    double g1 = 0, h = 0;
+    for (int i = 0; i < n; ++i)
+      for (int j = 0; j <= i; ++j) g1 += y[i][j] * y[i][j];
+    for (int i = 0; i < n; ++i)
+      for (int j = 0; j < n; ++j) {
+        double a = 0;  // (Y^T Y)_ij
+        for (int k = std::max(i, j); k < n; ++k) a += y[k][i] * y[k][j];
+        h += a * a;
+      }
+    const double step = n / (g1 + std::sqrt(std::max(0.0, (n - 1) * (n * h - g1 * g1))));
+    if (!(step > 4e-16 * x)) return x;
+    x -= step;
+  }
+  return x;
+}
+
 // A share stored as a float no larger than x (1e-12 below it first, so that the doubles' rounding in
 // the per-node sum cannot carry a node's split above its mass).
 float toward_zero(double x) {
@@ -57,6 +110,10 @@ float toward_zero(double x) {
 }
 
 }  // namespace
+
+double top_eigenvalue_from_above(const std::array<double, 36>& g, double above) {
+  return laguerre_top(Eigen::Map<const Mat6>(g.data()), above);
+}
 
 MassSplitBound MassSplitBound::balanced(const model::Model& m, int iterations) {
   const Mat6 dh = d_half(m.material);
@@ -80,14 +137,24 @@ MassSplitBound MassSplitBound::balanced(const model::Model& m, int iterations) {
     for (int a = 0; a < 4; ++a) weight[4 * t + a] = c.middleCols<3>(3 * a).squaredNorm();
   }
   split();
+  // The previous round's shares: G with the new shares is at most max_a(old_a / new_a) times G
+  // with the old ones, so that factor times the old value bounds the new one from above.
+  std::vector<double> w_old;
   for (int it = 0; it < iterations; ++it) {
 #pragma omp parallel for schedule(static)
     for (std::int64_t t = 0; t < nt; ++t) {
       const Mat6 g = element_gram(element_rows(m.grad[t], dh), &w[4 * t]);
-      lambda[t] = Eigen::SelfAdjointEigenSolver<Mat6>(g, Eigen::EigenvaluesOnly).eigenvalues()(5);
+      if (it == 0) {
+        lambda[t] = Eigen::SelfAdjointEigenSolver<Mat6>(g, Eigen::EigenvaluesOnly).eigenvalues()(5);
+      } else {
+        double ratio = 0;
+        for (int a = 0; a < 4; ++a) ratio = std::max(ratio, w_old[4 * t + a] / w[4 * t + a]);
+        lambda[t] = laguerre_top(g, lambda[t] * ratio * (1 + 1e-9));
+      }
     }
     for (std::int64_t t = 0; t < nt; ++t)
       for (int a = 0; a < 4; ++a) weight[4 * t + a] = w[4 * t + a] * lambda[t];
+    w_old = w;
     split();
   }
   MassSplitBound out;

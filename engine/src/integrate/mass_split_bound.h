@@ -24,6 +24,11 @@
 
 namespace pdsfem::integrate {
 
+// The largest eigenvalue of a symmetric positive semi-definite 6 x 6 matrix g (column-major), from
+// an upper bound `above` of it, by Laguerre's method (mass_split_bound.cpp says why); what the
+// balancing rounds after the first use in place of an eigensolver.
+double top_eigenvalue_from_above(const std::array<double, 36>& g, double above);
+
 class MassSplitBound {
  public:
   // Balances the split over `iterations` rounds; 0 keeps the stiffness-weighted start.

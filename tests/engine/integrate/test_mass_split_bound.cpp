@@ -8,6 +8,7 @@
 #include <Eigen/Dense>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <vector>
 
 #include "integrate/mass_split_bound.h"
@@ -110,6 +111,35 @@ double dense_eigenvalue(const model::Model& m, const integrate::MassSplitBound& 
   const Eigen::Matrix<double, 12, 12> a =
       inv_sqrt_w.asDiagonal() * element_stiffness(m, t, broken) * inv_sqrt_w.asDiagonal();
   return Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 12, 12>>(a).eigenvalues()(11);
+}
+
+// The balancing rounds after the first take each tet's largest eigenvalue by Laguerre's method from
+// an upper bound. Over random positive semi-definite 6 x 6 matrices, a third of them with their two
+// or three largest eigenvalues equal (as a symmetric tet's are) and some of rank 3, started from 1
+// to 10 times above it, it agrees with the eigensolver to 1e-13 of the largest eigenvalue and never
+// falls below it by more than that.
+TEST(MassSplitBound, LaguerresLargestEigenvalueAgreesWithTheEigensolverFromAnyBoundAbove) {
+  std::srand(7);
+  auto uniform = [] { return static_cast<double>(std::rand()) / RAND_MAX; };
+  double worst = 0;
+  for (int trial = 0; trial < 3000; ++trial) {
+    Eigen::Matrix<double, 6, 6> q = Eigen::Matrix<double, 6, 6>::Random().householderQr().householderQ();
+    Eigen::Matrix<double, 6, 1> e;
+    for (int i = 0; i < 6; ++i) e(i) = uniform();
+    if (trial % 3 == 1) e(1) = e(0);                                                  // a double largest eigenvalue...
+    if (trial % 3 == 2) e(1) = e(2) = e(0) = 1;                                       // ...or a triple one
+    if (trial % 5 == 0) e(3) = e(4) = e(5) = 0;                                       // rank 3
+    const Eigen::Matrix<double, 6, 6> g = 1e21 * q * e.asDiagonal() * q.transpose();  // the scale of G
+    const double exact = Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 6, 6>>(g).eigenvalues()(5);
+    std::array<double, 36> a;
+    Eigen::Map<Eigen::Matrix<double, 6, 6>>(a.data()) = 0.5 * (g + g.transpose());
+    for (double start : {1.0 + 1e-9, 1.3, 3.0, 10.0}) {
+      const double got = integrate::top_eigenvalue_from_above(a, start * exact);
+      worst = std::max(worst, std::abs(got - exact) / exact);
+      EXPECT_NEAR(got / exact, 1, 1e-13) << "trial " << trial << " start " << start;
+    }
+  }
+  std::printf("largest relative difference from the eigensolver: %.2e\n", worst);
 }
 
 TEST(MassSplitBound, EachTetsValueIsItsElementEigenvalueSpringsIncluded) {
