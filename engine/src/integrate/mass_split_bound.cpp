@@ -22,6 +22,7 @@
 #include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "integrate/element_operator.h"
 
@@ -70,7 +71,9 @@ double laguerre_top(const Mat6& g, double above) {
     for (int j = 0; j < n; ++j) {
       double d = x - g(j, j);
       for (int k = 0; k < j; ++k) d -= l[j][k] * l[j][k];
-      if (!(d > 0)) return x;  // x is at lambda_max within rounding
+      // x is at lambda_max within rounding; on the first step, `above` was not above it (NaN:
+      // the caller falls back to the eigensolver).
+      if (!(d > 0)) return iteration == 0 ? std::numeric_limits<double>::quiet_NaN() : x;
       l[j][j] = std::sqrt(d);
       for (int i = j + 1; i < n; ++i) {
         double v = -g(i, j);
@@ -111,8 +114,14 @@ float toward_zero(double x) {
 
 }  // namespace
 
+// Laguerre from `above`, or the eigensolver where `above` turns out not to bound it.
+double largest_eigenvalue(const Mat6& g, double above) {
+  const double x = laguerre_top(g, above);
+  return std::isnan(x) ? Eigen::SelfAdjointEigenSolver<Mat6>(g, Eigen::EigenvaluesOnly).eigenvalues()(5) : x;
+}
+
 double top_eigenvalue_from_above(const std::array<double, 36>& g, double above) {
-  return laguerre_top(Eigen::Map<const Mat6>(g.data()), above);
+  return largest_eigenvalue(Eigen::Map<const Mat6>(g.data()), above);
 }
 
 MassSplitBound MassSplitBound::balanced(const model::Model& m, int iterations) {
@@ -149,7 +158,7 @@ MassSplitBound MassSplitBound::balanced(const model::Model& m, int iterations) {
       } else {
         double ratio = 0;
         for (int a = 0; a < 4; ++a) ratio = std::max(ratio, w_old[4 * t + a] / w[4 * t + a]);
-        lambda[t] = laguerre_top(g, lambda[t] * ratio * (1 + 1e-9));
+        lambda[t] = largest_eigenvalue(g, lambda[t] * ratio * (1 + 1e-9));
       }
     }
     for (std::int64_t t = 0; t < nt; ++t)

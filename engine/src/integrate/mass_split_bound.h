@@ -25,8 +25,8 @@
 namespace pdsfem::integrate {
 
 // The largest eigenvalue of a symmetric positive semi-definite 6 x 6 matrix g (column-major), from
-// an upper bound `above` of it, by Laguerre's method (mass_split_bound.cpp says why); what the
-// balancing rounds after the first use in place of an eigensolver.
+// an upper bound `above` of it, by Laguerre's method (mass_split_bound.cpp says why), or by the
+// eigensolver where `above` is not above it; what the balancing rounds after the first use.
 double top_eigenvalue_from_above(const std::array<double, 36>& g, double above);
 
 class MassSplitBound {

@@ -56,7 +56,7 @@ std::string Simulation::state_hash() const {
   h.add(s.sphere.position.data(), sizeof s.sphere.position);
   h.add(s.sphere.velocity.data(), sizeof s.sphere.velocity);
   h.add(&s.step, sizeof s.step);
-  if (!s.damping_work.empty()) h.add_vector(s.damping_work);  // undamped runs keep their hashes
+  if (!s.damping_work.empty()) h.add_vector(s.damping_work), h.add_vector(s.damping_force);  // undamped: as before
   char hex[17];
   std::snprintf(hex, sizeof hex, "%016llx", static_cast<unsigned long long>(h.value()));
   return hex;

@@ -82,7 +82,8 @@ Status choose_dt(Simulation::Impl& s) {
           "limit omega*dt < %.4f); set time.allow_unstable_dt to run it anyway",
           s.dt, s.dt_limit, s.scheme->name, s.omega_max,
           s.contact_bound() > 0 ? ", with the penalty contact's share" : "",
-          s.damping_beta > 0 ? ", shortened by time.damping" : "", s.scheme->stability_limit);
+          s.damping_beta > 0 ? ", shortened by time.damping" : "",
+          s.damping_beta > 0 ? s.omega_max * stable_step(omega2, 0, s.damping_beta) : s.scheme->stability_limit);
       return Status::invalid("/time/dt", msg);
     }
     s.dt_override = true;
@@ -334,10 +335,11 @@ void Simulation::Impl::check_stability(std::size_t first_break) {
     char msg[400];
     std::snprintf(msg, sizeof msg,
                   "step %lld: breaks raised the element bound of tet %lld to omega = %.6g rad/s, above the limit "
-                  "%.6g rad/s of dt = %.6g s (scheme %s); rerun with a smaller time.safety%s",
+                  "%.6g rad/s of dt = %.6g s (scheme %s); rerun with a smaller time.safety%s%s",
                   static_cast<long long>(state.step + 1), static_cast<long long>(worst_tet), std::sqrt(worst),
                   std::sqrt(limit), dt, scheme->name,
-                  contact_bound() > 0 ? " or a smaller impactor.penalty_stiffness" : "");
+                  contact_bound() > 0 ? " or a smaller impactor.penalty_stiffness" : "",
+                  damping_beta > 0 ? " (or time.damping)" : "");
     // Not kInvalidInput: its exit status 2 is what a refused resume exits with, and the daemon would
     // start such a run afresh instead of recording its failure.
     failure = Status(ErrorCode::kUnsupported, msg, "/time/safety");
@@ -351,7 +353,8 @@ void Simulation::Impl::check_stability(std::size_t first_break) {
 // M), m_in the pushed particles' mass (the rank-one coupling to the sphere). While m_in <=
 // kPenaltyMassShare M (checked every step) that is at most contact_bound(), and by Weyl's
 // inequality the whole operator stays below (limit / dt)^2 while the glass's elements stay below
-// (limit / dt)^2 - contact_bound(), which dt's choice and check_stability ensure.
+// (limit / dt)^2 - contact_bound() (element_limit(), which also covers time.damping), which dt's
+// choice and check_stability ensure.
 double Simulation::Impl::penalty_rate() const {
   if (scene.impactor.contact_law != ContactLaw::kPenalty) return 0;
   return scene.impactor.penalty_stiffness * omega_max * omega_max;

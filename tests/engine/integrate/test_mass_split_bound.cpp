@@ -140,6 +140,11 @@ TEST(MassSplitBound, LaguerresLargestEigenvalueAgreesWithTheEigensolverFromAnyBo
     }
   }
   std::printf("largest relative difference from the eigensolver: %.2e\n", worst);
+  // A start below the largest eigenvalue, and the zero matrix, fall back to the eigensolver.
+  std::array<double, 36> diag{};
+  for (int i = 0; i < 6; ++i) diag[7 * i] = 1.0 + i;
+  EXPECT_DOUBLE_EQ(integrate::top_eigenvalue_from_above(diag, 3.0), 6.0);
+  EXPECT_EQ(integrate::top_eigenvalue_from_above(std::array<double, 36>{}, 0.0), 0.0);
 }
 
 TEST(MassSplitBound, EachTetsValueIsItsElementEigenvalueSpringsIncluded) {

@@ -199,6 +199,21 @@ TEST(StableDt, DampingShortensTheStepToTheDampedLeapfrogLimit) {
   EXPECT_NE(refused.status().message().find("time.damping"), std::string::npos) << refused.status().message();
   s.time.damping = 0;
   EXPECT_TRUE(Simulation::create(s, {}).is_ok());  // the same dt undamped
+  // With a stiff penalty the damped step also keeps the glass 10% room beside the contact: dt is
+  // the root of (1.1 omega^2 + contact) dt^2 / 4 + beta 1.1 omega^2 dt / 2 = 1.
+  s.time.dt.reset();
+  s.time.damping = 0.2;
+  s.impactor.contact_law = ContactLaw::kPenalty;
+  s.impactor.penalty_stiffness = 1.0;
+  auto stiff = Simulation::create(s, {});
+  ASSERT_TRUE(stiff.is_ok()) << stiff.status().to_string();
+  const nlohmann::json r = (*stiff)->result();
+  const double w2 = std::pow(r["omega_max"].get<double>(), 2), beta = r["damping"]["beta"].get<double>();
+  const double contact = 1.05 * w2, dt = (*stiff)->dt();
+  EXPECT_LT(dt, (*damped)->dt());
+  EXPECT_NEAR((1.1 * w2 + contact) * dt * dt / 4 + beta * 1.1 * w2 * dt / 2, 1.0, 1e-12);
+  const double limit = r["dt_limit"].get<double>();
+  EXPECT_NEAR((w2 + contact) * limit * limit / 4 + beta * w2 * limit / 2, 1.0, 1e-12);
 }
 
 // dt keeps 1.1 omega_max^2 + 1.05 penalty_stiffness omega_max^2 below the limit (room for breaks
