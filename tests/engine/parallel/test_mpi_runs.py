@@ -1,7 +1,7 @@
 """pdsfem-mpi against the threaded engine: the same scene over 1 to 4 ranks (oversubscribed on this
 machine) ends on the threaded run's state hash, force history and energy history; a run resumed
 from a 2-rank checkpoint on 3 ranks ends there too; a cut runs through the sphere's contact zone,
-under momentum exchange and under the penalty contact; a damped run (time.damping) ends there too; and two cracking runs, whose cuts run through the crack, end on the threaded run's bits too.
+under momentum exchange and under the penalty contact; a damped run (time.damping) ends there too, also resumed from a 2-rank checkpoint on 3 ranks; and two cracking runs, whose cuts run through the crack, end on the threaded run's bits too.
 
 usage: test_mpi_runs.py PDSFEM PDSFEM_MPI SOURCE
 """
@@ -146,20 +146,31 @@ class MpiRuns(unittest.TestCase):
         p = mpirun(3, path, "--out", out)
         self.assertEqual(p.returncode, 0, p.stderr)
         self.assert_same_run(out, "damped, 3 ranks", expected)
+        # The damping force of the last sweep and each dof's booked work travel in the checkpoint
+        # (gathered from the ranks that own them): a 2-rank checkpoint resumed on 3 ranks ends there too.
+        resumed = os.path.join(self.tmp, "damped-resumed")
+        first = self.resume_two_rank_run_on_three(path, resumed)
+        self.assert_same_run(resumed, "damped, resumed from " + first + " on 3 ranks", expected)
 
-    def test_a_two_rank_checkpoint_resumes_on_three_ranks(self):
-        out = os.path.join(self.tmp, "resumed")
-        p = mpirun(2, self.scene, "--out", out, "--checkpoint-every-steps", "40")
+    def resume_two_rank_run_on_three(self, scene, out):
+        """Runs `scene` on 2 ranks with checkpoints, keeps only the first checkpoint (so the resumed
+        run has most of the run left to do, on another rank count), resumes it on 3 ranks; returns
+        the first checkpoint's name."""
+        p = mpirun(2, scene, "--out", out, "--checkpoint-every-steps", "40")
         self.assertEqual(p.returncode, 0, p.stderr)
         checkpoints = sorted((f for f in os.listdir(out) if f.startswith("ckpt-") and f.endswith(".h5")),
                              key=lambda f: int(f[5:-3]))
         self.assertGreaterEqual(len(checkpoints), 2, checkpoints)
-        # Keep the first: the resumed run has most of the run left to do, on another rank count.
         for f in checkpoints[1:] + ["result.json", "force.csv", "energy.csv"]:
             os.remove(os.path.join(out, f))
         p = mpirun(3, "--resume", out)
         self.assertEqual(p.returncode, 0, p.stderr)
-        result = self.assert_same_run(out, "resumed from " + checkpoints[0] + " on 3 ranks")
+        return checkpoints[0]
+
+    def test_a_two_rank_checkpoint_resumes_on_three_ranks(self):
+        out = os.path.join(self.tmp, "resumed")
+        first = self.resume_two_rank_run_on_three(self.scene, out)
+        result = self.assert_same_run(out, "resumed from " + first + " on 3 ranks")
         self.assertEqual(result["decomposition"]["ranks"], 3)
 
     def test_cracking_runs_end_on_the_threaded_runs_bits(self):
