@@ -104,6 +104,17 @@ double laguerre_top(const Mat6& g, double above) {
   return x;
 }
 
+// The eigensolver's largest eigenvalue of G.
+double eigensolver_top(const Mat6& g) {
+  return Eigen::SelfAdjointEigenSolver<Mat6>(g, Eigen::EigenvaluesOnly).eigenvalues()(5);
+}
+
+// Laguerre from `above`, or the eigensolver where `above` turns out not to bound it.
+double largest_eigenvalue(const Mat6& g, double above) {
+  const double x = laguerre_top(g, above);
+  return std::isnan(x) ? eigensolver_top(g) : x;
+}
+
 // A share stored as a float no larger than x (1e-12 below it first, so that the doubles' rounding in
 // the per-node sum cannot carry a node's split above its mass).
 float toward_zero(double x) {
@@ -113,12 +124,6 @@ float toward_zero(double x) {
 }
 
 }  // namespace
-
-// Laguerre from `above`, or the eigensolver where `above` turns out not to bound it.
-double largest_eigenvalue(const Mat6& g, double above) {
-  const double x = laguerre_top(g, above);
-  return std::isnan(x) ? Eigen::SelfAdjointEigenSolver<Mat6>(g, Eigen::EigenvaluesOnly).eigenvalues()(5) : x;
-}
 
 double top_eigenvalue_from_above(const std::array<double, 36>& g, double above) {
   return largest_eigenvalue(Eigen::Map<const Mat6>(g.data()), above);
@@ -154,7 +159,7 @@ MassSplitBound MassSplitBound::balanced(const model::Model& m, int iterations) {
     for (std::int64_t t = 0; t < nt; ++t) {
       const Mat6 g = element_gram(element_rows(m.grad[t], dh), &w[4 * t]);
       if (it == 0) {
-        lambda[t] = Eigen::SelfAdjointEigenSolver<Mat6>(g, Eigen::EigenvaluesOnly).eigenvalues()(5);
+        lambda[t] = eigensolver_top(g);
       } else {
         double ratio = 0;
         for (int a = 0; a < 4; ++a) ratio = std::max(ratio, w_old[4 * t + a] / w[4 * t + a]);
