@@ -25,3 +25,7 @@ target_link_libraries(probe_nucleation PRIVATE pdsfem_engine pdsfem_warnings pds
 add_executable(bench_decomposition bench_decomposition.cpp)
 target_include_directories(bench_decomposition PRIVATE ${PROJECT_SOURCE_DIR}/engine/src ${PROJECT_SOURCE_DIR}/tests)
 target_link_libraries(bench_decomposition PRIVATE pdsfem_engine pdsfem_warnings pdsfem_fp OpenMP::OpenMP_CXX)
+
+add_executable(probe_patch_bound probe_patch_bound.cpp)
+target_include_directories(probe_patch_bound PRIVATE ${PROJECT_SOURCE_DIR}/engine/src ${PROJECT_SOURCE_DIR}/tests/bench)
+target_link_libraries(probe_patch_bound PRIVATE pdsfem_engine pdsfem_warnings pdsfem_fp OpenMP::OpenMP_CXX Eigen3::Eigen)

@@ -25,6 +25,7 @@
 #include <string>
 #include <vector>
 
+#include "graded_scene.h"
 #include "integrate/mass_split_bound.h"
 #include "integrate/scheme.h"
 #include "integrate/stable_dt.h"
@@ -43,18 +44,6 @@ namespace integ = pdsfem::integrate;
 int g_steps = 3000;
 constexpr double kBlowUp = 1e4;
 constexpr int kPowerIterations = 4000;
-
-pdsfem::Scene cube_scene(double jitter, std::uint64_t seed) {
-  pdsfem::Scene s;
-  s.plate.size = {30e-6, 30e-6, 30e-6};
-  s.impactor.edge_distance = 15e-6;
-  s.mesh.fine_spacing = 2e-6;
-  s.mesh.coarse_spacing = 2e-6;
-  s.mesh.fine_radius = 0;
-  s.mesh.jitter = jitter;
-  s.mesh.seed = seed;
-  return s;
-}
 
 struct Energy {
   double kinetic, strain;
@@ -134,7 +123,7 @@ bool build(const pdsfem::Scene& scene, Built& out, std::string* error) {
 const Scheme kSchemes[] = {Scheme::kLeapfrog, Scheme::kForestRuth, Scheme::kPefrl, Scheme::kBilateral};
 
 void schemes_study(const std::string& dir) {
-  pdsfem::Scene scene = cube_scene(0.15, 1);
+  pdsfem::Scene scene = pdsfem::bench::jittered_cube_scene(0.15, 1);
   Built b;
   std::string err;
   if (!build(scene, b, &err)) {
@@ -199,7 +188,7 @@ void jitter_study(const std::string& dir) {
       if (jitter == 0.0 && seed == 2) continue;
       Built b;
       std::string err;
-      if (!build(cube_scene(jitter, seed), b, &err)) {
+      if (!build(pdsfem::bench::jittered_cube_scene(jitter, seed), b, &err)) {
         csv << jitter << ',' << seed << ",,,,,,,,,,,,,,,,,\"" << err << "\"\n";
         continue;
       }
@@ -242,7 +231,7 @@ double tet_volume(const pdsfem::Mesh& mesh, const std::array<std::int32_t, 4>& t
 }
 
 void sliver_study(const std::string& dir) {
-  pdsfem::Scene scene = cube_scene(0.15, 1);
+  pdsfem::Scene scene = pdsfem::bench::jittered_cube_scene(0.15, 1);
   Built b;
   std::string err;
   if (!build(scene, b, &err)) return;
