@@ -10,6 +10,8 @@
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
+#include <algorithm>
+#include <cctype>
 #include <cerrno>
 #include <cstdio>
 #include <cstdlib>
@@ -131,14 +133,20 @@ std::string self_executable() {
   return ec ? std::string("/proc/self/exe") : self.string();
 }
 
-// mpirun on PATH and pdsfem-mpi (--mpi-engine, or beside this executable), both executable.
-Result<std::string> find_mpi_launch(const ServeOptions& o, std::string& mpi_engine) {
+// pdsfem-mpi (--mpi-engine, or beside this executable), executable.
+Status find_mpi_engine(const ServeOptions& o, std::string& mpi_engine) {
   // Beside the engine the threaded runs use, so that both are the same build.
   mpi_engine = o.mpi_engine.empty() ? (o.engine.empty() ? self_executable() : o.engine) + "-mpi" : o.mpi_engine;
   if (::access(mpi_engine.c_str(), X_OK) != 0)
     return Status::invalid("--ranks-per-job",
                            "runs of " + std::to_string(o.ranks_per_job) + " ranks need pdsfem-mpi, " + "and " +
                                mpi_engine + " is not an executable (build with -DPDSFEM_MPI=ON, or give --mpi-engine)");
+  return Status::ok();
+}
+
+// mpirun on PATH, for runs over ranks on this machine (the local executor; under Slurm the batch
+// script's srun starts the ranks).
+Result<std::string> find_mpirun(const ServeOptions& o) {
   const char* path = std::getenv("PATH");
   std::stringstream dirs(path ? path : "");
   for (std::string dir; std::getline(dirs, dir, ':');) {
@@ -196,6 +204,10 @@ int serve(const ServeOptions& o) {
   runner_config.lease_seconds = o.lease_seconds;
   runner_config.cancel_grace_seconds = o.cancel_grace;
   std::unique_ptr<Executor> executor;
+  if (o.ranks_per_job > 1) {
+    if (Status found = find_mpi_engine(o, runner_config.mpi_engine); !found)
+      return std::fprintf(stderr, "pdsfem serve: %s\n", found.to_string().c_str()), 2;
+  }
   if (o.executor == "slurm") {
     executor = std::make_unique<SlurmExecutor>(o.slurm);
     runner_config.watch_seconds = o.watch_seconds > 0 ? o.watch_seconds : 5;
@@ -203,7 +215,7 @@ int serve(const ServeOptions& o) {
   } else {
     std::string mpirun;
     if (o.ranks_per_job > 1) {
-      Result<std::string> found = find_mpi_launch(o, runner_config.mpi_engine);
+      Result<std::string> found = find_mpirun(o);
       if (!found) return std::fprintf(stderr, "pdsfem serve: %s\n", found.status().to_string().c_str()), 2;
       mpirun = found.value();
     }
@@ -263,7 +275,8 @@ int serve_command(int argc, char** argv) {
       ->capture_default_str()
       ->check(CLI::Range(1, 1024));
   app.add_option("--ranks-per-job", o.ranks_per_job,
-                 "MPI ranks of each run: mpirun of pdsfem-mpi, each rank --threads-per-job threads (local executor)")
+                 "MPI ranks of each run, each with --threads-per-job threads: mpirun of pdsfem-mpi here, srun "
+                 "of it under --executor slurm")
       ->capture_default_str()
       ->check(CLI::Range(1, 1024));
   app.add_option("--mpi-engine", o.mpi_engine, "pdsfem-mpi for --ranks-per-job (default: beside this pdsfem)");
@@ -290,6 +303,9 @@ int serve_command(int argc, char** argv) {
   app.add_option("--account", o.slurm.account, "Slurm account of the runs (default: the user's)");
   app.add_option("--time-limit", o.slurm.time_limit,
                  "Slurm time limit of each run (sbatch --time); a run at its limit checkpoints and is requeued");
+  app.add_option("--srun-mpi", o.slurm.srun_mpi,
+                 "srun --mpi of runs over ranks under Slurm: the cluster's PMI plugin for OpenMPI")
+      ->capture_default_str();
   app.add_option("--signal-lead", o.slurm.signal_lead_seconds,
                  "seconds before the time limit at which a Slurm run is told to checkpoint")
       ->capture_default_str()
@@ -302,16 +318,20 @@ int serve_command(int argc, char** argv) {
   app.add_option("--engine", o.engine, "executable that runs scenes (tests; default: this pdsfem)")->group("");
   CLI11_PARSE(app, argc, argv);
   const bool slurm_only = !o.slurm.partition.empty() || !o.slurm.account.empty() || !o.slurm.time_limit.empty() ||
-                          app.count("--signal-lead") > 0;
+                          app.count("--signal-lead") > 0 || app.count("--srun-mpi") > 0;
   if (o.executor != "slurm" && slurm_only) {
     std::fprintf(stderr,
-                 "pdsfem serve: --partition, --account, --time-limit and --signal-lead need --executor slurm\n");
+                 "pdsfem serve: --partition, --account, --time-limit, --signal-lead and --srun-mpi need --executor "
+                 "slurm\n");
     return 2;
   }
-  if (o.ranks_per_job > 1 && o.executor == "slurm") {
+  const std::string& plugin = o.slurm.srun_mpi;
+  if (plugin.empty() ||
+      !std::all_of(plugin.begin(), plugin.end(), [](unsigned char c) { return std::isalnum(c) || c == '_'; })) {
     std::fprintf(stderr,
-                 "pdsfem serve: --ranks-per-job above 1 runs mpirun here and needs --executor local; srun under "
-                 "Slurm is not built yet (docs/parallel.md)\n");
+                 "pdsfem serve: --srun-mpi must be a plugin name of letters, digits and _ (srun --mpi=list), not "
+                 "'%s'\n",
+                 plugin.c_str());
     return 2;
   }
   if (Status s = check_slurm_time_limit(o.slurm.time_limit); !s) {

@@ -2,7 +2,8 @@
 """`pdsfem serve --ranks-per-job 2`: the daemon runs each job as `mpirun -np 2 pdsfem-mpi run`.
 A campaign completes with the bits of the threaded engine, a cancel stops both ranks at a
 checkpoint, a daemon killed with -9 leaves no rank behind and the next one resumes the run to the
-same bits, and flags that cannot work are refused at start with the flag named.
+same bits, and flags that cannot work are refused at start with the flag named (runs over ranks
+under Slurm: tests/slurm).
 
 usage: daemon_mpi_test.py PDSFEM PDSFEM_MPI SOURCE_DIR
 """
@@ -146,9 +147,13 @@ class DaemonOverRanks(unittest.TestCase):
             self.assertEqual(result["state_hash"], json.load(f)["state_hash"])
 
     def test_flags_that_cannot_work_are_refused_at_start(self):
+        missing = os.path.join(self.tmp, "no-such-pdsfem-mpi")
         cases = [
-            (["--mpi-engine", os.path.join(self.tmp, "no-such-pdsfem-mpi")], "--ranks-per-job"),
-            (["--mpi-engine", PDSFEM_MPI, "--executor", "slurm"], "--executor local"),
+            (["--mpi-engine", missing], "--ranks-per-job"),
+            # Under Slurm too (srun starts the ranks there, from the same pdsfem-mpi).
+            (["--mpi-engine", missing, "--executor", "slurm"], "--ranks-per-job"),
+            (["--mpi-engine", PDSFEM_MPI, "--srun-mpi", "pmix"], "--srun-mpi need --executor slurm"),
+            (["--mpi-engine", PDSFEM_MPI, "--executor", "slurm", "--srun-mpi", "pmix;rm"], "--srun-mpi"),
         ]
         for extra, named in cases:
             with self.subTest(extra=extra):

@@ -45,6 +45,11 @@ class SlurmScript : public ::testing::Test {
     write_engine(1);
     write_executable(dir_ / "bin" / "scontrol",
                      "#!/bin/bash\necho \"$*\" >> \"" + (dir_ / "scontrol.log").string() + "\"\n");
+    write_script(1);
+  }
+  // The batch script of a run over `ranks` ranks (1: threaded); over ranks its engine is
+  // bin/engine-mpi, a copy of the stand-in engine.
+  void write_script(int ranks) {
     SlurmConfig config;
     config.time_limit = "1";
     SlurmExecutor slurm(config);
@@ -52,6 +57,9 @@ class SlurmScript : public ::testing::Test {
     launch.folder = (dir_ / "attempt").string();
     launch.engine = (dir_ / "bin" / "engine").string();
     launch.name = "pdsfem-a1";
+    launch.threads = 3;
+    launch.ranks = ranks;
+    launch.mpi_engine = (dir_ / "bin" / "engine-mpi").string();
     std::ofstream(dir_ / "attempt" / "slurm-job.sh") << slurm.batch_script(launch);
   }
   void TearDown() override { fs::remove_all(dir_); }
@@ -67,7 +75,9 @@ touch "$folder/ckpt-STEP.h5"
 echo "{\"event\":\"checkpoint\",\"path\":\"$folder/ckpt-STEP.h5\",\"step\":STEP}"
 while :; do sleep 0.02; done
 )sh";
-    write_executable(dir_ / "bin" / "engine", std::regex_replace(text, std::regex("STEP"), std::to_string(step)));
+    const std::string engine = std::regex_replace(text, std::regex("STEP"), std::to_string(step));
+    write_executable(dir_ / "bin" / "engine", engine);
+    write_executable(dir_ / "bin" / "engine-mpi", engine);
   }
   static void write_executable(const fs::path& p, const std::string& text) {
     std::ofstream(p) << text;
@@ -122,6 +132,38 @@ TEST_F(SlurmScript, ResumesThatNeverGetPastOneStepAreRequeuedTwiceThenRefused) {
             std::string::npos)
       << err;
   EXPECT_NE(err.find("not requeued"), std::string::npos) << err;
+}
+
+// A run over ranks is one srun of pdsfem-mpi with a task a rank and the run's threads a task (a
+// stand-in srun records its options and becomes the command, as srun's signal passing makes it
+// for the script); the limit's signal stops it through srun and requeues it as a threaded run.
+TEST_F(SlurmScript, ARunOverRanksIsOneSrunOfTheMpiEngineAndIsRequeuedThroughIt) {
+  write_script(2);
+  write_executable(dir_ / "bin" / "srun", "#!/bin/bash\necho \"$*\" >> \"" + (dir_ / "srun.log").string() +
+                                              "\"\nwhile [ \"${1#--}\" != \"$1\" ]; do shift; done\nexec \"$@\"\n");
+  const std::string script = read(dir_ / "attempt" / "slurm-job.sh");
+  EXPECT_EQ(count(script, "#SBATCH --ntasks=2\n"), 1) << script;
+  EXPECT_EQ(count(script, "#SBATCH --cpus-per-task=3\n"), 1) << script;
+  EXPECT_EQ(start_and_signal(), 3) << read(dir_ / "attempt" / "stderr.log");
+  EXPECT_EQ(count(read(dir_ / "scontrol.log"), "requeue 7"), 1);
+  const std::string srun = read(dir_ / "srun.log");
+  EXPECT_EQ(count(srun, "--mpi=pmix --ntasks=2 --cpus-per-task=3 " + (dir_ / "bin" / "engine-mpi").string() + " run " +
+                            (dir_ / "attempt" / "scene.json").string()),
+            1)
+      << srun;
+  EXPECT_EQ(count(srun, "--threads 3 --progress json"), 1) << srun;
+  // The requeued start resumes, through srun again.
+  EXPECT_EQ(start_and_signal(), 3) << read(dir_ / "attempt" / "stderr.log");
+  EXPECT_EQ(count(read(dir_ / "srun.log"), "engine-mpi run --resume " + (dir_ / "attempt").string()), 1)
+      << read(dir_ / "srun.log");
+}
+
+// A threaded run starts the engine itself, with no srun.
+TEST_F(SlurmScript, AThreadedRunIsNoSrunStep) {
+  const std::string script = read(dir_ / "attempt" / "slurm-job.sh");
+  EXPECT_EQ(count(script, "#SBATCH --ntasks=1\n"), 1) << script;
+  EXPECT_EQ(count(script, "launch=()\n"), 1) << script;
+  EXPECT_EQ(count(script, "srun"), 0) << script;
 }
 
 // A resume that gets past the step it resumed from is requeued, however many came before.

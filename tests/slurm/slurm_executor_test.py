@@ -11,6 +11,8 @@ Each case runs the real engine under `pdsfem serve --executor slurm`:
 - scancel from outside is noticed and recorded as a cancel from outside, and not retried;
 - a job requeued mid-run (scontrol requeue, as preemption or a node's drain does) resumes from its
   checkpoint under the same Slurm job and ends with the state_hash of an uninterrupted run;
+- a run over two ranks (--ranks-per-job 2) is one job of two tasks started by srun, and requeued
+  mid-run it resumes over two ranks to the threaded run's state_hash;
 - a run at its time limit is told to checkpoint (SIGUSR1 before the limit), requeues itself and
   ends with the same state_hash;
 - a run that never gets past its set-up before the signal (the fake engine's "stall") is requeued
@@ -36,6 +38,7 @@ from daemon_harness import Daemon  # noqa: E402
 BINARY = os.path.abspath(sys.argv[1]) if len(sys.argv) > 1 else "build/bin/pdsfem"
 SOURCE = os.path.abspath(sys.argv[2]) if len(sys.argv) > 2 else "."
 FAKE = os.path.abspath(sys.argv[3]) if len(sys.argv) > 3 else "build/bin/fake_engine"
+MPI_ENGINE = BINARY + "-mpi"  # pdsfem-mpi, built beside pdsfem with -DPDSFEM_MPI=ON
 HARNESS = os.path.join(SOURCE, "tests", "slurm", "local_slurm.sh")
 SKIP = 77
 skipped_because = []  # the harness's reason, when Slurm cannot start here
@@ -280,8 +283,14 @@ class SlurmExecutorTest(unittest.TestCase):
         cid = d.submit(long_campaign("requeue", [300]))["campaign"]["id"]
         job, handle = self.wait_checkpoint(d, cid)
         self.slurm("scontrol", "requeue", handle)
-        c = self.wait_through_requeues(d, cid, job["id"], 180, "the requeued run to end")
-        self.assertEqual(c["counts"]["COMPLETE"], 1, d.jobs(cid))
+        full = self.requeued_run_resumed_once(d, cid, job, handle, 180)
+        self.assertEqual(full["result"]["state_hash"], self.direct_state_hash(full["scene"]))
+
+    def requeued_run_resumed_once(self, d, cid, job, handle, timeout):
+        """The job of a run requeued mid-run, once it has completed: in its one attempt and Slurm job,
+        having resumed once from a checkpoint past step 0."""
+        c = self.wait_through_requeues(d, cid, job["id"], timeout, "the requeued run to end")
+        self.assertEqual(c["counts"]["COMPLETE"], 1, self.what_was_seen(d, job["id"]))
         full = d.get(f"/api/v1/jobs/{job['id']}").json()
         self.assertEqual([(a["state"], a["handle"]) for a in full["attempts"]], [("SUCCEEDED", handle)],
                          full["attempts"])
@@ -289,7 +298,22 @@ class SlurmExecutorTest(unittest.TestCase):
         resumed = self.progress_events(d, job["id"], "resumed")
         self.assertEqual(len(resumed), 1, resumed)
         self.assertGreater(resumed[0]["step"], 0)
-        self.assertEqual(full["result"]["state_hash"], self.direct_state_hash(full["scene"]))
+        return full
+
+    @unittest.skipUnless(os.access(MPI_ENGINE, os.X_OK), "no pdsfem-mpi beside pdsfem (built without -DPDSFEM_MPI)")
+    def test_a_run_over_two_ranks_is_one_srun_step_that_resumes_from_a_requeue_to_the_threaded_state_hash(self):
+        # --ranks-per-job 2: one Slurm job of two tasks, each rank a task of one thread, started by
+        # the batch script's srun. The requeue's SIGTERM reaches both ranks (from slurmd and through
+        # srun), they checkpoint together, and the requeued job resumes over two ranks again.
+        d = self.daemon(extra=["--ranks-per-job", "2", "--mpi-engine", MPI_ENGINE])
+        cid = d.submit(long_campaign("ranks", [300]))["campaign"]["id"]
+        job, handle = self.wait_checkpoint(d, cid)
+        self.assertEqual(self.slurm_field(handle, "NumTasks"), "2")
+        self.slurm("scontrol", "requeue", handle)
+        full = self.requeued_run_resumed_once(d, cid, job, handle, 240)
+        result = json.loads(d.get(f"/api/v1/jobs/{job['id']}/artifacts/result.json").text)
+        self.assertEqual(result["decomposition"]["ranks"], 2)
+        self.assertEqual(result["state_hash"], self.direct_state_hash(full["scene"]))
 
     def test_a_run_at_its_time_limit_checkpoints_requeues_itself_and_ends_with_the_same_state_hash(self):
         # Slurm sends the limit's signal at a check of its own, every half minute or so, and up to a

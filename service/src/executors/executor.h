@@ -26,8 +26,8 @@ struct AttemptLaunch {
   std::string engine;  // the pdsfem executable, as the executor's machines see it
   int threads = 1;
   std::string name;  // unique to the attempt, for people and for finding a run again ("pdsfem-a<id>")
-  // MPI ranks of the run (docs/parallel.md); above 1, `mpi_engine` (pdsfem-mpi) runs it under
-  // mpirun, each rank with `threads` threads. The local executor only.
+  // MPI ranks of the run (docs/parallel.md); above 1, `mpi_engine` (pdsfem-mpi) runs it, each rank
+  // with `threads` threads: under mpirun (local executor) or srun (in the Slurm batch job).
   int ranks = 1;
   std::string mpi_engine;
 };

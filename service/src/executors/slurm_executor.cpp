@@ -1,6 +1,7 @@
 // The Slurm executor (see slurm_executor.h).
 #include "executors/slurm_executor.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -129,7 +130,7 @@ std::string SlurmExecutor::batch_script(const AttemptLaunch& l) const {
   s << "#!/bin/bash\n"
     << "#SBATCH --job-name=" << l.name << "\n"
     << "#SBATCH --open-mode=append\n"
-    << "#SBATCH --ntasks=1\n"
+    << "#SBATCH --ntasks=" << std::max(1, l.ranks) << "\n"
     << "#SBATCH --cpus-per-task=" << l.threads << "\n"
     << "#SBATCH --requeue\n";
   if (!config_.partition.empty()) s << "#SBATCH --partition=" << config_.partition << "\n";
@@ -150,9 +151,19 @@ stop_run() { if [ "$pid" -gt 0 ]; then kill -TERM "$pid" 2>/dev/null; fi; }
 trap 'stopping=1; stop_run' TERM
 trap 'at_limit=1; stopping=1; stop_run' USR1
 )sh"
-    << "set -u\n"
-    << "engine=" << quoted(l.engine) << "\n"
-    << "folder=" << quoted(l.folder) << "\n"
+    << "set -u\n";
+  if (l.ranks > 1) {
+    // One task a rank. srun passes SIGTERM on to every rank, which checkpoint together and exit 3,
+    // and srun exits with their status. Its --cpus-per-task is given again: since Slurm 22.05 a
+    // step no longer takes it from the job.
+    s << "engine=" << quoted(l.mpi_engine) << "\n"
+      << "launch=(srun " << quoted("--mpi=" + config_.srun_mpi) << " --ntasks=" << l.ranks
+      << " --cpus-per-task=" << l.threads << ")\n";
+  } else {
+    s << "engine=" << quoted(l.engine) << "\n"
+      << "launch=()\n";
+  }
+  s << "folder=" << quoted(l.folder) << "\n"
     << "threads=" << l.threads << "\n"
     << R"sh(# Runs the engine in the background so that the traps above can reach it; a trap interrupts
 # `wait`, so it waits again until the engine has really ended, and returns its exit status.
@@ -160,7 +171,7 @@ run() {
   # Told to stop before the engine started: the newest checkpoint stands, as if it had just been
   # written (a signal in the instant before the engine's handler is set is passed on below).
   if [ "$stopping" -eq 1 ]; then return 3; fi
-  "$engine" run "$@" --threads "$threads" --progress json --defer-pictures &
+  "${launch[@]}" "$engine" run "$@" --threads "$threads" --progress json --defer-pictures &
   pid=$!
   if [ "$stopping" -eq 1 ]; then stop_run; fi
   local rc

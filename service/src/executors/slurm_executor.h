@@ -4,6 +4,9 @@
 // The attempt folders must be on a file system that the compute nodes share with the daemon.
 //
 // The batch script keeps the executor contract (executor.h) on the node:
+// - a run over ranks (AttemptLaunch::ranks above 1) is one job of that many tasks, each with the
+//   run's threads, and its engine is `srun --mpi=PMI MPI_ENGINE` (pdsfem-mpi): srun passes the
+//   signals below on to every rank, and exits with the ranks' status;
 // - it runs `ENGINE run --resume FOLDER` when the folder holds an earlier run's files (a previous
 //   attempt's, or its own before Slurm requeued it) and starts afresh when the engine refuses;
 // - SIGTERM (scancel, a requeue, preemption) is passed to the run, which checkpoints and exits 3;
@@ -28,6 +31,7 @@ struct SlurmConfig {
   std::string account;            // empty: the user's default
   std::string time_limit;         // sbatch --time: "MINUTES", "H:MM:SS", "D-HH:MM"...; empty: none
   int signal_lead_seconds = 120;  // SIGUSR1 this long before the time limit
+  std::string srun_mpi = "pmix";  // srun --mpi of a run over ranks: the cluster's PMI plugin
   double command_timeout_seconds = 60;
 };
 
