@@ -13,6 +13,8 @@ namespace {
 
 // Below this many candidates a parallel loop costs more than it saves.
 constexpr std::int64_t kParallelCandidates = 2048;
+// Candidates ahead whose memory the evaluation loop requests: about a latency's worth of work.
+constexpr std::int64_t kPrefetchAhead = 8;
 constexpr std::int64_t kNever = std::numeric_limits<std::int64_t>::max();
 
 std::uint64_t splitmix64(std::uint64_t x) {
@@ -115,6 +117,14 @@ BoundaryRelease Fracture::boundary_release_now(std::int32_t edge, const double* 
   return boundary_release(m_, u, edge, stresses_);
 }
 
+void Fracture::prefetch_boundary(std::int32_t edge) const {
+  for (std::int64_t k = m_.edge_facet_begin[edge]; k < m_.edge_facet_begin[edge + 1]; ++k) {
+    const std::int64_t slot = m_.edge_facets[k];
+    __builtin_prefetch(&m_.facet_vector[slot]);
+    stresses_.prefetch(slot / 6);
+  }
+}
+
 bool Fracture::rejected_cheaply(const double* u, std::int32_t edge, bool nucleating, bool open) const {
   // evaluate()'s first three tests, each on a term of the release with the release's own bits.
   if (!open && boundary_opening(m_, u, edge) <= 0) return true;
@@ -128,6 +138,7 @@ void Fracture::restore(const std::vector<std::uint8_t>& broken, const std::vecto
                        const std::vector<std::int32_t>& break_edge) {
   apply_broken_set(m_, broken);
   front_.clear();
+  front_sorted_ = 0;
   faces_.clear();
   std::fill(in_front_.begin(), in_front_.end(), 0);
   std::fill(ready_step_.begin(), ready_step_.end(), kNever);
@@ -183,17 +194,29 @@ void Fracture::apply_break(std::int32_t edge, std::vector<std::uint8_t>& broken,
 
 void Fracture::collect_front_candidates(const double* u, const std::vector<std::uint8_t>& broken, std::int64_t step,
                                         std::vector<Pending>& out, BreakOutcome& outcome) {
-  // Drop boundaries that broke since the last call; the front's order does not matter (the
-  // passing ones are sorted below).
-  std::size_t kept = 0;
-  for (std::int32_t id : front_) {
+  // Drop boundaries that broke since the last call, then merge those that joined into the sorted
+  // part. The order does not change the breaks (the passing ones are ordered by the heap below),
+  // but in edge order the candidates read their tets' stresses in memory order: the mesh numbers
+  // nodes along a Hilbert curve and edges and tets by their nodes.
+  std::size_t kept = 0, kept_sorted = 0;
+  for (std::size_t i = 0; i < front_.size(); ++i) {
+    const std::int32_t id = front_[i];
     if (broken[id]) {
       in_front_[id] = 0;
     } else {
       front_[kept++] = id;
+      if (i < front_sorted_) kept_sorted = kept;
     }
   }
   front_.resize(kept);
+  const auto joined = front_.begin() + static_cast<std::ptrdiff_t>(kept_sorted);
+  if (joined != front_.end()) {
+    std::sort(joined, front_.end());
+    front_merged_.resize(kept);
+    std::merge(front_.begin(), joined, joined, front_.end(), front_merged_.begin());
+    front_.swap(front_merged_);
+  }
+  front_sorted_ = kept;
   candidates_.clear();
   for (std::int32_t id : front_)
     if (ready_step_[id] <= step) candidates_.push_back(id);
@@ -241,11 +264,16 @@ void Fracture::evaluate_candidates(const double* u, bool nucleating, std::vector
 #pragma omp parallel for schedule(dynamic, 256) reduction(+ : bounded) if (end - first > kParallelCandidates)
   for (std::int64_t i = first; i < end; ++i) {
     const std::int32_t id = candidates_[i];
+    // The loop waits on memory, not arithmetic: ask for a later candidate's facets and tets now.
+    if (i + kPrefetchAhead < end) prefetch_boundary(candidates_[i + kPrefetchAhead]);
     r[i] = Pending{-1, 0, id, nucleating};
-    if (shortcuts && release_upper_bound(m_, u, id, stresses_, bound_terms_[id]) <
-                         fail * settings_.fracture_energy * m_.edge_area[id]) {
+    if (!shortcuts) {
+      r[i] = evaluate(boundary_release(m_, u, id, stresses_), id, nucleating, u);
+    } else if (rejected_cheaply(u, id, nucleating, opening_proven_[i] > 0)) {
+    } else if (release_upper_bound(m_, u, id, stresses_, bound_terms_[id]) <
+               fail * settings_.fracture_energy * m_.edge_area[id]) {
       bounded += 1;
-    } else if (!shortcuts || !rejected_cheaply(u, id, nucleating, opening_proven_[i] > 0)) {
+    } else {
       r[i] = evaluate(boundary_release(m_, u, id, stresses_), id, nucleating, u);
     }
   }

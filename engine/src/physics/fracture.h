@@ -129,6 +129,8 @@ class Fracture {
   void split_work(WorkSplit split) { split_ = std::move(split); }
 
   std::int64_t front_size() const { return static_cast<std::int64_t>(front_.size()); }
+  // The crack front's boundaries in the order they are kept (for the tests of its bookkeeping).
+  const std::vector<std::int32_t>& front() const { return front_; }
   // The most candidates one evaluation batch has held after the opening's sign dropped the closing
   // ones, and the most tets one stress-cache batch computed, since construction: what decides
   // whether the parallel loops ran (for the determinism tests).
@@ -172,6 +174,7 @@ class Fracture {
   // decided from those terms alone (the same bits as the release's).
   // `open`: opening_sign has proven the opening positive.
   bool rejected_cheaply(const double* u, std::int32_t edge, bool nucleating, bool open) const;
+  void prefetch_boundary(std::int32_t edge) const;  // a cache hint, no effect on any value
   // Drops from candidates_ the boundaries whose opening opening_sign proves <= 0 (evaluate()
   // refuses them), before any of their tets is booked; opening_proven_ keeps, per remaining
   // candidate, whether it proved the opening positive.
@@ -186,10 +189,14 @@ class Fracture {
 
   model::Model& m_;
   FractureSettings settings_;
-  std::vector<std::int32_t> front_;     // intact boundaries next to broken ones (any order)
-  std::vector<std::uint8_t> in_front_;  // per edge
-  std::vector<BrokenFace> faces_;       // broken boundaries, sorted by edge id
-  std::vector<double> strength_;        // per edge, Pa (empty: uniform)
+  // Intact boundaries next to broken ones, by edge id up to front_sorted_ and in the order they
+  // joined after it. Any order gives the same breaks; edge order reads the tets in memory order.
+  std::vector<std::int32_t> front_;
+  std::size_t front_sorted_ = 0;
+  std::vector<std::int32_t> front_merged_;  // scratch
+  std::vector<std::uint8_t> in_front_;      // per edge
+  std::vector<BrokenFace> faces_;           // broken boundaries, sorted by edge id
+  std::vector<double> strength_;            // per edge, Pa (empty: uniform)
   // Step from which each front boundary may break (INT64_MAX: no broken neighbour yet).
   std::vector<std::int64_t> ready_step_;
   std::vector<std::uint8_t> nucleable_;        // per edge: within nucleation_radius

@@ -300,6 +300,13 @@ double largest_principal_bound(const TetStress& st) {
 
 using namespace lanes4;  // four tets' values in vector lanes (vector_lanes.h)
 
+// The other side without trigonometry: lambda_max >= e.sigma.e for any unit e, so a diagonal entry
+// at the threshold proves that the true largest principal stress, and hence the padded closed form
+// above it, reaches it too (the same flag, exactly: the diagonal entries are the stress's own bits).
+inline bool diagonal_reaches(const TetStress& st, double threshold) {
+  return std::max(st.s[0], std::max(st.s[4], st.s[8])) >= threshold;
+}
+
 // The nucleation filter's trigonometry-free tests (tensile_stress_may_reach): a lane is set where
 // one of them proves the largest principal stress below the threshold.
 __attribute__((always_inline)) inline LaneMask proven_below(const Lanes* s, Lanes threshold) {
@@ -335,7 +342,7 @@ bool tensile_stress_may_reach(const TetStress& st, double threshold) {
   Lanes s[9] = {};
   for (int k = 0; k < 9; ++k) s[k] = lanes_of(st.s[k]);
   if (proven_below(s, lanes_of(threshold))[0]) return false;
-  return largest_principal_bound(st) >= threshold;
+  return diagonal_reaches(st, threshold) || largest_principal_bound(st) >= threshold;
 }
 
 // The shared pass of TetStressCache::book_and_filter over tets[begin, end): four tets a step, each
@@ -389,7 +396,10 @@ struct StressPass {
         e.energy = energy[k];
         e.norm = norm[k];
         cache.stamp_[id[k]] = cache.generation_;
-        flags[i + k] = below[k] ? 0 : largest_principal_bound(e.stress) >= thresholds[i + k];
+        flags[i + k] = below[k] ? 0
+                       : diagonal_reaches(e.stress, thresholds[i + k])
+                           ? 1
+                           : largest_principal_bound(e.stress) >= thresholds[i + k];
       }
     }
     for (; i < end; ++i) {

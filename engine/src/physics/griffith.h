@@ -81,6 +81,12 @@ class TetStressCache {
     if (has(t)) entry_[t] = entry(m, u, t);
   }
   const TetStress& at(std::int64_t t) const { return entry_[t].stress; }
+  // A hint to the cache (no effect on any value): a tet's entry is read soon.
+  void prefetch(std::int64_t t) const {
+    const char* e = reinterpret_cast<const char*>(&entry_[t]);
+    __builtin_prefetch(e);
+    __builtin_prefetch(e + sizeof(Entry) - 1);
+  }
   // The tet's strain energy V sigma:C^-1:sigma / 2 (J) and |sigma| (Frobenius, Pa).
   double energy(std::int64_t t) const { return entry_[t].energy; }
   double stress_norm(std::int64_t t) const { return entry_[t].norm; }

@@ -9,6 +9,7 @@
 // smallest amplitude at which Fracture::break_boundaries breaks a boundary.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <functional>
@@ -230,6 +231,50 @@ TEST(FractureCriterion, ReleaseBoundGivesTheSameBreaksAsComputingEveryRelease) {
   EXPECT_EQ(orders[0], orders[1]);
   EXPECT_GT(bounded, 50);
   EXPECT_GT(closing, 50);
+}
+
+// The crack front is kept in edge order by a merge each step (for memory locality): whatever
+// broke and joined in between, it holds each intact boundary that shares a tet with a broken one
+// exactly once, and nothing else; after each step's collection the part kept from before is sorted.
+TEST(FractureCriterion, FrontHoldsEachIntactNeighbourOfABreakOnce) {
+  model::Model m = jittered_cube(1e-6);
+  physics::Fracture fracture(m, default_settings());
+  std::vector<std::uint8_t> broken(m.edges.size(), 0);
+  std::vector<std::int32_t> order;
+  std::vector<double> u(3 * m.nodes);
+  std::size_t checked = 0;
+  for (int step = 1; step <= 8; ++step) {
+    bending_field(m, 1.2e-2 * std::min(step, 5) / kSide, u);
+    fracture.break_boundaries(u.data(), broken, step, order);
+    std::vector<std::uint8_t> expected(m.edges.size(), 0);
+    for (std::int32_t edge : order)
+      for (std::int64_t k = m.edge_facet_begin[edge]; k < m.edge_facet_begin[edge + 1]; ++k)
+        for (int e = 0; e < 6; ++e) {
+          const std::int32_t id = m.tet_edge[6 * (m.edge_facets[k] / 6) + e];
+          if (!broken[id]) expected[id] = 1;
+        }
+    std::vector<std::int32_t> front = fracture.front();
+    std::sort(front.begin(), front.end());
+    EXPECT_EQ(std::adjacent_find(front.begin(), front.end()), front.end()) << "a boundary twice, step " << step;
+    std::vector<std::int32_t> want;
+    for (std::int32_t e = 0; e < static_cast<std::int32_t>(m.edges.size()); ++e)
+      if (expected[e]) want.push_back(e);
+    std::vector<std::int32_t> intact;
+    for (std::int32_t id : front)
+      if (!broken[id]) intact.push_back(id);
+    EXPECT_EQ(intact, want) << "step " << step;
+    checked += want.size();
+  }
+  std::printf("%zu breaks; %zu front entries checked\n", order.size(), checked);
+  EXPECT_GT(order.size(), 20u);
+  // Once a step breaks nothing, nothing joined after its collection: the whole front is sorted.
+  int step = 9;
+  for (std::size_t before = 0; before != order.size() && step < 40; ++step) {
+    before = order.size();
+    fracture.break_boundaries(u.data(), broken, step, order);
+  }
+  ASSERT_LT(step, 40) << "the breaks never stopped";
+  EXPECT_TRUE(std::is_sorted(fracture.front().begin(), fracture.front().end()));
 }
 
 }  // namespace
