@@ -253,9 +253,9 @@ void Fracture::evaluate_candidates(const double* u, bool nucleating, std::vector
   std::int64_t bounded = 0;
   // Over ranks, this rank's slice of the candidates (the rest come from the others, below).
   const auto [first, end] = split_.size > 1 ? slice(n, split_.rank) : std::pair<std::int64_t, std::int64_t>{0, n};
-  // Each candidate's tets once (the step's stress cache), then per candidate the bound, and the
-  // release only where the bound does not settle it: never more work than a sweep of every tet and
-  // edge, and far less on a front in a crack's wake.
+  // Each candidate's tets once (the step's stress cache), then per candidate the release's cheap
+  // terms (opening, tension, strength), the bound, and the release only where neither settles it:
+  // never more work than a sweep of every tet and edge, and far less on a front in a crack's wake.
   for (std::int64_t i = first; i < end; ++i) want_boundary_tets(m_, candidates_[i], stresses_);
   stresses_.compute_wanted(m_, u);
   // Most of a large front is in the relaxed wake of the crack: its tets hold less strain energy

@@ -131,6 +131,7 @@ class Fracture {
   std::int64_t front_size() const { return static_cast<std::int64_t>(front_.size()); }
   // The crack front's boundaries in the order they are kept (for the tests of its bookkeeping).
   const std::vector<std::int32_t>& front() const { return front_; }
+  std::size_t front_sorted_size() const { return front_sorted_; }  // front()'s sorted prefix
   // The most candidates one evaluation batch has held after the opening's sign dropped the closing
   // ones, and the most tets one stress-cache batch computed, since construction: what decides
   // whether the parallel loops ran (for the determinism tests).

@@ -294,7 +294,11 @@ double largest_principal_bound(const TetStress& st) {
   // det((sigma - q I) / p) / 2, clamped to [-1, 1] against rounding.
   const double b0 = d0 / p, b1 = d1 / p, b2 = d2 / p, o01 = s[1] / p, o02 = s[2] / p, o12 = s[5] / p;
   const double det = b0 * (b1 * b2 - o12 * o12) - o01 * (o01 * b2 - o12 * o02) + o02 * (o01 * o12 - b1 * o02);
-  const double r = std::clamp(0.5 * det, -1.0, 1.0);
+  // cos(acos(r) / 3) rises with r, so r's own rounding is bounded from above first: the entries of
+  // B are at most sqrt(6) in size, so det(B) / 2 is off by a few 1e-14 at most. acos is
+  // ill-conditioned at r = -1 (the two largest eigenvalues nearly equal): there an error of 1e-14 in
+  // r moves the root by about 1e-7 p, far past the 1e-9 pad, so the bound must not trust r's bits.
+  const double r = std::clamp(0.5 * det + 1e-12, -1.0, 1.0);
   return q + 2 * p * std::cos(std::acos(r) / 3) + 1e-9 * scale;
 }
 
@@ -302,9 +306,9 @@ using namespace lanes4;  // four tets' values in vector lanes (vector_lanes.h)
 
 // The other side without trigonometry: lambda_max >= e.sigma.e for any unit e, so a diagonal entry
 // at the threshold proves that the true largest principal stress, and hence the padded closed form
-// above it, reaches it too (the same flag, exactly: the diagonal entries are the stress's own bits).
+// above it, reaches it too (the same flag: the diagonal entries are the stress's own bits).
 inline bool diagonal_reaches(const TetStress& st, double threshold) {
-  return std::max(st.s[0], std::max(st.s[4], st.s[8])) >= threshold;
+  return st.s[0] >= threshold || st.s[4] >= threshold || st.s[8] >= threshold;
 }
 
 // The nucleation filter's trigonometry-free tests (tensile_stress_may_reach): a lane is set where

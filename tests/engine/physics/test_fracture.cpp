@@ -5,6 +5,7 @@
 #include <omp.h>
 
 #include <Eigen/Dense>
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -293,6 +294,12 @@ TEST(Griffith, NucleationFilterNeverSkipsATetAtItsThreshold) {
     Eigen::Vector3d l(uniform(), uniform(), uniform());
     if (trial % 4 == 1) l[1] = l[2];
     if (trial % 4 == 2) l[0] = l[1] = l[2];
+    if (trial % 4 == 3) {
+      // The two largest within 1e-10 to 1e-7 of each other, where acos of the closed form is
+      // ill-conditioned.
+      std::sort(l.data(), l.data() + 3);
+      l[1] = l[2] * (1 - std::pow(10.0, -7 - 3 * (0.5 + 0.5 * uniform())) * (l[2] > 0 ? 1 : -1));
+    }
     l *= 3e9;
     const Eigen::Quaterniond q = Eigen::Quaterniond(uniform(), uniform(), uniform(), uniform()).normalized();
     const Eigen::Matrix3d sigma = q.toRotationMatrix() * l.asDiagonal() * q.toRotationMatrix().transpose();

@@ -235,17 +235,31 @@ TEST(FractureCriterion, ReleaseBoundGivesTheSameBreaksAsComputingEveryRelease) {
 
 // The crack front is kept in edge order by a merge each step (for memory locality): whatever
 // broke and joined in between, it holds each intact boundary that shares a tet with a broken one
-// exactly once, and nothing else; after each step's collection the part kept from before is sorted.
+// exactly once, its sorted prefix is sorted and covers what was there before the step's breaks,
+// and a front rebuilt from the break log (a resume) holds the same boundaries and breaks the same.
 TEST(FractureCriterion, FrontHoldsEachIntactNeighbourOfABreakOnce) {
-  model::Model m = jittered_cube(1e-6);
+  const model::Model intact = jittered_cube(1e-6);
+  model::Model m = intact;
   physics::Fracture fracture(m, default_settings());
   std::vector<std::uint8_t> broken(m.edges.size(), 0);
   std::vector<std::int32_t> order;
+  std::vector<std::int64_t> break_step;
   std::vector<double> u(3 * m.nodes);
-  std::size_t checked = 0;
+  // The intact boundaries of a front, sorted, after checking that none is there twice.
+  const auto intact_of = [&](std::vector<std::int32_t> front) {
+    std::sort(front.begin(), front.end());
+    EXPECT_EQ(std::adjacent_find(front.begin(), front.end()), front.end()) << "a boundary twice";
+    front.erase(std::remove_if(front.begin(), front.end(), [&](std::int32_t id) { return broken[id] != 0; }),
+                front.end());
+    return front;
+  };
+  std::size_t checked = 0, merged = 0;
   for (int step = 1; step <= 8; ++step) {
     bending_field(m, 1.2e-2 * std::min(step, 5) / kSide, u);
+    const std::size_t before = order.size();
     fracture.break_boundaries(u.data(), broken, step, order);
+    break_step.resize(order.size(), step);
+    std::vector<std::int32_t> want;
     std::vector<std::uint8_t> expected(m.edges.size(), 0);
     for (std::int32_t edge : order)
       for (std::int64_t k = m.edge_facet_begin[edge]; k < m.edge_facet_begin[edge + 1]; ++k)
@@ -253,28 +267,37 @@ TEST(FractureCriterion, FrontHoldsEachIntactNeighbourOfABreakOnce) {
           const std::int32_t id = m.tet_edge[6 * (m.edge_facets[k] / 6) + e];
           if (!broken[id]) expected[id] = 1;
         }
-    std::vector<std::int32_t> front = fracture.front();
-    std::sort(front.begin(), front.end());
-    EXPECT_EQ(std::adjacent_find(front.begin(), front.end()), front.end()) << "a boundary twice, step " << step;
-    std::vector<std::int32_t> want;
     for (std::int32_t e = 0; e < static_cast<std::int32_t>(m.edges.size()); ++e)
       if (expected[e]) want.push_back(e);
-    std::vector<std::int32_t> intact;
-    for (std::int32_t id : front)
-      if (!broken[id]) intact.push_back(id);
-    EXPECT_EQ(intact, want) << "step " << step;
+    EXPECT_EQ(intact_of(fracture.front()), want) << "step " << step;
+    // What joined during this step's breaks is after the prefix; the prefix is sorted.
+    const auto& front = fracture.front();
+    const auto prefix = front.begin() + static_cast<std::ptrdiff_t>(fracture.front_sorted_size());
+    EXPECT_TRUE(std::is_sorted(front.begin(), prefix)) << "step " << step;
+    if (order.size() == before) {
+      EXPECT_EQ(prefix, front.end()) << "nothing joined, step " << step;
+    }
     checked += want.size();
+    merged += fracture.front_sorted_size();
   }
-  std::printf("%zu breaks; %zu front entries checked\n", order.size(), checked);
+  std::printf("%zu breaks; %zu front entries checked, %zu in sorted prefixes\n", order.size(), checked, merged);
   EXPECT_GT(order.size(), 20u);
-  // Once a step breaks nothing, nothing joined after its collection: the whole front is sorted.
-  int step = 9;
-  for (std::size_t before = 0; before != order.size() && step < 40; ++step) {
-    before = order.size();
+  EXPECT_GT(merged, 1000u);
+
+  // A resume: the model as built, the broken set and the log.
+  model::Model again = intact;
+  physics::Fracture resumed(again, default_settings());
+  resumed.restore(broken, break_step, order);
+  EXPECT_EQ(intact_of(resumed.front()), intact_of(fracture.front()));
+  std::vector<std::uint8_t> broken_again = broken;
+  std::vector<std::int32_t> order_again = order;
+  for (int step = 9; step <= 11; ++step) {
     fracture.break_boundaries(u.data(), broken, step, order);
+    resumed.break_boundaries(u.data(), broken_again, step, order_again);
+    EXPECT_EQ(order_again, order) << "step " << step;
+    EXPECT_TRUE(std::is_sorted(resumed.front().begin(),
+                               resumed.front().begin() + static_cast<std::ptrdiff_t>(resumed.front_sorted_size())));
   }
-  ASSERT_LT(step, 40) << "the breaks never stopped";
-  EXPECT_TRUE(std::is_sorted(fracture.front().begin(), fracture.front().end()));
 }
 
 }  // namespace
