@@ -307,8 +307,11 @@ using namespace lanes4;  // four tets' values in vector lanes (vector_lanes.h)
 // The other side without trigonometry: lambda_max >= e.sigma.e for any unit e, so a diagonal entry
 // at the threshold proves that the true largest principal stress, and hence the padded closed form
 // above it, reaches it too (the same flag: the diagonal entries are the stress's own bits).
-inline bool diagonal_reaches(const TetStress& st, double threshold) {
-  return st.s[0] >= threshold || st.s[4] >= threshold || st.s[8] >= threshold;
+// The filter's answer once the trigonometry-free tests could not prove the stress below: the
+// diagonal first, then the closed form (one place for the scalar and the four-lane paths).
+inline bool reaches_unless_proven_below(const TetStress& st, double threshold) {
+  return st.s[0] >= threshold || st.s[4] >= threshold || st.s[8] >= threshold ||
+         largest_principal_bound(st) >= threshold;
 }
 
 // The nucleation filter's trigonometry-free tests (tensile_stress_may_reach): a lane is set where
@@ -346,7 +349,7 @@ bool tensile_stress_may_reach(const TetStress& st, double threshold) {
   Lanes s[9] = {};
   for (int k = 0; k < 9; ++k) s[k] = lanes_of(st.s[k]);
   if (proven_below(s, lanes_of(threshold))[0]) return false;
-  return diagonal_reaches(st, threshold) || largest_principal_bound(st) >= threshold;
+  return reaches_unless_proven_below(st, threshold);
 }
 
 // The shared pass of TetStressCache::book_and_filter over tets[begin, end): four tets a step, each
@@ -400,10 +403,7 @@ struct StressPass {
         e.energy = energy[k];
         e.norm = norm[k];
         cache.stamp_[id[k]] = cache.generation_;
-        flags[i + k] = below[k] ? 0
-                       : diagonal_reaches(e.stress, thresholds[i + k])
-                           ? 1
-                           : largest_principal_bound(e.stress) >= thresholds[i + k];
+        flags[i + k] = !below[k] && reaches_unless_proven_below(e.stress, thresholds[i + k]);
       }
     }
     for (; i < end; ++i) {
