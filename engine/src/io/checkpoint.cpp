@@ -318,22 +318,52 @@ Status seal(int fd, const std::string& path) {
   return Status::ok();
 }
 
-Status write_hdf5(const std::string& tmp, const CheckpointMeta& c, const sim::State& state, int write_index) {
+// The checkpoint's HDF5 bytes, built in memory (the core driver without a backing store). HDF5
+// then never writes to a file: a full disk is a failed write(2) of ours, with its errno, rather
+// than a failed H5Fclose, which leaves the file open inside the library (its exit handler then
+// crashes flushing it again, and the unlinked .tmp keeps its blocks while the process lives).
+Result<std::string> hdf5_image(const CheckpointMeta& c, const sim::State& state) {
   quiet_hdf5();
   try {
     H5Id fapl(check_id(H5Pcreate(H5P_FILE_ACCESS), "file access list"), H5Pclose);
-    // The newest format has checksums on all metadata (superblock, object headers, indices).
-    check(H5Pset_libver_bounds(fapl.get(), H5F_LIBVER_LATEST, H5F_LIBVER_LATEST), "library version bounds");
-    H5Id file(check_id(H5Fcreate(tmp.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl.get()), "create"), H5Fclose);
-    fault_point(write_index, "after_create");
+    check(H5Pset_fapl_core(fapl.get(), std::size_t{4} << 20, 0), "in-memory file");
+    // HDF5's default (oldest) file format, whose superblock has no checksum: an image of an open
+    // file in a checksummed format (1.8 or 1.10) fails its superblock checksum when read back, since
+    // H5Fget_file_image clears the open-for-write flags in the copy but not the checksum (HDF5
+    // 1.10.8). Every byte is still covered: the trailer's CRC-32 is of the whole file.
+    H5Id file(check_id(H5Fcreate("checkpoint.h5", H5F_ACC_TRUNC, H5P_DEFAULT, fapl.get()), "create"), H5Fclose);
     write_contents(file.get(), c, state);
-    fault_point(write_index, "after_data");
     check(H5Fflush(file.get(), H5F_SCOPE_GLOBAL), "flush");
+    const ssize_t size = H5Fget_file_image(file.get(), nullptr, 0);
+    if (size <= 0) throw WriteError{"image size: " + hdf5_error()};
+    std::string bytes(static_cast<std::size_t>(size), '\0');
+    if (H5Fget_file_image(file.get(), bytes.data(), bytes.size()) != size) throw WriteError{"image: " + hdf5_error()};
     check(file.reset(), "close");
+    return bytes;
   } catch (const WriteError& e) {
-    return Status::io("cannot write checkpoint " + tmp + ": " + e.what);
+    return Status::io("cannot build checkpoint image: " + e.what);
   }
-  return Status::ok();
+}
+
+// Creates tmp and writes `image` to it.
+Status write_image(const std::string& tmp, const std::string& image, int write_index) {
+  int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (fd < 0) return errno_status("cannot create", tmp);
+  fault_point(write_index, "after_create");
+  Status st = Status::ok();
+  for (std::size_t done = 0; done < image.size();) {
+    ssize_t n = ::write(fd, image.data() + done, image.size() - done);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) {
+      if (n == 0) errno = EIO;  // write(2) of a regular file makes progress or sets errno
+      st = errno_status("cannot write", tmp);
+      break;
+    }
+    done += static_cast<std::size_t>(n);
+  }
+  if (st) fault_point(write_index, "after_data");
+  if (::close(fd) != 0 && st) st = errno_status("cannot close", tmp);
+  return st;
 }
 
 // Seals, fsyncs and renames tmp onto path, then fsyncs the folder.
@@ -593,7 +623,9 @@ GradPatch grad_patch(const model::Model& m, const std::vector<std::uint8_t>& bro
 Status write_checkpoint_file(const std::string& path, const CheckpointMeta& meta, const sim::State& state) {
   const int write_index = ++g_writes;
   const std::string tmp = path + ".tmp";
-  Status st = write_hdf5(tmp, meta, state, write_index);
+  Result<std::string> image = hdf5_image(meta, state);
+  if (!image) return image.status();
+  Status st = write_image(tmp, *image, write_index);
   if (st) fault_point(write_index, "after_close");
   if (st) st = commit_file(tmp, path, write_index);
   if (!st) ::unlink(tmp.c_str());

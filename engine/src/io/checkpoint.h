@@ -3,9 +3,9 @@
 // dataset and a whole-file trailer written last). The layout is specified in checkpoint_format.md;
 // only this layer includes HDF5.
 //
-// Crash safety of write_checkpoint_file: the file is written as PATH.tmp, flushed, closed, sealed
-// with the trailer, fsynced, renamed to PATH and the folder fsynced. A crash at any point leaves
-// either no PATH (and a stale PATH.tmp, which readers ignore) or a complete one.
+// Crash safety of write_checkpoint_file: the HDF5 file is built in memory, its image written as
+// PATH.tmp and closed, sealed with the trailer, fsynced, renamed to PATH and the folder fsynced. A crash at any point
+// leaves either no PATH (and a stale PATH.tmp, which readers ignore) or a complete one.
 #pragma once
 
 #include <array>

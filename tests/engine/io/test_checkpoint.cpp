@@ -622,10 +622,15 @@ TEST(CheckpointFaults, AFullDiskIsAClearErrorAndKeepsThePreviousCheckpoint) {
   const std::uintmax_t size = fs::file_size(files[0].second);
   std::function<void()> limit;
   if (mounted) {
-    // Fill the file system, leaving less than a checkpoint's room.
-    std::ofstream filler(dir + "/filler", std::ios::binary);
-    std::string block(4096, 'x');
-    while (filler.write(block.data(), block.size())) filler.flush();
+    // Fill the file system, then free about half a checkpoint's room: the write fails partway
+    // through its data, not at its first byte (an HDF5 file closed after such a failure stayed
+    // open in the library, whose exit handler then crashed: exit 139 instead of 1).
+    {
+      std::ofstream filler(dir + "/filler", std::ios::binary);
+      std::string block(4096, 'x');
+      while (filler.write(block.data(), block.size())) filler.flush();
+    }
+    fs::resize_file(dir + "/filler", fs::file_size(dir + "/filler") - size / 2 / 4096 * 4096);
   } else {
     // No tmpfs here (not root): the file-size limit gives the same failed write (EFBIG).
     limit = [size] {
