@@ -318,6 +318,15 @@ Status seal(int fd, const std::string& path) {
   return Status::ok();
 }
 
+// The in-memory file grows by its increment, each growth a realloc (and a copy) of all of it, so
+// the increment is the whole file's expected size: one allocation for any checkpoint.
+std::size_t expected_image_bytes(const CheckpointMeta& c, const sim::State& s) {
+  auto bytes = [](const auto& v) { return v.size() * sizeof(v[0]); };
+  return bytes(s.u) + bytes(s.v) + bytes(s.f) + bytes(s.broken) + bytes(s.break_step) + bytes(s.break_edge) +
+         bytes(s.force_history) + bytes(s.energy_history) + bytes(s.damping_force) + bytes(s.damping_work) +
+         bytes(c.grad.tets) + bytes(c.grad.grad) + c.scene_json.size() + (std::size_t{1} << 20);  // + metadata
+}
+
 // The checkpoint's HDF5 bytes, built in memory (the core driver without a backing store). HDF5
 // then never writes to a file: a full disk is a failed write(2) of ours, with its errno, rather
 // than a failed H5Fclose, which leaves the file open inside the library (its exit handler then
@@ -326,7 +335,7 @@ Result<std::string> hdf5_image(const CheckpointMeta& c, const sim::State& state)
   quiet_hdf5();
   try {
     H5Id fapl(check_id(H5Pcreate(H5P_FILE_ACCESS), "file access list"), H5Pclose);
-    check(H5Pset_fapl_core(fapl.get(), std::size_t{4} << 20, 0), "in-memory file");
+    check(H5Pset_fapl_core(fapl.get(), expected_image_bytes(c, state), 0), "in-memory file");
     // HDF5's default (oldest) file format, whose superblock has no checksum: an image of an open
     // file in a checksummed format (1.8 or 1.10) fails its superblock checksum when read back, since
     // H5Fget_file_image clears the open-for-write flags in the copy but not the checksum (HDF5
