@@ -47,6 +47,10 @@ int run_command(int argc, char** argv, std::shared_ptr<Ranks> ranks) {
   bool defer_pictures = false;
   app.add_flag("--defer-pictures", defer_pictures,
                "leave the pictures \"pending\" in result.json for `pdsfem render DIR` (the daemon's way)");
+  std::string cache_dir;
+  app.add_option("--cache", cache_dir,
+                 "folder of set-up results shared by runs (the dt bound's mass split, by mesh; created if missing): "
+                 "the runs of one mesh balance it once, with the same bits");
   std::int64_t checkpoint_every_steps = 0;
   app.add_option("--checkpoint-every-steps", checkpoint_every_steps, "also checkpoint every N steps (tests)")
       ->check(CLI::NonNegativeNumber)
@@ -74,6 +78,7 @@ int run_command(int argc, char** argv, std::shared_ptr<Ranks> ranks) {
   options.out_dir = resume_dir.empty() ? out_dir : resume_dir;
   options.checkpoint_every_steps = checkpoint_every_steps;
   options.defer_pictures = defer_pictures;
+  options.cache_dir = cache_dir;
   options.ranks = ranks;
   if (root) options.on_progress = [&](const Progress& p) { printer.progress(p); };
   if (root) options.on_event = [&](const nlohmann::json& e) {

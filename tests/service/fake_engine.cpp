@@ -94,7 +94,7 @@ int main(int argc, char** argv) {
       out = argv[++i];
     else if (a == "--resume" && i + 1 < argc)
       resume = argv[++i];
-    else if ((a == "--threads" || a == "--progress") && i + 1 < argc)
+    else if ((a == "--threads" || a == "--progress" || a == "--cache") && i + 1 < argc)
       ++i;
     else if (a == "--defer-pictures")
       defer_pictures = true;

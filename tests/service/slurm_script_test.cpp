@@ -49,7 +49,7 @@ class SlurmScript : public ::testing::Test {
   }
   // The batch script of a run over `ranks` ranks (1: threaded); over ranks its engine is
   // bin/engine-mpi, a copy of the stand-in engine.
-  void write_script(int ranks) {
+  void write_script(int ranks, const std::string& cache = "") {
     SlurmConfig config;
     config.time_limit = "1";
     SlurmExecutor slurm(config);
@@ -60,6 +60,7 @@ class SlurmScript : public ::testing::Test {
     launch.threads = 3;
     launch.ranks = ranks;
     launch.mpi_engine = (dir_ / "bin" / "engine-mpi").string();
+    launch.cache = cache;
     std::ofstream(dir_ / "attempt" / "slurm-job.sh") << slurm.batch_script(launch);
   }
   void TearDown() override { fs::remove_all(dir_); }
@@ -70,6 +71,7 @@ class SlurmScript : public ::testing::Test {
   void write_engine(int step) {
     const std::string text = R"sh(#!/bin/bash
 if [ "$2" = --resume ]; then folder=$3; else folder=$4; fi
+printf '%s\n' "$*" >> "$folder/engine-args.log"
 trap 'echo "{\"event\":\"checkpoint\",\"path\":\"$folder/ckpt-STEP.h5\",\"step\":STEP}"; exit 3' TERM
 touch "$folder/ckpt-STEP.h5"
 echo "{\"event\":\"checkpoint\",\"path\":\"$folder/ckpt-STEP.h5\",\"step\":STEP}"
@@ -132,6 +134,18 @@ TEST_F(SlurmScript, ResumesThatNeverGetPastOneStepAreRequeuedTwiceThenRefused) {
             std::string::npos)
       << err;
   EXPECT_NE(err.find("not requeued"), std::string::npos) << err;
+}
+
+// The daemon's set-up cache reaches the engine as `--cache DIR`, a path with a space in it whole;
+// without one the engine gets no --cache.
+TEST_F(SlurmScript, PassesTheSetUpCacheToTheEngineWhenItHasOne) {
+  EXPECT_EQ(start_and_signal(), 3) << read(dir_ / "attempt" / "stderr.log");
+  EXPECT_EQ(count(read(dir_ / "attempt" / "engine-args.log"), "--cache"), 0);
+  const std::string cache = (dir_ / "the cache").string();
+  write_script(1, cache);
+  EXPECT_EQ(start_and_signal(), 3) << read(dir_ / "attempt" / "stderr.log");
+  const std::string args = read(dir_ / "attempt" / "engine-args.log");
+  EXPECT_EQ(count(args, "--defer-pictures --cache " + cache + "\n"), 1) << args;
 }
 
 // A run over ranks is one srun of pdsfem-mpi with a task a rank and the run's threads a task (a

@@ -43,6 +43,9 @@ struct SimulationOptions {
   // Leave the pictures to `pdsfem render DIR` (result.json says "pending"), so that drawing them is
   // off the run's critical path (the daemon draws them when no run waits for a slot).
   bool defer_pictures = false;
+  // A folder of set-up results that runs share (io/mass_split_cache.h: the dt bound's balanced
+  // mass split, by model); empty: none. The runs' bits are the same with it and without.
+  std::string cache_dir;
   // The ranks of a run split over processes (pdsfem/ranks.h; docs/parallel.md); null or one rank:
   // this process runs the whole scene. Every rank creates the Simulation from the same scene or
   // run folder; rank 0 alone writes files and reports progress and events.

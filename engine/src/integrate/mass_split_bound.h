@@ -18,6 +18,7 @@
 
 #include <array>
 #include <cstdint>
+#include <utility>
 #include <vector>
 
 #include "model/model.h"
@@ -32,7 +33,8 @@ double top_eigenvalue_from_above(const std::array<double, 36>& g, double above);
 class MassSplitBound {
  public:
   // Balances the split over `iterations` rounds; 0 keeps the stiffness-weighted start.
-  static MassSplitBound balanced(const model::Model& m, int iterations = 12);
+  static constexpr int kRounds = 12;  // the engine's
+  static MassSplitBound balanced(const model::Model& m, int iterations = kRounds);
 
   double omega_max() const { return omega_max_; }  // rad/s, of the model as given to `balanced`
   std::int64_t tet() const { return tet_; }        // the tet that sets it
@@ -46,6 +48,19 @@ class MassSplitBound {
 
   // The mass given to local node a of tet t (kg); per node they sum to at most its mass.
   double share(std::int64_t t, int a) const { return share_[4 * t + a]; }
+
+  // What a stored bound is made of (io/mass_split_cache.h), and a bound remade from it.
+  const std::vector<float>& shares() const { return share_; }
+  const std::array<double, 36>& stiffness_root() const { return d_half_; }  // D^1/2
+  static MassSplitBound from_parts(std::vector<float> shares, const std::array<double, 36>& d_half, double omega_max,
+                                   std::int64_t tet) {
+    MassSplitBound b;
+    b.share_ = std::move(shares);
+    b.d_half_ = d_half;
+    b.omega_max_ = omega_max;
+    b.tet_ = tet;
+    return b;
+  }
 
  private:
   std::vector<float> share_;         // 4 per tet, rounded toward zero so the split never exceeds a node's mass

@@ -33,7 +33,10 @@ Status fsync_directory(const std::string& dir) {
 }
 
 Status write_file_atomically(const std::string& path, const std::string& contents) {
-  const std::string tmp = path + ".tmp";
+  return write_file_atomically(path, contents, path + ".tmp");
+}
+
+Status write_file_atomically(const std::string& path, const std::string& contents, const std::string& tmp) {
   int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
   if (fd < 0) return errno_status("cannot create", tmp);
   const char* p = contents.data();

@@ -12,6 +12,7 @@
 
 #include "integrate/stable_dt.h"
 #include "integrate/stepper.h"
+#include "io/mass_split_cache.h"
 #include "physics/elastic_force.h"
 #include "physics/ordered_sum.h"
 #include "simulation/simulation_impl.h"
@@ -43,9 +44,37 @@ double stable_step(double lambda, double contact, double beta) {
 // kBreakRoom beside the contact's share). The limit comes from the balanced mass-split bound of
 // omega_max (integrate/mass_split_bound.h), a guaranteed upper bound of the assembled one, and
 // the penalty's share.
+// The balanced mass split of the dt bound: from options.cache_dir where a run of this model
+// stored it, else balanced here (and stored there, by rank 0 of a run over ranks). A cache that
+// cannot be read or written costs the set-up its time, never the run.
+integrate::MassSplitBound mass_split(Simulation::Impl& s) {
+  const std::string& dir = s.options.cache_dir;
+  if (dir.empty()) return integrate::MassSplitBound::balanced(s.model);
+  auto event = [&](nlohmann::json e) {
+    if (s.options.on_event) s.options.on_event(e);
+  };
+  const std::string key = io::mass_split_key(s.model, integrate::MassSplitBound::kRounds);
+  const std::string path = io::mass_split_path(dir, key);
+  std::string rejected;
+  if (auto cached = io::load_mass_split(dir, key, static_cast<std::int64_t>(s.model.tets.size()), &rejected)) {
+    event({{"event", "mass_split_cached"}, {"path", path}});
+    return std::move(*cached);
+  }
+  if (!rejected.empty()) event({{"event", "mass_split_rejected"}, {"path", path}, {"reason", rejected}});
+  integrate::MassSplitBound bound = integrate::MassSplitBound::balanced(s.model);
+  if (!s.options.ranks || s.options.ranks->rank() == 0) {
+    const Status st = io::store_mass_split(dir, key, bound);
+    if (st)
+      event({{"event", "mass_split_stored"}, {"path", path}});
+    else
+      event({{"event", "mass_split_not_stored"}, {"path", path}, {"reason", st.to_string()}});
+  }
+  return bound;
+}
+
 Status choose_dt(Simulation::Impl& s) {
   integrate::ElementFrequency freq = integrate::element_frequency(s.model);
-  s.stability = integrate::MassSplitBound::balanced(s.model);
+  s.stability = mass_split(s);
   s.omega_max = s.stability.omega_max();
   s.omega_uniform_split = freq.omega_max;
   s.omega_regular = freq.omega_regular;

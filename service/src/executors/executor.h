@@ -30,6 +30,9 @@ struct AttemptLaunch {
   // with `threads` threads: under mpirun (local executor) or srun (in the Slurm batch job).
   int ranks = 1;
   std::string mpi_engine;
+  // The folder of set-up results the runs share (`pdsfem run --cache`: the dt bound's mass split,
+  // by mesh), as the executor's machines see it; empty: none.
+  std::string cache;
 };
 
 // How a run ended, as the executor saw it. The runner turns it into the attempt's end.

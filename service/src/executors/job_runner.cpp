@@ -301,8 +301,13 @@ void JobRunner::start_attempt(const Claim& claim) {
   Result<std::string> handle = status;
   bool executor_refused = false;  // the executor could not start it (as opposed to the service)
   if (status) {
-    AttemptLaunch launch{run.folder,          config_.engine,        config_.threads_per_job,
-                         attempt_name(claim), config_.ranks_per_job, config_.mpi_engine};
+    AttemptLaunch launch{run.folder,
+                         config_.engine,
+                         config_.threads_per_job,
+                         attempt_name(claim),
+                         config_.ranks_per_job,
+                         config_.mpi_engine,
+                         (fs::path(config_.data_dir) / "cache").string()};
     handle = executor_.start(launch);
     executor_refused = !handle;
   }

@@ -59,6 +59,7 @@ Result<ChildProcess> LocalExecutor::spawn(const AttemptLaunch& launch, bool resu
   else
     argv.insert(argv.end(), {(folder / "scene.json").string(), "--out", launch.folder});
   argv.insert(argv.end(), {"--threads", std::to_string(launch.threads), "--progress", "json", "--defer-pictures"});
+  if (!launch.cache.empty()) argv.insert(argv.end(), {"--cache", launch.cache});
   return start_child(argv, (folder / "progress.jsonl").string(), (folder / "stderr.log").string());
 }
 

@@ -165,13 +165,14 @@ trap 'at_limit=1; stopping=1; stop_run' USR1
   }
   s << "folder=" << quoted(l.folder) << "\n"
     << "threads=" << l.threads << "\n"
+    << "cache=(" << (l.cache.empty() ? "" : "--cache " + quoted(l.cache)) << ")\n"
     << R"sh(# Runs the engine in the background so that the traps above can reach it; a trap interrupts
 # `wait`, so it waits again until the engine has really ended, and returns its exit status.
 run() {
   # Told to stop before the engine started: the newest checkpoint stands, as if it had just been
   # written (a signal in the instant before the engine's handler is set is passed on below).
   if [ "$stopping" -eq 1 ]; then return 3; fi
-  "${launch[@]}" "$engine" run "$@" --threads "$threads" --progress json --defer-pictures &
+  "${launch[@]}" "$engine" run "$@" --threads "$threads" --progress json --defer-pictures "${cache[@]}" &
   pid=$!
   if [ "$stopping" -eq 1 ]; then stop_run; fi
   local rc

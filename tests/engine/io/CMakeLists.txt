@@ -4,6 +4,10 @@ pdsfem_add_test(test_io test_scene_json.cpp)
 # killed at each stage, a full disk (child processes of the real binary).
 pdsfem_add_test(test_checkpoint test_checkpoint.cpp)
 add_dependencies(test_checkpoint pdsfem)
+# The mass-split cache: the same bits with a stored split, damaged entries refused and replaced.
+pdsfem_add_test(test_mass_split_cache test_mass_split_cache.cpp)
+find_package(ZLIB REQUIRED)
+target_link_libraries(test_mass_split_cache PRIVATE ZLIB::ZLIB)  # to forge an entry with a valid CRC
 # h5py (Debian's python3-h5py) reads a checkpoint and finds the datasets checkpoint_format.md lists.
 add_test(NAME checkpoint_readable_by_h5py
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_checkpoint_h5py.py $<TARGET_FILE:pdsfem>)
