@@ -83,9 +83,13 @@ int run_command(int argc, char** argv, std::shared_ptr<Ranks> ranks) {
   if (root) options.on_progress = [&](const Progress& p) { printer.progress(p); };
   if (root) options.on_event = [&](const nlohmann::json& e) {
     printer.event(e);
-    // People see what resume skipped even without --progress json.
-    if (progress != "json" && e.value("event", "") == "checkpoint_skipped")
+    // People see what resume skipped, and a cache that did not serve, even without --progress json.
+    const std::string name = progress == "json" ? "" : e.value("event", "");
+    if (name == "checkpoint_skipped")
       std::fprintf(stderr, "skipped %s: %s\n", e.value("path", "").c_str(), e.value("reason", "").c_str());
+    if (name == "mass_split_rejected" || name == "mass_split_not_stored")
+      std::fprintf(stderr, "%s: %s\n", name == "mass_split_rejected" ? "cache entry refused" : "cache not written",
+                   e.value("reason", "").c_str());
   };
   // From here on: a stop asked for during the set-up (a scheduler's signal comes whenever it
   // comes) is kept, and the run stops at its first step with a checkpoint, as it would later.

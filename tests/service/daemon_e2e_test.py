@@ -105,6 +105,14 @@ class DaemonTest(unittest.TestCase):
         self.assertEqual(len(csv), 3)
         fast = d.get("/api/v1/results", params={"filter": "impactor.velocity>=200"}).json()["results"]
         self.assertEqual([r["impactor.velocity"] for r in fast], [300.0])
+        # The two velocities are one mesh: the runs share one entry of DATA/cache, each saying so.
+        entries = os.listdir(os.path.join(self.data, "cache"))
+        self.assertEqual(len(entries), 1, entries)
+        for row in rows:
+            log = d.get(f"/api/v1/jobs/{row['job_id']}/artifacts/progress.jsonl").text
+            events = [json.loads(line) for line in log.splitlines() if line.startswith("{")]
+            paths = [os.path.basename(e["path"]) for e in events if e["event"] in ("mass_split_stored", "mass_split_cached")]
+            self.assertEqual(paths, entries, log[-2000:])
 
     def test_kill9_of_the_daemon_then_restart_completes_every_job_exactly_once(self):
         d = self.daemon(jobs=2)

@@ -2,7 +2,8 @@
 
 Real runs of the smallest scene (tests/service/e2e_tiny.json's base): one fracture-free, one
 cracking that is stopped with SIGTERM after a checkpoint and resumed, so that the progress lines
-hold every kind the engine writes (progress, checkpoint, resumed, done), and one with pictures
+hold every kind the engine writes (progress, checkpoint, resumed, done), runs sharing a --cache
+(its four events), and one with pictures
 deferred. Every result.json must be valid against the result schema (the scene within it against
 scene.schema.json), and every JSON line of stdout against the progress schema. The schemas must
 also reject a result with an unknown key, a missing key or a wrong enum, and a progress line of an
@@ -60,6 +61,20 @@ class Schemas(unittest.TestCase):
         cls.run_scene("deferred", tiny_scene("deferred", 300.0, output={"pictures": True}), extra=["--defer-pictures"])
         cls.run_interrupted("resumed", tiny_scene("resumed", 300.0, time={"end_time": 2e-8, "quiet_time": 1e-2},
                                                    output={"pictures": False}))
+        # Runs of one mesh sharing a cache: stored, read, refused once damaged, not storable.
+        cache = os.path.join(cls.tmp, "cache")
+        cls.run_scene("cache_stored", tiny_scene("cache_stored", 100.0), extra=["--cache", cache])
+        cls.run_scene("cache_read", tiny_scene("cache_read", 300.0), extra=["--cache", cache])
+        (entry,) = [os.path.join(cache, n) for n in os.listdir(cache)]
+        with open(entry, "r+b") as f:
+            f.seek(500)
+            byte = f.read(1)
+            f.seek(500)
+            f.write(bytes([byte[0] ^ 1]))
+        cls.run_scene("cache_damaged", tiny_scene("cache_damaged", 100.0), extra=["--cache", cache])
+        blocked = os.path.join(cls.tmp, "not-a-folder")
+        open(blocked, "w").close()
+        cls.run_scene("cache_blocked", tiny_scene("cache_blocked", 100.0), extra=["--cache", os.path.join(blocked, "c")])
 
     @classmethod
     def run_scene(cls, name, scene, extra=()):
@@ -115,7 +130,8 @@ class Schemas(unittest.TestCase):
             for line in lines:
                 self.assertEqual(self.errors(self.progress_v, line), [], f"{name}: {line}")
                 kinds.add(line["event"])
-        self.assertEqual(kinds, {"progress", "checkpoint", "resumed", "done"})
+        self.assertEqual(kinds, {"progress", "checkpoint", "resumed", "done", "mass_split_stored", "mass_split_cached",
+                                 "mass_split_rejected", "mass_split_not_stored"})
 
     def test_the_schemas_reject_what_the_engine_does_not_write(self):
         good = self.runs["resumed"][0]

@@ -71,7 +71,7 @@ class SlurmScript : public ::testing::Test {
   void write_engine(int step) {
     const std::string text = R"sh(#!/bin/bash
 if [ "$2" = --resume ]; then folder=$3; else folder=$4; fi
-printf '%s\n' "$*" >> "$folder/engine-args.log"
+printf '[%s]\n' "$@" >> "$folder/engine-args.log"
 trap 'echo "{\"event\":\"checkpoint\",\"path\":\"$folder/ckpt-STEP.h5\",\"step\":STEP}"; exit 3' TERM
 touch "$folder/ckpt-STEP.h5"
 echo "{\"event\":\"checkpoint\",\"path\":\"$folder/ckpt-STEP.h5\",\"step\":STEP}"
@@ -136,7 +136,8 @@ TEST_F(SlurmScript, ResumesThatNeverGetPastOneStepAreRequeuedTwiceThenRefused) {
   EXPECT_NE(err.find("not requeued"), std::string::npos) << err;
 }
 
-// The daemon's set-up cache reaches the engine as `--cache DIR`, a path with a space in it whole;
+// The daemon's set-up cache reaches the engine as `--cache DIR`, a path with a space in it one
+// argument (the stand-in engine logs each argument in brackets);
 // without one the engine gets no --cache.
 TEST_F(SlurmScript, PassesTheSetUpCacheToTheEngineWhenItHasOne) {
   EXPECT_EQ(start_and_signal(), 3) << read(dir_ / "attempt" / "stderr.log");
@@ -145,7 +146,7 @@ TEST_F(SlurmScript, PassesTheSetUpCacheToTheEngineWhenItHasOne) {
   write_script(1, cache);
   EXPECT_EQ(start_and_signal(), 3) << read(dir_ / "attempt" / "stderr.log");
   const std::string args = read(dir_ / "attempt" / "engine-args.log");
-  EXPECT_EQ(count(args, "--defer-pictures --cache " + cache + "\n"), 1) << args;
+  EXPECT_EQ(count(args, "[--defer-pictures]\n[--cache]\n[" + cache + "]\n"), 1) << args;
 }
 
 // A run over ranks is one srun of pdsfem-mpi with a task a rank and the run's threads a task (a

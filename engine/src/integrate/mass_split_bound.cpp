@@ -175,10 +175,17 @@ MassSplitBound MassSplitBound::balanced(const model::Model& m, int iterations) {
   Eigen::Map<Mat6>(out.d_half_.data()) = dh;
   out.share_.resize(4 * nt);
   for (std::int64_t i = 0; i < 4 * nt; ++i) out.share_[i] = toward_zero(w[i]);
-    // The bound itself, exact on the stored (rounded) shares: the trace bounds each tet's largest
-    // eigenvalue, so only the tets whose trace beats the best exact value so far need an eigensolve.
+  out.omega_max_ = out.evaluated(m);
+  return out;
+}
+
+double MassSplitBound::evaluated(const model::Model& m) {
+  // The bound itself, exact on the stored (rounded) shares: the trace bounds each tet's largest
+  // eigenvalue, so only the tets whose trace beats the best exact value so far need an eigensolve.
+  const std::int64_t nt = static_cast<std::int64_t>(m.tets.size());
+  std::vector<double> lambda(nt);
 #pragma omp parallel for schedule(static)
-  for (std::int64_t t = 0; t < nt; ++t) lambda[t] = out.tet_eigenvalue(m, t, nullptr, true);
+  for (std::int64_t t = 0; t < nt; ++t) lambda[t] = tet_eigenvalue(m, t, nullptr, true);
   std::vector<std::int64_t> order(nt);
   for (std::int64_t t = 0; t < nt; ++t) order[t] = t;
   std::sort(order.begin(), order.end(),
@@ -186,11 +193,24 @@ MassSplitBound MassSplitBound::balanced(const model::Model& m, int iterations) {
   double best = 0;
   for (std::int64_t t : order) {
     if (lambda[t] <= best) break;
-    const double exact_t = out.tet_eigenvalue(m, t, nullptr);
-    if (exact_t > best) best = exact_t, out.tet_ = t;
+    const double exact_t = tet_eigenvalue(m, t, nullptr);
+    if (exact_t > best) best = exact_t, tet_ = t;
   }
-  out.omega_max_ = std::sqrt(best);
-  return out;
+  return std::sqrt(best);
+}
+
+bool MassSplitBound::split_fits(const model::Model& m) const {
+  if (share_.size() != 4 * m.tets.size()) return false;
+  std::vector<double> total(m.nodes, 0.0);
+  for (std::size_t t = 0; t < m.tets.size(); ++t)
+    for (int a = 0; a < 4; ++a) {
+      const double w = share_[4 * t + a];
+      if (!(w >= 0)) return false;
+      total[m.tets[t][a]] += w;
+    }
+  for (std::int64_t n = 0; n < m.nodes; ++n)
+    if (!(total[n] <= m.mass[n])) return false;
+  return true;
 }
 
 double MassSplitBound::tet_eigenvalue(const model::Model& m, std::int64_t t, const std::vector<std::uint8_t>* broken,

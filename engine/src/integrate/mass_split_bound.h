@@ -34,6 +34,9 @@ class MassSplitBound {
  public:
   // Balances the split over `iterations` rounds; 0 keeps the stiffness-weighted start.
   static constexpr int kRounds = 12;  // the engine's
+  // The revision of what `balanced` computes, part of the mass-split cache's key
+  // (io/mass_split_cache.h): raise it with any change to the balancing that can change its bits.
+  static constexpr int kRevision = 1;
   static MassSplitBound balanced(const model::Model& m, int iterations = kRounds);
 
   double omega_max() const { return omega_max_; }  // rad/s, of the model as given to `balanced`
@@ -52,6 +55,10 @@ class MassSplitBound {
   // What a stored bound is made of (io/mass_split_cache.h), and a bound remade from it.
   const std::vector<float>& shares() const { return share_; }
   const std::array<double, 36>& stiffness_root() const { return d_half_; }  // D^1/2
+  // Whether every node's shares sum to at most its mass (the split is a split of m), and the exact
+  // evaluation of this split over m's tets (balanced's last step: its omega_max, and its tet).
+  bool split_fits(const model::Model& m) const;
+  double evaluated(const model::Model& m);
   static MassSplitBound from_parts(std::vector<float> shares, const std::array<double, 36>& d_half, double omega_max,
                                    std::int64_t tet) {
     MassSplitBound b;

@@ -17,6 +17,7 @@
 #include <cstring>
 #include <filesystem>
 #include <functional>
+#include <new>
 #include <regex>
 
 #include "io/atomic_file.h"
@@ -331,7 +332,7 @@ std::size_t expected_image_bytes(const CheckpointMeta& c, const sim::State& s) {
 // then never writes to a file: a full disk is a failed write(2) of ours, with its errno, rather
 // than a failed H5Fclose, which leaves the file open inside the library (its exit handler then
 // crashes flushing it again, and the unlinked .tmp keeps its blocks while the process lives).
-Result<std::string> hdf5_image(const CheckpointMeta& c, const sim::State& state) {
+Result<std::string> hdf5_image(const CheckpointMeta& c, const sim::State& state, const std::string& path) {
   quiet_hdf5();
   try {
     H5Id fapl(check_id(H5Pcreate(H5P_FILE_ACCESS), "file access list"), H5Pclose);
@@ -350,27 +351,36 @@ Result<std::string> hdf5_image(const CheckpointMeta& c, const sim::State& state)
     check(file.reset(), "close");
     return bytes;
   } catch (const WriteError& e) {
-    return Status::io("cannot build checkpoint image: " + e.what);
+    return Status::io("cannot build the image of checkpoint " + path + ": " + e.what);
+  } catch (const std::bad_alloc&) {
+    return Status::io("cannot build the image of checkpoint " + path + ": out of memory");
   }
 }
 
-// Creates tmp and writes `image` to it.
+// Writes bytes [begin, end) of `image` at the file's offset.
+Status write_bytes(int fd, const std::string& image, std::size_t begin, std::size_t end, const std::string& tmp) {
+  for (std::size_t done = begin; done < end;) {
+    ssize_t n = ::write(fd, image.data() + done, end - done);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) {
+      if (n == 0) errno = EIO;  // write(2) of a regular file makes progress or sets errno
+      return errno_status("cannot write", tmp);
+    }
+    done += static_cast<std::size_t>(n);
+  }
+  return Status::ok();
+}
+
+// Creates tmp and writes `image` to it, in two halves: the fault stage after_data lies between
+// them, where a crash leaves a partly written file.
 Status write_image(const std::string& tmp, const std::string& image, int write_index) {
   int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
   if (fd < 0) return errno_status("cannot create", tmp);
   fault_point(write_index, "after_create");
-  Status st = Status::ok();
-  for (std::size_t done = 0; done < image.size();) {
-    ssize_t n = ::write(fd, image.data() + done, image.size() - done);
-    if (n < 0 && errno == EINTR) continue;
-    if (n <= 0) {
-      if (n == 0) errno = EIO;  // write(2) of a regular file makes progress or sets errno
-      st = errno_status("cannot write", tmp);
-      break;
-    }
-    done += static_cast<std::size_t>(n);
-  }
+  const std::size_t half = image.size() / 2;
+  Status st = write_bytes(fd, image, 0, half, tmp);
   if (st) fault_point(write_index, "after_data");
+  if (st) st = write_bytes(fd, image, half, image.size(), tmp);
   if (::close(fd) != 0 && st) st = errno_status("cannot close", tmp);
   return st;
 }
@@ -632,9 +642,12 @@ GradPatch grad_patch(const model::Model& m, const std::vector<std::uint8_t>& bro
 Status write_checkpoint_file(const std::string& path, const CheckpointMeta& meta, const sim::State& state) {
   const int write_index = ++g_writes;
   const std::string tmp = path + ".tmp";
-  Result<std::string> image = hdf5_image(meta, state);
-  if (!image) return image.status();
-  Status st = write_image(tmp, *image, write_index);
+  Status st = Status::ok();
+  {
+    Result<std::string> image = hdf5_image(meta, state, path);
+    if (!image) return image.status();
+    st = write_image(tmp, *image, write_index);
+  }  // the image's memory is given back before the commit reads the file
   if (st) fault_point(write_index, "after_close");
   if (st) st = commit_file(tmp, path, write_index);
   if (!st) ::unlink(tmp.c_str());

@@ -5,6 +5,7 @@
 #include <unistd.h>
 #include <zlib.h>
 
+#include <bit>
 #include <cstdio>
 #include <cstring>
 #include <fstream>
@@ -19,6 +20,7 @@ namespace {
 
 // magic (16) | key (64 hex) | tets (int64) | omega_max (double) | tet (int64) | d_half (36 doubles)
 // | shares (4 tets floats) | CRC-32 of every byte before it (uint32).
+static_assert(std::endian::native == std::endian::little, "entries are the host's bytes, little-endian");
 constexpr char kMagic[16] = {'p', 'd', 's', 'f', 'e', 'm', '-', 's', 'p', 'l', 'i', 't', '-', 'v', '1', '\n'};
 constexpr std::size_t kKeyBytes = 64;
 constexpr std::size_t kHeaderBytes = sizeof kMagic + kKeyBytes + 8 + 8 + 8 + 36 * 8;
@@ -43,9 +45,10 @@ std::uint32_t crc_of(const char* data, std::size_t bytes) {
 
 std::string mass_split_key(const model::Model& m, int iterations) {
   std::unique_ptr<EVP_MD_CTX, void (*)(EVP_MD_CTX*)> ctx(EVP_MD_CTX_new(), EVP_MD_CTX_free);
-  EVP_DigestInit_ex(ctx.get(), EVP_sha256(), nullptr);
-  auto add = [&](const void* data, std::size_t bytes) { EVP_DigestUpdate(ctx.get(), data, bytes); };
-  std::string head = std::string("pdsfem mass split\n") + engine_version() + "\n";
+  bool ok = ctx && EVP_DigestInit_ex(ctx.get(), EVP_sha256(), nullptr) == 1;
+  auto add = [&](const void* data, std::size_t bytes) { ok = ok && EVP_DigestUpdate(ctx.get(), data, bytes) == 1; };
+  std::string head = std::string("pdsfem mass split\n") + engine_version() + "\n" +
+                     std::to_string(integrate::MassSplitBound::kRevision) + "\n";
   add(head.data(), head.size());
   const std::int64_t counts[2] = {m.nodes, static_cast<std::int64_t>(m.tets.size())};
   const double material[2] = {m.material.lambda, m.material.mu};
@@ -57,7 +60,8 @@ std::string mass_split_key(const model::Model& m, int iterations) {
   add(m.mass.data(), m.mass.size() * sizeof(m.mass[0]));
   unsigned char digest[EVP_MAX_MD_SIZE];
   unsigned int length = 0;
-  EVP_DigestFinal_ex(ctx.get(), digest, &length);
+  ok = ok && EVP_DigestFinal_ex(ctx.get(), digest, &length) == 1 && length == kKeyBytes / 2;
+  if (!ok) return {};  // no key: the run balances its split and stores nothing
   std::string hex;
   char byte[3];
   for (unsigned int i = 0; i < length; ++i) {
@@ -122,8 +126,11 @@ Status store_mass_split(const std::string& dir, const std::string& key, const in
   out.append(reinterpret_cast<const char*>(bound.stiffness_root().data()), sizeof(double) * 36);
   out.append(reinterpret_cast<const char*>(bound.shares().data()), bound.shares().size() * sizeof(float));
   append(out, crc_of(out.data(), out.size()));
+  // Writers on other machines may share the folder: the temporary is named by host and process.
+  char host[256] = {};
+  if (::gethostname(host, sizeof host - 1) != 0) std::strcpy(host, "host");
   const std::string path = mass_split_path(dir, key);
-  return write_file_atomically(path, out, path + ".tmp." + std::to_string(::getpid()));
+  return write_file_atomically(path, out, path + ".tmp." + host + "." + std::to_string(::getpid()));
 }
 
 }  // namespace pdsfem::io

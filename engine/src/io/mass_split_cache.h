@@ -4,12 +4,16 @@
 // material alone, so a stored split gives the run the bound, and so the dt, it would have
 // computed, bit for bit.
 //
-// An entry is named by the SHA-256 of everything the balancing reads: the engine's version, the
-// rounds, the material's lambda and mu, and the bytes of the model's tets, gradients and masses.
-// It holds that digest again, the split and a CRC-32 of all of it. A run that finds an entry
-// damaged or of another model computes the split afresh and replaces the entry. Entries are
-// written through a temporary file of the writer's own (write_file_atomically), so runs of one
-// mesh that start together each write a whole entry, and readers see a whole one or none.
+// An entry is named by the SHA-256 of everything the balancing reads: the engine's version and
+// the balancing's revision (MassSplitBound::kRevision), the rounds, the material's lambda and mu,
+// and the bytes of the model's tets, gradients and masses. It holds that digest again, the split
+// and a CRC-32 of all of it, and the run proves what it loads a bound of its model (each node's
+// shares within its mass, omega_max the split's exact evaluation). A run that finds an entry
+// damaged, of another model or not a bound computes the split afresh and replaces the entry.
+// Entries are written through a temporary file named by host and process (write_file_atomically),
+// so runs of one mesh that start together, here or on machines sharing the folder, each write a
+// whole entry, and readers see a whole one or none. The folder only grows; deleting it, or any
+// entry, at any time costs the next runs of those meshes their balancing, nothing else.
 #pragma once
 
 #include <cstdint>
@@ -22,7 +26,8 @@
 
 namespace pdsfem::io {
 
-// The entry's name: the hex SHA-256 of what MassSplitBound::balanced(m, iterations) reads.
+// The entry's name: the hex SHA-256 of what MassSplitBound::balanced(m, iterations) reads; empty
+// if OpenSSL fails.
 std::string mass_split_key(const model::Model& m, int iterations);
 
 // The stored bound of `key` for a model of `tets` tets: nullopt without an entry; `rejected` says

@@ -39,11 +39,6 @@ double stable_step(double lambda, double contact, double beta) {
   return 2 / (b + std::sqrt(b * b + 4 * a));
 }
 
-// Chooses dt: the scene's, if it respects the scheme's limit (or the override allows it), or
-// safety times the limit (under a penalty contact, no more than the step that leaves the glass
-// kBreakRoom beside the contact's share). The limit comes from the balanced mass-split bound of
-// omega_max (integrate/mass_split_bound.h), a guaranteed upper bound of the assembled one, and
-// the penalty's share.
 // The balanced mass split of the dt bound: from options.cache_dir where a run of this model
 // stored it, else balanced here (and stored there, by rank 0 of a run over ranks). A cache that
 // cannot be read or written costs the set-up its time, never the run.
@@ -54,11 +49,22 @@ integrate::MassSplitBound mass_split(Simulation::Impl& s) {
     if (s.options.on_event) s.options.on_event(e);
   };
   const std::string key = io::mass_split_key(s.model, integrate::MassSplitBound::kRounds);
+  if (key.empty()) {
+    event({{"event", "mass_split_not_stored"}, {"path", dir}, {"reason", "OpenSSL could not hash the model"}});
+    return integrate::MassSplitBound::balanced(s.model);
+  }
   const std::string path = io::mass_split_path(dir, key);
   std::string rejected;
   if (auto cached = io::load_mass_split(dir, key, static_cast<std::int64_t>(s.model.tets.size()), &rejected)) {
-    event({{"event", "mass_split_cached"}, {"path", path}});
-    return std::move(*cached);
+    // Proven a bound of this model, whatever wrote it: each node's shares within its mass, and
+    // omega_max the exact evaluation of the stored split (the bits balanced ended with).
+    if (cached->split_fits(s.model) && cached->evaluated(s.model) == cached->omega_max()) {
+      event({{"event", "mass_split_cached"}, {"path", path}});
+      return std::move(*cached);
+    }
+    rejected = path +
+               " holds a split that is not a bound of this model (shares above a node's mass, or another "
+               "omega_max)";
   }
   if (!rejected.empty()) event({{"event", "mass_split_rejected"}, {"path", path}, {"reason", rejected}});
   integrate::MassSplitBound bound = integrate::MassSplitBound::balanced(s.model);
@@ -72,6 +78,11 @@ integrate::MassSplitBound mass_split(Simulation::Impl& s) {
   return bound;
 }
 
+// Chooses dt: the scene's, if it respects the scheme's limit (or the override allows it), or
+// safety times the limit (under a penalty contact, no more than the step that leaves the glass
+// kBreakRoom beside the contact's share). The limit comes from the balanced mass-split bound of
+// omega_max (integrate/mass_split_bound.h), a guaranteed upper bound of the assembled one, and
+// the penalty's share.
 Status choose_dt(Simulation::Impl& s) {
   integrate::ElementFrequency freq = integrate::element_frequency(s.model);
   s.stability = mass_split(s);

@@ -47,9 +47,9 @@ struct CachedRun {
   std::map<std::string, nlohmann::json> events;  // the mass_split events, by name
 };
 
-CachedRun run(const Scene& scene, const std::string& cache) {
+CachedRun run(const Scene& scene, const std::string& cache, int threads = 1) {
   SimulationOptions o;
-  o.threads = 1;
+  o.threads = threads;
   o.cache_dir = cache;
   CachedRun r;
   o.on_event = [&](const nlohmann::json& e) {
@@ -74,7 +74,7 @@ TEST(MassSplitCache, ARunOfAStoredMeshReadsItsSplitAndEndsOnTheSameBits) {
   const std::string cache = fresh_dir("same_bits");
   const CachedRun plain = run(small_scene(), "");
   EXPECT_TRUE(plain.events.empty());
-  const CachedRun first = run(small_scene(), cache);
+  const CachedRun first = run(small_scene(), cache, 2);  // stored from two threads, read on one
   ASSERT_TRUE(first.events.count("mass_split_stored")) << "no entry stored";
   ASSERT_EQ(entries(cache).size(), 1u);
   const CachedRun second = run(small_scene(), cache);
@@ -110,14 +110,29 @@ TEST(MassSplitCache, ADamagedTruncatedOrForeignEntryIsRefusedRecomputedAndReplac
   auto write = [&](const std::string& bytes) { std::ofstream(path, std::ios::binary | std::ios::trunc) << bytes; };
   std::string flipped = good;
   flipped[good.size() / 2] ^= 0x10;  // a share's bits
-  // Another model's key inside, under a valid CRC-32 (the entry's last four bytes).
+  // Forged entries under a valid CRC-32 (the entry's last four bytes): another model's key, and
+  // this model's key over shares that are not its balanced split (every share halved: a split
+  // still, but not the one whose omega_max the entry holds).
+  auto sealed = [](std::string bytes) {
+    const auto crc =
+        static_cast<std::uint32_t>(crc32_z(0, reinterpret_cast<const Bytef*>(bytes.data()), bytes.size() - 4));
+    std::memcpy(bytes.data() + bytes.size() - 4, &crc, 4);
+    return bytes;
+  };
   std::string foreign = good;
   foreign[20] = foreign[20] == 'a' ? 'b' : 'a';
-  const auto crc =
-      static_cast<std::uint32_t>(crc32_z(0, reinterpret_cast<const Bytef*>(foreign.data()), foreign.size() - 4));
-  std::memcpy(foreign.data() + foreign.size() - 4, &crc, 4);
-  const std::pair<std::string, std::string> cases[] = {
-      {flipped, "CRC-32"}, {good.substr(0, good.size() - 100), "bytes"}, {foreign, "not the split of this model"}};
+  std::string halved = good;
+  constexpr std::size_t kShares = 16 + 64 + 24 + 36 * 8;  // the header before the shares
+  for (std::size_t at = kShares; at + 4 < halved.size(); at += 4) {
+    float share;
+    std::memcpy(&share, halved.data() + at, 4);
+    share *= 0.5f;
+    std::memcpy(halved.data() + at, &share, 4);
+  }
+  const std::pair<std::string, std::string> cases[] = {{flipped, "CRC-32"},
+                                                       {good.substr(0, good.size() - 100), "bytes"},
+                                                       {sealed(foreign), "not the split of this model"},
+                                                       {sealed(halved), "not a bound of this model"}};
   for (const auto& [bytes, why] : cases) {
     write(bytes);
     const CachedRun r = run(small_scene(), cache);
