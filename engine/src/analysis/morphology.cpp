@@ -54,6 +54,8 @@ double crack_spacing(const model::Model& m, const std::vector<CrackFacet>& facet
 }
 
 // Local normals: weighted plane fit of the centroids within `radius`, found through a sorted grid.
+// The centroids are copied in grid order, so each (x, y) column of three cells is one contiguous
+// run, read in the order the cells and their elements sort (the same sums as a search cell by cell).
 void fit_local_normals(std::vector<Element>& el, const std::array<double, 3>& box, double radius, double planarity) {
   const auto cells = [&](int i) { return static_cast<std::int64_t>(box[i] / radius) + 1; };
   const std::int64_t ny = cells(1), nz = cells(2);
@@ -65,29 +67,42 @@ void fit_local_normals(std::vector<Element>& el, const std::array<double, 3>& bo
     sorted[i] = {key(cell_of(c, 0), cell_of(c, 1), cell_of(c, 2)), static_cast<std::int32_t>(i)};
   }
   std::sort(sorted.begin(), sorted.end());
+  struct Point {
+    double x, y, z, area;
+  };
+  std::vector<std::int64_t> keys(sorted.size());
+  std::vector<Point> points(sorted.size());
+  for (std::size_t i = 0; i < sorted.size(); ++i) {
+    const CrackFacet& f = el[sorted[i].second].facet;
+    keys[i] = sorted[i].first;
+    points[i] = {f.centroid[0], f.centroid[1], f.centroid[2], f.area};
+  }
+  // |p| > radius, decided on |p|^2 away from radius^2 and by the square root next to it.
+  const double r2 = radius * radius, r2_below = r2 * (1 - 1e-12), r2_above = r2 * (1 + 1e-12);
   for (Element& e : el) {
     const Vec3& c = e.facet.centroid;
     Eigen::Matrix3d moment = Eigen::Matrix3d::Zero();
     Eigen::Vector3d sum = Eigen::Vector3d::Zero();
     double weight = 0;
     int count = 0;
+    const std::int64_t cz = cell_of(c, 2), z_first = std::max<std::int64_t>(cz - 1, 0),
+                       z_last = std::min<std::int64_t>(cz + 1, nz - 1);
     for (std::int64_t ix = cell_of(c, 0) - 1; ix <= cell_of(c, 0) + 1; ++ix)
-      for (std::int64_t iy = cell_of(c, 1) - 1; iy <= cell_of(c, 1) + 1; ++iy)
-        for (std::int64_t iz = cell_of(c, 2) - 1; iz <= cell_of(c, 2) + 1; ++iz) {
-          if (ix < 0 || iy < 0 || iz < 0 || iy >= ny || iz >= nz) continue;
-          auto range =
-              std::equal_range(sorted.begin(), sorted.end(), std::pair<std::int64_t, std::int32_t>{key(ix, iy, iz), -1},
-                               [](const auto& a, const auto& b) { return a.first < b.first; });
-          for (auto it = range.first; it != range.second; ++it) {
-            const Element& o = el[it->second];
-            const Eigen::Vector3d p(o.facet.centroid[0] - c[0], o.facet.centroid[1] - c[1], o.facet.centroid[2] - c[2]);
-            if (p.norm() > radius) continue;
-            moment += o.facet.area * p * p.transpose();
-            sum += o.facet.area * p;
-            weight += o.facet.area;
-            count += 1;
-          }
+      for (std::int64_t iy = cell_of(c, 1) - 1; iy <= cell_of(c, 1) + 1; ++iy) {
+        if (ix < 0 || iy < 0 || iy >= ny) continue;
+        const auto begin = std::lower_bound(keys.begin(), keys.end(), key(ix, iy, z_first));
+        const auto end = std::upper_bound(begin, keys.end(), key(ix, iy, z_last));
+        for (auto k = begin - keys.begin(); k < end - keys.begin(); ++k) {
+          const Point& o = points[static_cast<std::size_t>(k)];
+          const Eigen::Vector3d p(o.x - c[0], o.y - c[1], o.z - c[2]);
+          const double p2 = p.squaredNorm();
+          if (p2 > r2_above || (p2 >= r2_below && p.norm() > radius)) continue;
+          moment += o.area * p * p.transpose();
+          sum += o.area * p;
+          weight += o.area;
+          count += 1;
         }
+      }
     e.normal = e.facet.normal;
     if (count < 6 || weight <= 0) continue;
     const Eigen::Vector3d mean = sum / weight;
