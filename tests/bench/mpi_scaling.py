@@ -3,8 +3,8 @@
 Runs one fracture-free scene threaded (1 and 2 threads) and over MPI (1 and 2 ranks of 1 thread),
 alternating, REPEATS times each, and prints for each the median stepping time (wall_time -
 setup_time from result.json), node-steps per second, its speed-up over 1 thread, the peak
-resident memory per process (/usr/bin/time), and, for 2 ranks, the halo, contact-share and
-gather traffic per step and per node with the seconds each took. Every run must end on the same
+resident memory per process (/usr/bin/time), and, for 2 ranks, the halo, contact-share,
+whole-array gather and fracture-stage traffic per step and per node with the seconds each took. Every run must end on the same
 state hash; the script stops if one does not.
 
 usage: mpi_scaling.py PDSFEM PDSFEM_MPI WORKDIR [--spacing 1.2e-6] [--size 80e-6 60e-6 60e-6]
@@ -112,11 +112,12 @@ def main():
     d = last["MPI, 2 ranks x 1 thread"]["decomposition"]
     steps = r["steps"]
     print("2 ranks: per rank", ", ".join(f"{k} {d[k]}" for k in ("owned_nodes", "ghost_nodes", "swept_tets")))
-    for kind, count in (("halo", "halo_exchanges"), ("share", "shares"), ("gather", "gathers")):
+    for kind, count in (("halo", "halo_exchanges"), ("share", "shares"), ("gather", "gathers"),
+                        ("fracture", "fracture_exchanges")):
         sent = d[f"{kind}_doubles_sent"]
         per_step = [8 * x / steps for x in sent]
         per_node = [8 * x / steps / n for x, n in zip(sent, d["owned_nodes"])]
-        print(f"  {kind:6s}: {d[count]} calls; bytes sent a step per rank " + "/".join(f"{x:.0f}" for x in per_step) +
+        print(f"  {kind:8s}: {d[count]} calls; bytes sent a step per rank " + "/".join(f"{x:.0f}" for x in per_step) +
               "; a step per owned node " + "/".join(f"{x:.2f}" for x in per_node) +
               "; seconds " + "/".join(f"{x:.3f}" for x in d[f"{kind}_seconds"]))
 

@@ -163,7 +163,17 @@ void Decomposition::gather(std::vector<double>& values, int per_node) {
   traffic_.gather_seconds += seconds_since(t0);
 }
 
-std::vector<std::int32_t> Decomposition::share(const std::vector<std::int32_t>& mine, double* u, double* v) {
+std::vector<double> Decomposition::fracture_gather(const std::vector<double>& mine) {
+  const auto t0 = Clock::now();
+  traffic_.fracture_doubles_sent += static_cast<std::int64_t>(mine.size());
+  std::vector<double> all = ranks_.all_gather(mine);
+  ++traffic_.fracture_exchanges;
+  traffic_.fracture_seconds += seconds_since(t0);
+  return all;
+}
+
+std::vector<std::int32_t> Decomposition::share(const std::vector<std::int32_t>& mine, double* u, double* v,
+                                               Purpose purpose) {
   const auto t0 = Clock::now();
   std::vector<double> packed;
   packed.reserve(7 * mine.size());
@@ -172,7 +182,8 @@ std::vector<std::int32_t> Decomposition::share(const std::vector<std::int32_t>& 
     for (int k = 0; k < 3; ++k) packed.push_back(u[3 * n + k]);
     for (int k = 0; k < 3; ++k) packed.push_back(v[3 * n + k]);
   }
-  traffic_.share_doubles_sent += static_cast<std::int64_t>(packed.size());
+  const bool contact = purpose == Purpose::kContact;
+  (contact ? traffic_.share_doubles_sent : traffic_.fracture_doubles_sent) += static_cast<std::int64_t>(packed.size());
   const std::vector<double> all = ranks_.all_gather(packed);
   std::vector<std::int32_t> nodes;
   nodes.reserve(all.size() / 7);
@@ -182,8 +193,8 @@ std::vector<std::int32_t> Decomposition::share(const std::vector<std::int32_t>& 
     for (int k = 0; k < 3; ++k) v[3 * n + k] = *in++;
     nodes.push_back(n);
   }
-  ++traffic_.shares;
-  traffic_.share_seconds += seconds_since(t0);
+  ++(contact ? traffic_.shares : traffic_.fracture_exchanges);
+  (contact ? traffic_.share_seconds : traffic_.fracture_seconds) += seconds_since(t0);
   return nodes;
 }
 

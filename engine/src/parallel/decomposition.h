@@ -32,6 +32,7 @@ class Decomposition {
   std::int64_t node_begin() const { return range_[rank_]; }
   std::int64_t node_end() const { return range_[rank_ + 1]; }
   int owner(std::int64_t node) const;
+  const std::vector<std::int64_t>& ranges() const { return range_; }  // rank r owns [ranges()[r], ranges()[r + 1])
   const model::ScheduleSubset& work() const { return work_; }
   std::int64_t ghost_nodes() const;
   std::int64_t swept_tets() const { return swept_tets_; }
@@ -46,7 +47,13 @@ class Decomposition {
   void gather(std::vector<double>& values, int per_node);
   // Every rank's `mine` (nodes it owns, sorted) with their u and v, to every rank: returns all of
   // them in node order (the ranges are in rank order) and writes their u and v into the arrays.
-  std::vector<std::int32_t> share(const std::vector<std::int32_t>& mine, double* u, double* v);
+  // Counted as the contact's traffic, or the fracture stage's.
+  enum class Purpose { kContact, kFracture };
+  std::vector<std::int32_t> share(const std::vector<std::int32_t>& mine, double* u, double* v,
+                                  Purpose purpose = Purpose::kContact);
+  // Every rank's `mine`, concatenated in rank order (the fracture stage's passing boundaries and
+  // closed faces' gaps), counted as the fracture stage's traffic.
+  std::vector<double> fracture_gather(const std::vector<double>& mine);
   // ordered_sum's total of a term a node (or a tet) that this rank can evaluate for its own nodes
   // (for the tets it sweeps), with the whole run's bits (distributed_sum.h).
   template <typename Term>
@@ -65,7 +72,8 @@ class Decomposition {
     std::int64_t halo_exchanges = 0, halo_doubles_sent = 0;
     std::int64_t gathers = 0, gather_doubles_sent = 0;
     std::int64_t shares = 0, share_doubles_sent = 0;
-    double halo_seconds = 0, gather_seconds = 0, share_seconds = 0;
+    std::int64_t fracture_exchanges = 0, fracture_doubles_sent = 0;
+    double halo_seconds = 0, gather_seconds = 0, share_seconds = 0, fracture_seconds = 0;
   };
   const Traffic& traffic() const { return traffic_; }
 

@@ -79,12 +79,15 @@ void Fracture::build_nucleation_region() {
   nucleation_threshold_.clear();
   const std::int64_t tets = static_cast<std::int64_t>(m_.tets.size());
   for (std::int64_t t = 0; t < tets; ++t) {
+    // The threshold is the weakest of all the tet's nucleable boundaries, as on one rank, so a tet
+    // has the same flag on every rank that covers it.
     double weakest = std::numeric_limits<double>::infinity();
+    bool owned = false;
     for (int k = 0; k < 6; ++k) {
       const std::int32_t id = m_.tet_edge[6 * t + k];
-      if (nucleable_[id]) weakest = std::min(weakest, strength(id));
+      if (nucleable_[id]) weakest = std::min(weakest, strength(id)), owned = owned || owns(id);
     }
-    if (weakest == std::numeric_limits<double>::infinity()) continue;
+    if (!owned) continue;
     nucleation_tets_.push_back(t);
     nucleation_threshold_.push_back(weakest);
   }
@@ -219,7 +222,7 @@ void Fracture::collect_front_candidates(const double* u, const std::vector<std::
   front_sorted_ = kept;
   candidates_.clear();
   for (std::int32_t id : front_)
-    if (ready_step_[id] <= step) candidates_.push_back(id);
+    if (ready_step_[id] <= step && owns(id)) candidates_.push_back(id);
   evaluate_candidates(u, false, out, outcome);
 }
 
@@ -251,21 +254,19 @@ void Fracture::evaluate_candidates(const double* u, bool nucleating, std::vector
   std::vector<Pending>& r = results_;
   r.resize(n);
   std::int64_t bounded = 0;
-  // Over ranks, this rank's slice of the candidates (the rest come from the others, below).
-  const auto [first, end] = split_.size > 1 ? slice(n, split_.rank) : std::pair<std::int64_t, std::int64_t>{0, n};
   // Each candidate's tets once (the step's stress cache), then per candidate the release's cheap
   // terms (opening, tension, strength), the bound, and the release only where neither settles it:
   // never more work than a sweep of every tet and edge, and far less on a front in a crack's wake.
-  for (std::int64_t i = first; i < end; ++i) want_boundary_tets(m_, candidates_[i], stresses_);
+  for (std::int64_t i = 0; i < n; ++i) want_boundary_tets(m_, candidates_[i], stresses_);
   stresses_.compute_wanted(m_, u);
   // Most of a large front is in the relaxed wake of the crack: its tets hold less strain energy
   // than G_c A, which the bound proves without the release (the same decisions, tested).
   const double fail = 1 - 1e-12;
-#pragma omp parallel for schedule(dynamic, 256) reduction(+ : bounded) if (end - first > kParallelCandidates)
-  for (std::int64_t i = first; i < end; ++i) {
+#pragma omp parallel for schedule(dynamic, 256) reduction(+ : bounded) if (n > kParallelCandidates)
+  for (std::int64_t i = 0; i < n; ++i) {
     const std::int32_t id = candidates_[i];
     // The loop waits on memory, not arithmetic: ask for a later candidate's facets and tets now.
-    if (i + kPrefetchAhead < end) prefetch_boundary(candidates_[i + kPrefetchAhead]);
+    if (i + kPrefetchAhead < n) prefetch_boundary(candidates_[i + kPrefetchAhead]);
     r[i] = Pending{-1, 0, id, nucleating};
     if (!shortcuts) {
       r[i] = evaluate(boundary_release(m_, u, id, stresses_), id, nucleating, u);
@@ -276,14 +277,6 @@ void Fracture::evaluate_candidates(const double* u, bool nucleating, std::vector
     } else {
       r[i] = evaluate(boundary_release(m_, u, id, stresses_), id, nucleating, u);
     }
-  }
-  if (split_.size > 1) {
-    // Every rank's ratios and releases, in candidate order: the slices are in rank order.
-    std::vector<double> mine;
-    mine.reserve(2 * (end - first));
-    for (std::int64_t i = first; i < end; ++i) mine.push_back(r[i].ratio), mine.push_back(r[i].released);
-    const std::vector<double> all = split_.all_gather(mine);
-    for (std::int64_t i = 0; i < n; ++i) r[i] = Pending{all[2 * i], all[2 * i + 1], candidates_[i], nucleating};
   }
   for (std::int64_t i = 0; i < n; ++i)
     if (r[i].ratio >= 1) out.push_back(r[i]);
@@ -302,7 +295,7 @@ void Fracture::collect_nucleation_candidates(const double* u, const std::vector<
       ++outcome.flagged_tets;
       for (int k = 0; k < 6; ++k) {
         const std::int32_t id = m_.tet_edge[6 * nucleation_tets_[i] + k];
-        if (!nucleable_[id] || broken[id] || in_front_[id] || edge_stamp_[id] == stamp_) continue;
+        if (!nucleable_[id] || broken[id] || in_front_[id] || edge_stamp_[id] == stamp_ || !owns(id)) continue;
         edge_stamp_[id] = stamp_;
         candidates_.push_back(id);
       }
@@ -310,7 +303,7 @@ void Fracture::collect_nucleation_candidates(const double* u, const std::vector<
   } else {
     const std::int32_t edges = static_cast<std::int32_t>(m_.edges.size());
     for (std::int32_t e = 0; e < edges; ++e)
-      if (nucleable_[e] && !broken[e] && !in_front_[e]) candidates_.push_back(e);
+      if (nucleable_[e] && !broken[e] && !in_front_[e] && owns(e)) candidates_.push_back(e);
   }
   outcome.nucleating = static_cast<std::int64_t>(candidates_.size());
   evaluate_candidates(u, true, out, outcome);
@@ -319,34 +312,43 @@ void Fracture::collect_nucleation_candidates(const double* u, const std::vector<
 void Fracture::flag_nucleation_tets(const double* u) {
   // The step's shared stress pass: every tet of the nucleation region is booked in the stress
   // cache and filtered from that one computation. The candidates of the crack front and of
-  // nucleation then find most of their tets' stresses already there.
+  // nucleation then find most of their tets' stresses already there. Over ranks the region is the
+  // tets holding a boundary this rank owns, and its flags decide only those boundaries.
   const std::int64_t n = static_cast<std::int64_t>(nucleation_tets_.size());
-  if (split_.size <= 1) {
-    stresses_.book_and_filter(m_, u, nucleation_tets_.data(), nucleation_threshold_.data(), n, tet_flag_.data());
-    return;
-  }
-  // Over ranks, each books and filters its slice; the flags travel 32 to a double (an integer
-  // below 2^32, exact), and the tets of the other slices are computed where a candidate needs them.
-  const auto [first, end] = slice(n, split_.rank);
-  stresses_.book_and_filter(m_, u, nucleation_tets_.data() + first, nucleation_threshold_.data() + first, end - first,
-                            tet_flag_.data() + first);
+  stresses_.book_and_filter(m_, u, nucleation_tets_.data(), nucleation_threshold_.data(), n, tet_flag_.data());
+}
+
+void Fracture::split_work(WorkSplit split) {
+  split_ = std::move(split);
+  build_nucleation_region();
+}
+
+int Fracture::owner(std::int32_t edge) const {
+  const auto& range = split_.node_range;
+  return static_cast<int>(std::upper_bound(range.begin(), range.end(), std::int64_t{m_.edges[edge][0]}) -
+                          range.begin()) -
+         1;
+}
+
+void Fracture::share_passing() {
   std::vector<double> mine;
-  for (std::int64_t i = first; i < end; i += 32) {
-    std::uint32_t bits = 0;
-    for (std::int64_t k = i; k < std::min(end, i + 32); ++k)
-      bits |= static_cast<std::uint32_t>(tet_flag_[k] != 0) << (k - i);
-    mine.push_back(static_cast<double>(bits));
-  }
-  const std::vector<double> all = split_.all_gather(mine);
-  std::size_t at = 0;
-  for (int r = 0; r < split_.size; ++r) {
-    const auto [lo, hi] = slice(n, r);
-    for (std::int64_t i = lo; i < hi; i += 32) {
-      const auto bits = static_cast<std::uint32_t>(all[at++]);
-      for (std::int64_t k = i; k < std::min(hi, i + 32); ++k)
-        tet_flag_[k] = static_cast<std::uint8_t>((bits >> (k - i)) & 1u);
-    }
-  }
+  mine.reserve(4 * passing_.size());
+  for (const Pending& p : passing_)
+    mine.insert(mine.end(), {p.ratio, p.released, static_cast<double>(p.edge), p.nucleating ? 1.0 : 0.0});
+  const std::vector<double> all = split_.all_gather(mine);  // edge ids are below 2^31: exact
+  passing_.clear();
+  for (std::size_t i = 0; i + 4 <= all.size(); i += 4)
+    passing_.push_back({all[i], all[i + 1], static_cast<std::int32_t>(all[i + 2]), all[i + 3] != 0});
+  if (passing_.empty()) return;  // on every rank alike
+  const std::int64_t lo = split_.node_range[split_.rank], hi = split_.node_range[split_.rank + 1];
+  shared_nodes_.clear();
+  for (const Pending& p : passing_)
+    for (std::int64_t k = m_.edge_facet_begin[p.edge]; k < m_.edge_facet_begin[p.edge + 1]; ++k)
+      for (std::int32_t node : m_.tets[m_.edge_facets[k] / 6])
+        if (lo <= node && node < hi) shared_nodes_.push_back(node);
+  std::sort(shared_nodes_.begin(), shared_nodes_.end());
+  shared_nodes_.erase(std::unique(shared_nodes_.begin(), shared_nodes_.end()), shared_nodes_.end());
+  split_.share_nodes(shared_nodes_);
 }
 
 BreakOutcome Fracture::break_boundaries(const double* u, std::vector<std::uint8_t>& broken, std::int64_t step,
@@ -359,6 +361,7 @@ BreakOutcome Fracture::break_boundaries(const double* u, std::vector<std::uint8_
   out.evaluated = static_cast<std::int64_t>(candidates_.size());
   collect_nucleation_candidates(u, broken, passing_, out);
   out.evaluated += out.nucleating;
+  if (split_.size > 1) share_passing();
   if (passing_.empty()) return out;
 
   // The passing set as a heap in break order with lazy deletion: each pending boundary has one
@@ -454,8 +457,26 @@ std::int64_t Fracture::add_closure_forces(const double* u, double* f) const {
 double Fracture::closure_energy(const double* u) const {
   if (!faces_carry()) return 0;
   double energy = 0;
+  if (split_.size <= 1) {
+    for (const BrokenFace& face : faces_) {
+      const double gap = normal_gap(m_, face.edge, face.normal, u);
+      if (gap < 0) energy += 0.5 * m_.edge_normal_stiffness[face.edge] * gap * gap;
+    }
+    return energy;
+  }
+  // Each rank's own faces' gaps in face order, gathered in rank order; then every rank reads each
+  // face's gap from its owner's part and adds the terms in face order, as one rank would.
+  std::vector<double> mine;
+  std::vector<std::size_t> at(static_cast<std::size_t>(split_.size) + 1, 0);
   for (const BrokenFace& face : faces_) {
-    const double gap = normal_gap(m_, face.edge, face.normal, u);
+    const int r = owner(face.edge);
+    at[static_cast<std::size_t>(r) + 1] += 1;
+    if (r == split_.rank) mine.push_back(normal_gap(m_, face.edge, face.normal, u));
+  }
+  for (std::size_t r = 0; r < static_cast<std::size_t>(split_.size); ++r) at[r + 1] += at[r];
+  const std::vector<double> all = split_.all_gather(mine);
+  for (const BrokenFace& face : faces_) {
+    const double gap = all[at[static_cast<std::size_t>(owner(face.edge))]++];
     if (gap < 0) energy += 0.5 * m_.edge_normal_stiffness[face.edge] * gap * gap;
   }
   return energy;

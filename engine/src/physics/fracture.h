@@ -112,21 +112,27 @@ class Fracture {
   // force -k_n g n on b and +k_n g n on a, the gradient of the energy k_n g^2 / 2. Adds to f in
   // increasing edge id (the same bits for any thread count) and returns how many faces are closed.
   std::int64_t add_closure_forces(const double* u, double* f) const;
-  // The closed faces' energy, sum of k_n g^2 / 2 (J): strain energy for the ledger.
+  // The closed faces' energy, sum of k_n g^2 / 2 (J): strain energy for the ledger. Over ranks
+  // a collective: each face's gap comes from the owner of its boundary, and every rank adds the
+  // same terms in face order.
   double closure_energy(const double* u) const;
   bool faces_carry() const { return settings_.closed_faces == ClosedFaces::kCarry; }
 
-  // A run over ranks (docs/parallel.md, "Fracture"): every rank runs the stage whole from the same
-  // u, except the step's shared stress pass and the candidates' evaluation, which it splits into
-  // contiguous slices, one a rank, each rank doing its own and `all_gather` (every rank's values,
-  // concatenated in rank order) bringing back the rest. Each value is computed as the whole stage
-  // computes it, so the breaks are the same. BreakOutcome's counts of bounded and flagged work
-  // are then this rank's.
+  // A run over ranks (docs/parallel.md, "Fracture"). A rank evaluates the boundaries it owns, those
+  // whose lower node it owns: every tet of such a boundary holds that node, so the rank sweeps it
+  // and its own and its ghosts' displacements, current after each drift, are all the boundary
+  // needs. Its stress pass covers the nucleation tets that hold a boundary it owns. The passing
+  // boundaries then travel to every rank (`all_gather`: every rank's values, concatenated in rank
+  // order), each rank sends the displacements of the nodes it owns among their tets' nodes to all
+  // (`share_nodes`, a collective), and every rank runs the same cascade on the same numbers: the
+  // threaded run's breaks, applied everywhere. BreakOutcome's counts are then this rank's work.
   struct WorkSplit {
     int rank = 0, size = 1;
+    std::vector<std::int64_t> node_range;  // rank r owns nodes [node_range[r], node_range[r + 1])
     std::function<std::vector<double>(const std::vector<double>&)> all_gather;
+    std::function<void(const std::vector<std::int32_t>&)> share_nodes;  // sorted nodes this rank owns
   };
-  void split_work(WorkSplit split) { split_ = std::move(split); }
+  void split_work(WorkSplit split);
 
   std::int64_t front_size() const { return static_cast<std::int64_t>(front_.size()); }
   // The crack front's boundaries in the order they are kept (for the tests of its bookkeeping).
@@ -166,6 +172,15 @@ class Fracture {
   // shortcuts taken (BreakOutcome::bounded, closing).
   void evaluate_candidates(const double* u, bool nucleating, std::vector<Pending>& out, BreakOutcome& outcome);
   void build_nucleation_region();
+  // Whether this rank evaluates the boundary (all of them in a run on one rank).
+  bool owns(std::int32_t edge) const {
+    const std::int64_t a = m_.edges[edge][0];
+    return split_.size <= 1 || (split_.node_range[split_.rank] <= a && a < split_.node_range[split_.rank + 1]);
+  }
+  int owner(std::int32_t edge) const;
+  // Over ranks: every rank's passing boundaries into passing_, and the displacements of their
+  // tets' nodes from their owners, for the cascade's re-evaluations.
+  void share_passing();
   bool filters_nucleation() const { return settings_.tensile_strength > 0 && !settings_.unfiltered_nucleation; }
   // Books the stress of every tet of the nucleation region and sets its tet_flag_.
   void flag_nucleation_tets(const double* u);
@@ -219,10 +234,7 @@ class Fracture {
   std::int64_t stamp_ = 0;
   std::int64_t largest_batch_ = 0;
   WorkSplit split_;
-  // This rank's slice [first, second) of n items.
-  std::pair<std::int64_t, std::int64_t> slice(std::int64_t n, int rank) const {
-    return {n * rank / split_.size, n * (rank + 1) / split_.size};
-  }
+  std::vector<std::int32_t> shared_nodes_;  // scratch (share_passing)
 };
 
 // The crack front seen from a point: at each sample time, the largest distance from `origin` of the

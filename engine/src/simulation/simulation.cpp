@@ -188,9 +188,13 @@ Result<std::unique_ptr<Simulation>> Simulation::create(const Scene& given, const
     parallel::Decomposition* parts = impl->parts.get();
     impl->contact->own_nodes(parts->node_begin(), parts->node_end(), [parts](double x) { return parts->max(x); });
     if (impl->fracture) {
-      std::shared_ptr<Ranks> ranks = options.ranks;
-      impl->fracture->split_work(
-          {ranks->rank(), ranks->size(), [ranks](const std::vector<double>& mine) { return ranks->all_gather(mine); }});
+      Impl* self = impl.get();
+      impl->fracture->split_work({parts->rank(), parts->size(), parts->ranges(),
+                                  [parts](const std::vector<double>& mine) { return parts->fracture_gather(mine); },
+                                  [self, parts](const std::vector<std::int32_t>& nodes) {
+                                    parts->share(nodes, self->state.u.data(), self->state.v.data(),
+                                                 parallel::Decomposition::Purpose::kFracture);
+                                  }});
     }
   }
   impl->initialise_state();
@@ -338,9 +342,11 @@ void Simulation::Impl::break_stage() {
   const auto t0 = Clock::now();
   const std::int64_t step = state.step + 1;
   const std::size_t first_break = state.break_edge.size();
-  // A decomposed run breaks on every rank alike, from the whole end-of-step u (docs/parallel.md,
-  // "Fracture"): the same candidates, the same cascade, the same gradients everywhere.
-  if (parts) parts->gather(state.u, 3);
+  // A decomposed run evaluates each boundary on the rank that owns it, from its own and its ghosts'
+  // end-of-step u (current after the drift), and every rank runs the same cascade on the passing
+  // ones (docs/parallel.md, "Fracture"): the same breaks and gradients everywhere. The study's
+  // colliding faces read every face's u and v, so they still need the whole u.
+  if (parts && !fracture->faces_carry()) parts->gather(state.u, 3);
   physics::BreakOutcome b = fracture->break_boundaries(state.u.data(), state.broken, step, state.break_edge);
   state.break_step.resize(state.break_edge.size(), step);
   if (b.breaks > 0) {
@@ -450,22 +456,23 @@ void Simulation::Impl::report_decomposition() {
                                     static_cast<double>(t.halo_doubles_sent),
                                     static_cast<double>(t.share_doubles_sent),
                                     static_cast<double>(t.gather_doubles_sent),
+                                    static_cast<double>(t.fracture_doubles_sent),
                                     t.halo_seconds,
                                     t.share_seconds,
-                                    t.gather_seconds};
+                                    t.gather_seconds,
+                                    t.fracture_seconds};
   const std::vector<double> all = options.ranks->all_gather(mine);
-  const char* names[] = {"owned_nodes",       "ghost_nodes",        "swept_tets",
-                         "halo_doubles_sent", "share_doubles_sent", "gather_doubles_sent",
-                         "halo_seconds",      "share_seconds",      "gather_seconds"};
+  const char* names[] = {"owned_nodes",           "ghost_nodes",        "swept_tets",
+                         "halo_doubles_sent",     "share_doubles_sent", "gather_doubles_sent",
+                         "fracture_doubles_sent", "halo_seconds",       "share_seconds",
+                         "gather_seconds",        "fracture_seconds"};
   // Broken boundaries whose two particles different ranks own: the crack crosses a cut there.
   std::int64_t cut_breaks = 0;
   for (std::size_t e = 0; e < state.broken.size(); ++e)
     if (state.broken[e] && parts->owner(model.edges[e][0]) != parts->owner(model.edges[e][1])) ++cut_breaks;
-  nlohmann::json r = {{"ranks", parts->size()},
-                      {"halo_exchanges", t.halo_exchanges},
-                      {"shares", t.shares},
-                      {"gathers", t.gathers},
-                      {"cut_breaks", cut_breaks}};
+  nlohmann::json r = {
+      {"ranks", parts->size()}, {"halo_exchanges", t.halo_exchanges},         {"shares", t.shares},
+      {"gathers", t.gathers},   {"fracture_exchanges", t.fracture_exchanges}, {"cut_breaks", cut_breaks}};
   for (std::size_t k = 0; k < mine.size(); ++k) {
     nlohmann::json per_rank = nlohmann::json::array();
     for (int q = 0; q < parts->size(); ++q) per_rank.push_back(all[q * mine.size() + k]);

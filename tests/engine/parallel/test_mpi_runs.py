@@ -178,17 +178,25 @@ class MpiRuns(unittest.TestCase):
         # 0.8 um; 15,500 nodes): by the energy condition alone it breaks thousands of boundaries in
         # 5 ns, so the cuts run through the crack. Both treatments of closed faces: "carry" adds
         # closure springs in the sweep, "collide" exchanges momentum across faces after the sphere.
-        for closed in ("carry", "collide"):
-            scene = {
-                "name": f"mpi-fracture-{closed}",
-                "plate": {"size": [4e-5, 3e-5, 3e-5]},
-                "impactor": {"velocity": 300, "edge_distance": 5e-6},
-                "glass": {"tensile_strength": 0},
-                "mesh": {"fine_spacing": 8e-7, "coarse_spacing": 2e-6, "fine_radius": 1e-5, "grading": 0.3},
-                "fracture": {"release": "total", "compression_test": "opening", "closed_faces": closed},
-                "time": {"end_time": 5e-9},
-                "output": {"pictures": False},
-            }
+        # And the default criterion (principal release, tensile strength, the nucleation filter and
+        # its stress pass) to 10 ns. Each rank evaluates the boundaries it owns; only the passing
+        # ones, their tets' nodes and the closed faces' gaps travel, except under "collide", whose
+        # collisions read the whole u and v every step.
+        base = {
+            "plate": {"size": [4e-5, 3e-5, 3e-5]},
+            "impactor": {"velocity": 300, "edge_distance": 5e-6},
+            "mesh": {"fine_spacing": 8e-7, "coarse_spacing": 2e-6, "fine_radius": 1e-5, "grading": 0.3},
+            "output": {"pictures": False},
+        }
+        variants = {
+            "carry": {"glass": {"tensile_strength": 0}, "time": {"end_time": 5e-9},
+                      "fracture": {"release": "total", "compression_test": "opening", "closed_faces": "carry"}},
+            "collide": {"glass": {"tensile_strength": 0}, "time": {"end_time": 5e-9},
+                        "fracture": {"release": "total", "compression_test": "opening", "closed_faces": "collide"}},
+            "default": {"time": {"end_time": 1e-8}},
+        }
+        for closed, extra in variants.items():
+            scene = dict(base, name=f"mpi-fracture-{closed}", **extra)
             path = os.path.join(self.tmp, f"fracture-{closed}.json")
             with open(path, "w") as f:
                 json.dump(scene, f)
@@ -197,18 +205,24 @@ class MpiRuns(unittest.TestCase):
                                capture_output=True, text=True, timeout=600)
             self.assertEqual(p.returncode, 0, p.stderr)
             expected = self.read(reference)
-            self.assertGreater(expected[0]["broken_facets"], 1000, closed)
+            self.assertGreater(expected[0]["broken_facets"], 500 if closed == "default" else 1000, closed)
             for ranks, threads in ((2, 1), (3, 1), (2, 2)):
                 with self.subTest(closed=closed, ranks=ranks, threads=threads):
                     out = os.path.join(self.tmp, f"fracture-{closed}-{ranks}-{threads}")
                     p = mpirun(ranks, path, "--out", out, threads=threads)
                     self.assertEqual(p.returncode, 0, p.stderr)
                     result = self.assert_same_run(out, f"{closed}, {ranks} ranks x {threads} threads", expected)
+                    d = result["decomposition"]
                     # The crack runs through a cut: boundaries broke whose particles two ranks own.
-                    self.assertGreater(result["decomposition"]["cut_breaks"], 0)
+                    self.assertGreater(d["cut_breaks"], 0)
+                    # Every rank sent its part of the stage: passing boundaries, their nodes, gaps.
+                    self.assertTrue(all(x > 0 for x in d["fracture_doubles_sent"]), d["fracture_doubles_sent"])
+                    if closed == "collide":
+                        self.assertGreaterEqual(d["gathers"], result["steps"])
+                    else:
+                        self.assertLess(d["gathers"], 10)  # u, v and f at the end: no whole u a step
                     with open(os.path.join(out, "cracks.xdmf")) as a, open(os.path.join(reference, "cracks.xdmf")) as b:
                         self.assertEqual(a.read(), b.read())
-
 
 if __name__ == "__main__":
     unittest.main(argv=sys.argv[:1], verbosity=2)
