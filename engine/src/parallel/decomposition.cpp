@@ -175,22 +175,25 @@ std::vector<double> Decomposition::fracture_gather(const std::vector<double>& mi
 std::vector<std::int32_t> Decomposition::share(const std::vector<std::int32_t>& mine, double* u, double* v,
                                                Purpose purpose) {
   const auto t0 = Clock::now();
+  const bool contact = purpose == Purpose::kContact;
+  const std::size_t per_node = contact ? 7 : 4;
   std::vector<double> packed;
-  packed.reserve(7 * mine.size());
+  packed.reserve(per_node * mine.size());
   for (std::int32_t n : mine) {
     packed.push_back(static_cast<double>(n));  // exact: ids are below 2^31
     for (int k = 0; k < 3; ++k) packed.push_back(u[3 * n + k]);
-    for (int k = 0; k < 3; ++k) packed.push_back(v[3 * n + k]);
+    if (contact)
+      for (int k = 0; k < 3; ++k) packed.push_back(v[3 * n + k]);
   }
-  const bool contact = purpose == Purpose::kContact;
   (contact ? traffic_.share_doubles_sent : traffic_.fracture_doubles_sent) += static_cast<std::int64_t>(packed.size());
   const std::vector<double> all = ranks_.all_gather(packed);
   std::vector<std::int32_t> nodes;
-  nodes.reserve(all.size() / 7);
+  nodes.reserve(all.size() / per_node);
   for (const double* in = all.data(); in < all.data() + all.size();) {
     const auto n = static_cast<std::int32_t>(*in++);
     for (int k = 0; k < 3; ++k) u[3 * n + k] = *in++;
-    for (int k = 0; k < 3; ++k) v[3 * n + k] = *in++;
+    if (contact)
+      for (int k = 0; k < 3; ++k) v[3 * n + k] = *in++;
     nodes.push_back(n);
   }
   ++(contact ? traffic_.shares : traffic_.fracture_exchanges);

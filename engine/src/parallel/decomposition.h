@@ -47,7 +47,7 @@ class Decomposition {
   void gather(std::vector<double>& values, int per_node);
   // Every rank's `mine` (nodes it owns, sorted) with their u and v, to every rank: returns all of
   // them in node order (the ranges are in rank order) and writes their u and v into the arrays.
-  // Counted as the contact's traffic, or the fracture stage's.
+  // Counted as the contact's traffic; the fracture stage's cascade needs u alone (v untouched).
   enum class Purpose { kContact, kFracture };
   std::vector<std::int32_t> share(const std::vector<std::int32_t>& mine, double* u, double* v,
                                   Purpose purpose = Purpose::kContact);

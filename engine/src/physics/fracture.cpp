@@ -454,10 +454,10 @@ std::int64_t Fracture::add_closure_forces(const double* u, double* f) const {
   return closed;
 }
 
-double Fracture::closure_energy(const double* u) const {
-  if (!faces_carry()) return 0;
+double Fracture::closure_energy(const double* u, bool u_whole) const {
+  if (!faces_carry() || faces_.empty()) return 0;  // the same on every rank: the faces are kept whole
   double energy = 0;
-  if (split_.size <= 1) {
+  if (split_.size <= 1 || u_whole) {
     for (const BrokenFace& face : faces_) {
       const double gap = normal_gap(m_, face.edge, face.normal, u);
       if (gap < 0) energy += 0.5 * m_.edge_normal_stiffness[face.edge] * gap * gap;

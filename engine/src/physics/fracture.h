@@ -112,10 +112,10 @@ class Fracture {
   // force -k_n g n on b and +k_n g n on a, the gradient of the energy k_n g^2 / 2. Adds to f in
   // increasing edge id (the same bits for any thread count) and returns how many faces are closed.
   std::int64_t add_closure_forces(const double* u, double* f) const;
-  // The closed faces' energy, sum of k_n g^2 / 2 (J): strain energy for the ledger. Over ranks
-  // a collective: each face's gap comes from the owner of its boundary, and every rank adds the
-  // same terms in face order.
-  double closure_energy(const double* u) const;
+  // The closed faces' energy, sum of k_n g^2 / 2 (J): strain energy for the ledger. Over ranks,
+  // unless u is whole on every rank, a collective: each face's gap comes from the owner of its
+  // boundary, and every rank adds the same terms in face order.
+  double closure_energy(const double* u, bool u_whole = false) const;
   bool faces_carry() const { return settings_.closed_faces == ClosedFaces::kCarry; }
 
   // A run over ranks (docs/parallel.md, "Fracture"). A rank evaluates the boundaries it owns, those

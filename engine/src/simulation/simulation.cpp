@@ -504,7 +504,7 @@ void Simulation::Impl::sample_energy(bool whole) {
                               : physics::strain_energy(model, state.u.data());
   }
   // The potentials the dynamics holds besides the glass's: closed faces' springs, the penalty's.
-  if (fracture) strain += fracture->closure_energy(state.u.data());
+  if (fracture) strain += fracture->closure_energy(state.u.data(), whole);
   strain += contact_stored;
   double damping_loss = 0;
   if (!state.damping_work.empty()) {

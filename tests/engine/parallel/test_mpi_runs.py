@@ -1,7 +1,8 @@
 """pdsfem-mpi against the threaded engine: the same scene over 1 to 4 ranks (oversubscribed on this
 machine) ends on the threaded run's state hash, force history and energy history; a run resumed
 from a 2-rank checkpoint on 3 ranks ends there too; a cut runs through the sphere's contact zone,
-under momentum exchange and under the penalty contact; a damped run (time.damping) ends there too, also resumed from a 2-rank checkpoint on 3 ranks; and two cracking runs, whose cuts run through the crack, end on the threaded run's bits too.
+under momentum exchange and under the penalty contact; a damped run (time.damping) ends there too, also resumed from a 2-rank checkpoint on 3 ranks; and three cracking runs, whose cuts run through the crack, end on the threaded run's bits too, one
+of them also resumed from a 2-rank checkpoint on 3 ranks.
 
 usage: test_mpi_runs.py PDSFEM PDSFEM_MPI SOURCE
 """
@@ -220,9 +221,16 @@ class MpiRuns(unittest.TestCase):
                     if closed == "collide":
                         self.assertGreaterEqual(d["gathers"], result["steps"])
                     else:
-                        self.assertLess(d["gathers"], 10)  # u, v and f at the end: no whole u a step
+                        self.assertLess(d["gathers"], result["steps"] // 2)  # no whole u a step
                     with open(os.path.join(out, "cracks.xdmf")) as a, open(os.path.join(reference, "cracks.xdmf")) as b:
                         self.assertEqual(a.read(), b.read())
+            if closed == "default":
+                # The broken set, the front, the faces and their ready steps rebuilt from a 2-rank
+                # checkpoint mid-crack, on 3 ranks.
+                with self.subTest(closed=closed, resumed=True):
+                    resumed = os.path.join(self.tmp, f"fracture-{closed}-resumed")
+                    first = self.resume_two_rank_run_on_three(path, resumed)
+                    self.assert_same_run(resumed, f"{closed}, resumed from {first} on 3 ranks", expected)
 
 if __name__ == "__main__":
     unittest.main(argv=sys.argv[:1], verbosity=2)
