@@ -228,8 +228,10 @@ double release_upper_bound(const model::Model& m, const double* u, std::int32_t 
 }
 
 TetStressCache::Entry TetStressCache::entry(const model::Model& m, const double* u, std::int64_t t) {
-  Entry e{tet_stress(m, u, t), 0, 0};
-  const double* s = e.stress.s;
+  const TetStress st = tet_stress(m, u, t);
+  Entry e;
+  e.pack(st);
+  const double* s = st.s;
   double ss = 0;
   for (int i = 0; i < 9; ++i) ss += s[i] * s[i];
   const double tr = s[0] + s[4] + s[8];
@@ -398,19 +400,21 @@ struct StressPass {
       const LaneMask below =
           proven_below(sg, lanes(thresholds[i], thresholds[i + 1], thresholds[i + 2], thresholds[i + 3]));
       for (int k = 0; k < 4; ++k) {
+        TetStress st;
+        for (int c = 0; c < 9; ++c) st.s[c] = sg[c][k];
         TetStressCache::Entry& e = cache.entry_[id[k]];
-        for (int c = 0; c < 9; ++c) e.stress.s[c] = sg[c][k];
+        e.pack(st);
         e.energy = energy[k];
         e.norm = norm[k];
         cache.stamp_[id[k]] = cache.generation_;
-        flags[i + k] = !below[k] && reaches_unless_proven_below(e.stress, thresholds[i + k]);
+        flags[i + k] = !below[k] && reaches_unless_proven_below(st, thresholds[i + k]);
       }
     }
     for (; i < end; ++i) {
       TetStressCache::Entry& e = cache.entry_[tets[i]];
       e = TetStressCache::entry(m, u, tets[i]);
       cache.stamp_[tets[i]] = cache.generation_;
-      flags[i] = tensile_stress_may_reach(e.stress, thresholds[i]);
+      flags[i] = tensile_stress_may_reach(e.unpacked(), thresholds[i]);
     }
   }
 };

@@ -57,7 +57,7 @@ TetStress tet_stress(const model::Model& m, const double* u, std::int64_t t);
 // pass), `want` books a tet for later (serial), `compute_wanted` computes the booked ones (in
 // parallel), `refresh` recomputes a booked tet whose gradient a break has changed. The values are
 // tet_stress's, so every release computed from them has the same bits as without. Entries are
-// kept per tet (not packed), so the step's shared pass over the nucleation region (fracture.h)
+// indexed by tet id (not listed), so the step's shared pass over the nucleation region (fracture.h)
 // and the candidates read one array with no indirection.
 class TetStressCache {
  public:
@@ -80,22 +80,29 @@ class TetStressCache {
   void refresh(const model::Model& m, const double* u, std::int64_t t) {
     if (has(t)) entry_[t] = entry(m, u, t);
   }
-  const TetStress& at(std::int64_t t) const { return entry_[t].stress; }
+  TetStress at(std::int64_t t) const { return entry_[t].unpacked(); }
   // A hint to the cache (no effect on any value): a tet's entry is read soon.
   void prefetch(std::int64_t t) const {
     const char* e = reinterpret_cast<const char*>(&entry_[t]);
     __builtin_prefetch(e);
-    __builtin_prefetch(e + sizeof(Entry) - 1);
   }
   // The tet's strain energy V sigma:C^-1:sigma / 2 (J) and |sigma| (Frobenius, Pa).
   double energy(std::int64_t t) const { return entry_[t].energy; }
   double stress_norm(std::int64_t t) const { return entry_[t].norm; }
 
  private:
-  struct Entry {
-    TetStress stress;
+  // One cache line a tet: the stress is symmetric bit for bit (mu (H_ij + H_ji), the trace on the
+  // diagonal), so its six distinct components give back tet_stress's nine exactly, in 24 bytes a
+  // tet less (docs/fracture.md section 29: the same speed, less memory).
+  struct alignas(64) Entry {
+    double s[6];  // s00, s11, s22, s12, s02, s01
     double energy, norm;
+    void pack(const TetStress& st) {
+      s[0] = st.s[0], s[1] = st.s[4], s[2] = st.s[8], s[3] = st.s[5], s[4] = st.s[2], s[5] = st.s[1];
+    }
+    TetStress unpacked() const { return {{s[0], s[5], s[4], s[5], s[1], s[3], s[4], s[3], s[2]}}; }
   };
+  static_assert(sizeof(Entry) == 64);
   static Entry entry(const model::Model& m, const double* u, std::int64_t t);
   friend struct StressPass;
   std::uint64_t generation_ = 0;
