@@ -14,7 +14,6 @@
 
 #include <algorithm>
 #include <iterator>
-#include <string>
 #include <utility>
 
 namespace pdsfem::mesh_detail {
@@ -132,9 +131,6 @@ Result<Triangulation> delaunay_tets(std::vector<double>& xyz, const SliverRepair
   if (dt.number_of_vertices() != n) return Status::internal("delaunay: duplicate points in the point set");
   if (dt.dimension() != 3) return Status::internal("delaunay: the points are coplanar");
 
-  // The model numbers each tet's six edge slots 6 t + e with 32-bit ids (model::Model::edge_facets).
-  if (dt.number_of_finite_cells() > static_cast<std::size_t>(INT32_MAX / 6))
-    return Status::invalid("/mesh", "more than " + std::to_string(INT32_MAX / 6) + " tets");
   Triangulation out;
   repair_slivers(dt, xyz, repair, out);
   out.tets.reserve(dt.number_of_finite_cells());

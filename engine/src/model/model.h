@@ -64,11 +64,10 @@ struct Model {
   std::vector<std::array<double, 3>> facet_vector;
   std::vector<double> facet_area;
 
-  // Dual boundaries = mesh edges a < b; tets around each in CSR form (6 * tet + local edge, 32-bit:
-  // the mesher refuses more than 2^31 / 6 tets).
+  // Dual boundaries = mesh edges a < b; tets around each in CSR form (6 * tet + local edge).
   std::vector<std::array<std::int32_t, 2>> edges;
   std::vector<std::int64_t> edge_facet_begin;
-  std::vector<std::int32_t> edge_facets;
+  std::vector<std::int64_t> edge_facets;
   std::vector<double> edge_area;  // m^2, total boundary area
   // Per boundary, from the reference geometry alone (fixed for the run): the unit normal
   // n = S / |S| of the summed area vector S (from a to b), |S| (m^2), and the opening stiffness
