@@ -4,8 +4,8 @@ Runs one fracture-free scene threaded (1 and 2 threads) and over MPI (1 and 2 ra
 alternating, REPEATS times each, and prints for each the median stepping time (wall_time -
 setup_time from result.json), node-steps per second, its speed-up over 1 thread, the peak
 resident memory per process (/usr/bin/time), and, for 2 ranks, the halo, contact-share,
-whole-array gather and fracture-stage traffic per step and per node with the seconds each took. Every run must end on the same
-state hash; the script stops if one does not.
+whole-array gather and fracture-stage traffic per step and per node with the seconds each took.
+Every run must end on the same state hash; the script stops if one does not.
 
 usage: mpi_scaling.py PDSFEM PDSFEM_MPI WORKDIR [--spacing 1.2e-6] [--size 80e-6 60e-6 60e-6]
                       [--end-time 2e-8] [--repeats 3] [--scene SCENE.json]

@@ -177,6 +177,9 @@ std::vector<std::int32_t> Decomposition::share(const std::vector<std::int32_t>& 
   const auto t0 = Clock::now();
   const bool contact = purpose == Purpose::kContact;
   const std::size_t per_node = contact ? 7 : 4;
+  std::int64_t& calls = contact ? traffic_.shares : traffic_.fracture_exchanges;
+  std::int64_t& sent = contact ? traffic_.share_doubles_sent : traffic_.fracture_doubles_sent;
+  double& seconds = contact ? traffic_.share_seconds : traffic_.fracture_seconds;
   std::vector<double> packed;
   packed.reserve(per_node * mine.size());
   for (std::int32_t n : mine) {
@@ -185,7 +188,7 @@ std::vector<std::int32_t> Decomposition::share(const std::vector<std::int32_t>& 
     if (contact)
       for (int k = 0; k < 3; ++k) packed.push_back(v[3 * n + k]);
   }
-  (contact ? traffic_.share_doubles_sent : traffic_.fracture_doubles_sent) += static_cast<std::int64_t>(packed.size());
+  sent += static_cast<std::int64_t>(packed.size());
   const std::vector<double> all = ranks_.all_gather(packed);
   std::vector<std::int32_t> nodes;
   nodes.reserve(all.size() / per_node);
@@ -196,8 +199,8 @@ std::vector<std::int32_t> Decomposition::share(const std::vector<std::int32_t>& 
       for (int k = 0; k < 3; ++k) v[3 * n + k] = *in++;
     nodes.push_back(n);
   }
-  ++(contact ? traffic_.shares : traffic_.fracture_exchanges);
-  (contact ? traffic_.share_seconds : traffic_.fracture_seconds) += seconds_since(t0);
+  ++calls;
+  seconds += seconds_since(t0);
   return nodes;
 }
 

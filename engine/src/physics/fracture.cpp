@@ -467,17 +467,18 @@ double Fracture::closure_energy(const double* u, bool u_whole) const {
   // Each rank's own faces' gaps in face order, gathered in rank order; then every rank reads each
   // face's gap from its owner's part and adds the terms in face order, as one rank would.
   std::vector<double> mine;
+  std::vector<int> owners(faces_.size());
   std::vector<std::size_t> at(static_cast<std::size_t>(split_.size) + 1, 0);
-  for (const BrokenFace& face : faces_) {
-    const int r = owner(face.edge);
-    at[static_cast<std::size_t>(r) + 1] += 1;
-    if (r == split_.rank) mine.push_back(normal_gap(m_, face.edge, face.normal, u));
+  for (std::size_t i = 0; i < faces_.size(); ++i) {
+    owners[i] = owner(faces_[i].edge);
+    at[static_cast<std::size_t>(owners[i]) + 1] += 1;
+    if (owners[i] == split_.rank) mine.push_back(normal_gap(m_, faces_[i].edge, faces_[i].normal, u));
   }
   for (std::size_t r = 0; r < static_cast<std::size_t>(split_.size); ++r) at[r + 1] += at[r];
   const std::vector<double> all = split_.all_gather(mine);
-  for (const BrokenFace& face : faces_) {
-    const double gap = all[at[static_cast<std::size_t>(owner(face.edge))]++];
-    if (gap < 0) energy += 0.5 * m_.edge_normal_stiffness[face.edge] * gap * gap;
+  for (std::size_t i = 0; i < faces_.size(); ++i) {
+    const double gap = all[at[static_cast<std::size_t>(owners[i])]++];
+    if (gap < 0) energy += 0.5 * m_.edge_normal_stiffness[faces_[i].edge] * gap * gap;
   }
   return energy;
 }
