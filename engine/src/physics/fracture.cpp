@@ -288,14 +288,21 @@ void Fracture::collect_nucleation_candidates(const double* u, const std::vector<
   candidates_.clear();
   if (filters_nucleation()) {
     const std::int64_t tets = static_cast<std::int64_t>(nucleation_tets_.size());
-    // Each boundary once (the stamp), in tet order; the order of candidates does not matter.
+    // Each boundary once (the stamp), in tet order; the order of candidates does not matter. A
+    // boundary that passes its strength test has a tet whose own term reaches its share of it, and
+    // that tet, its largest principal stress at least that strength, is flagged: so a boundary
+    // joins only from a flagged tet whose term may pass (tet_may_pass_strength), which refuses most
+    // of the flagged tets' boundaries before their other tets are read, with the same breaks.
     ++stamp_;
     for (std::int64_t i = 0; i < tets; ++i) {
       if (!tet_flag_[i]) continue;
       ++outcome.flagged_tets;
+      const std::int64_t t = nucleation_tets_[i];
+      const TetStress stress = stresses_.at(t);  // booked by the step's stress pass
       for (int k = 0; k < 6; ++k) {
-        const std::int32_t id = m_.tet_edge[6 * nucleation_tets_[i] + k];
+        const std::int32_t id = m_.tet_edge[6 * t + k];
         if (!nucleable_[id] || broken[id] || in_front_[id] || edge_stamp_[id] == stamp_ || !owns(id)) continue;
+        if (!tet_may_pass_strength(m_, t, k, id, stress, strength(id))) continue;
         edge_stamp_[id] = stamp_;
         candidates_.push_back(id);
       }

@@ -182,6 +182,13 @@ double boundary_normal_stress_area(const model::Model& m, std::int32_t edge, con
   return sum;
 }
 
+bool tet_may_pass_strength(const model::Model& m, std::int64_t t, int e, std::int32_t edge, const TetStress& stress,
+                           double strength) {
+  const double term = facet_normal_stress_area(m, t, e, m.edge_normal[edge], stress);
+  const double needed = strength * m.facet_area[6 * t + e];
+  return term >= needed - 1e-9 * (needed + std::abs(term));
+}
+
 double boundary_tension(const model::Model& m, std::int32_t edge, const TetStressCache& stresses) {
   double sum = 0;
   for (std::int64_t k = m.edge_facet_begin[edge]; k < m.edge_facet_begin[edge + 1]; ++k) {

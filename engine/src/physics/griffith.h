@@ -141,6 +141,14 @@ double boundary_opening(const model::Model& m, const double* u, std::int32_t edg
 // the sum can tell.
 int opening_sign(const model::Model& m, const double* u, std::int32_t edge, double facet_norm_sum);
 double boundary_normal_stress_area(const model::Model& m, std::int32_t edge, const TetStressCache& stresses);
+// Whether tet t alone could let `edge` (its local edge e) pass the strength test
+// boundary_normal_stress_area(edge) >= strength A: false only where the tet's own term a_t n.sigma_t.n
+// (the sum's term, with its bits) lies below strength a_t by more than a pad of 1e-9 of
+// strength a_t + |term|. A sum of terms with a_t > 0 and A = sum_t a_t reaches strength A only if
+// one term reaches strength a_t; the pads exceed the sum's rounding (a few 1e-16 of
+// sum_t |term_t|) and A's many times over, so a boundary that every tet refuses fails the test too.
+bool tet_may_pass_strength(const model::Model& m, std::int64_t t, int e, std::int32_t edge, const TetStress& stress,
+                           double strength);
 // The release's `tension`, sum of s_t.sigma_t.s_t, with its bits.
 double boundary_tension(const model::Model& m, std::int32_t edge, const TetStressCache& stresses);
 // Books every tet around the edge.

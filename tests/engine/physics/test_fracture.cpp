@@ -276,6 +276,56 @@ TEST(Griffith, SharedStressPassGivesTheOneTetBitsAndFlags) {
   EXPECT_FALSE(shared.has(2));  // tet 2 is not in the subset (0, 1, 3, 4, 6, ...)
 }
 
+// A nucleation candidate joins only from a tet whose own term may pass (tet_may_pass_strength):
+// on every boundary of a box with broken and intact tets, at strengths at the boundary's own
+// averaged normal stress as computed (and an ulp above and below it), whenever the strength test
+// passes, some tet of the boundary says it may. And the per-tet test must decide something: at
+// 1.05 times each boundary's largest per-tet share, every tet refuses.
+TEST(Griffith, ATetRefusesABoundaryOnlyWhereTheStrengthTestFails) {
+  BrokenBox box = broken_box(7);
+  const model::Model& m = box.model;
+  const std::int64_t tets = static_cast<std::int64_t>(m.tets.size());
+  physics::TetStressCache cache;
+  cache.begin_step(tets);
+  for (std::int64_t t = 0; t < tets; ++t) cache.want(t);
+  cache.compute_wanted(m, box.u.data());
+  std::int64_t passing = 0, refused_above = 0, tensile = 0;
+  for (std::int32_t e = 0; e < static_cast<std::int32_t>(m.edges.size()); ++e) {
+    const double sum = physics::boundary_normal_stress_area(m, e, cache);
+    if (sum <= 0) continue;
+    tensile += 1;
+    const auto any_tet_may = [&](double strength) {
+      bool any = false;
+      for (std::int64_t k = m.edge_facet_begin[e]; k < m.edge_facet_begin[e + 1]; ++k) {
+        const std::int64_t t = m.edge_facets[k] / 6;
+        any = any ||
+              physics::tet_may_pass_strength(m, t, static_cast<int>(m.edge_facets[k] % 6), e, cache.at(t), strength);
+      }
+      return any;
+    };
+    const double at = sum / m.edge_area[e];
+    for (double strength : {std::nextafter(at, 0.0), at, std::nextafter(at, 2 * at), 0.5 * at}) {
+      if (sum < strength * m.edge_area[e]) continue;  // the test refuses: nothing to prove
+      passing += 1;
+      EXPECT_TRUE(any_tet_may(strength)) << "edge " << e << " strength " << strength;
+    }
+    double largest_share = 0;
+    for (std::int64_t k = m.edge_facet_begin[e]; k < m.edge_facet_begin[e + 1]; ++k) {
+      const std::int64_t slot = m.edge_facets[k];
+      const physics::TetStress st = cache.at(slot / 6);
+      const auto& n = m.edge_normal[e];
+      double nsn = 0;
+      for (int i = 0; i < 3; ++i) nsn += n[i] * (st.s[3 * i] * n[0] + st.s[3 * i + 1] * n[1] + st.s[3 * i + 2] * n[2]);
+      largest_share = std::max(largest_share, nsn);
+    }
+    refused_above += any_tet_may(1.05 * largest_share) ? 0 : 1;
+  }
+  std::printf("%lld tensile boundaries, %lld passing strengths, all kept; %lld refused by every tet above\n",
+              static_cast<long long>(tensile), static_cast<long long>(passing), static_cast<long long>(refused_above));
+  EXPECT_GT(passing, 2 * tensile);
+  EXPECT_EQ(refused_above, tensile);
+}
+
 // The nucleation filter may skip a tet only where its largest principal stress is below the
 // threshold: over random stresses, also with two or three equal largest eigenvalues (where the
 // closed form is ill-conditioned) and thresholds within 1e-12 of the eigenvalue, it never
