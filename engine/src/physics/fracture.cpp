@@ -93,6 +93,14 @@ void Fracture::build_nucleation_region() {
   }
   tet_flag_.assign(nucleation_tets_.size(), 0);
   edge_stamp_.assign(edges, 0);
+  // The boundaries whose tets the step's stress pass books, every one: their candidates need not
+  // book them again.
+  std::vector<std::uint8_t> tet_in_pass(m_.tets.size(), 0);
+  for (std::int64_t t : nucleation_tets_) tet_in_pass[t] = 1;
+  in_pass_.assign(edges, 1);
+  for (std::int32_t e = 0; e < edges; ++e)
+    for (std::int64_t k = m_.edge_facet_begin[e]; k < m_.edge_facet_begin[e + 1]; ++k)
+      in_pass_[e] = in_pass_[e] && tet_in_pass[m_.edge_facets[k] / 6];
 }
 
 Fracture::Pending Fracture::evaluate(const BoundaryRelease& r, std::int32_t edge, bool nucleating,
@@ -257,7 +265,9 @@ void Fracture::evaluate_candidates(const double* u, bool nucleating, std::vector
   // Each candidate's tets once (the step's stress cache), then per candidate the release's cheap
   // terms (opening, tension, strength), the bound, and the release only where neither settles it:
   // never more work than a sweep of every tet and edge, and far less on a front in a crack's wake.
-  for (std::int64_t i = 0; i < n; ++i) want_boundary_tets(m_, candidates_[i], stresses_);
+  const bool passed = filters_nucleation();  // the step's pass booked its region's tets
+  for (std::int64_t i = 0; i < n; ++i)
+    if (!passed || !in_pass_[candidates_[i]]) want_boundary_tets(m_, candidates_[i], stresses_);
   stresses_.compute_wanted(m_, u);
   // Most of a large front is in the relaxed wake of the crack: its tets hold less strain energy
   // than G_c A, which the bound proves without the release (the same decisions, tested).
@@ -298,10 +308,12 @@ void Fracture::collect_nucleation_candidates(const double* u, const std::vector<
       if (!tet_flag_[i]) continue;
       ++outcome.flagged_tets;
       const std::int64_t t = nucleation_tets_[i];
-      const TetStress stress = stresses_.at(t);  // booked by the step's stress pass
+      TetStress stress;  // booked by the step's stress pass; read once an edge needs it
+      bool read = false;
       for (int k = 0; k < 6; ++k) {
         const std::int32_t id = m_.tet_edge[6 * t + k];
         if (!nucleable_[id] || broken[id] || in_front_[id] || edge_stamp_[id] == stamp_ || !owns(id)) continue;
+        if (!read) stress = stresses_.at(t), read = true;
         if (!tet_may_pass_strength(m_, t, k, id, stress, strength(id))) continue;
         edge_stamp_[id] = stamp_;
         candidates_.push_back(id);

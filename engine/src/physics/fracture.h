@@ -217,6 +217,7 @@ class Fracture {
   std::vector<std::int64_t> ready_step_;
   std::vector<std::uint8_t> nucleable_;        // per edge: within nucleation_radius
   std::vector<std::int64_t> nucleation_tets_;  // tets holding a nucleable edge, increasing
+  std::vector<std::uint8_t> in_pass_;          // per edge: every tet of it is in nucleation_tets_
   std::vector<double> nucleation_threshold_;   // per such tet: weakest strength of its nucleable edges
   std::vector<std::uint8_t> tet_flag_;         // per such tet: past the filter this step
   std::vector<std::int32_t> candidates_;       // scratch
