@@ -286,8 +286,6 @@ double principal_release(const model::Model& m, const BoundaryRelease& r, std::i
   return alpha * drive - 0.5 * alpha * alpha * mqm;
 }
 
-namespace {
-
 double largest_principal_bound(const TetStress& st) {
   const double* s = st.s;
   // The largest eigenvalue of the symmetric stress, closed form (trigonometric solution of the
@@ -311,6 +309,8 @@ double largest_principal_bound(const TetStress& st) {
   return q + 2 * p * std::cos(std::acos(r) / 3) + 1e-9 * scale;
 }
 
+namespace {
+
 using namespace lanes4;  // four tets' values in vector lanes (vector_lanes.h)
 
 // The other side without trigonometry: lambda_max >= e.sigma.e for any unit e, so a diagonal entry
@@ -323,9 +323,14 @@ inline bool reaches_unless_proven_below(const TetStress& st, double threshold) {
          largest_principal_bound(st) >= threshold;
 }
 
-// The nucleation filter's trigonometry-free tests (tensile_stress_may_reach): a lane is set where
-// one of them proves the largest principal stress below the threshold.
-__attribute__((always_inline)) inline LaneMask proven_below(const Lanes* s, Lanes threshold) {
+// The nucleation filter's trigonometry-free tests (tensile_stress_may_reach): `below` is set where
+// one of them proves the largest principal stress below the threshold, `above` where Sylvester's
+// minors prove it above the threshold itself, so that the padded closed form, an upper bound,
+// would flag the tet too: the same flags without its trigonometry.
+struct Settled {
+  LaneMask below, above;
+};
+__attribute__((always_inline)) inline Settled settled_lanes(const Lanes* s, Lanes threshold) {
   // The deviator's eigenvalues d_i sum to 0 with sum d_i^2 = |dev|^2, so d_max <= sqrt(2/3) |dev|.
   // Padded like the exact bound (and by 1e-9 more): below the threshold it proves the exact bound is too.
   const Lanes q = (s[0] + s[4] + s[8]) / 3;
@@ -349,7 +354,19 @@ __attribute__((always_inline)) inline LaneMask proven_below(const Lanes* s, Lane
   const Lanes minor3 =
       a0 * (a1 * a2 - s[5] * s[5]) - s[1] * (s[1] * a2 + s[5] * s[2]) - s[2] * (s[1] * s[5] + a1 * s[2]);
   const LaneMask by_sylvester = (a0 > 1e-13 * S) & (minor2 > 1e-13 * S2) & (minor3 > 1e-13 * S2 * S);
-  return by_deviator | by_gershgorin | by_sylvester;
+  // The other way, at the threshold itself: B = threshold I - sigma has a negative eigenvalue, so
+  // lambda_max > threshold, where a leading minor is negative after the ones before it were
+  // positive (a negative b0 is a diagonal entry above the threshold; below a positive leading
+  // block, a negative next minor means one negative eigenvalue, by interlacing). The same margins.
+  const Lanes R = lanes_abs(threshold) + lanes_abs(q) + dev, R2 = R * R;
+  const Lanes b0 = threshold - s[0], b1 = threshold - s[4], b2 = threshold - s[8];
+  const Lanes bminor2 = b0 * b1 - s[1] * s[1];
+  const Lanes bminor3 =
+      b0 * (b1 * b2 - s[5] * s[5]) - s[1] * (s[1] * b2 + s[5] * s[2]) - s[2] * (s[1] * s[5] + b1 * s[2]);
+  const LaneMask first_positive = b0 > 1e-13 * R, second_positive = bminor2 > 1e-13 * R2;
+  const LaneMask above = (b0 < -1e-13 * R) | (first_positive & (bminor2 < -1e-13 * R2)) |
+                         (first_positive & second_positive & (bminor3 < -1e-13 * R2 * R));
+  return {by_deviator | by_gershgorin | by_sylvester, above};
 }
 
 }  // namespace
@@ -357,8 +374,9 @@ __attribute__((always_inline)) inline LaneMask proven_below(const Lanes* s, Lane
 bool tensile_stress_may_reach(const TetStress& st, double threshold) {
   Lanes s[9] = {};
   for (int k = 0; k < 9; ++k) s[k] = lanes_of(st.s[k]);
-  if (proven_below(s, lanes_of(threshold))[0]) return false;
-  return reaches_unless_proven_below(st, threshold);
+  const Settled settled = settled_lanes(s, lanes_of(threshold));
+  if (settled.below[0]) return false;
+  return settled.above[0] || reaches_unless_proven_below(st, threshold);
 }
 
 // The shared pass of TetStressCache::book_and_filter over tets[begin, end): four tets a step, each
@@ -404,8 +422,8 @@ struct StressPass {
       Lanes energy = volume * (ss - lambda * tr * tr / energy_divisor) / energy_scale;
       energy = 0 < energy ? energy : lanes_of(0);  // std::max(0.0, energy)
       const Lanes norm = lanes_sqrt(ss);
-      const LaneMask below =
-          proven_below(sg, lanes(thresholds[i], thresholds[i + 1], thresholds[i + 2], thresholds[i + 3]));
+      const Settled settled =
+          settled_lanes(sg, lanes(thresholds[i], thresholds[i + 1], thresholds[i + 2], thresholds[i + 3]));
       for (int k = 0; k < 4; ++k) {
         TetStress st;
         for (int c = 0; c < 9; ++c) st.s[c] = sg[c][k];
@@ -414,7 +432,7 @@ struct StressPass {
         e.energy = energy[k];
         e.norm = norm[k];
         cache.stamp_[id[k]] = cache.generation_;
-        flags[i + k] = !below[k] && reaches_unless_proven_below(st, thresholds[i + k]);
+        flags[i + k] = !settled.below[k] && (settled.above[k] || reaches_unless_proven_below(st, thresholds[i + k]));
       }
     }
     for (; i < end; ++i) {

@@ -168,6 +168,11 @@ void all_boundary_releases(const model::Model& m, const double* u, std::vector<B
 // closed form alone can answer differently where it is ill-conditioned (two equal largest
 // eigenvalues: it overshoots by ~1e-8 of the stress), which changes only the flagged-tet count.
 bool tensile_stress_may_reach(const TetStress& stress, double threshold);
+// The closed form behind it: the largest principal stress from the characteristic cubic, padded so
+// that it is never below the true value. tensile_stress_may_reach flags a tet only where this bound
+// reaches the threshold (its proofs of "above", a diagonal entry or a Sylvester minor, show the true
+// value above it), and skips some that the bound's overshoot would flag.
+double largest_principal_bound(const TetStress& stress);
 
 // Unit normal n = S / |S| of a boundary (reference configuration), oriented from a to b.
 std::array<double, 3> boundary_normal(const model::Model& m, std::int32_t edge);

@@ -326,6 +326,44 @@ TEST(Griffith, ATetRefusesABoundaryOnlyWhereTheStrengthTestFails) {
   EXPECT_EQ(refused_above, tensile);
 }
 
+// The other side of the filter: it flags a tet only where the padded closed form reaches the
+// threshold too, so its trigonometry-free proofs of "above" (a diagonal entry, Sylvester's minors at
+// the threshold) flag nothing the closed form would skip. Random stresses as below, repeated
+// eigenvalues included, and thresholds from half the stress below the largest eigenvalue to half
+// above it; most of them are settled without the closed form.
+TEST(Griffith, NucleationFilterFlagsOnlyWhatTheClosedFormFlags) {
+  std::uint64_t state = 123456789;
+  const auto uniform = [&state]() {
+    state = state * 6364136223846793005ull + 1442695040888963407ull;
+    return static_cast<double>(state >> 11) * 0x1p-53 * 2 - 1;  // [-1, 1)
+  };
+  std::int64_t flagged = 0, checked = 0;
+  for (int trial = 0; trial < 20000; ++trial) {
+    Eigen::Vector3d l(uniform(), uniform(), uniform());
+    if (trial % 3 == 1) l[1] = l[2];
+    if (trial % 3 == 2) l[0] = l[1] = l[2];
+    l *= 3e9;
+    const Eigen::Quaterniond q = Eigen::Quaterniond(uniform(), uniform(), uniform(), uniform()).normalized();
+    const Eigen::Matrix3d sigma = q.toRotationMatrix() * l.asDiagonal() * q.toRotationMatrix().transpose();
+    physics::TetStress st;
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j) st.s[3 * i + j] = 0.5 * (sigma(i, j) + sigma(j, i));
+    const double largest = l.maxCoeff(), scale = sigma.norm();
+    const double bound = physics::largest_principal_bound(st);
+    for (double offset : {-0.5, -0.1, -1e-3, -1e-6, -1e-9, 0.0, 1e-9, 1e-6, 1e-3, 0.1, 0.5}) {
+      const double threshold = largest + offset * scale;
+      const bool flag = physics::tensile_stress_may_reach(st, threshold);
+      EXPECT_TRUE(!flag || bound >= threshold)
+          << "trial " << trial << ": flagged at " << threshold << " where the closed form gives " << bound;
+      flagged += flag;
+      ++checked;
+    }
+  }
+  std::printf("%lld of %lld thresholds flagged, none the closed form skips\n", static_cast<long long>(flagged),
+              static_cast<long long>(checked));
+  EXPECT_GT(flagged, checked / 3);
+}
+
 // The nucleation filter may skip a tet only where its largest principal stress is below the
 // threshold: over random stresses, also with two or three equal largest eigenvalues (where the
 // closed form is ill-conditioned) and thresholds within 1e-12 of the eigenvalue, it never
