@@ -326,28 +326,40 @@ TEST(Griffith, ATetRefusesABoundaryOnlyWhereTheStrengthTestFails) {
   EXPECT_EQ(refused_above, tensile);
 }
 
+// Uniform draws in [-1, 1) from a 64-bit LCG, for the nucleation filter's random stresses.
+struct Uniform {
+  std::uint64_t state;
+  double operator()() {
+    state = state * 6364136223846793005ull + 1442695040888963407ull;
+    return static_cast<double>(state >> 11) * 0x1p-53 * 2 - 1;
+  }
+};
+
+// sigma = Q diag(l) Q^T with a random rotation Q, as an exactly symmetric TetStress (and sigma).
+physics::TetStress rotated_stress(const Eigen::Vector3d& l, Uniform& uniform, Eigen::Matrix3d& sigma) {
+  const Eigen::Quaterniond q = Eigen::Quaterniond(uniform(), uniform(), uniform(), uniform()).normalized();
+  sigma = q.toRotationMatrix() * l.asDiagonal() * q.toRotationMatrix().transpose();
+  physics::TetStress st;
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) st.s[3 * i + j] = 0.5 * (sigma(i, j) + sigma(j, i));
+  return st;
+}
+
 // The other side of the filter: it flags a tet only where the padded closed form reaches the
 // threshold too, so its trigonometry-free proofs of "above" (a diagonal entry, Sylvester's minors at
 // the threshold) flag nothing the closed form would skip. Random stresses as below, repeated
 // eigenvalues included, and thresholds from half the stress below the largest eigenvalue to half
 // above it; most of them are settled without the closed form.
 TEST(Griffith, NucleationFilterFlagsOnlyWhatTheClosedFormFlags) {
-  std::uint64_t state = 123456789;
-  const auto uniform = [&state]() {
-    state = state * 6364136223846793005ull + 1442695040888963407ull;
-    return static_cast<double>(state >> 11) * 0x1p-53 * 2 - 1;  // [-1, 1)
-  };
+  Uniform uniform{123456789};
   std::int64_t flagged = 0, checked = 0;
   for (int trial = 0; trial < 20000; ++trial) {
     Eigen::Vector3d l(uniform(), uniform(), uniform());
     if (trial % 3 == 1) l[1] = l[2];
     if (trial % 3 == 2) l[0] = l[1] = l[2];
     l *= 3e9;
-    const Eigen::Quaterniond q = Eigen::Quaterniond(uniform(), uniform(), uniform(), uniform()).normalized();
-    const Eigen::Matrix3d sigma = q.toRotationMatrix() * l.asDiagonal() * q.toRotationMatrix().transpose();
-    physics::TetStress st;
-    for (int i = 0; i < 3; ++i)
-      for (int j = 0; j < 3; ++j) st.s[3 * i + j] = 0.5 * (sigma(i, j) + sigma(j, i));
+    Eigen::Matrix3d sigma;
+    const physics::TetStress st = rotated_stress(l, uniform, sigma);
     const double largest = l.maxCoeff(), scale = sigma.norm();
     const double bound = physics::largest_principal_bound(st);
     for (double offset : {-0.5, -0.1, -1e-3, -1e-6, -1e-9, 0.0, 1e-9, 1e-6, 1e-3, 0.1, 0.5}) {
@@ -371,11 +383,7 @@ TEST(Griffith, NucleationFilterFlagsOnlyWhatTheClosedFormFlags) {
 // lowered by 1e-13 of the stress), and it answers false for nearly every tet whose largest stress
 // lies 1e-6 of the stress below the threshold.
 TEST(Griffith, NucleationFilterNeverSkipsATetAtItsThreshold) {
-  std::uint64_t state = 987654321;
-  const auto uniform = [&state]() {
-    state = state * 6364136223846793005ull + 1442695040888963407ull;
-    return static_cast<double>(state >> 11) * 0x1p-53 * 2 - 1;  // [-1, 1)
-  };
+  Uniform uniform{987654321};
   std::int64_t checked = 0, tight = 0, below = 0;
   for (int trial = 0; trial < 20000; ++trial) {
     // sigma = Q diag(l) Q^T with a random rotation and eigenvalues of a few GPa, some repeated.
@@ -389,11 +397,8 @@ TEST(Griffith, NucleationFilterNeverSkipsATetAtItsThreshold) {
       l[1] = l[2] * (1 - std::pow(10.0, -7 - 3 * (0.5 + 0.5 * uniform())) * (l[2] > 0 ? 1 : -1));
     }
     l *= 3e9;
-    const Eigen::Quaterniond q = Eigen::Quaterniond(uniform(), uniform(), uniform(), uniform()).normalized();
-    const Eigen::Matrix3d sigma = q.toRotationMatrix() * l.asDiagonal() * q.toRotationMatrix().transpose();
-    physics::TetStress st;
-    for (int i = 0; i < 3; ++i)
-      for (int j = 0; j < 3; ++j) st.s[3 * i + j] = 0.5 * (sigma(i, j) + sigma(j, i));
+    Eigen::Matrix3d sigma;
+    const physics::TetStress st = rotated_stress(l, uniform, sigma);
     Eigen::Matrix3d sym;
     for (int i = 0; i < 3; ++i)
       for (int j = 0; j < 3; ++j) sym(i, j) = st.s[3 * i + j];
