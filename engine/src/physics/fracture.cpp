@@ -92,7 +92,7 @@ void Fracture::build_nucleation_region() {
     nucleation_threshold_.push_back(weakest);
   }
   tet_flag_.assign(nucleation_tets_.size(), 0);
-  edge_stamp_.assign(edges, 0);
+  taken_.assign(edges, 0);
   // The boundaries whose tets the step's stress pass books, every one: their candidates need not
   // book them again.
   std::vector<std::uint8_t> tet_in_pass(m_.tets.size(), 0);
@@ -298,12 +298,11 @@ void Fracture::collect_nucleation_candidates(const double* u, const std::vector<
   candidates_.clear();
   if (filters_nucleation()) {
     const std::int64_t tets = static_cast<std::int64_t>(nucleation_tets_.size());
-    // Each boundary once (the stamp), in tet order; the order of candidates does not matter. A
+    // Each boundary once (`taken_`), in tet order; the order of candidates does not matter. A
     // boundary that passes its strength test has a tet whose own term reaches its share of it, and
     // that tet, its largest principal stress at least that strength, is flagged: so a boundary
     // joins only from a flagged tet whose term may pass (tet_may_pass_strength), which refuses most
     // of the flagged tets' boundaries before their other tets are read, with the same breaks.
-    ++stamp_;
     for (std::int64_t i = 0; i < tets; ++i) {
       if (!tet_flag_[i]) continue;
       ++outcome.flagged_tets;
@@ -312,13 +311,14 @@ void Fracture::collect_nucleation_candidates(const double* u, const std::vector<
       bool read = false;
       for (int k = 0; k < 6; ++k) {
         const std::int32_t id = m_.tet_edge[6 * t + k];
-        if (!nucleable_[id] || broken[id] || in_front_[id] || edge_stamp_[id] == stamp_ || !owns(id)) continue;
+        if (!nucleable_[id] || broken[id] || in_front_[id] || taken_[id] || !owns(id)) continue;
         if (!read) stress = stresses_.at(t), read = true;
         if (!tet_may_pass_strength(m_, t, k, id, stress, strength(id))) continue;
-        edge_stamp_[id] = stamp_;
+        taken_[id] = 1;
         candidates_.push_back(id);
       }
     }
+    for (std::int32_t id : candidates_) taken_[id] = 0;
   } else {
     const std::int32_t edges = static_cast<std::int32_t>(m_.edges.size());
     for (std::int32_t e = 0; e < edges; ++e)
