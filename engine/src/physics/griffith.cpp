@@ -316,8 +316,9 @@ using namespace lanes4;  // four tets' values in vector lanes (vector_lanes.h)
 // The other side without trigonometry: lambda_max >= e.sigma.e for any unit e, so a diagonal entry
 // at the threshold proves that the true largest principal stress, and hence the padded closed form
 // above it, reaches it too (the same flag: the diagonal entries are the stress's own bits).
-// The filter's answer once the trigonometry-free tests could not prove the stress below: the
-// diagonal first, then the closed form (one place for the scalar and the four-lane paths).
+// The filter's answer once the trigonometry-free tests could prove the stress neither below nor
+// (by Sylvester's minors) above: the diagonal first, then the closed form (one place for the
+// scalar and the four-lane paths).
 inline bool reaches_unless_proven_below(const TetStress& st, double threshold) {
   return st.s[0] >= threshold || st.s[4] >= threshold || st.s[8] >= threshold ||
          largest_principal_bound(st) >= threshold;

@@ -145,8 +145,9 @@ double boundary_normal_stress_area(const model::Model& m, std::int32_t edge, con
 // boundary_normal_stress_area(edge) >= strength A: false only where the tet's own term a_t n.sigma_t.n
 // (the sum's term, with its bits) lies below strength a_t by more than a pad of 1e-9 of
 // strength a_t + |term|. A sum of terms with a_t > 0 and A = sum_t a_t reaches strength A only if
-// one term reaches strength a_t; the pads exceed the sum's rounding (a few 1e-16 of
-// sum_t |term_t|) and A's many times over, so a boundary that every tet refuses fails the test too.
+// one term reaches strength a_t; the pads exceed the sum's rounding (at most (n - 1) x 1.1e-16 of
+// sum_t |term_t| for n tets) and A's many times over, so a boundary that every tet refuses fails
+// the test too.
 bool tet_may_pass_strength(const model::Model& m, std::int64_t t, int e, std::int32_t edge, const TetStress& stress,
                            double strength);
 // The release's `tension`, sum of s_t.sigma_t.s_t, with its bits.
@@ -162,9 +163,11 @@ void all_boundary_releases(const model::Model& m, const double* u, std::vector<B
 // Whether the largest principal value of a tet's stress may reach `threshold`: false only where an
 // upper bound proves it below. The normal stress averaged over the tets round a boundary,
 // sum_t a_t n.sigma_t.n / A, never exceeds the largest of them, so tets below a strength cannot
-// start a crack (the nucleation filter). The trigonometry-free bounds mean + sqrt(2/3) |deviator|
-// and Gershgorin settle most tets; the rest get the closed-form eigenvalue, padded against
-// rounding. Every one of them is an upper bound, so the filter stays exact (the same breaks); the
+// start a crack (the nucleation filter). Trigonometry-free tests settle most tets: below, the bounds
+// mean + sqrt(2/3) |deviator| and Gershgorin and Sylvester's minors of (threshold - pad) I - sigma;
+// above, a diagonal entry at the threshold or a negative leading minor of threshold I - sigma. The
+// rest get the closed-form eigenvalue, padded against rounding. Every "below" is an upper bound and
+// every "above" a proof, so the filter stays exact (the same breaks); the
 // closed form alone can answer differently where it is ill-conditioned (two equal largest
 // eigenvalues: it overshoots by ~1e-8 of the stress), which changes only the flagged-tet count.
 bool tensile_stress_may_reach(const TetStress& stress, double threshold);

@@ -13,6 +13,7 @@
 #include <cmath>
 #include <cstdio>
 #include <functional>
+#include <limits>
 
 #include "model/model.h"
 #include "pdsfem/mesh.h"
@@ -165,34 +166,64 @@ void bending_field(const model::Model& m, double k, std::vector<double>& u) {
   }
 }
 
+// The breaks of the bending field on a fresh copy of the model, at curvature(step) for steps
+// 1..steps; each step's outcome goes to `seen`.
+std::vector<std::int32_t> bending_breaks(const model::Model& m, const physics::FractureSettings& s, int steps,
+                                         const std::function<double(int)>& curvature,
+                                         const std::function<void(const physics::BreakOutcome&)>& seen) {
+  model::Model copy = m;
+  physics::Fracture fracture(copy, s);
+  std::vector<std::uint8_t> broken(copy.edges.size(), 0);
+  std::vector<std::int32_t> order;
+  std::vector<double> u(3 * copy.nodes);
+  for (int step = 1; step <= steps; ++step) {
+    bending_field(copy, curvature(step), u);
+    seen(fracture.break_boundaries(u.data(), broken, step, order));
+  }
+  return order;
+}
+
 // The nucleation filter (tets whose stress bound is below the weakest strength of their boundaries
 // are skipped) gives exactly the breaks of evaluating every boundary, over several steps of a
-// growing non-uniform field with Weibull strengths, while skipping most tets.
+// growing non-uniform field with Weibull strengths, while skipping most tets. Also with cracks
+// allowed to start only within a ball inside the cube, whose fronts then grow out of it: there the
+// step's stress pass does not cover the front's tets, which its candidates must book themselves.
 TEST(FractureCriterion, NucleationFilterGivesTheSameBreaksAsEvaluatingEveryBoundary) {
   const model::Model m = jittered_cube(1e-6);
-  std::vector<std::vector<std::int32_t>> orders;
-  std::int64_t flagged = 0, skipped_possible = 0;
-  for (bool unfiltered : {false, true}) {
-    model::Model copy = m;
-    physics::FractureSettings s = default_settings();
-    s.weibull_modulus = 6;
-    s.unfiltered_nucleation = unfiltered;
-    physics::Fracture fracture(copy, s);
-    std::vector<std::uint8_t> broken(copy.edges.size(), 0);
-    std::vector<std::int32_t> order;
-    std::vector<double> u(3 * copy.nodes);
-    for (int step = 1; step <= 6; ++step) {
-      bending_field(copy, 1.2e-2 * step / kSide, u);
-      physics::BreakOutcome out = fracture.break_boundaries(u.data(), broken, step, order);
-      if (!unfiltered) flagged += out.flagged_tets, skipped_possible += static_cast<std::int64_t>(copy.tets.size());
+  for (double radius : {std::numeric_limits<double>::infinity(), 0.3 * kSide}) {
+    std::vector<std::vector<std::int32_t>> orders;
+    std::int64_t flagged = 0, skipped_possible = 0;
+    for (bool unfiltered : {false, true}) {
+      physics::FractureSettings s = default_settings();
+      s.weibull_modulus = 6;
+      s.unfiltered_nucleation = unfiltered;
+      s.impact_point = {0.5 * kSide, 0.3 * kSide, 0.5 * kSide};
+      s.nucleation_radius = radius;
+      orders.push_back(bending_breaks(
+          m, s, 6, [](int step) { return 1.2e-2 * step / kSide; },
+          [&](const physics::BreakOutcome& out) {
+            if (!unfiltered) flagged += out.flagged_tets, skipped_possible += static_cast<std::int64_t>(m.tets.size());
+          }));
     }
-    orders.push_back(order);
+    std::int64_t outside = 0;  // breaks beyond the radius: grown by a front that left the ball
+    for (std::int32_t e : orders[0]) {
+      double d2 = 0;
+      for (int i = 0; i < 3; ++i) {
+        const double mid = 0.5 * (m.position[3 * m.edges[e][0] + i] + m.position[3 * m.edges[e][1] + i]);
+        d2 += (mid - (i == 1 ? 0.3 : 0.5) * kSide) * (mid - (i == 1 ? 0.3 : 0.5) * kSide);
+      }
+      outside += d2 > radius * radius;
+    }
+    std::printf("radius %g m: %zu breaks (%lld outside it); the filter passed %lld of %lld tet-steps\n", radius,
+                orders[0].size(), static_cast<long long>(outside), static_cast<long long>(flagged),
+                static_cast<long long>(skipped_possible));
+    EXPECT_GT(orders[0].size(), 20u);
+    EXPECT_EQ(orders[0], orders[1]);
+    EXPECT_LT(flagged, skipped_possible / 2);
+    if (std::isfinite(radius)) {
+      EXPECT_GT(outside, 20);
+    }
   }
-  std::printf("%zu breaks; the filter passed %lld of %lld tet-steps\n", orders[0].size(),
-              static_cast<long long>(flagged), static_cast<long long>(skipped_possible));
-  EXPECT_GT(orders[0].size(), 20u);
-  EXPECT_EQ(orders[0], orders[1]);
-  EXPECT_LT(flagged, skipped_possible / 2);
 }
 
 // The candidates' shortcuts give exactly the breaks of computing every candidate's release, in the
@@ -206,24 +237,18 @@ TEST(FractureCriterion, ReleaseBoundGivesTheSameBreaksAsComputingEveryRelease) {
   std::vector<std::vector<std::int32_t>> orders;
   std::int64_t bounded = 0, evaluated = 0, closing = 0;
   for (bool unbounded : {false, true}) {
-    model::Model copy = m;
     physics::FractureSettings s = default_settings();
     s.unbounded_release = unbounded;
-    physics::Fracture fracture(copy, s);
-    std::vector<std::uint8_t> broken(copy.edges.size(), 0);
-    std::vector<std::int32_t> order;
-    std::vector<double> u(3 * copy.nodes);
-    for (int step = 1; step <= 8; ++step) {
-      bending_field(copy, 1.2e-2 * std::min(step, 5) / kSide, u);
-      physics::BreakOutcome out = fracture.break_boundaries(u.data(), broken, step, order);
-      if (unbounded) {
-        EXPECT_EQ(out.bounded, 0);
-        EXPECT_EQ(out.closing, 0);
-      } else {
-        bounded += out.bounded, evaluated += out.evaluated, closing += out.closing;
-      }
-    }
-    orders.push_back(order);
+    orders.push_back(bending_breaks(
+        m, s, 8, [](int step) { return 1.2e-2 * std::min(step, 5) / kSide; },
+        [&](const physics::BreakOutcome& out) {
+          if (unbounded) {
+            EXPECT_EQ(out.bounded, 0);
+            EXPECT_EQ(out.closing, 0);
+          } else {
+            bounded += out.bounded, evaluated += out.evaluated, closing += out.closing;
+          }
+        }));
   }
   std::printf("%zu breaks; of %lld evaluations the bound settled %lld and the opening's sign %lld\n", orders[0].size(),
               static_cast<long long>(evaluated), static_cast<long long>(bounded), static_cast<long long>(closing));
