@@ -2,7 +2,8 @@
 machine) ends on the threaded run's state hash, force history and energy history; a run resumed
 from a 2-rank checkpoint on 3 ranks ends there too; a cut runs through the sphere's contact zone,
 under momentum exchange and under the penalty contact; a damped run (time.damping) ends there too, also resumed from a 2-rank checkpoint on 3 ranks; and three cracking runs, whose cuts run through the crack, end on the threaded run's bits too, one
-of them also resumed from a 2-rank checkpoint on 3 ranks.
+of them also resumed from a 2-rank checkpoint on 3 ranks; and a cache of the dt bound's split
+written by a 2-rank run serves a 3-rank run, with the same bits.
 
 usage: test_mpi_runs.py PDSFEM PDSFEM_MPI SOURCE
 """
@@ -112,6 +113,24 @@ class MpiRuns(unittest.TestCase):
                     # some of them and send them to the rest each step.
                     owners = [r for r, s in enumerate(d["share_doubles_sent"]) if s > 0]
                     self.assertGreaterEqual(len(owners), 2, d["share_doubles_sent"])
+
+    def test_ranks_store_the_dt_bounds_split_once_and_the_next_run_reads_it(self):
+        # --cache over ranks: every rank balances the split when the entry is missing and rank 0
+        # alone stores it; a later run on another rank count reads it on every rank, proves it a
+        # bound of its model, and ends on the threaded run's bits (the split is the balancing's).
+        cache = os.path.join(self.tmp, "mpi-cache")
+        runs = (("stored", 2, "mass_split_stored"), ("read", 3, "mass_split_cached"))
+        for name, ranks, event in runs:
+            with self.subTest(run=name):
+                out = os.path.join(self.tmp, "cache-" + name)
+                p = mpirun(ranks, self.scene, "--out", out, "--cache", cache, "--progress", "json")
+                self.assertEqual(p.returncode, 0, p.stderr)
+                events = [json.loads(line).get("event") for line in p.stdout.splitlines() if line.startswith("{")]
+                self.assertEqual(events.count(event), 1, events)  # rank 0 speaks for the run, once
+                self.assertNotIn("mass_split_not_stored", events)
+                self.assertNotIn("mass_split_rejected", events)
+                self.assertEqual(len(os.listdir(cache)), 1, os.listdir(cache))  # one entry, no temporary left
+                self.assert_same_run(out, f"{ranks} ranks, cache {name}")
 
     def threaded_reference(self, scene, name):
         """Writes `scene` as NAME.json, runs it threaded on 2 threads; returns its path and read run."""
