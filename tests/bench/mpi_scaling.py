@@ -21,6 +21,8 @@ import re
 import statistics
 import subprocess
 
+from plate_scene import uniform_plate_scene
+
 ENV = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1",
            OMPI_MCA_rmaps_base_oversubscribe="1")
 
@@ -55,15 +57,7 @@ def main():
     a.add_argument("--scene", help="a scene file to run instead of the generated fracture-free plate")
     args = a.parse_args()
     os.makedirs(args.workdir, exist_ok=True)
-    scene = {
-        "name": "mpi-scaling",
-        "plate": {"size": args.size},
-        "impactor": {"edge_distance": args.size[0] / 4},
-        "mesh": {"fine_spacing": args.spacing, "coarse_spacing": args.spacing},
-        "fracture": {"enabled": False},
-        "time": {"end_time": args.end_time},
-        "output": {"pictures": False},
-    }
+    scene = uniform_plate_scene("mpi-scaling", args.size, args.spacing, False, args.end_time)
     if args.scene:
         with open(args.scene) as f:
             scene = json.load(f)

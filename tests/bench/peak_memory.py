@@ -16,6 +16,8 @@ import re
 import subprocess
 import sys
 
+from plate_scene import uniform_plate_scene
+
 
 def main():
     a = argparse.ArgumentParser(description=__doc__.splitlines()[0])
@@ -27,15 +29,7 @@ def main():
     a.add_argument("--threads", type=int, default=2)
     args = a.parse_args()
     os.makedirs(args.workdir, exist_ok=True)
-    scene = {
-        "name": "peak-memory",
-        "plate": {"size": args.size},
-        "impactor": {"edge_distance": args.size[0] / 4},
-        "mesh": {"fine_spacing": args.spacing, "coarse_spacing": args.spacing},
-        "fracture": {"enabled": args.fracture},
-        "time": {"end_time": 2e-11},
-        "output": {"pictures": False},
-    }
+    scene = uniform_plate_scene("peak-memory", args.size, args.spacing, args.fracture, 2e-11)
     scene_path = os.path.join(args.workdir, "scene.json")
     with open(scene_path, "w") as f:
         json.dump(scene, f)
