@@ -361,10 +361,20 @@ class HardeningTest(unittest.TestCase):
         self.assertEqual(ok, 500, f"{ok} of 500 answered 200")
         # The per-client cap: a daemon that takes 8 connections from one address answers a 9th 503.
         d2 = self.daemon(data=os.path.join(self.tmp, "capped"), extra=["--max-client-connections", "8"])
+        # The daemon counts a connection when a worker takes it from the accept queue, so on a loaded
+        # machine the 8 idle ones may not all be counted yet: a probe answered 200 until then is no
+        # failure. Idle, they stay counted for the 30 s request deadline; without the cap the probe
+        # never gets a 503 and the wait fails.
         idle = [socket.create_connection(("127.0.0.1", d2.port)) for _ in range(8)]
-        time.sleep(0.3)
-        status, headers, body = raw_request(d2.port, get(b"/health"))
-        self.assertEqual(status, 503, body)
+        seen = []
+
+        def capped():
+            seen.append(raw_request(d2.port, get(b"/health")))
+            self.assertIn(seen[-1][0], (200, 503), seen[-1][2])
+            return seen[-1][0] == 503
+
+        d2.wait_until(capped, timeout=15, what="the 9th connection refused")
+        status, headers, body = seen[-1]
         self.assertEqual(json.loads(body)["error"]["code"], "too_many_connections")
         for s in idle:
             s.close()
