@@ -27,7 +27,7 @@ target_link_libraries(fake_engine PRIVATE pdsfem_warnings nlohmann_json::nlohman
 add_test(NAME service.daemon_e2e
          COMMAND ${PDSFEM_SERVICE_PY} ${CMAKE_CURRENT_SOURCE_DIR}/daemon_e2e_test.py
                  $<TARGET_FILE:pdsfem> $<TARGET_FILE:fake_engine> ${PROJECT_SOURCE_DIR})
-set_tests_properties(service.daemon_e2e PROPERTIES TIMEOUT 300)
+set_tests_properties(service.daemon_e2e PROPERTIES TIMEOUT 900)
 
 # Issue 13: a bad-request corpus, slow and bursting clients, damaged databases, one daemon a folder
 # and a port, planted links, ranges, cancel-and-resubmit and keep-alive latency.
@@ -55,5 +55,5 @@ if(PDSFEM_MPI)
   add_test(NAME service.daemon_mpi
            COMMAND ${PDSFEM_SERVICE_PY} ${CMAKE_CURRENT_SOURCE_DIR}/daemon_mpi_test.py $<TARGET_FILE:pdsfem>
                    $<TARGET_FILE:pdsfem-mpi> ${PROJECT_SOURCE_DIR})
-  set_tests_properties(service.daemon_mpi PROPERTIES TIMEOUT 600)
+  set_tests_properties(service.daemon_mpi PROPERTIES TIMEOUT 600 PROCESSORS 2)  # two ranks: run alone
 endif()

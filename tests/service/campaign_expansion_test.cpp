@@ -4,7 +4,7 @@
 
 #include <gtest/gtest.h>
 
-#include <chrono>
+#include <ctime>
 #include <nlohmann/json.hpp>
 
 #include "pdsfem/version.h"
@@ -95,14 +95,16 @@ TEST(CampaignExpansion, ManyExclusionsCostWhatTheyRemoveAndAreBoundedBeforeTheWo
     return campaign(json::array(
         {json{{"grid", {{"impactor.velocity", velocities}, {"mesh.seed", values}}}, {"exclude", exclude}}}));
   };
-  auto t0 = std::chrono::steady_clock::now();
+  // Process CPU time, not the wall clock: the bound is on the work (a quadratic expansion took 25 s),
+  // which a loaded machine does not stretch.
+  const std::clock_t t0 = std::clock();
   Result<ExpandedCampaign> over = expand_campaign(doc_with(values, 250000));  // ~25M steps: refused
   ASSERT_FALSE(over);
   EXPECT_EQ(over.status().field(), "/groups/0/grid");
   Result<ExpandedCampaign> bad = expand_campaign(doc_with(bad_first, 50000));  // within the budget
   ASSERT_FALSE(bad);
   EXPECT_EQ(bad.status().field(), "/groups/0/grid/impactor.velocity/0");
-  double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const double seconds = static_cast<double>(std::clock() - t0) / CLOCKS_PER_SEC;
   EXPECT_LT(seconds, 3.0);
   // Exclusions still remove exactly the points they name.
   json small = campaign(json::parse(R"([{"grid":{"impactor.velocity":[100,200,300.0],"mesh.seed":[1,2]},

@@ -313,7 +313,10 @@ class HardeningTest(unittest.TestCase):
             time.sleep(0.2)
         for t in threads:
             t.join(timeout=10)
-        self.assertLess(max(latencies), 1.0, f"/health took {max(latencies):.3f} s under 64 slow clients")
+        # Starved, a probe waits for a slow client's 8 s deadline; a loaded machine (these probes share
+        # the GIL with 64 trickling threads) can delay one probe by some 100 ms, never by seconds.
+        self.assertLess(max(latencies), 3.0, f"/health took {max(latencies):.3f} s under 64 slow clients")
+        self.assertLess(statistics.median(latencies), 0.1, "the median /health under 64 slow clients")
         self.assertEqual(len(outcomes), 64)
         cut = [o for o in outcomes if o.startswith(b"HTTP/1.1 408") or o == b"reset"]
         self.assertEqual(len(cut), 64, "every slow client is cut at the 8 s deadline")
@@ -569,20 +572,27 @@ class HardeningTest(unittest.TestCase):
 
     def test_keep_alive_requests_answer_without_a_nagle_stall(self):
         d = self.daemon()
+        # A Nagle / delayed-ACK stall costs about 40 ms on every request of a round, however idle the
+        # machine; load only slows some rounds. So: three rounds of 100, and the best round's median
+        # must stay under 10 ms (0.1-0.2 ms idle).
         conn = http.client.HTTPConnection("127.0.0.1", d.port, timeout=5)
-        times = []
-        for i in range(300):
-            t0 = time.perf_counter()
-            path = "/health" if i % 2 else "/api/v1/jobs?limit=5"
-            conn.request("GET", path)
-            r = conn.getresponse()
-            r.read()
-            times.append(time.perf_counter() - t0)
-            self.assertEqual(r.status, 200)
+        medians, slowest = [], 0.0
+        for _ in range(3):
+            times = []
+            for i in range(100):
+                t0 = time.perf_counter()
+                path = "/health" if i % 2 else "/api/v1/jobs?limit=5"
+                conn.request("GET", path)
+                r = conn.getresponse()
+                r.read()
+                times.append(time.perf_counter() - t0)
+                self.assertEqual(r.status, 200)
+            medians.append(statistics.median(times))
+            slowest = max(slowest, max(times))
         conn.close()
-        p50 = statistics.median(times)
-        print(f"keep-alive GET: p50 {p50 * 1000:.2f} ms, max {max(times) * 1000:.2f} ms", file=sys.stderr)
-        self.assertLess(p50, 0.005)
+        print(f"keep-alive GET: round medians {', '.join(f'{m * 1000:.2f}' for m in medians)} ms, "
+              f"max {slowest * 1000:.2f} ms", file=sys.stderr)
+        self.assertLess(min(medians), 0.010)
 
 
 if __name__ == "__main__":

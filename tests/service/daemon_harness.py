@@ -21,8 +21,9 @@ def free_port():
 
 
 class Daemon:
-    def __init__(self, binary, data, engine=None, jobs=2, extra=(), env=None):
+    def __init__(self, binary, data, engine=None, jobs=2, extra=(), env=None, cancel_grace=3):
         self.binary, self.data, self.engine, self.concurrency, self.extra = binary, data, engine, jobs, list(extra)
+        self.cancel_grace = cancel_grace
         self.env = env
         self.port = free_port()
         self.url = f"http://127.0.0.1:{self.port}"
@@ -31,7 +32,7 @@ class Daemon:
 
     def start(self, timeout=20):
         cmd = [self.binary, "serve", "--data", self.data, "--port", str(self.port), "--jobs", str(self.concurrency),
-               "--lease-seconds", "5", "--cancel-grace", "3"] + self.extra
+               "--lease-seconds", "5", "--cancel-grace", str(self.cancel_grace)] + self.extra
         if self.engine:
             cmd += ["--engine", self.engine]
         self.log = open(self.data + ".log", "a")
@@ -43,7 +44,7 @@ class Daemon:
             try:
                 if requests.get(self.url + "/health", timeout=1).status_code == 200:
                     return self
-            except requests.ConnectionError:
+            except requests.RequestException:  # not listening yet, or (a loaded machine) slow to answer
                 pass
             time.sleep(0.05)
         raise RuntimeError("daemon did not answer /health")

@@ -48,7 +48,9 @@ class DaemonOverRanks(unittest.TestCase):
         shutil.rmtree(self.tmp, ignore_errors=True)
 
     def daemon(self, *extra):
-        d = Daemon(PDSFEM, self.data, jobs=1,
+        # A cancel's grace of 30 s: two ranks finishing a step, checkpointing and exiting can take more
+        # than the harness's 3 s on a loaded machine; a run that never checkpoints still shows (no 3).
+        d = Daemon(PDSFEM, self.data, jobs=1, cancel_grace=30,
                    extra=["--ranks-per-job", "2", "--threads-per-job", "1", "--mpi-engine", PDSFEM_MPI, *extra])
         self.daemons.append(d)
         return d.start()

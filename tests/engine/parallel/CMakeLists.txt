@@ -8,5 +8,7 @@ if(PDSFEM_MPI)
   add_test(NAME engine.mpi_runs
            COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_mpi_runs.py $<TARGET_FILE:pdsfem>
                    $<TARGET_FILE:pdsfem-mpi> ${PROJECT_SOURCE_DIR})
-  set_tests_properties(engine.mpi_runs PROPERTIES TIMEOUT 900)
+  # PROCESSORS 2: it runs 4 ranks on this 2-core machine, so under `ctest -j2` it runs alone and does
+  # not starve the timing-sensitive daemon tests beside it.
+  set_tests_properties(engine.mpi_runs PROPERTIES TIMEOUT 900 PROCESSORS 2)
 endif()
