@@ -3,13 +3,14 @@
 // STREAM-style triad. The step is memory-bound, so the figure of merit is the share of the
 // bandwidth it uses: bytes moved per node-step (from the data layout, stated below) times
 // node-steps/s, over the triad's bytes/s. Median of 3 runs. Build in Release:
-//   build/bin/bench_step [nodes ...]
+//   build/bin/bench_step [--scheme NAME] [nodes ...]    (NAME: leapfrog, forest_ruth, pefrl, bilateral)
 #include <omp.h>
 
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <string>
 #include <vector>
 
 #include "graded_scene.h"
@@ -54,7 +55,7 @@ double bytes_per_node_step(const pdsfem::model::Model& m, const pdsfem::integrat
   return t.force_evaluations * sweep + kicks * 96 + drifts * 72;
 }
 
-void bench(double target) {
+void bench(double target, const std::string& only_scheme) {
   pdsfem::Scene scene = scene_for(target);
   pdsfem::MeshStats stats;
   auto mesh = pdsfem::build_mesh(scene, &stats);
@@ -70,6 +71,7 @@ void bench(double target) {
   for (pdsfem::Scheme scheme :
        {pdsfem::Scheme::kLeapfrog, pdsfem::Scheme::kForestRuth, pdsfem::Scheme::kPefrl, pdsfem::Scheme::kBilateral}) {
     const auto& table = pdsfem::integrate::scheme_table(scheme);
+    if (!only_scheme.empty() && only_scheme != table.name) continue;
     for (int threads : {1, 2}) {
       omp_set_num_threads(threads);
       std::vector<double> u(3 * m.nodes, 0.0), v(3 * m.nodes, 0.0), f(3 * m.nodes);
@@ -100,9 +102,21 @@ int main(int argc, char** argv) {
   std::printf("machine: %s, %u cores\n", pdsfem::bench::cpu_model().c_str(), pdsfem::bench::cores());
   std::printf("triad bandwidth: 1 thread %.2f GB/s, 2 threads %.2f GB/s\n", triad_bandwidth(1) / 1e9,
               triad_bandwidth(2) / 1e9);
+  std::printf("force sweep: %d tets a lane group\n", pdsfem::physics::force_sweep_lanes());
   std::vector<double> targets;
-  for (int i = 1; i < argc; ++i) targets.push_back(std::atof(argv[i]));
+  std::string only_scheme;
+  for (int i = 1; i < argc; ++i) {
+    const std::string arg = argv[i];
+    if (arg == "--scheme" && i + 1 < argc) {
+      only_scheme = argv[++i];
+    } else if (arg.find_first_not_of("0123456789.e+") == std::string::npos) {
+      targets.push_back(std::atof(arg.c_str()));
+    } else {
+      std::fprintf(stderr, "usage: bench_step [--scheme leapfrog|forest_ruth|pefrl|bilateral] [nodes ...]\n");
+      return 2;
+    }
+  }
   if (targets.empty()) targets = {1e5, 1e6};
-  for (double t : targets) bench(t);
+  for (double t : targets) bench(t, only_scheme);
   return 0;
 }

@@ -9,7 +9,8 @@
 #include <cstring>
 
 #include "physics/ordered_sum.h"
-#include "physics/vector_lanes.h"
+
+#pragma GCC diagnostic ignored "-Wpsabi"  // Lanes never cross a call: every user is inlined
 
 namespace pdsfem::physics {
 namespace {
@@ -66,30 +67,40 @@ __attribute__((always_inline)) inline void tet_forces(const model::Model& m, std
   for (int i = 0; i < 3; ++i) fn0[i] += f0[i];
 }
 
-// Four tets at a time in vector lanes (vector_lanes.h). Each lane does exactly the scalar
-// tet_forces arithmetic, and the lanes' forces are scattered one tet after another in tet order,
-// so the bits equal the scalar sweep's.
-using lanes4::Lanes;
-using lanes4::lanes;
+// N tets at a time in vector lanes (GCC vector extensions): four in the AVX2 and default clones, eight where
+// the CPU has AVX-512. Each lane does exactly the scalar tet_forces arithmetic (the engine is built
+// with -ffp-contract=off), and the lanes' forces are scattered one tet after another in tet order,
+// so the bits equal the scalar sweep's whatever N.
+template <int N>
+struct LaneWidth {
+  typedef double Lanes __attribute__((vector_size(8 * N)));
+};
 
-__attribute__((always_inline)) inline void tet_forces_x4(const model::Model& m, std::int64_t t, const double* u,
+template <int N>
+__attribute__((always_inline)) inline void tet_forces_xn(const model::Model& m, std::int64_t t, const double* u,
                                                          double* f, double* energy) {
+  using Lanes = typename LaneWidth<N>::Lanes;
   const std::array<std::int32_t, 4>* tet = &m.tets[t];
   const model::TetGradient* g = &m.grad[t];
+  auto gather = [](auto value_of) __attribute__((always_inline)) {  // lane k: tet t + k's value
+    if constexpr (N == 8) {
+      typedef double Half __attribute__((vector_size(32)));
+      const Half lo = {value_of(0), value_of(1), value_of(2), value_of(3)};
+      const Half hi = {value_of(4), value_of(5), value_of(6), value_of(7)};
+      return __builtin_shufflevector(lo, hi, 0, 1, 2, 3, 4, 5, 6, 7);
+    } else {
+      return Lanes{value_of(0), value_of(1), value_of(2), value_of(3)};
+    }
+  };
   Lanes h[9];
-  for (int i = 0; i < 9; ++i) h[i] = Lanes{0, 0, 0, 0};
+  for (int i = 0; i < 9; ++i) h[i] = Lanes{};
   Lanes u0[3];
-  for (int i = 0; i < 3; ++i)
-    u0[i] = lanes(u[3 * tet[0][0] + i], u[3 * tet[1][0] + i], u[3 * tet[2][0] + i], u[3 * tet[3][0] + i]);
+  for (int i = 0; i < 3; ++i) u0[i] = gather([&](int k) { return u[3 * tet[k][0] + i]; });
   Lanes ga[3][3];
   for (int a = 0; a < 3; ++a) {
     Lanes du[3];
-    for (int i = 0; i < 3; ++i)
-      du[i] = lanes(u[3 * tet[0][a + 1] + i], u[3 * tet[1][a + 1] + i], u[3 * tet[2][a + 1] + i],
-                    u[3 * tet[3][a + 1] + i]) -
-              u0[i];
-    for (int j = 0; j < 3; ++j)
-      ga[a][j] = lanes(g[0].g[3 * a + j], g[1].g[3 * a + j], g[2].g[3 * a + j], g[3].g[3 * a + j]);
+    for (int i = 0; i < 3; ++i) du[i] = gather([&](int k) { return u[3 * tet[k][a + 1] + i]; }) - u0[i];
+    for (int j = 0; j < 3; ++j) ga[a][j] = gather([&](int k) { return g[k].g[3 * a + j]; });
     for (int i = 0; i < 3; ++i)
       for (int j = 0; j < 3; ++j) h[3 * i + j] += du[i] * ga[a][j];
   }
@@ -100,20 +111,20 @@ __attribute__((always_inline)) inline void tet_forces_x4(const model::Model& m, 
   sg[0] += m.material.lambda * tr;
   sg[4] += m.material.lambda * tr;
   sg[8] += m.material.lambda * tr;
-  const Lanes volume = lanes(g[0].volume, g[1].volume, g[2].volume, g[3].volume);
+  const Lanes volume = gather([&](int k) { return g[k].volume; });
   if (energy) {
-    Lanes w = {0, 0, 0, 0};  // tet_strain_energy's arithmetic, lane by lane
+    Lanes w = {};  // tet_strain_energy's arithmetic, lane by lane
     for (int i = 0; i < 9; ++i) w += sg[i] * h[i];
     const Lanes e = 0.5 * volume * w;
-    for (int k = 0; k < 4; ++k) energy[t + k] = e[k];
+    for (int k = 0; k < N; ++k) energy[t + k] = e[k];
   }
-  Lanes fa[3][3], f0[3] = {{0, 0, 0, 0}, {0, 0, 0, 0}, {0, 0, 0, 0}};
+  Lanes fa[3][3], f0[3] = {};
   for (int a = 0; a < 3; ++a)
     for (int i = 0; i < 3; ++i) {
       fa[a][i] = -volume * (sg[3 * i] * ga[a][0] + sg[3 * i + 1] * ga[a][1] + sg[3 * i + 2] * ga[a][2]);
       f0[i] -= fa[a][i];
     }
-  for (int k = 0; k < 4; ++k) {
+  for (int k = 0; k < N; ++k) {
     for (int a = 0; a < 3; ++a) {
       double* out = f + 3 * tet[k][a + 1];
       for (int i = 0; i < 3; ++i) out[i] += fa[a][i][k];
@@ -123,12 +134,35 @@ __attribute__((always_inline)) inline void tet_forces_x4(const model::Model& m, 
   }
 }
 
-__attribute__((target_clones("avx2", "default"))) void sweep_block(const model::Model& m, std::int64_t begin,
-                                                                   std::int64_t end, const double* u, double* f,
-                                                                   double* energy) {
+__attribute__((target_clones("avx2", "default"))) void sweep_block_x4(const model::Model& m, std::int64_t begin,
+                                                                      std::int64_t end, const double* u, double* f,
+                                                                      double* energy) {
   std::int64_t t = begin;
-  for (; t + 4 <= end; t += 4) tet_forces_x4(m, t, u, f, energy);
+  for (; t + 4 <= end; t += 4) tet_forces_xn<4>(m, t, u, f, energy);
   for (; t < end; ++t) tet_forces(m, t, u, f, energy);
+}
+
+__attribute__((target("arch=x86-64-v4"))) void sweep_block_x8(const model::Model& m, std::int64_t begin,
+                                                              std::int64_t end, const double* u, double* f,
+                                                              double* energy) {
+  std::int64_t t = begin;
+  for (; t + 8 <= end; t += 8) tet_forces_xn<8>(m, t, u, f, energy);
+  for (; t + 4 <= end; t += 4) tet_forces_xn<4>(m, t, u, f, energy);
+  for (; t < end; ++t) tet_forces(m, t, u, f, energy);
+}
+
+bool cpu_has_avx512() {
+  static const bool has = __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512vl") &&
+                          __builtin_cpu_supports("avx512dq") && __builtin_cpu_supports("avx512bw");
+  return has;
+}
+
+void sweep_block(const model::Model& m, std::int64_t begin, std::int64_t end, const double* u, double* f,
+                 double* energy) {
+  if (cpu_has_avx512())
+    sweep_block_x8(m, begin, end, u, f, energy);
+  else
+    sweep_block_x4(m, begin, end, u, f, energy);
 }
 
 void sweep(const model::Model& m, const double* u, double* f, double* energy) {
@@ -158,6 +192,8 @@ void sweep_subset(const model::Model& m, const model::ScheduleSubset& part, cons
 }
 
 }  // namespace
+
+int force_sweep_lanes() { return cpu_has_avx512() ? 8 : 4; }
 
 void elastic_forces_of(const model::Model& m, const model::ScheduleSubset& part, const double* u, double* f,
                        double* tet_energy) {

@@ -21,6 +21,9 @@ void elastic_forces(const model::Model& m, const double* u, double* f, double* t
 void elastic_forces_of(const model::Model& m, const model::ScheduleSubset& part, const double* u, double* f,
                        double* tet_energy = nullptr);
 
+// Tets a lane group of the sweep takes on this CPU: 8 where it has AVX-512 (F, VL, DQ, BW), else 4.
+int force_sweep_lanes();
+
 // The same forces one tet at a time on one thread: the reference that the vectorised, threaded
 // sweep must match bit for bit.
 void elastic_forces_scalar(const model::Model& m, const double* u, double* f);

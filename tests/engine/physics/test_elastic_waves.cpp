@@ -97,7 +97,8 @@ TEST(ElasticForces, SameBitsOnOneAndTwoThreads) {
   physics::elastic_forces(m, u.data(), f2.data());
   omp_set_num_threads(saved);
   EXPECT_EQ(std::memcmp(f1.data(), f2.data(), f1.size() * sizeof(double)), 0);
-  // The vector lanes do the scalar arithmetic exactly.
+  // The vector lanes (physics::force_sweep_lanes() tets a group) do the scalar arithmetic exactly.
+  std::printf("force sweep: %d tets a lane group\n", physics::force_sweep_lanes());
   std::vector<double> reference(3 * m.nodes);
   physics::elastic_forces_scalar(m, u.data(), reference.data());
   EXPECT_EQ(std::memcmp(f1.data(), reference.data(), f1.size() * sizeof(double)), 0);
