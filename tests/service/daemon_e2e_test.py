@@ -116,7 +116,7 @@ class DaemonTest(unittest.TestCase):
 
     def test_kill9_of_the_daemon_then_restart_completes_every_job_exactly_once(self):
         d = self.daemon(jobs=2)
-        cid = d.submit(fake_campaign("crash", [100, 200, 300], "slow"))["campaign"]["id"]
+        cid = d.submit(fake_campaign("crash", [100, 200, 300], "held"))["campaign"]["id"]
         d.wait_until(lambda: len(pids_of(self.data)) == 2, what="two runs")
         # Both runs past their first checkpoint (every 2 of 10 steps), so both can resume.
         d.wait_until(lambda: sorted(j["progress"]["fraction"] for j in d.jobs(cid))[1:] >= [0.3, 0.3],
@@ -126,6 +126,7 @@ class DaemonTest(unittest.TestCase):
         # PR_SET_PDEATHSIG: the runs die with the daemon, so a restart cannot run a job twice.
         d.wait_until(lambda: not any(alive(p) for p in children), timeout=5, what="orphans to die")
         d2 = self.daemon(jobs=2)
+        d2.release_held_runs()
         c = d2.wait_campaign(cid, timeout=60)
         self.assertEqual(c["counts"]["COMPLETE"], 3)
         resumed = 0
@@ -205,9 +206,10 @@ class DaemonTest(unittest.TestCase):
 
     def test_kill9_of_a_run_is_retried_from_its_checkpoint(self):
         d = self.daemon(jobs=1)
-        cid = d.submit(fake_campaign("child", [100], "slow"))["campaign"]["id"]
+        cid = d.submit(fake_campaign("child", [100], "held"))["campaign"]["id"]
         d.wait_until(lambda: d.jobs(cid)[0]["progress"]["fraction"] >= 0.3, what="progress")
         os.kill(pids_of(self.data)[0], signal.SIGKILL)
+        d.release_held_runs()
         c = d.wait_campaign(cid, timeout=30)
         self.assertEqual(c["counts"]["COMPLETE"], 1)
         job = d.get(f"/api/v1/jobs/{d.jobs(cid)[0]['id']}").json()
@@ -242,7 +244,7 @@ class DaemonTest(unittest.TestCase):
         d = self.daemon(jobs=1)
         done = d.submit(fake_campaign("done", [900]))["campaign"]["id"]
         d.wait_campaign(done)
-        cid = d.submit(fake_campaign("cancel", [100, 200], "slow"))["campaign"]["id"]
+        cid = d.submit(fake_campaign("cancel", [100, 200], "held"))["campaign"]["id"]
         running, queued = d.jobs(cid)
         d.wait_until(lambda: d.get(f"/api/v1/jobs/{running['id']}").json()["state"] == "RUNNING", what="running")
         self.assertEqual(d.post(f"/api/v1/jobs/{queued['id']}/cancel").json()["state"], "CANCELED")
@@ -326,7 +328,7 @@ class DaemonTest(unittest.TestCase):
         d = self.daemon(jobs=1)
         path = os.path.join(self.tmp, "c.json")
         with open(path, "w") as f:
-            json.dump(fake_campaign("cli", [100, 200], "slow"), f)
+            json.dump(fake_campaign("cli", [100, 200], "held"), f)
         import subprocess
         server = {"url": d.url}
         run = lambda *a: subprocess.run([BINARY, *a, "--server", server["url"]], capture_output=True, text=True,
@@ -346,6 +348,7 @@ class DaemonTest(unittest.TestCase):
         db.close()
         self.assertEqual(states, ["QUEUED", "QUEUED"], attempts)
         self.assertEqual(attempts, ["INTERRUPTED"])
+        d.release_held_runs()
         server["url"] = self.daemon(jobs=2).url
         out = run("submit", path, "--wait")
         self.assertEqual(out.returncode, 0, out.stderr)
@@ -397,6 +400,7 @@ class DaemonTest(unittest.TestCase):
         self.assertEqual(d.stop(), 0)
         self.assertEqual(state(), ("PENDING", 0), "stopped with the daemon: pending again, the try not counted")
         d2 = self.daemon(jobs=1)
+        d2.release_held_runs()
         d2.wait_until(lambda: pictures_pending(d2) == 0, what="pictures drawn after the restart")
         self.assertEqual(state(), ("DONE", 1))
         full = d2.get(f"/api/v1/jobs/{d2.jobs(cid)[0]['id']}").json()

@@ -491,7 +491,7 @@ class HardeningTest(unittest.TestCase):
         with open(secret, "w") as f:
             f.write('{"secret": "outside the job folder"}')
         d = self.daemon(jobs=1)
-        cid = d.submit(fake_campaign("links", [100], "slow"))["campaign"]["id"]
+        cid = d.submit(fake_campaign("links", [100], "held"))["campaign"]["id"]
         job = d.jobs(cid)[0]["id"]
         d.wait_until(lambda: d.get(f"/api/v1/jobs/{job}").json()["progress"]["fraction"] >= 0.3, what="progress")
         attempt = d.get(f"/api/v1/jobs/{job}").json()
@@ -505,6 +505,7 @@ class HardeningTest(unittest.TestCase):
         # Kill the run: the next attempt carries the folder over (copies of regular files only).
         pid = [int(p) for p in os.listdir("/proc") if p.isdigit() and folder.encode() in cmdline(p)][0]
         os.kill(pid, 9)
+        d.release_held_runs()
         c = d.wait_campaign(cid, timeout=60)
         self.assertEqual(c["counts"]["COMPLETE"], 1, attempt)
         second = folder.replace("attempt-1", "attempt-2")
@@ -557,13 +558,14 @@ class HardeningTest(unittest.TestCase):
 
     def test_a_point_resubmitted_while_canceling_runs_again(self):
         d = self.daemon(jobs=1)
-        campaign = fake_campaign("again", [100], "slow")
+        campaign = fake_campaign("again", [100], "held")
         cid = d.submit(campaign)["campaign"]["id"]
         job = d.jobs(cid)[0]["id"]
         d.wait_until(lambda: d.get(f"/api/v1/jobs/{job}").json()["state"] == "RUNNING", what="running")
         self.assertEqual(d.post(f"/api/v1/jobs/{job}/cancel").json()["state"], "CANCELING")
         out = d.submit(campaign)
         self.assertEqual(out["jobs_new"], 1, out)
+        d.release_held_runs()
         d.wait_until(lambda: d.get(f"/api/v1/jobs/{job}").json()["state"] in ("COMPLETE", "CANCELED"), timeout=60,
                      what="the job to end")
         full = d.get(f"/api/v1/jobs/{job}").json()

@@ -49,6 +49,10 @@ class Daemon:
             time.sleep(0.05)
         raise RuntimeError("daemon did not answer /health")
 
+    def release_held_runs(self):
+        """Lets fake_engine's "held" runs past step 3 and its "slowrender" draws start (fake_engine.cpp)."""
+        open(os.path.join(self.data, "release"), "w").close()
+
     def stop(self, timeout=30):
         if self.proc and self.proc.poll() is None:
             self.proc.send_signal(signal.SIGTERM)

@@ -4,9 +4,13 @@
 // steps, DIR/result.json at the end, exit 3 after a checkpoint on SIGTERM, exit 2 on a resume
 // without a checkpoint. Its behaviour comes from the scene's name: "fail" exits 1, "slow" takes
 // 0.5 s a step instead of 0.05 s, "stall" never gets past its first checkpoint (step 1, at once)
-// and waits for SIGTERM, as a run whose set-up outlasts its time limit does. With --defer-pictures the result's
-// pictures are "pending"; `fake_engine render DIR` then "draws" them (0.2 s; 3 s for a scene named "slowrender",
-// stopped by SIGTERM with nothing drawn), records the draw in DIR/renders (one line a draw, so tests can prove none is
+// and waits for SIGTERM, as a run whose set-up outlasts its time limit does. "held" stops after step 3 (its
+// progress 0.3 reported, its checkpoint of step 2 written) until the test releases it, so that a test acts on a run
+// that is surely mid-way however slow the machine: the release is a file DATA/release, three levels above the
+// attempt folder DATA/jobs/KEY/attempt-N; a SIGTERM while held checkpoints and exits 3; unreleased after 120 s it
+// exits 4. With --defer-pictures the result's pictures are "pending"; `fake_engine render DIR` then "draws" them
+// (0.2 s; a scene named "slowrender" waits for the release first, and a SIGTERM meanwhile stops it with nothing
+// drawn), records the draw in DIR/renders (one line a draw, so tests can prove none is
 // drawn twice) and in DIR/render-times (when, against the runs' DIR/run-times), rewrites DIR/result.json and prints the
 // outcome as one JSON line. It holds an exclusive lock on the job folder (DIR/..) while it runs and exits 99 if another
 // run of the same job holds it, so tests can prove no job runs twice at once.
@@ -54,6 +58,22 @@ double wall_seconds() {
   return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
 }
 
+// Waits until the test creates DATA/release (DIR is DATA/jobs/KEY/attempt-N) or a SIGTERM comes: true
+// when released, false on SIGTERM. A release that never comes is the test's bug: exit 4 after 120 s.
+bool wait_for_release(const fs::path& dir) {
+  const fs::path release = dir.parent_path().parent_path().parent_path() / "release";
+  const double give_up = wall_seconds() + 120;
+  while (!fs::exists(release)) {
+    if (g_stop) return false;
+    if (wall_seconds() > give_up) {
+      std::fprintf(stderr, "fake_engine: held for 120 s and never released (%s)\n", release.c_str());
+      std::exit(4);
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  return true;
+}
+
 int render(const fs::path& dir) {
   std::ifstream in(dir / "result.json");
   nlohmann::json result = nlohmann::json::parse(in, nullptr, false);
@@ -63,9 +83,10 @@ int render(const fs::path& dir) {
   }
   if (result["pictures"].value("status", "") == "pending") {
     const double t0 = wall_seconds();
-    // A scene named "slowrender" draws for 3 s, and a SIGTERM meanwhile stops it with nothing drawn.
+    // A scene named "slowrender" draws once released, and a SIGTERM meanwhile stops it with nothing drawn.
     const bool slow = result["scene"].value("name", "").find("slowrender") != std::string::npos;
-    for (int i = 0; i < (slow ? 60 : 4); ++i) {
+    if (slow && !wait_for_release(dir)) return 3;
+    for (int i = 0; i < 4; ++i) {
       if (g_stop) return 3;
       std::this_thread::sleep_for(std::chrono::milliseconds(50));
     }
@@ -138,7 +159,12 @@ int main(int argc, char** argv) {
   const double run_started = wall_seconds();
   const int steps = 10;
   auto pause = std::chrono::milliseconds(name.find("slow") != std::string::npos ? 500 : 50);
+  const bool held = name.find("held") != std::string::npos;
   for (int step = start; step < steps; ++step) {
+    if (held && step == 3 && !wait_for_release(dir)) {
+      write_checkpoint(dir, step);
+      return 3;
+    }
     if (g_stop) {
       write_checkpoint(dir, step);
       return 3;
