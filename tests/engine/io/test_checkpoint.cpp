@@ -613,10 +613,10 @@ TEST(CheckpointFaults, AWriterKilledAtEachStageLeavesThePreviousCheckpointUsable
 TEST(CheckpointFaults, AFullDiskIsAClearErrorAndKeepsThePreviousCheckpoint) {
   const std::string dir = fresh_dir("full_disk");
   const bool mounted = ::mount("tmpfs", dir.c_str(), "tmpfs", 0, "size=4m") == 0;
-  bool sent = false;
-  run_fresh(dir, [&](const json& j, pid_t pid) {
-    if (!sent && j.value("event", "") == "checkpoint") ::kill(pid, SIGKILL), sent = true;
-  });
+  // The run dies right after its first checkpoint is in place (exit 86), leaving exactly that one: a
+  // SIGKILL sent on its "checkpoint" line could come after a second on a loaded machine.
+  Child first = run_fresh(dir, {}, {{"PDSFEM_FAULT", "after_rename:1"}});
+  ASSERT_EQ(first.exit_code, 86) << first.err;
   auto files = io::list_checkpoints(dir).files;
   ASSERT_EQ(files.size(), 1u);
   const std::uintmax_t size = fs::file_size(files[0].second);
