@@ -3,7 +3,9 @@
 // STREAM-style triad. The step is memory-bound, so the figure of merit is the share of the
 // bandwidth it uses: bytes moved per node-step (from the data layout, stated below) times
 // node-steps/s, over the triad's bytes/s. Median of 3 runs. Build in Release:
-//   build/bin/bench_step [--scheme NAME] [nodes ...]    (NAME: leapfrog, forest_ruth, pefrl, bilateral)
+//   build/bin/bench_step [--scheme NAME] [--lanes 4|8] [nodes ...]
+// NAME: leapfrog, forest_ruth, pefrl or bilateral (default all); --lanes: the force sweep's lane
+// group (default the CPU's widest: 8 with AVX-512, else 4), to compare the two on one machine.
 #include <omp.h>
 
 #include <chrono>
@@ -109,10 +111,26 @@ int main(int argc, char** argv) {
     const std::string arg = argv[i];
     if (arg == "--scheme" && i + 1 < argc) {
       only_scheme = argv[++i];
+      bool known = false;
+      for (pdsfem::Scheme s :
+           {pdsfem::Scheme::kLeapfrog, pdsfem::Scheme::kForestRuth, pdsfem::Scheme::kPefrl, pdsfem::Scheme::kBilateral})
+        known = known || only_scheme == pdsfem::integrate::scheme_table(s).name;
+      if (!known) {
+        std::fprintf(stderr, "--scheme: unknown scheme %s (leapfrog, forest_ruth, pefrl, bilateral)\n",
+                     only_scheme.c_str());
+        return 2;
+      }
+    } else if (arg == "--lanes" && i + 1 < argc) {
+      const int lanes = std::atoi(argv[++i]);
+      if (!pdsfem::physics::set_force_sweep_lanes(lanes) || lanes == 0) {
+        std::fprintf(stderr, "--lanes: 4, or 8 where the CPU has AVX-512; got %s\n", argv[i]);
+        return 2;
+      }
     } else if (arg.find_first_not_of("0123456789.e+") == std::string::npos) {
       targets.push_back(std::atof(arg.c_str()));
     } else {
-      std::fprintf(stderr, "usage: bench_step [--scheme leapfrog|forest_ruth|pefrl|bilateral] [nodes ...]\n");
+      std::fprintf(stderr,
+                   "usage: bench_step [--scheme leapfrog|forest_ruth|pefrl|bilateral] [--lanes 4|8] [nodes ...]\n");
       return 2;
     }
   }

@@ -565,12 +565,17 @@ class HardeningTest(unittest.TestCase):
         self.assertEqual(d.post(f"/api/v1/jobs/{job}/cancel").json()["state"], "CANCELING")
         out = d.submit(campaign)
         self.assertEqual(out["jobs_new"], 1, out)
+        # The held run cannot end by itself before the release, so the cancel must end its attempt (a
+        # checkpoint, exit 3) while the point is queued again; only then may the next attempt finish.
+        d.wait_until(lambda: d.get(f"/api/v1/jobs/{job}").json()["attempts"][0]["state"] == "CANCELED", timeout=60,
+                     what="the canceled attempt to end")
         d.release_held_runs()
         d.wait_until(lambda: d.get(f"/api/v1/jobs/{job}").json()["state"] in ("COMPLETE", "CANCELED"), timeout=60,
                      what="the job to end")
         full = d.get(f"/api/v1/jobs/{job}").json()
         self.assertEqual(full["state"], "COMPLETE", full)
-        self.assertEqual(full["attempts"][-1]["state"], "SUCCEEDED")
+        self.assertEqual([a["state"] for a in full["attempts"]], ["CANCELED", "SUCCEEDED"], full)
+        self.assertEqual(full["attempts"][0]["exit_status"], 3, full)
 
     def test_keep_alive_requests_answer_without_a_nagle_stall(self):
         d = self.daemon()

@@ -53,10 +53,15 @@ class Daemon:
         """Lets fake_engine's "held" runs past step 3 and its "slowrender" draws start (fake_engine.cpp)."""
         open(os.path.join(self.data, "release"), "w").close()
 
-    def stop(self, timeout=30):
+    def stop(self, timeout=None):
+        """SIGTERM and wait (by default 30 s, or the cancel grace and 15 s); one that outlasts it is killed."""
         if self.proc and self.proc.poll() is None:
             self.proc.send_signal(signal.SIGTERM)
-            self.proc.wait(timeout=timeout)
+            try:
+                self.proc.wait(timeout=timeout if timeout is not None else max(30, self.cancel_grace + 15))
+            except subprocess.TimeoutExpired:
+                self.kill9()
+                raise
         return self.proc.returncode
 
     def close(self):

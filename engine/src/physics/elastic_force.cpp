@@ -6,11 +6,13 @@
 
 #include <omp.h>
 
+#include <atomic>
 #include <cstring>
 
 #include "physics/ordered_sum.h"
 
-#pragma GCC diagnostic ignored "-Wpsabi"  // Lanes never cross a call: every user is inlined
+#pragma GCC diagnostic ignored "-Wpsabi"  // Lanes never cross a call: every user is always_inline
+// (GCC reports the ABI note at the end of the file, so the pragma cannot be scoped to the template)
 
 namespace pdsfem::physics {
 namespace {
@@ -142,9 +144,12 @@ __attribute__((target_clones("avx2", "default"))) void sweep_block_x4(const mode
   for (; t < end; ++t) tet_forces(m, t, u, f, energy);
 }
 
-__attribute__((target("arch=x86-64-v4"))) void sweep_block_x8(const model::Model& m, std::int64_t begin,
-                                                              std::int64_t end, const double* u, double* f,
-                                                              double* energy) {
+// Exactly the features cpu_has_avx512 checks; no FMA in the ISA, so no contraction could change a bit
+// even without -ffp-contract=off.
+__attribute__((target("avx512f,avx512vl,avx512dq,avx512bw"))) void sweep_block_x8(const model::Model& m,
+                                                                                  std::int64_t begin, std::int64_t end,
+                                                                                  const double* u, double* f,
+                                                                                  double* energy) {
   std::int64_t t = begin;
   for (; t + 8 <= end; t += 8) tet_forces_xn<8>(m, t, u, f, energy);
   for (; t + 4 <= end; t += 4) tet_forces_xn<4>(m, t, u, f, energy);
@@ -157,9 +162,17 @@ bool cpu_has_avx512() {
   return has;
 }
 
+// The lane group the sweep takes: 8 where the CPU allows, unless set_force_sweep_lanes chose 4.
+std::atomic<int> g_lanes{0};  // 0: not chosen, the CPU's widest
+
+int lanes_in_use() {
+  const int chosen = g_lanes.load(std::memory_order_relaxed);
+  return chosen != 0 ? chosen : (cpu_has_avx512() ? 8 : 4);
+}
+
 void sweep_block(const model::Model& m, std::int64_t begin, std::int64_t end, const double* u, double* f,
                  double* energy) {
-  if (cpu_has_avx512())
+  if (lanes_in_use() == 8)
     sweep_block_x8(m, begin, end, u, f, energy);
   else
     sweep_block_x4(m, begin, end, u, f, energy);
@@ -193,7 +206,13 @@ void sweep_subset(const model::Model& m, const model::ScheduleSubset& part, cons
 
 }  // namespace
 
-int force_sweep_lanes() { return cpu_has_avx512() ? 8 : 4; }
+int force_sweep_lanes() { return lanes_in_use(); }
+
+bool set_force_sweep_lanes(int lanes) {
+  if (lanes != 0 && lanes != 4 && !(lanes == 8 && cpu_has_avx512())) return false;
+  g_lanes.store(lanes, std::memory_order_relaxed);
+  return true;
+}
 
 void elastic_forces_of(const model::Model& m, const model::ScheduleSubset& part, const double* u, double* f,
                        double* tet_energy) {

@@ -21,8 +21,13 @@ void elastic_forces(const model::Model& m, const double* u, double* f, double* t
 void elastic_forces_of(const model::Model& m, const model::ScheduleSubset& part, const double* u, double* f,
                        double* tet_energy = nullptr);
 
-// Tets a lane group of the sweep takes on this CPU: 8 where it has AVX-512 (F, VL, DQ, BW), else 4.
+// Tets a lane group of the sweep takes: 8 where the CPU has AVX-512 (F, VL, DQ, BW), else 4, unless
+// set_force_sweep_lanes chose otherwise. Every width gives the scalar sweep's bits.
 int force_sweep_lanes();
+
+// For tests and benchmarks, process-wide: 4, 8 (false where the CPU lacks AVX-512), or 0 for the
+// CPU's widest. Not to be called while a sweep runs.
+bool set_force_sweep_lanes(int lanes);
 
 // The same forces one tet at a time on one thread: the reference that the vectorised, threaded
 // sweep must match bit for bit.

@@ -4,7 +4,9 @@
 #include <omp.h>
 
 #include <cmath>
+#include <cstdio>
 #include <cstring>
+#include <vector>
 
 #include "engine/box_model.h"
 #include "integrate/scheme.h"
@@ -85,28 +87,41 @@ TEST(ElasticWaves, PlaneSWaveTravelsAtTheShearSpeed) {
   EXPECT_NEAR(c / c_s, 1.0, kSpeedTolerance) << "measured " << c << " m/s";
 }
 
-TEST(ElasticForces, SameBitsOnOneAndTwoThreads) {
+// The lane widths this CPU can run: 4 always, 8 where it has AVX-512. The widest is what runs use;
+// both must give the scalar sweep's bits.
+std::vector<int> lane_widths() {
+  std::vector<int> widths = {4};
+  if (physics::set_force_sweep_lanes(8)) widths.push_back(8);
+  physics::set_force_sweep_lanes(0);
+  return widths;
+}
+
+TEST(ElasticForces, SameBitsOnOneAndTwoThreadsAndAsTheScalarSweepForEveryLaneWidth) {
   model::Model m = testing::box_model({40e-6, 20e-6, 20e-6}, {40, 20, 20});
   ASSERT_GT(m.nodes, 10000);
-  std::vector<double> u(3 * m.nodes), f1(3 * m.nodes), f2(3 * m.nodes);
+  std::vector<double> u(3 * m.nodes), reference(3 * m.nodes);
   for (std::int64_t i = 0; i < 3 * m.nodes; ++i) u[i] = 1e-9 * std::sin(0.37 * static_cast<double>(i));
-  const int saved = omp_get_max_threads();
-  omp_set_num_threads(1);
-  physics::elastic_forces(m, u.data(), f1.data());
-  omp_set_num_threads(2);
-  physics::elastic_forces(m, u.data(), f2.data());
-  omp_set_num_threads(saved);
-  EXPECT_EQ(std::memcmp(f1.data(), f2.data(), f1.size() * sizeof(double)), 0);
-  // The vector lanes (physics::force_sweep_lanes() tets a group) do the scalar arithmetic exactly.
-  std::printf("force sweep: %d tets a lane group\n", physics::force_sweep_lanes());
-  std::vector<double> reference(3 * m.nodes);
   physics::elastic_forces_scalar(m, u.data(), reference.data());
-  EXPECT_EQ(std::memcmp(f1.data(), reference.data(), f1.size() * sizeof(double)), 0);
+  const int saved = omp_get_max_threads();
+  for (int lanes : lane_widths()) {
+    ASSERT_TRUE(physics::set_force_sweep_lanes(lanes));
+    ASSERT_EQ(physics::force_sweep_lanes(), lanes);
+    for (int threads : {1, 2}) {
+      omp_set_num_threads(threads);
+      std::vector<double> f(3 * m.nodes);
+      physics::elastic_forces(m, u.data(), f.data());
+      EXPECT_EQ(std::memcmp(f.data(), reference.data(), f.size() * sizeof(double)), 0)
+          << lanes << " lanes, " << threads << " threads";
+    }
+  }
+  for (int lanes : lane_widths()) std::printf("force sweep checked with %d tets a lane group\n", lanes);
+  physics::set_force_sweep_lanes(0);
+  omp_set_num_threads(saved);
 }
 
 // The energies the sweep writes beside its forces (for the energy samples) are tet_strain_energy's
-// bits in the vector lanes and the scalar tail, on one and two threads, and their sum is
-// strain_energy's; asking for them leaves the forces' bits alone.
+// bits in the vector lanes and the scalar tail, on one and two threads, for every lane width, and
+// their sum is strain_energy's; asking for them leaves the forces' bits alone.
 TEST(ElasticForces, EnergiesFromTheSweepAreTheStrainEnergyBits) {
   model::Model m = testing::box_model({40e-6, 20e-6, 20e-6}, {40, 20, 20});
   const std::int64_t tets = static_cast<std::int64_t>(m.tets.size());
@@ -118,17 +133,22 @@ TEST(ElasticForces, EnergiesFromTheSweepAreTheStrainEnergyBits) {
   for (std::int64_t i = 0; i < 3 * m.nodes; ++i) u[i] = 1e-9 * std::sin(0.37 * static_cast<double>(i));
   physics::elastic_forces(m, u.data(), plain.data());
   const int saved = omp_get_max_threads();
-  for (int threads : {1, 2}) {
-    omp_set_num_threads(threads);
-    std::vector<double> energy(tets, -1.0);
-    physics::elastic_forces(m, u.data(), f.data(), energy.data());
-    EXPECT_EQ(std::memcmp(f.data(), plain.data(), f.size() * sizeof(double)), 0) << threads << " threads";
-    std::int64_t differ = 0;
-    for (std::int64_t t = 0; t < tets; ++t) differ += energy[t] == physics::tet_strain_energy(m, t, u.data()) ? 0 : 1;
-    EXPECT_EQ(differ, 0) << threads << " threads";
-    EXPECT_EQ(physics::strain_energy_of(m, energy.data()), physics::strain_energy(m, u.data()));
-    EXPECT_GT(physics::strain_energy(m, u.data()), 0);
+  for (int lanes : lane_widths()) {
+    ASSERT_TRUE(physics::set_force_sweep_lanes(lanes));
+    for (int threads : {1, 2}) {
+      omp_set_num_threads(threads);
+      std::vector<double> energy(tets, -1.0);
+      physics::elastic_forces(m, u.data(), f.data(), energy.data());
+      EXPECT_EQ(std::memcmp(f.data(), plain.data(), f.size() * sizeof(double)), 0)
+          << lanes << " lanes, " << threads << " threads";
+      std::int64_t differ = 0;
+      for (std::int64_t t = 0; t < tets; ++t) differ += energy[t] == physics::tet_strain_energy(m, t, u.data()) ? 0 : 1;
+      EXPECT_EQ(differ, 0) << lanes << " lanes, " << threads << " threads";
+      EXPECT_EQ(physics::strain_energy_of(m, energy.data()), physics::strain_energy(m, u.data()));
+      EXPECT_GT(physics::strain_energy(m, u.data()), 0);
+    }
   }
+  physics::set_force_sweep_lanes(0);
   omp_set_num_threads(saved);
 }
 
