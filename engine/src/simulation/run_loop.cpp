@@ -1,7 +1,11 @@
 // Simulation::run: step until the run ends, report progress on the wall clock (which never
 // touches the state), then write result.json and the histories into the run folder.
+#include <signal.h>
+
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
+#include <cstring>
 #include <sstream>
 
 #include "analysis/hertz.h"
@@ -54,6 +58,19 @@ Status write_histories(const Simulation::Impl& s, const std::string& dir) {
   return io::write_file_atomically(dir + "/energy.csv", energy.str());
 }
 
+// Test-only (PDSFEM_FAULT=stop_at_step:N, io/checkpoint_format.md): the step after which the process
+// reports {"event": "fault_stopped"} and stops itself (SIGSTOP), so that a test's SIGKILL lands at
+// exactly that step, however loaded the machine; -1 when not asked.
+std::int64_t fault_stop_step() {
+  static const std::int64_t step = [] {
+    const char* spec = std::getenv("PDSFEM_FAULT");
+    const char* name = "stop_at_step:";
+    if (!spec || std::strncmp(spec, name, std::strlen(name)) != 0) return std::int64_t{-1};
+    return static_cast<std::int64_t>(std::atoll(spec + std::strlen(name)));
+  }();
+  return step;
+}
+
 }  // namespace
 
 Status Simulation::run() {
@@ -89,6 +106,11 @@ Status Simulation::run() {
         std::chrono::duration<double>(now - last_report).count() >= s.options.progress_interval) {
       s.options.on_progress(progress_of(s, std::chrono::duration<double>(now - start).count()));
       last_report = now;
+    }
+    if (s.state.step == fault_stop_step()) {  // after the step's checkpoint, if one was due
+      if (s.options.on_event) s.options.on_event({{"event", "fault_stopped"}, {"step", s.state.step}});
+      std::fflush(nullptr);
+      ::raise(SIGSTOP);
     }
   }
   s.sample_energy();

@@ -384,15 +384,26 @@ TEST(Resume, SigtermStopsWithStatus3AndACheckpointThatResumesBitForBit) {
 
 TEST(Resume, SigkillAtSeveralPointsResumesBitForBitFromTheLastCheckpoint) {
   const std::int64_t steps = total_steps();
+  // Right after a checkpoint, between two, and 5 steps before the end: the run stops itself after
+  // the target step (PDSFEM_FAULT=stop_at_step) and the SIGKILL lands there, not wherever a loaded
+  // machine lets the child run on to (a kill sent on a progress line could land in the final writes).
+  ASSERT_GT(steps - 5, steps / 2);
   for (std::int64_t target : {std::int64_t{kEvery}, steps / 2, steps - 5}) {
     const std::string dir = fresh_dir("sigkill_" + std::to_string(target));
     bool sent = false;
-    Child first = run_fresh(dir, [&](const json& j, pid_t pid) {
-      if (!sent && j.value("step", std::int64_t{0}) >= target) ::kill(pid, SIGKILL), sent = true;
-    });
-    if (!sent) GTEST_SKIP() << "run ended before step " << target;
+    Child first = run_fresh(dir,
+                            [&](const json& j, pid_t pid) {
+                              if (j.value("event", "") != "fault_stopped") return;
+                              EXPECT_EQ(j.value("step", std::int64_t{-1}), target);
+                              ::kill(pid, SIGKILL), sent = true;
+                            },
+                            {{"PDSFEM_FAULT", "stop_at_step:" + std::to_string(target)}});
+    ASSERT_TRUE(sent) << "the run never stopped at step " << target << ": " << first.err;
     ASSERT_EQ(first.exit_code, 128 + SIGKILL);
-    ASSERT_FALSE(io::list_checkpoints(dir).files.empty());
+    EXPECT_FALSE(fs::exists(dir + "/result.json"));
+    const auto kept = io::list_checkpoints(dir).files;
+    ASSERT_FALSE(kept.empty());
+    EXPECT_EQ(kept.front().first, target / kEvery * kEvery) << "the newest checkpoint is the last one due";
     Child second = resume(dir, 2);
     ASSERT_EQ(second.exit_code, 0) << second.err;
     expect_same_run(dir);
