@@ -2,12 +2,17 @@
 #include "io/mass_split_cache.h"
 
 #include <openssl/evp.h>
+#include <signal.h>
 #include <unistd.h>
 #include <zlib.h>
 
 #include <bit>
+#include <cerrno>
+#include <chrono>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <memory>
 #include <sstream>
@@ -111,10 +116,47 @@ std::optional<integrate::MassSplitBound> load_mass_split(const std::string& dir,
   return integrate::MassSplitBound::from_parts(std::move(shares), d_half, omega_max, tet);
 }
 
+namespace {
+
+std::string host_name() {
+  char host[256] = {};
+  if (::gethostname(host, sizeof host - 1) != 0) std::strcpy(host, "host");
+  return host;
+}
+
+}  // namespace
+
+int prune_stale_temporaries(const std::string& dir, double max_age_seconds) {
+  namespace fs = std::filesystem;
+  std::string here = ".";  // ".HOST.", built by appends: GCC 12 warns falsely (-Wrestrict) on "." + s + "."
+  here.append(host_name()).append(".");
+  const auto now = fs::file_time_type::clock::now();
+  int removed = 0;
+  std::error_code ec;
+  for (const auto& e : fs::directory_iterator(dir, ec)) {
+    const std::string name = e.path().filename().string();
+    const std::size_t tmp = name.find(".bin.tmp.");
+    if (name.rfind("mass-split-", 0) != 0 || tmp == std::string::npos) continue;
+    const std::string tail = name.substr(tmp + 8);  // ".HOST.PID"
+    bool stale = false;
+    if (tail.rfind(here, 0) == 0 && tail.size() > here.size() &&
+        tail.find_first_not_of("0123456789", here.size()) == std::string::npos) {
+      const long pid = std::atol(tail.c_str() + here.size());
+      stale = pid > 0 && ::kill(static_cast<pid_t>(pid), 0) != 0 && errno == ESRCH;  // this host's, gone
+    }
+    std::error_code age_ec;
+    const auto written = fs::last_write_time(e.path(), age_ec);
+    if (!age_ec && std::chrono::duration<double>(now - written).count() > max_age_seconds) stale = true;
+    if (stale && fs::remove(e.path(), age_ec)) ++removed;
+  }
+  return removed;
+}
+
 Status store_mass_split(const std::string& dir, const std::string& key, const integrate::MassSplitBound& bound) {
   if (key.size() != kKeyBytes) return Status::internal("a mass-split key is 64 hex digits");
   Status st = make_directories(dir);
   if (!st) return st;
+  prune_stale_temporaries(dir);
   std::string out;
   const std::int64_t tets = static_cast<std::int64_t>(bound.shares().size() / 4);
   out.reserve(kHeaderBytes + bound.shares().size() * sizeof(float) + 4);
@@ -127,10 +169,8 @@ Status store_mass_split(const std::string& dir, const std::string& key, const in
   out.append(reinterpret_cast<const char*>(bound.shares().data()), bound.shares().size() * sizeof(float));
   append(out, crc_of(out.data(), out.size()));
   // Writers on other machines may share the folder: the temporary is named by host and process.
-  char host[256] = {};
-  if (::gethostname(host, sizeof host - 1) != 0) std::strcpy(host, "host");
   const std::string path = mass_split_path(dir, key);
-  return write_file_atomically(path, out, path + ".tmp." + host + "." + std::to_string(::getpid()));
+  return write_file_atomically(path, out, path + ".tmp." + host_name() + "." + std::to_string(::getpid()));
 }
 
 }  // namespace pdsfem::io

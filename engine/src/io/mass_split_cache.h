@@ -12,8 +12,10 @@
 // damaged, of another model or not a bound computes the split afresh and replaces the entry.
 // Entries are written through a temporary file named by host and process (write_file_atomically),
 // so runs of one mesh that start together, here or on machines sharing the folder, each write a
-// whole entry, and readers see a whole one or none. The folder only grows; deleting it, or any
-// entry, at any time costs the next runs of those meshes their balancing, nothing else.
+// whole entry, and readers see a whole one or none. A writer killed mid-write leaves its temporary
+// (16 bytes a tet); each store removes those of this host whose process is gone, and any older than
+// a day (a write takes seconds). The entries only grow; deleting the folder, or any entry, at any
+// time costs the next runs of those meshes their balancing, nothing else.
 #pragma once
 
 #include <cstdint>
@@ -34,7 +36,12 @@ std::string mass_split_key(const model::Model& m, int iterations);
 // why an entry was found and not used (damaged, another key or size), and is empty otherwise.
 std::optional<integrate::MassSplitBound> load_mass_split(const std::string& dir, const std::string& key,
                                                          std::int64_t tets, std::string* rejected);
+// Stores the entry (removing stale temporaries first, prune_stale_temporaries).
 Status store_mass_split(const std::string& dir, const std::string& key, const integrate::MassSplitBound& bound);
+
+// Removes DIR's entry temporaries (`mass-split-KEY.bin.tmp.HOST.PID`) that no writer can finish:
+// this host's whose process is gone, and anyone's older than `max_age_seconds`. Returns how many.
+int prune_stale_temporaries(const std::string& dir, double max_age_seconds = 86400);
 std::string mass_split_path(const std::string& dir, const std::string& key);
 
 }  // namespace pdsfem::io

@@ -2,9 +2,11 @@
 // the bits of a run that balanced it; another mesh does not find it; a damaged, truncated or foreign
 // entry is refused, recomputed and replaced; a cache that cannot be written costs nothing else.
 #include <gtest/gtest.h>
+#include <sys/wait.h>
 #include <unistd.h>
 #include <zlib.h>
 
+#include <chrono>
 #include <cmath>
 #include <cstring>
 #include <filesystem>
@@ -152,6 +154,39 @@ TEST(MassSplitCache, ACacheThatCannotBeWrittenCostsTheRunNothingButTheTime) {
   const CachedRun r = run(small_scene(), blocked + "/cache");
   ASSERT_TRUE(r.events.count("mass_split_not_stored"));
   EXPECT_EQ(r.result["state_hash"], run(small_scene(), "").result["state_hash"]);
+}
+
+// A writer killed mid-write leaves its temporary behind; the next store removes this host's whose
+// process is gone and anyone's older than a day, and keeps those a writer may still finish.
+TEST(MassSplitCache, AStoreRemovesTheTemporariesOfDeadWritersAndKeepsTheLiveOnes) {
+  const std::string cache = fresh_dir("stale");
+  char host[256] = {};
+  ASSERT_EQ(::gethostname(host, sizeof host - 1), 0);
+  const pid_t gone = ::fork();  // a pid that surely has no process: a child that has exited and been reaped
+  if (gone == 0) ::_exit(0);
+  ASSERT_GT(gone, 0);
+  ASSERT_EQ(::waitpid(gone, nullptr, 0), gone);
+  const std::string key(64, 'a');
+  const std::string stem = cache + "/mass-split-" + key + ".bin.tmp.";
+  const std::string dead = stem + host + "." + std::to_string(gone);
+  const std::string live = stem + host + "." + std::to_string(::getpid());
+  const std::string elsewhere = stem + "another-host.1";      // its writer cannot be checked from here
+  const std::string old_elsewhere = stem + "another-host.2";  // ... but no write takes a day
+  const std::string not_ours = cache + "/notes.txt.tmp." + host + "." + std::to_string(gone);  // not an entry's
+  for (const std::string& f : {dead, live, elsewhere, old_elsewhere, not_ours}) std::ofstream(f) << "partial";
+  fs::last_write_time(old_elsewhere, fs::file_time_type::clock::now() - std::chrono::hours(25));
+  EXPECT_EQ(io::prune_stale_temporaries(cache), 2);
+  EXPECT_FALSE(fs::exists(dead));
+  EXPECT_FALSE(fs::exists(old_elsewhere));
+  EXPECT_TRUE(fs::exists(live));
+  EXPECT_TRUE(fs::exists(elsewhere));
+  EXPECT_TRUE(fs::exists(not_ours));
+  // A run's store prunes too: plant a dead writer's temporary again, then store.
+  std::ofstream(dead) << "partial";
+  const CachedRun r = run(small_scene(), cache);
+  ASSERT_TRUE(r.events.count("mass_split_stored"));
+  EXPECT_FALSE(fs::exists(dead));
+  EXPECT_TRUE(fs::exists(live));
 }
 
 TEST(MassSplitCache, TheKeyChangesWithEveryInputOfTheBalancing) {
