@@ -24,14 +24,16 @@ namespace pdsfem::testing {
 // (integrate/stepper.cpp) above kParallelDofs dofs, the candidates' releases
 // (physics/fracture.cpp) above kParallelCandidates candidates, their tets' stresses
 // (physics/griffith.cpp, TetStressCache) above kParallelCachedTets tets, the step's shared stress
-// pass over the nucleation region (TetStressCache::book_and_filter) above kParallelPassTets, and
-// ordered sums (physics/ordered_sum.h, the energies) above kParallelSumTerms terms. Raising one
-// in the engine means raising it here, or these tests silently test the serial path again.
+// pass over the nucleation region (TetStressCache::book_and_filter) above kParallelPassTets, the
+// nucleation candidates' collection from that region's flagged tets (Fracture) from
+// kParallelCollectionTets tets, and ordered sums (physics/ordered_sum.h, the energies) above kParallelSumTerms terms.
+// Raising one in the engine means raising it here, or these tests silently test the serial path again.
 constexpr std::int64_t kParallelNodes = 10000;
 constexpr std::int64_t kParallelDofs = 30000;
 constexpr std::int64_t kParallelCandidates = 2048;
 constexpr std::int64_t kParallelCachedTets = 4096;
 constexpr std::int64_t kParallelPassTets = 16 * 1024;
+constexpr std::int64_t kParallelCollectionTets = 16384;
 constexpr std::int64_t kParallelSumTerms = 4 * 4096;
 
 // The node count the determinism tests ask for: a margin above every node and dof cut-off.

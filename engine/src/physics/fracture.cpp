@@ -1,6 +1,8 @@
 // Candidate selection, ordered breaking and crack-face collisions; the contract is in fracture.h.
 #include "physics/fracture.h"
 
+#include <omp.h>
+
 #include <algorithm>
 #include <cmath>
 
@@ -13,6 +15,7 @@ namespace {
 
 // Below this many candidates a parallel loop costs more than it saves.
 constexpr std::int64_t kParallelCandidates = 2048;
+constexpr std::int64_t kParallelCollection = 16384;  // nucleation tets: fewer are collected on one thread
 // Candidates ahead whose memory the evaluation loop requests: about a latency's worth of work.
 constexpr std::int64_t kPrefetchAhead = 8;
 constexpr std::int64_t kNever = std::numeric_limits<std::int64_t>::max();
@@ -303,20 +306,49 @@ void Fracture::collect_nucleation_candidates(const double* u, const std::vector<
     // that tet, its largest principal stress at least that strength, is flagged: so a boundary
     // joins only from a flagged tet whose term may pass (tet_may_pass_strength), which refuses most
     // of the flagged tets' boundaries before their other tets are read, with the same breaks.
-    for (std::int64_t i = 0; i < tets; ++i) {
-      if (!tet_flag_[i]) continue;
-      ++outcome.flagged_tets;
-      const std::int64_t t = nucleation_tets_[i];
-      TetStress stress;  // booked by the step's stress pass; read once an edge needs it
-      bool read = false;
-      for (int k = 0; k < 6; ++k) {
-        const std::int32_t id = m_.tet_edge[6 * t + k];
-        if (!nucleable_[id] || broken[id] || in_front_[id] || taken_[id] || !owns(id)) continue;
-        if (!read) stress = stresses_.at(t), read = true;
-        if (!tet_may_pass_strength(m_, t, k, id, stress, strength(id))) continue;
-        taken_[id] = 1;
-        candidates_.push_back(id);
+    //
+    // Over threads, each takes one contiguous run of the tets (a static schedule assigns them in
+    // thread order) and marks what it takes with its own bit of `taken_`, so that it skips its own
+    // repeats but not another thread's. The runs' lists, joined in thread order with bit 7 marking
+    // what the join took, then give each boundary at its first tet in tet order: the serial order.
+    // Seven bits, so at most seven threads.
+    const int threads = tets >= kParallelCollection ? std::min(omp_get_max_threads(), 7) : 1;
+    collected_.resize(std::max<std::size_t>(collected_.size(), static_cast<std::size_t>(threads)));
+    std::int64_t flagged = 0;
+#pragma omp parallel num_threads(threads) reduction(+ : flagged) if (threads > 1)
+    {
+      const int me = omp_get_thread_num();
+      const auto mine = static_cast<std::uint8_t>(1u << me);
+      std::vector<std::int32_t>& list = collected_[me];
+      list.clear();
+#pragma omp for schedule(static)
+      for (std::int64_t i = 0; i < tets; ++i) {
+        if (!tet_flag_[i]) continue;
+        ++flagged;
+        const std::int64_t t = nucleation_tets_[i];
+        TetStress stress;  // booked by the step's stress pass; read once an edge needs it
+        bool read = false;
+        for (int k = 0; k < 6; ++k) {
+          const std::int32_t id = m_.tet_edge[6 * t + k];
+          if (!nucleable_[id] || broken[id] || in_front_[id] || !owns(id)) continue;
+          if (__atomic_load_n(&taken_[id], __ATOMIC_RELAXED) & mine) continue;
+          if (!read) stress = stresses_.at(t), read = true;
+          if (!tet_may_pass_strength(m_, t, k, id, stress, strength(id))) continue;
+          __atomic_fetch_or(&taken_[id], mine, __ATOMIC_RELAXED);
+          list.push_back(id);
+        }
       }
+    }
+    outcome.flagged_tets += flagged;
+    if (threads == 1) {
+      candidates_.swap(collected_[0]);
+    } else {
+      for (int th = 0; th < threads; ++th)
+        for (std::int32_t id : collected_[th]) {
+          if (taken_[id] & 0x80) continue;
+          taken_[id] |= 0x80;
+          candidates_.push_back(id);
+        }
     }
     for (std::int32_t id : candidates_) taken_[id] = 0;
   } else {

@@ -318,6 +318,7 @@ TEST(FractureRuns, SameResultBitForBitOnOneAndTwoThreadsWhereTheThreadsSplitTheW
       std::printf("nucleation region: %lld tets (the shared pass splits above %lld)\n", static_cast<long long>(region),
                   static_cast<long long>(testing::kParallelPassTets));
       EXPECT_GT(region, testing::kParallelPassTets);
+      EXPECT_GE(region, testing::kParallelCollectionTets);
     }
     EXPECT_GT(two["broken_facets"].get<long long>(), 10);
     EXPECT_EQ(two["threads"], 2);
