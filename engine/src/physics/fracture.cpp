@@ -307,22 +307,24 @@ void Fracture::collect_nucleation_candidates(const double* u, const std::vector<
     // joins only from a flagged tet whose term may pass (tet_may_pass_strength), which refuses most
     // of the flagged tets' boundaries before their other tets are read, with the same breaks.
     //
-    // Over threads, each takes one contiguous run of the tets (a static schedule assigns them in
-    // thread order) and marks what it takes with its own bit of `taken_`, so that it skips its own
-    // repeats but not another thread's. The runs' lists, joined in thread order with bit 7 marking
-    // what the join took, then give each boundary at its first tet in tet order: the serial order.
+    // Over threads, thread k of n takes the k-th of n contiguous runs of the tets and marks what it
+    // takes with its own bit of `taken_`, so that it skips its own repeats but not another thread's.
+    // The runs' lists, joined in thread order with bit 7 marking what the join took, then give each
+    // boundary at its first tet in tet order: the serial list, whatever the team the runtime gives.
     // Seven bits, so at most seven threads.
-    const int threads = tets >= kParallelCollection ? std::min(omp_get_max_threads(), 7) : 1;
-    collected_.resize(std::max<std::size_t>(collected_.size(), static_cast<std::size_t>(threads)));
+    const int wanted = tets >= kParallelCollection && !omp_in_parallel() ? std::min(omp_get_max_threads(), 7) : 1;
+    if (collected_.size() < static_cast<std::size_t>(wanted)) collected_.resize(wanted);
+    for (ThreadList& c : collected_) c.ids.clear();
+    int team = 1;
     std::int64_t flagged = 0;
-#pragma omp parallel num_threads(threads) reduction(+ : flagged) if (threads > 1)
+#pragma omp parallel num_threads(wanted) reduction(+ : flagged) if (wanted > 1)
     {
-      const int me = omp_get_thread_num();
+      const int me = omp_get_thread_num(), n = omp_get_num_threads();
+      if (me == 0) team = n;  // read after the region's closing barrier
       const auto mine = static_cast<std::uint8_t>(1u << me);
-      std::vector<std::int32_t>& list = collected_[me];
-      list.clear();
-#pragma omp for schedule(static)
-      for (std::int64_t i = 0; i < tets; ++i) {
+      std::vector<std::int32_t>& list = collected_[me].ids;
+      const std::int64_t begin = tets * me / n, end = tets * (me + 1) / n;
+      for (std::int64_t i = begin; i < end; ++i) {
         if (!tet_flag_[i]) continue;
         ++flagged;
         const std::int64_t t = nucleation_tets_[i];
@@ -340,11 +342,11 @@ void Fracture::collect_nucleation_candidates(const double* u, const std::vector<
       }
     }
     outcome.flagged_tets += flagged;
-    if (threads == 1) {
-      candidates_.swap(collected_[0]);
+    if (team == 1) {
+      candidates_.swap(collected_[0].ids);
     } else {
-      for (int th = 0; th < threads; ++th)
-        for (std::int32_t id : collected_[th]) {
+      for (int th = 0; th < team; ++th)
+        for (std::int32_t id : collected_[th].ids) {
           if (taken_[id] & 0x80) continue;
           taken_[id] |= 0x80;
           candidates_.push_back(id);

@@ -232,7 +232,10 @@ class Fracture {
   std::vector<ReleaseBoundTerms> bound_terms_;            // per edge, for release_upper_bound
   std::vector<std::int64_t> node_tet_begin_, node_tets_;  // tets around each node (FrontReach::kNodes)
   std::vector<std::uint8_t> taken_;                       // per edge: a candidate of this collection (cleared after it)
-  std::vector<std::vector<std::int32_t>> collected_;      // per thread: its share of a parallel collection
+  struct alignas(64) ThreadList {  // a cache line of its own: its end pointer moves with every push
+    std::vector<std::int32_t> ids;
+  };
+  std::vector<ThreadList> collected_;  // per thread: its share of a parallel collection
   std::int64_t largest_batch_ = 0;
   WorkSplit split_;
   std::vector<std::int32_t> shared_nodes_;  // scratch (share_passing)
