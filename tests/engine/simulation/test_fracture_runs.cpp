@@ -319,6 +319,12 @@ TEST(FractureRuns, SameResultBitForBitOnOneAndTwoThreadsWhereTheThreadsSplitTheW
                   static_cast<long long>(testing::kParallelPassTets));
       EXPECT_GT(region, testing::kParallelPassTets);
       EXPECT_GE(region, testing::kParallelCollectionTets);
+      // Three threads split the region into unequal runs (the collection's runs end at tets k/3),
+      // oversubscribed here: still the 1-thread bits.
+      const nlohmann::json three = run(s, 3);
+      EXPECT_EQ(three["threads"], 3);
+      EXPECT_EQ(one["state_hash"], three["state_hash"]);
+      EXPECT_EQ(one["broken_facets"], three["broken_facets"]);
     }
     EXPECT_GT(two["broken_facets"].get<long long>(), 10);
     EXPECT_EQ(two["threads"], 2);
