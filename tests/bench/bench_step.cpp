@@ -57,6 +57,9 @@ double bytes_per_node_step(const pdsfem::model::Model& m, const pdsfem::integrat
   return t.force_evaluations * sweep + kicks * 96 + drifts * 72;
 }
 
+constexpr pdsfem::Scheme kSchemes[] = {pdsfem::Scheme::kLeapfrog, pdsfem::Scheme::kForestRuth, pdsfem::Scheme::kPefrl,
+                                       pdsfem::Scheme::kBilateral};
+
 void bench(double target, const std::string& only_scheme) {
   pdsfem::Scene scene = scene_for(target);
   pdsfem::MeshStats stats;
@@ -70,8 +73,7 @@ void bench(double target, const std::string& only_scheme) {
               static_cast<double>(m.tets.size()) / static_cast<double>(m.nodes));
   std::printf("%-12s %7s %14s %12s %10s %10s\n", "scheme", "threads", "node-steps/s", "per core", "B/node-st",
               "BW share");
-  for (pdsfem::Scheme scheme :
-       {pdsfem::Scheme::kLeapfrog, pdsfem::Scheme::kForestRuth, pdsfem::Scheme::kPefrl, pdsfem::Scheme::kBilateral}) {
+  for (pdsfem::Scheme scheme : kSchemes) {
     const auto& table = pdsfem::integrate::scheme_table(scheme);
     if (!only_scheme.empty() && only_scheme != table.name) continue;
     for (int threads : {1, 2}) {
@@ -101,10 +103,6 @@ void bench(double target, const std::string& only_scheme) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  std::printf("machine: %s, %u cores\n", pdsfem::bench::cpu_model().c_str(), pdsfem::bench::cores());
-  std::printf("triad bandwidth: 1 thread %.2f GB/s, 2 threads %.2f GB/s\n", triad_bandwidth(1) / 1e9,
-              triad_bandwidth(2) / 1e9);
-  std::printf("force sweep: %d tets a lane group\n", pdsfem::physics::force_sweep_lanes());
   std::vector<double> targets;
   std::string only_scheme;
   for (int i = 1; i < argc; ++i) {
@@ -112,9 +110,7 @@ int main(int argc, char** argv) {
     if (arg == "--scheme" && i + 1 < argc) {
       only_scheme = argv[++i];
       bool known = false;
-      for (pdsfem::Scheme s :
-           {pdsfem::Scheme::kLeapfrog, pdsfem::Scheme::kForestRuth, pdsfem::Scheme::kPefrl, pdsfem::Scheme::kBilateral})
-        known = known || only_scheme == pdsfem::integrate::scheme_table(s).name;
+      for (pdsfem::Scheme s : kSchemes) known = known || only_scheme == pdsfem::integrate::scheme_table(s).name;
       if (!known) {
         std::fprintf(stderr, "--scheme: unknown scheme %s (leapfrog, forest_ruth, pefrl, bilateral)\n",
                      only_scheme.c_str());
@@ -135,6 +131,10 @@ int main(int argc, char** argv) {
     }
   }
   if (targets.empty()) targets = {1e5, 1e6};
+  std::printf("machine: %s, %u cores\n", pdsfem::bench::cpu_model().c_str(), pdsfem::bench::cores());
+  std::printf("triad bandwidth: 1 thread %.2f GB/s, 2 threads %.2f GB/s\n", triad_bandwidth(1) / 1e9,
+              triad_bandwidth(2) / 1e9);
+  std::printf("force sweep: %d tets a lane group\n", pdsfem::physics::force_sweep_lanes());
   for (double t : targets) bench(t, only_scheme);
   return 0;
 }

@@ -23,6 +23,16 @@
 #include "io/atomic_file.h"
 
 namespace pdsfem::io {
+
+std::int64_t fault_number(const char* stage) {
+  const char* spec = std::getenv("PDSFEM_FAULT");
+  if (!spec) return -1;
+  std::string s = spec;
+  std::int64_t n = 1;
+  if (auto colon = s.find(':'); colon != std::string::npos) n = std::atoll(s.c_str() + colon + 1), s.resize(colon);
+  return s == stage ? n : -1;
+}
+
 namespace {
 
 constexpr char kFormatName[] = "pdsfem-checkpoint";
@@ -44,12 +54,7 @@ std::atomic<int> g_writes{0};
 
 // _exit(86) at `stage` when PDSFEM_FAULT names it for this write (see checkpoint.h).
 void fault_point(int write_index, const char* stage) {
-  const char* spec = std::getenv("PDSFEM_FAULT");
-  if (!spec) return;
-  std::string s = spec;
-  int at = 1;
-  if (auto colon = s.find(':'); colon != std::string::npos) at = std::atoi(s.c_str() + colon + 1), s.resize(colon);
-  if (s == stage && write_index == at) ::_exit(86);
+  if (fault_number(stage) == write_index) ::_exit(86);
 }
 
 // ---- HDF5 plumbing ---------------------------------------------------------------------------

@@ -65,6 +65,10 @@ struct Checkpoint {
   sim::State state;
 };
 
+// Test-only fault injection (checkpoint_format.md): the N of PDSFEM_FAULT = "STAGE" or "STAGE:N" when it
+// names `stage` (1 when it gives no N), else -1.
+std::int64_t fault_number(const char* stage);
+
 // Writes `meta` and `state` to `path` crash-safely (see above). Reads PDSFEM_FAULT (tests only): "STAGE" or
 // "STAGE:N" makes the N-th write of this process (default 1) _exit(86) at that stage; stages are
 // after_create, after_data, after_close, after_trailer, after_fsync, after_rename.

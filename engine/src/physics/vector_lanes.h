@@ -1,6 +1,6 @@
 // Four doubles in vector lanes (GCC vector extensions: AVX2 in a caller's avx2 clone, pairs of SSE2
-// otherwise), for the loops that handle four tets at a time: the force sweep (elastic_force.cpp)
-// and the fracture stage's stress pass (griffith.cpp). Each lane does exactly the scalar
+// otherwise), for the fracture stage's stress pass, which handles four tets at a time (griffith.cpp;
+// the force sweep, elastic_force.cpp, has its own lanes of four or eight). Each lane does exactly the scalar
 // arithmetic (the engine is built with -ffp-contract=off), so a lane's bits are the scalar code's.
 #pragma once
 

@@ -4,13 +4,12 @@
 
 #include <chrono>
 #include <cstdio>
-#include <cstdlib>
-#include <cstring>
 #include <sstream>
 
 #include "analysis/hertz.h"
 #include "analysis/run_artifacts.h"
 #include "io/atomic_file.h"
+#include "io/checkpoint.h"
 #include "simulation/simulation_impl.h"
 
 namespace pdsfem {
@@ -62,12 +61,7 @@ Status write_histories(const Simulation::Impl& s, const std::string& dir) {
 // reports {"event": "fault_stopped"} and stops itself (SIGSTOP), so that a test's SIGKILL lands at
 // exactly that step, however loaded the machine; -1 when not asked.
 std::int64_t fault_stop_step() {
-  static const std::int64_t step = [] {
-    const char* spec = std::getenv("PDSFEM_FAULT");
-    const char* name = "stop_at_step:";
-    if (!spec || std::strncmp(spec, name, std::strlen(name)) != 0) return std::int64_t{-1};
-    return static_cast<std::int64_t>(std::atoll(spec + std::strlen(name)));
-  }();
+  static const std::int64_t step = io::fault_number("stop_at_step");
   return step;
 }
 
