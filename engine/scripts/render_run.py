@@ -29,8 +29,7 @@ import sys
 EXIT_OK, EXIT_FAILED, EXIT_USAGE, EXIT_MISSING_PACKAGE = 0, 1, 2, 3
 UM = 1e6  # metres to micrometres
 MICRO = "\u00b5m"
-MAX_TRIANGLES_2D = 600000  # more are drawn as a regular subsample, said on the picture
-MAX_TRIANGLES_3D = 150000
+MAX_TRIANGLES = 600000  # more are drawn in a view as a regular subsample, said on the picture
 
 
 HALO = []  # white outline behind labels drawn over cracks; filled once matplotlib is imported
@@ -210,6 +209,62 @@ def shaded_colours(cr, view_dir):
     return rgba, top
 
 
+def flat_triangles(verts, rgba, projected=False):
+    """An artist drawing triangles of one colour each, in the order given (painter's order), through the
+    renderer's Gouraud-triangle call with the face colour at all three corners: one call into Agg for all
+    of them. A PolyCollection builds a Path object a triangle (more than half of a render's time at two
+    million triangles, and mplot3d's sort of them a third more). `projected`: verts are 3D (N, 3, 3) in an
+    Axes3D, projected and sorted far to near when the axes draw."""
+    import numpy as np
+    from matplotlib.collections import Collection
+
+    class FlatTriangles(Collection):
+        def __init__(self):
+            super().__init__()
+            self._paths = []  # no Path objects: the base class' extent and picking see an empty collection
+            self.set_in_layout(False)  # the view's limits, not the faces, decide the tight bounding box
+            self._rgba3 = np.repeat(np.asarray(rgba, dtype=float)[:, None, :], 3, axis=1)
+            self._xyz = np.asarray(verts, dtype=float) if projected else None
+            self._xy = None if projected else np.ascontiguousarray(verts, dtype=float)
+            self._colours = self._rgba3
+
+        def do_3d_projection(self):  # called by Axes3D.draw with the axes' projection matrix
+            from mpl_toolkits.mplot3d import proj3d
+            if self._xyz is None:
+                return np.nan
+            n = len(self._xyz)
+            xs, ys, zs = proj3d.proj_transform(*self._xyz.reshape(-1, 3).T, self.axes.M)
+            order = np.argsort(-zs.reshape(n, 3).mean(axis=1), kind="stable")  # far first, as mplot3d sorts
+            self._xy = np.ascontiguousarray(np.stack([xs, ys], axis=1).reshape(n, 3, 2)[order])
+            self._colours = np.ascontiguousarray(self._rgba3[order])
+            return float(zs.min()) if n else np.nan
+
+        def draw(self, renderer):
+            if not self.get_visible() or self._xy is None or not len(self._xy):
+                return
+            gc = renderer.new_gc()
+            self._set_gc_clip(gc)
+            renderer.draw_gouraud_triangles(gc, self._xy, self._colours, self.get_transform().frozen())
+            gc.restore()
+            self.stale = False
+
+    return FlatTriangles()
+
+
+def subsample(cr, ax):
+    """cr with every stride-th triangle where there are more than MAX_TRIANGLES, said on the picture."""
+    tris = cr["triangles"]
+    stride = max(1, -(-len(tris) // MAX_TRIANGLES))
+    if stride == 1:
+        return cr
+    note = "every %d-th of %d triangles drawn" % (stride, len(tris))
+    if hasattr(ax, "text2D"):  # an Axes3D: its lower right holds the z axis' labels
+        ax.text2D(0.0, 1.0, note, transform=ax.transAxes, ha="left", va="top", fontsize=8, color="0.3")
+    else:
+        ax.text(0.99, 0.01, note, transform=ax.transAxes, ha="right", va="bottom", fontsize=8, color="0.3")
+    return {**cr, "triangles": tris[::stride], "depth": cr["depth"][::stride]}
+
+
 def add_colorbar(fig, ax, top, pad=0.02):
     import matplotlib.pyplot as plt
     from matplotlib.cm import ScalarMappable
@@ -263,7 +318,6 @@ def add_scale_bar(ax, span, where="lower left"):
 def render_ortho(cr, result, name, out_path, dpi):
     import numpy as np
     import matplotlib.pyplot as plt
-    from matplotlib.collections import PolyCollection
     view = VIEWS[name]
     u, v = view["u"], view["v"]
     lo, hi = view_region(cr)
@@ -272,19 +326,15 @@ def render_ortho(cr, result, name, out_path, dpi):
         hi[1] = cr["box"][1] + min(cr["radius"], 0.4 * float((hi - lo).max()))
     fig, ax = plt.subplots(figsize=(8, 6))
     draw_plate_2d(ax, cr, view)
-    tris = cr["triangles"]
-    if len(tris):
-        stride = max(1, len(tris) // MAX_TRIANGLES_2D)  # huge crack sets: every stride-th triangle
-        if stride > 1:
-            tris = tris[::stride]
-            cr = {**cr, "triangles": tris, "depth": cr["depth"][::stride]}
-            ax.text(0.99, 0.01, "every %d-th of %d triangles drawn" % (stride, len(tris) * stride),
-                    transform=ax.transAxes, ha="right", va="bottom", fontsize=8, color="0.3")
+    if len(cr["triangles"]):
+        cr = subsample(cr, ax)
+        tris = cr["triangles"]
         colours, top = shaded_colours(cr, view["toward"])
         pts = cr["points"]
         order = np.argsort((pts[tris] @ np.asarray(view["toward"], dtype=float)).mean(axis=1), kind="stable")
-        polys = pts[tris[order]][:, :, [u, v]]
-        ax.add_collection(PolyCollection(polys, facecolors=colours[order], edgecolors="none", zorder=2))
+        faces = flat_triangles(pts[tris[order]][:, :, [u, v]], colours[order])
+        faces.set_zorder(2)
+        ax.add_collection(faces, autolim=False)
         add_colorbar(fig, ax, top)
     else:
         ax.text(0.5, 0.5, "no broken boundaries", transform=ax.transAxes, ha="center", fontsize=14, color="0.3")
@@ -301,19 +351,16 @@ def render_ortho(cr, result, name, out_path, dpi):
 def render_perspective(cr, result, out_path, dpi):
     import numpy as np
     import matplotlib.pyplot as plt
-    from mpl_toolkits.mplot3d.art3d import Poly3DCollection
     lo, hi = view_region(cr)
     box, p = cr["box"], cr["impact"]
     # Plot axes: X = x (along the edge), Y = z (towards the chipping wall), Z = y (up).
     fig = plt.figure(figsize=(8, 6.5))
     ax = fig.add_subplot(projection="3d", proj_type="persp")
-    tris = cr["triangles"]
-    if len(tris):
-        stride = max(1, len(tris) // MAX_TRIANGLES_3D)  # mplot3d slows down past a few 1e5 faces
-        t = tris[::stride]
-        colours, top = shaded_colours({**cr, "triangles": t, "depth": cr["depth"][::stride]}, (0.5, 0.6, 0.62))
-        polys = cr["points"][t][:, :, [0, 2, 1]]
-        ax.add_collection3d(Poly3DCollection(polys, facecolors=colours, edgecolors="none"))
+    if len(cr["triangles"]):
+        sub = subsample(cr, ax)
+        colours, top = shaded_colours(sub, (0.5, 0.6, 0.62))
+        ax.add_collection(flat_triangles(sub["points"][sub["triangles"]][:, :, [0, 2, 1]], colours, projected=True),
+                          autolim=False)
         add_colorbar(fig, ax, top, pad=0.12)
     else:
         ax.text2D(0.5, 0.5, "no broken boundaries", transform=ax.transAxes, ha="center", fontsize=14, color="0.3")

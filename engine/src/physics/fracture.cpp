@@ -13,6 +13,15 @@ namespace pdsfem::physics {
 
 namespace {
 
+// Resizes a scratch list to n, its capacity growing at least twofold when it must grow: a list
+// resized to a front that grows a little every step (and to a smaller size between) would
+// otherwise be reallocated at exactly the new size every step.
+template <typename Vector>
+void resize_scratch(Vector& v, std::size_t n) {
+  if (n > v.capacity()) v.reserve(std::max(n, 2 * v.capacity()));
+  v.resize(n);
+}
+
 // Below this many candidates a parallel loop costs more than it saves.
 constexpr std::int64_t kParallelCandidates = 2048;
 constexpr std::int64_t kParallelCollection = 16384;  // nucleation tets: fewer are collected on one thread
@@ -226,7 +235,7 @@ void Fracture::collect_front_candidates(const double* u, const std::vector<std::
   const auto joined = front_.begin() + static_cast<std::ptrdiff_t>(kept_sorted);
   if (joined != front_.end()) {
     std::sort(joined, front_.end());
-    front_merged_.resize(kept);
+    resize_scratch(front_merged_, kept);
     std::merge(front_.begin(), joined, joined, front_.end(), front_merged_.begin());
     front_.swap(front_merged_);
   }
@@ -239,7 +248,7 @@ void Fracture::collect_front_candidates(const double* u, const std::vector<std::
 
 std::int64_t Fracture::drop_closing_candidates(const double* u) {
   const std::int64_t n = static_cast<std::int64_t>(candidates_.size());
-  opening_proven_.resize(n);
+  resize_scratch(opening_proven_, n);
 #pragma omp parallel for schedule(static) if (n > kParallelCandidates)
   for (std::int64_t i = 0; i < n; ++i)
     opening_proven_[i] =
@@ -263,7 +272,7 @@ void Fracture::evaluate_candidates(const double* u, bool nucleating, std::vector
   const std::int64_t n = static_cast<std::int64_t>(candidates_.size());
   largest_batch_ = std::max(largest_batch_, n);
   std::vector<Pending>& r = results_;
-  r.resize(n);
+  resize_scratch(r, n);
   std::int64_t bounded = 0;
   // Each candidate's tets once (the step's stress cache), then per candidate the release's cheap
   // terms (opening, tension, strength), the bound, and the release only where neither settles it:
@@ -470,11 +479,16 @@ BreakOutcome Fracture::break_boundaries(const double* u, std::vector<std::uint8_
       }
     }
   }
-  // Keep the collision list sorted by edge id.
-  std::sort(faces_.begin() + static_cast<std::ptrdiff_t>(faces_before), faces_.end(),
-            [](const BrokenFace& x, const BrokenFace& y) { return x.edge < y.edge; });
-  std::inplace_merge(faces_.begin(), faces_.begin() + static_cast<std::ptrdiff_t>(faces_before), faces_.end(),
-                     [](const BrokenFace& x, const BrokenFace& y) { return x.edge < y.edge; });
+  // Keep the collision list sorted by edge id: the new faces sorted, then merged into a scratch list
+  // that takes the list's place (std::inplace_merge would allocate its buffer every step).
+  const auto by_edge = [](const BrokenFace& x, const BrokenFace& y) { return x.edge < y.edge; };
+  const auto joined = faces_.begin() + static_cast<std::ptrdiff_t>(faces_before);
+  if (joined != faces_.end()) {
+    std::sort(joined, faces_.end(), by_edge);
+    resize_scratch(faces_merged_, faces_.size());
+    std::merge(faces_.begin(), joined, joined, faces_.end(), faces_merged_.begin(), by_edge);
+    faces_.swap(faces_merged_);
+  }
   return out;
 }
 

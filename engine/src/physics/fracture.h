@@ -212,6 +212,7 @@ class Fracture {
   std::vector<std::int32_t> front_merged_;  // scratch
   std::vector<std::uint8_t> in_front_;      // per edge
   std::vector<BrokenFace> faces_;           // broken boundaries, sorted by edge id
+  std::vector<BrokenFace> faces_merged_;    // scratch: faces_ with a step's new faces merged in
   std::vector<double> strength_;            // per edge, Pa (empty: uniform)
   // Step from which each front boundary may break (INT64_MAX: no broken neighbour yet).
   std::vector<std::int64_t> ready_step_;

@@ -15,7 +15,11 @@ template <typename Term>
 double ordered_sum(std::int64_t n, const Term& term) {
   constexpr std::int64_t kChunk = kOrderedSumChunk;
   const std::int64_t chunks = (n + kChunk - 1) / kChunk;
-  std::vector<double> partial(chunks, 0.0);
+  // The calling thread's chunk sums, kept between calls: an energy sample allocates nothing. (So a
+  // term must not call ordered_sum itself.)
+  thread_local std::vector<double> scratch;
+  if (static_cast<std::size_t>(chunks) > scratch.size()) scratch.resize(static_cast<std::size_t>(chunks));
+  double* partial = scratch.data();
 #pragma omp parallel for schedule(static) if (chunks > 4)
   for (std::int64_t c = 0; c < chunks; ++c) {
     double s = 0;
@@ -24,7 +28,7 @@ double ordered_sum(std::int64_t n, const Term& term) {
     partial[c] = s;
   }
   double total = 0;
-  for (double p : partial) total += p;
+  for (std::int64_t c = 0; c < chunks; ++c) total += partial[c];
   return total;
 }
 

@@ -95,7 +95,8 @@ struct Simulation::Impl {
   // them once: its gradient depends on the broken set, not on which break came last).
   template <typename F>
   void for_each_tet_of_breaks(std::size_t first, F&& f) const {
-    std::vector<std::int64_t> tets;
+    std::vector<std::int64_t>& tets = break_tets_;  // kept between steps: a step allocates nothing
+    tets.clear();
     for (std::size_t i = first; i < state.break_edge.size(); ++i) {
       const std::int32_t edge = state.break_edge[i];
       for (std::int64_t k = model.edge_facet_begin[edge]; k < model.edge_facet_begin[edge + 1]; ++k)
@@ -105,7 +106,8 @@ struct Simulation::Impl {
     tets.erase(std::unique(tets.begin(), tets.end()), tets.end());
     for (std::int64_t t : tets) f(t);
   }
-  void fracture_stage();  // crack-face collisions
+  mutable std::vector<std::int64_t> break_tets_;  // scratch of for_each_tet_of_breaks
+  void fracture_stage();                          // crack-face collisions
   void observe_stage();
   bool finished();
   // `whole`: every array is whole on every rank (the initial state), so the sample talks to no one.

@@ -16,3 +16,11 @@ add_test(NAME crack_files_open_in_meshio_and_h5py_and_render
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_crack_files.py
                  $<TARGET_FILE:write_crack_fixture> ${PROJECT_SOURCE_DIR}/engine/scripts/render_run.py)
 set_tests_properties(crack_files_open_in_meshio_and_h5py_and_render PROPERTIES TIMEOUT 600)
+
+# The renderer's fast triangle artist (one Gouraud-triangle call for all faces) draws inside every face
+# what matplotlib's PolyCollection and Poly3DCollection draw, in painter's order, and stays out of the
+# tight bounding box.
+add_test(NAME render_faces_match_matplotlibs_collections
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_render_faces.py
+                 ${PROJECT_SOURCE_DIR}/engine/scripts/render_run.py)
+set_tests_properties(render_faces_match_matplotlibs_collections PROPERTIES TIMEOUT 120)

@@ -12,6 +12,7 @@
 #include <filesystem>
 #include <limits>
 
+#include "engine/simulation/cracking_scene.h"
 #include "engine/simulation/run_scene.h"
 #include "model/material.h"
 #include "model/model.h"
@@ -22,23 +23,7 @@
 namespace pdsfem {
 namespace {
 
-// The 25 um sphere at 300 m/s, 5 um from the chipping wall of a small plate, graded mesh of
-// 1 um spacing around the impact point.
-Scene cracking_scene() {
-  Scene s;
-  s.name = "cracking";
-  s.plate.size = {40e-6, 30e-6, 30e-6};
-  s.impactor.velocity = 300;
-  s.impactor.edge_distance = 5e-6;
-  s.mesh.fine_spacing = 1.0e-6;
-  s.mesh.coarse_spacing = 6e-6;
-  s.mesh.fine_radius = 8e-6;
-  s.mesh.grading = 0.3;
-  s.time.end_time = 20e-9;
-  if (const char* t = std::getenv("PDSFEM_FRACTURE_END_TIME")) s.time.end_time = std::atof(t);
-  if (const char* v = std::getenv("PDSFEM_FRACTURE_VELOCITY")) s.impactor.velocity = std::atof(v);
-  return s;
-}
+using testing::cracking_scene;
 
 // The energy condition alone on the whole release (the study's criterion, engine 0.2's breaks).
 Scene energy_only(Scene s) {
