@@ -11,7 +11,9 @@ trap 'rm -rf "$OUT"' EXIT
 runs=$(ls -d "$DATA"/jobs/*/attempt-* | wc -l)
 t0=$(date +%s.%N)
 ls -d "$DATA"/jobs/*/attempt-* | xargs -P "$SLOTS" -I{} sh -c \
-  'out="$2/$(echo "$1" | md5sum | cut -c1-12)"; /usr/bin/python3 "$0" "$1" --out "$out" >/dev/null 2>&1 || echo "render_all.sh: drawing $1 failed" >&2' \
-  "$SCRIPT" {} "$OUT"
+  'out="$2/$(echo "$1" | md5sum | cut -c1-12)"; /usr/bin/python3 "$0" "$1" --out "$out" >/dev/null 2>&1 || { echo "render_all.sh: drawing $1 failed" >&2; touch "$out.failed"; }' \
+  "$SCRIPT" {} "$OUT" || true
 t1=$(date +%s.%N)
-/usr/bin/python3 -c "print('%s: %d run folders drawn in %.1f s, %d at a time' % ('$SCRIPT', $runs, $t1 - $t0, $SLOTS))"
+failed=$(ls "$OUT" | grep -c '\.failed$' || true)
+/usr/bin/python3 -c "print('%s: %d run folders drawn in %.1f s, %d at a time; %d failed (a failed one is no timing)' % ('$SCRIPT', $runs, $t1 - $t0, $SLOTS, $failed))"
+[ "$failed" = 0 ]

@@ -7,10 +7,11 @@ render_run.py draws crack faces through one Gouraud-triangle call (flat_triangle
 PolyCollection or, in the perspective view, a Poly3DCollection. On random overlapping triangles with
 random colours, in painter's order, each picture must match the one matplotlib's collection draws
 inside the faces (edge pixels are antialiased otherwise), and must differ from a blank axes and from
-the faces drawn in the reverse order (so the order, the colours and the projection all count).
-The artist must stay out of the tight bounding box and report an empty extent (a collection without
+the faces drawn in the reverse order (so the order and the colours count; the comparison with
+Poly3DCollection checks the projection and its sort).
+The artist must stay out of the tight bounding box and report an empty extent: a collection without
 Path objects once crashed savefig(bbox_inches="tight") where the clip box and the axes' box differed
-in their last bits).
+in their last bits, so that the layout asked it for its extent (get_window_extent, called here).
 """
 import importlib.util
 import io
@@ -69,12 +70,12 @@ def picture_2d(add_faces):
     return pixels(fig)
 
 
-def picture_3d(add_faces, azim=118):
+def picture_3d(add_faces):
     fig = plt.figure(figsize=(4, 4))
     ax = fig.add_subplot(projection="3d", proj_type="persp")
     add_faces(ax)
     ax.set_xlim(0, 1), ax.set_ylim(0, 1), ax.set_zlim(0, 1)
-    ax.view_init(elev=30, azim=azim)
+    ax.view_init(elev=30, azim=118)
     return pixels(fig)
 
 
@@ -113,9 +114,6 @@ def main():
         Poly3DCollection(tris3, facecolors=rgba, edgecolors="none", antialiaseds=True)))
     d = differing(ours, theirs)
     check(d < 0.002, "3D: %.4f of the pixels inside faces differ from Poly3DCollection's (at most 0.002)" % d)
-    turned = picture_3d(ours_3d, azim=30)
-    check(differing(ours, turned) > 0.05, "3D: the faces follow the view (%.3f differ when it turns)"
-          % differing(ours, turned))
 
     fig, ax = plt.subplots()
     faces = render_run.flat_triangles(tris2, rgba)
@@ -125,7 +123,7 @@ def main():
     check(not faces.get_in_layout(), "the artist stays out of the tight bounding box")
     extent = faces.get_window_extent(renderer)
     check(extent.width <= 0 or not np.isfinite(extent.width), "the artist's extent is empty: %s" % (extent,))
-    fig.savefig(io.BytesIO(), format="png", bbox_inches="tight")  # raises if the extent cannot be taken
+    fig.savefig(io.BytesIO(), format="png", bbox_inches="tight")  # the renderer's own save, as it is called
     plt.close(fig)
     if failures:
         print("%d checks failed" % len(failures))
