@@ -349,7 +349,6 @@ def render_ortho(cr, result, name, out_path, dpi):
 
 
 def render_perspective(cr, result, out_path, dpi):
-    import numpy as np
     import matplotlib.pyplot as plt
     lo, hi = view_region(cr)
     box, p = cr["box"], cr["impact"]

@@ -101,10 +101,10 @@ def main():
     reversed_ = picture_2d(ours_2d(backward))
     d = differing(ours, theirs)
     check(d < 0.002, "2D: %.4f of the pixels inside faces differ from PolyCollection's (at most 0.002)" % d)
-    check(differing(ours, blank) > 0.2, "2D: the faces are drawn (%.3f of the pixels differ from a blank axes)"
-          % differing(ours, blank))
-    check(differing(ours, reversed_) > 0.05, "2D: painter's order counts (%.3f differ in the reverse order)"
-          % differing(ours, reversed_))
+    d = differing(ours, blank)
+    check(d > 0.2, "2D: the faces are drawn (%.3f of the pixels differ from a blank axes)" % d)
+    d = differing(ours, reversed_)
+    check(d > 0.05, "2D: painter's order counts (%.3f differ in the reverse order)" % d)
 
     def ours_3d(ax):
         ax.add_collection(render_run.flat_triangles(tris3, rgba, projected=True), autolim=False)

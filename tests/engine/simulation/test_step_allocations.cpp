@@ -52,10 +52,11 @@ void count_steps(int threads) {
   Result<std::unique_ptr<Simulation>> sim = Simulation::create(testing::cracking_scene(), options);
   ASSERT_TRUE(sim.is_ok()) << sim.status().to_string();
   auto& impl = (*sim)->internals();
+  const double end_time = impl.scene.time.end_time;
   long long steps = 0, breaking_steps = 0, allocating_steps = 0, allocations = 0;
   long long quiet_samples = 0, allocating_quiet_samples = 0;  // steps that sample the energy and break nothing
   std::int64_t broken_before = -1;
-  while (impl.state.time < testing::cracking_scene().time.end_time) {
+  while (impl.state.time < end_time) {
     const long long before = g_allocations.load();
     const std::size_t samples_before = impl.state.energy_history.size();
     (*sim)->step();
@@ -80,8 +81,8 @@ void count_steps(int threads) {
   ASSERT_GT(steps, 100);
   ASSERT_GT(breaking_steps, 20);
   ASSERT_GT(quiet_samples, 5);
-  // One allocation in every step, or in every breaking step, allocates in more than all the breaking
-  // steps; a list's growth allocates in far fewer.
+  // An allocation in every step, or in every breaking step, allocates in all the breaking steps; a
+  // list's growth allocates in far fewer.
   EXPECT_LT(allocating_steps, breaking_steps / 2) << threads << " thread(s)";
   // A sample that breaks nothing allocates only where a list grows (the energy history, a candidate
   // list): an allocation in every sample fails this.
