@@ -3,8 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
-#include <map>
-#include <unordered_map>
+#include <vector>
 
 #include "analysis/hertz.h"
 
@@ -47,6 +46,45 @@ SlotCorners slot_corners(const model::Model& m, std::int64_t slot) {
     if (k != la && k != lb) (lc < 0 ? lc : ld) = k;
   return {tet[la], tet[lb], tet[lc], tet[ld], t};
 }
+
+// The point index of each face centroid, keyed by the face's sorted node ids: open addressing
+// with linear probing over a table at most half full (a std::map of them took 0.6 s of a
+// 2.2 M-triangle surface). Lookups alone decide which slot a key takes, so the indices do not
+// depend on the table.
+class FaceIndex {
+ public:
+  explicit FaceIndex(std::size_t keys) {
+    std::size_t capacity = 16;
+    while (capacity < 2 * keys) capacity *= 2;
+    slots_.assign(capacity, Slot{});
+    mask_ = capacity - 1;
+  }
+  // The value stored for `key`, or `value` stored for it now (`inserted` says which).
+  std::int64_t find_or_insert(const std::array<std::int32_t, 3>& key, std::int64_t value, bool& inserted) {
+    std::uint64_t h = (static_cast<std::uint64_t>(static_cast<std::uint32_t>(key[0])) * 0x9e3779b97f4a7c15ull) ^
+                      (static_cast<std::uint64_t>(static_cast<std::uint32_t>(key[1])) * 0xc2b2ae3d27d4eb4full) ^
+                      (static_cast<std::uint64_t>(static_cast<std::uint32_t>(key[2])) * 0x165667b19e3779f9ull);
+    for (std::size_t i = (h ^ (h >> 29)) & mask_;; i = (i + 1) & mask_) {
+      Slot& s = slots_[i];
+      if (s.value < 0) {
+        s.key = key, s.value = value, inserted = true;
+        return value;
+      }
+      if (s.key == key) {
+        inserted = false;
+        return s.value;
+      }
+    }
+  }
+
+ private:
+  struct Slot {
+    std::array<std::int32_t, 3> key{};
+    std::int64_t value = -1;
+  };
+  std::vector<Slot> slots_;
+  std::size_t mask_ = 0;
+};
 
 }  // namespace
 
@@ -100,9 +138,13 @@ io::CrackSurface crack_surface(const model::Model& m, const std::vector<std::uin
   s.impact_point = frame.point;
   s.sphere_radius = frame.sphere_radius;
   s.edge_distance = frame.edge_distance;
-  // Corner keys: edge midpoints by edge id, tet centroids by tet id, face centroids by sorted ids.
-  std::unordered_map<std::int64_t, std::int64_t> mid_index, tet_index;
-  std::map<std::array<std::int32_t, 3>, std::int64_t> face_index;
+  // Corners: each broken edge's midpoint once, tet centroids by tet id, face centroids by sorted ids,
+  // each added to the points where first met.
+  std::size_t slots = 0;
+  for (std::size_t e = 0; e < m.edges.size(); ++e)
+    if (broken[e]) slots += static_cast<std::size_t>(m.edge_facet_begin[e + 1] - m.edge_facet_begin[e]);
+  std::vector<std::int64_t> tet_index(m.tets.size(), -1);
+  FaceIndex face_index(2 * slots);
   auto add_point = [&](const Vec3& p) {
     s.points.insert(s.points.end(), p.begin(), p.end());
     return static_cast<std::int64_t>(s.points.size() / 3 - 1);
@@ -112,18 +154,19 @@ io::CrackSurface crack_surface(const model::Model& m, const std::vector<std::uin
     s.broken_boundaries += 1;
     s.broken_area += m.edge_area[e];
     const std::int32_t a = m.edges[e][0], b = m.edges[e][1];
-    auto [mid_it, mid_new] = mid_index.try_emplace(static_cast<std::int64_t>(e), 0);
-    if (mid_new) mid_it->second = add_point(mean({node(m, a), node(m, b)}));
+    const std::int64_t mid = add_point(mean({node(m, a), node(m, b)}));
     for (std::int64_t i = m.edge_facet_begin[e]; i < m.edge_facet_begin[e + 1]; ++i) {
       const SlotCorners k = slot_corners(m, m.edge_facets[i]);
-      auto [tet_it, tet_new] = tet_index.try_emplace(k.tet, 0);
-      if (tet_new) tet_it->second = add_point(mean({node(m, k.a), node(m, k.b), node(m, k.c), node(m, k.d)}));
+      std::int64_t& tet = tet_index[k.tet];
+      if (tet < 0) tet = add_point(mean({node(m, k.a), node(m, k.b), node(m, k.c), node(m, k.d)}));
       for (std::int32_t other : {k.c, k.d}) {
         std::array<std::int32_t, 3> key = {a, b, other};
         std::sort(key.begin(), key.end());
-        auto [face_it, face_new] = face_index.try_emplace(key, 0);
-        if (face_new) face_it->second = add_point(mean({node(m, key[0]), node(m, key[1]), node(m, key[2])}));
-        const std::array<std::int64_t, 3> tri = {mid_it->second, face_it->second, tet_it->second};
+        bool inserted = false;
+        const std::int64_t next = static_cast<std::int64_t>(s.points.size() / 3);
+        const std::int64_t face = face_index.find_or_insert(key, next, inserted);
+        if (inserted) add_point(mean({node(m, key[0]), node(m, key[1]), node(m, key[2])}));
+        const std::array<std::int64_t, 3> tri = {mid, face, tet};
         double y = 0;
         for (std::int64_t p : tri) y += s.points[3 * p + 1] / 3;
         s.triangles.push_back(tri);

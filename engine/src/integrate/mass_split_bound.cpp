@@ -115,6 +115,44 @@ double largest_eigenvalue(const Mat6& g, double above) {
   return std::isnan(x) ? eigensolver_top(g) : x;
 }
 
+// G = C W^-1 C^T of tet t with the split `share` (4 a tet), at most 12 x 12 and off the heap; or,
+// with `trace_only`, its trace in *trace and an empty matrix.
+using Gram = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 12, 12>;
+Gram gram(const model::Model& m, std::int64_t t, const std::vector<std::uint8_t>* broken, const float* share,
+          const std::array<double, 36>& d_half, bool trace_only = false, double* trace = nullptr) {
+  // Rows of C: the element's six, then one per closure spring.
+  Eigen::Matrix<double, 12, 12> c = Eigen::Matrix<double, 12, 12>::Zero();
+  c.topRows<6>() = element_rows(m.grad[t], Eigen::Map<const Mat6>(d_half.data()));
+  int rows = 6;
+  if (broken) {
+    const double lam = m.material.lambda, mu = m.material.mu, v = m.grad[t].volume;
+    for (int e = 0; e < 6; ++e) {
+      const std::int32_t edge = m.tet_edge[6 * t + e];
+      if (!(*broken)[edge]) continue;
+      const auto& n = m.edge_normal[edge];
+      const auto& s = m.facet_vector[6 * t + e];
+      const double ns = n[0] * s[0] + n[1] * s[1] + n[2] * s[2];
+      const double k = (lam * ns * ns + mu * (s[0] * s[0] + s[1] * s[1] + s[2] * s[2] + ns * ns)) / v;
+      const double r = std::sqrt(k);
+      const int p = model::kTetEdges[e][0], q = model::kTetEdges[e][1];
+      for (int i = 0; i < 3; ++i) c(rows, 3 * q + i) = r * n[i], c(rows, 3 * p + i) = -r * n[i];
+      ++rows;
+    }
+  }
+  double inv_w[12];
+  for (int a = 0; a < 4; ++a)
+    for (int i = 0; i < 3; ++i) inv_w[3 * a + i] = 1.0 / static_cast<double>(share[4 * t + a]);
+  const auto cr = c.topRows(rows);
+  if (trace_only) {
+    // tr(C W^-1 C^T) = sum over the dofs of |column|^2 / w.
+    double sum = 0;
+    for (int j = 0; j < 12; ++j) sum += cr.col(j).squaredNorm() * inv_w[j];
+    *trace = sum;
+    return {};
+  }
+  return cr * Eigen::Map<const Eigen::Matrix<double, 12, 1>>(inv_w).asDiagonal() * cr.transpose();
+}
+
 // A share stored as a float no larger than x (1e-12 below it first, so that the doubles' rounding in
 // the per-node sum cannot carry a node's split above its mass).
 float toward_zero(double x) {
@@ -180,23 +218,56 @@ MassSplitBound MassSplitBound::balanced(const model::Model& m, int iterations) {
 }
 
 double MassSplitBound::evaluated(const model::Model& m) {
-  // The bound itself, exact on the stored (rounded) shares: the trace bounds each tet's largest
-  // eigenvalue, so only the tets whose trace beats the best exact value so far need an eigensolve.
-  const std::int64_t nt = static_cast<std::int64_t>(m.tets.size());
-  std::vector<double> lambda(nt);
+  // The bound itself, exact on the stored (rounded) shares.
+  const Largest top = largest(m, nullptr, nullptr);
+  tet_ = top.tet;
+  return std::sqrt(top.lambda);
+}
+
+// The serial search this replaces took the tets in the order of their traces and eigensolved each
+// until a trace fell below the best value so far; after the balancing, which brings every tet's
+// value near the largest, that meant an eigensolve for nearly every tet (2.2 s of a 1.06 M-tet
+// set-up, on one core whatever the thread count). Here a few tets at the head of that order give
+// a first value, every tet whose trace is above it must be shown below it by a Cholesky
+// certificate or be eigensolved, all in parallel, and a serial pass over the eigensolved ones in
+// the same order takes the largest and the first that reaches it. Any tet left out has a value
+// below (certified) or at most (trace) the first value, and comes after the tets that give it, so
+// the value and the tet are those of the serial search, bit for bit.
+MassSplitBound::Largest MassSplitBound::largest(const model::Model& m, const std::vector<std::int64_t>* tets,
+                                                const std::vector<std::uint8_t>* broken) const {
+  constexpr std::int64_t kHead = 16;  // eigensolved first, to give the certificates their value
+  const std::int64_t n = tets ? static_cast<std::int64_t>(tets->size()) : static_cast<std::int64_t>(m.tets.size());
+  auto tet_at = [&](std::int64_t i) { return tets ? (*tets)[i] : i; };
+  std::vector<double> trace(n), exact(n, -1.0);
 #pragma omp parallel for schedule(static)
-  for (std::int64_t t = 0; t < nt; ++t) lambda[t] = tet_eigenvalue(m, t, nullptr, true);
-  std::vector<std::int64_t> order(nt);
-  for (std::int64_t t = 0; t < nt; ++t) order[t] = t;
-  std::sort(order.begin(), order.end(),
-            [&](std::int64_t a, std::int64_t b) { return lambda[a] != lambda[b] ? lambda[a] > lambda[b] : a < b; });
-  double best = 0;
-  for (std::int64_t t : order) {
-    if (lambda[t] <= best) break;
-    const double exact_t = tet_eigenvalue(m, t, nullptr);
-    if (exact_t > best) best = exact_t, tet_ = t;
+  for (std::int64_t i = 0; i < n; ++i) trace[i] = tet_eigenvalue(m, tet_at(i), broken, true);
+  std::vector<std::int64_t> order(n);
+  for (std::int64_t i = 0; i < n; ++i) order[i] = i;
+  std::sort(order.begin(), order.end(), [&](std::int64_t a, std::int64_t b) {
+    return trace[a] != trace[b] ? trace[a] > trace[b] : tet_at(a) < tet_at(b);
+  });
+  double first = 0;
+  const std::int64_t head = std::min(kHead, n);
+  for (std::int64_t k = 0; k < head; ++k) {
+    const std::int64_t i = order[k];
+    exact[i] = tet_eigenvalue(m, tet_at(i), broken);
+    first = std::max(first, exact[i]);
   }
-  return std::sqrt(best);
+  // The tets whose trace does not settle them: a prefix of the order.
+  const std::int64_t open =
+      std::partition_point(order.begin() + head, order.end(), [&](std::int64_t i) { return trace[i] > first; }) -
+      order.begin();
+#pragma omp parallel for schedule(dynamic, 1024)
+  for (std::int64_t k = head; k < open; ++k) {
+    const std::int64_t i = order[k], t = tet_at(i);
+    if (!tet_eigenvalue_below(m, t, broken, first)) exact[i] = tet_eigenvalue(m, t, broken);
+  }
+  Largest out;
+  for (std::int64_t k = 0; k < open; ++k) {
+    const std::int64_t i = order[k];
+    if (exact[i] > out.lambda) out.lambda = exact[i], out.tet = tet_at(i);
+  }
+  return out;
 }
 
 bool MassSplitBound::split_fits(const model::Model& m) const {
@@ -215,38 +286,29 @@ bool MassSplitBound::split_fits(const model::Model& m) const {
 
 double MassSplitBound::tet_eigenvalue(const model::Model& m, std::int64_t t, const std::vector<std::uint8_t>* broken,
                                       bool cheap) const {
-  // Rows of C: the element's six, then one per closure spring.
-  Eigen::Matrix<double, 12, 12> c = Eigen::Matrix<double, 12, 12>::Zero();
-  c.topRows<6>() = element_rows(m.grad[t], Eigen::Map<const Mat6>(d_half_.data()));
-  int rows = 6;
-  if (broken) {
-    const double lam = m.material.lambda, mu = m.material.mu, v = m.grad[t].volume;
-    for (int e = 0; e < 6; ++e) {
-      const std::int32_t edge = m.tet_edge[6 * t + e];
-      if (!(*broken)[edge]) continue;
-      const auto& n = m.edge_normal[edge];
-      const auto& s = m.facet_vector[6 * t + e];
-      const double ns = n[0] * s[0] + n[1] * s[1] + n[2] * s[2];
-      const double k = (lam * ns * ns + mu * (s[0] * s[0] + s[1] * s[1] + s[2] * s[2] + ns * ns)) / v;
-      const double r = std::sqrt(k);
-      const int p = model::kTetEdges[e][0], q = model::kTetEdges[e][1];
-      for (int i = 0; i < 3; ++i) c(rows, 3 * q + i) = r * n[i], c(rows, 3 * p + i) = -r * n[i];
-      ++rows;
-    }
-  }
-  double inv_w[12];
-  for (int a = 0; a < 4; ++a)
-    for (int i = 0; i < 3; ++i) inv_w[3 * a + i] = 1.0 / static_cast<double>(share_[4 * t + a]);
-  const auto cr = c.topRows(rows);
   if (cheap) {
-    // tr(C W^-1 C^T) = sum over the dofs of |column|^2 / w.
     double trace = 0;
-    for (int j = 0; j < 12; ++j) trace += cr.col(j).squaredNorm() * inv_w[j];
+    gram(m, t, broken, share_.data(), d_half_, true, &trace);
     return trace * (1 + kEigenPad);
   }
-  using Small = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 12, 12>;  // no heap
-  const Small g = cr * Eigen::Map<const Eigen::Matrix<double, 12, 1>>(inv_w).asDiagonal() * cr.transpose();
-  return Eigen::SelfAdjointEigenSolver<Small>(g, Eigen::EigenvaluesOnly).eigenvalues()(rows - 1) * (1 + kEigenPad);
+  const Gram g = gram(m, t, broken, share_.data(), d_half_);
+  return Eigen::SelfAdjointEigenSolver<Gram>(g, Eigen::EigenvaluesOnly).eigenvalues()(g.rows() - 1) * (1 + kEigenPad);
+}
+
+// tet_eigenvalue is (1 + pad) times the eigensolver's largest eigenvalue of G, which is within a
+// few ulps of G's largest eigenvalue lambda. If the Cholesky factorisation of y I - G completes in
+// floating point, y I - G + E is positive definite with |E|_2 <= about 2 n^2 u y (Demmel's bound
+// on the backward error, |E| <= gamma_{n+1} |L| |L^T|, with the diagonal of L L^T at most y), so
+// lambda < y (1 + 1e-13) for n <= 12. With y 1e-9 below x / (1 + pad) that margin swamps both
+// roundings, and tet_eigenvalue is below x.
+bool MassSplitBound::tet_eigenvalue_below(const model::Model& m, std::int64_t t,
+                                          const std::vector<std::uint8_t>* broken, double x) const {
+  const double y = x / (1 + kEigenPad) * (1 - 1e-9);
+  Gram a = -gram(m, t, broken, share_.data(), d_half_);
+  a.diagonal().array() += y;
+  if (!a.allFinite()) return false;  // a NaN must reach the eigensolver, and fail the run there
+  const Eigen::LLT<Gram> llt(a);
+  return llt.info() == Eigen::Success && (llt.matrixLLT().diagonal().array() > 0).all();
 }
 
 }  // namespace pdsfem::integrate

@@ -49,6 +49,21 @@ class MassSplitBound {
   double tet_eigenvalue(const model::Model& m, std::int64_t t, const std::vector<std::uint8_t>* broken,
                         bool cheap = false) const;
 
+  // Whether tet_eigenvalue(m, t, broken) is below x, proven without the eigensolver (a Cholesky
+  // factorisation; false where it does not prove it).
+  bool tet_eigenvalue_below(const model::Model& m, std::int64_t t, const std::vector<std::uint8_t>* broken,
+                            double x) const;
+
+  // The largest tet_eigenvalue over `tets` (every tet of m where null), and the first tet that
+  // reaches it in the order of decreasing trace (then of id): what eigensolving them all would
+  // give, bit for bit, with eigensolves only where the trace and a certificate leave it open.
+  struct Largest {
+    double lambda = 0;
+    std::int64_t tet = -1;
+  };
+  Largest largest(const model::Model& m, const std::vector<std::int64_t>* tets,
+                  const std::vector<std::uint8_t>* broken) const;
+
   // The mass given to local node a of tet t (kg); per node they sum to at most its mass.
   double share(std::int64_t t, int a) const { return share_[4 * t + a]; }
 

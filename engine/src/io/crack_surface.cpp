@@ -64,8 +64,12 @@ bool fill_file(hid_t file, const CrackSurface& s) {
 
 // The HDF5 file's bytes, built in memory.
 Result<std::string> hdf5_image(const CrackSurface& s) {
+  // The image grows by this much at a time: the datasets' bytes and 1 MiB for the metadata, so a
+  // large surface is not copied again at every MiB it grows (0.57 s of the 110 MB surface's 0.93 s).
+  const std::size_t data_bytes = sizeof(double) * (s.points.size() + s.depth.size()) +
+                                 sizeof(std::int64_t) * (3 * s.triangles.size() + s.edge.size());
   Handle fapl(H5Pcreate(H5P_FILE_ACCESS), H5Pclose);
-  if (!fapl.ok() || H5Pset_fapl_core(fapl.get(), 1 << 20, 0) < 0)
+  if (!fapl.ok() || H5Pset_fapl_core(fapl.get(), data_bytes + (1 << 20), 0) < 0)
     return Status::internal("HDF5: cannot set up an in-memory file");
   Handle file(H5Fcreate("cracks.h5", H5F_ACC_TRUNC, H5P_DEFAULT, fapl.get()), H5Fclose);
   if (!file.ok() || !fill_file(file.get(), s)) return Status::internal("HDF5: cannot write the crack surface datasets");

@@ -363,8 +363,10 @@ void Simulation::Impl::break_stage() {
 
 // A break changes its tets' gradients, and with the mass split fixed a tet's element eigenvalue
 // can rise; with closed faces carrying, its broken edges' springs join its element. Every such tet
-// is checked against the limit dt was chosen for (trace first, eigensolve only when the trace
-// does not settle it). A tet past it ends the run with an error: dt is never silently unstable.
+// is checked against the limit dt was chosen for: its trace first, then a Cholesky certificate,
+// and an eigensolve only when neither settles it (the eigensolves alone took 2% of a heavily
+// cracking run). A tet past it ends the run with an error: dt is
+// never silently unstable.
 void Simulation::Impl::check_stability(std::size_t first_break) {
   if (dt_override) return;  // the user chose a dt above the limit
   const double limit = element_limit();
@@ -373,6 +375,7 @@ void Simulation::Impl::check_stability(std::size_t first_break) {
   std::int64_t worst_tet = -1;
   for_each_tet_of_breaks(first_break, [&](std::int64_t t) {
     double lambda = stability.tet_eigenvalue(model, t, springs, true);
+    if (!(lambda <= limit) && stability.tet_eigenvalue_below(model, t, springs, limit)) return;  // below: not the worst
     if (!(lambda <= limit)) lambda = stability.tet_eigenvalue(model, t, springs);
     if (!std::isfinite(lambda)) lambda = std::numeric_limits<double>::infinity();  // fail loudly on NaN
     if (lambda > worst) worst = lambda, worst_tet = t;
@@ -423,10 +426,9 @@ physics::PenaltyLaw Simulation::Impl::penalty_law() const {
 double Simulation::Impl::broken_tets_omega() const {
   if (!fracture) return 0;
   const std::vector<std::uint8_t>* springs = fracture->faces_carry() ? &state.broken : nullptr;
-  double worst = 0;
-  for_each_tet_of_breaks(0,
-                         [&](std::int64_t t) { worst = std::max(worst, stability.tet_eigenvalue(model, t, springs)); });
-  return std::sqrt(worst);
+  std::vector<std::int64_t> tets;
+  for_each_tet_of_breaks(0, [&](std::int64_t t) { tets.push_back(t); });
+  return std::sqrt(stability.largest(model, &tets, springs).lambda);
 }
 
 // Crack-face collisions (closed_faces "collide"), after the sphere contact.

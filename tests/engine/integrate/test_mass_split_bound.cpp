@@ -204,5 +204,55 @@ TEST(MassSplitBound, BreaksCanRaiseATetsValueWithinTheDefaultMargin) {
   EXPECT_GT(largest_rise, 1.01);
 }
 
+// The bound's evaluation and the broken tets' largest value skip most eigensolves (a trace, then a
+// Cholesky certificate); they must give the value and the tet that eigensolving every tet in the
+// order of decreasing trace gives, bit for bit. A certificate that passed too easily, or a head
+// too short to seed it, would pick a smaller value; one that never passed would still agree
+// (and is the slow path this replaces), so the certificate is also checked to pass where it should.
+TEST(MassSplitBound, TheLargestValueIsWhatEigensolvingEveryTetGivesBitForBit) {
+  model::Model m = jittered_cube();
+  const auto bound = integrate::MassSplitBound::balanced(m);
+  const std::vector<std::uint8_t> broken = broken_pattern(m, 3);
+  model::Model b = m;
+  physics::apply_broken_set(b, broken);
+  std::vector<std::int64_t> some;
+  for (std::int64_t t = 0; t < static_cast<std::int64_t>(b.tets.size()); t += 3) some.push_back(t);
+  struct Case {
+    const model::Model* model;
+    const std::vector<std::int64_t>* tets;
+    const std::vector<std::uint8_t>* springs;
+  };
+  for (const Case c : {Case{&m, nullptr, nullptr}, Case{&b, &some, &broken}, Case{&b, nullptr, &broken}}) {
+    const std::int64_t n =
+        c.tets ? static_cast<std::int64_t>(c.tets->size()) : static_cast<std::int64_t>(m.tets.size());
+    auto tet_at = [&](std::int64_t i) { return c.tets ? (*c.tets)[i] : i; };
+    // Brute force: every tet eigensolved, the first in (trace down, id up) order that reaches the max.
+    double best = 0, best_trace = 0;
+    std::int64_t best_tet = -1;
+    int certified = 0, near = 0;
+    for (std::int64_t i = 0; i < n; ++i) {
+      const std::int64_t t = tet_at(i);
+      const double exact = bound.tet_eigenvalue(*c.model, t, c.springs);
+      const double trace = bound.tet_eigenvalue(*c.model, t, c.springs, true);
+      if (exact > best || (exact == best && (trace > best_trace || (trace == best_trace && t < best_tet))))
+        best = exact, best_trace = trace, best_tet = t;
+      // The certificate: never below the value, and passing just above it.
+      EXPECT_FALSE(bound.tet_eigenvalue_below(*c.model, t, c.springs, exact)) << "tet " << t;
+      certified += bound.tet_eigenvalue_below(*c.model, t, c.springs, exact * (1 + 1e-8));
+      ++near;
+    }
+    const auto largest = bound.largest(*c.model, c.tets, c.springs);
+    EXPECT_EQ(largest.lambda, best);
+    EXPECT_EQ(largest.tet, best_tet);
+    EXPECT_EQ(certified, near) << "the certificate proves a value 1e-8 above the eigenvalue";
+    if (!c.springs) {
+      integrate::MassSplitBound copy = bound;
+      EXPECT_EQ(copy.evaluated(*c.model), std::sqrt(best));
+      EXPECT_EQ(copy.tet(), best_tet);
+      EXPECT_EQ(bound.omega_max(), std::sqrt(best)) << "balanced ends on the same evaluation";
+    }
+  }
+}
+
 }  // namespace
 }  // namespace pdsfem
