@@ -140,11 +140,12 @@ io::CrackSurface crack_surface(const model::Model& m, const std::vector<std::uin
   s.edge_distance = frame.edge_distance;
   // Corners: each broken edge's midpoint once, tet centroids by tet id, face centroids by sorted ids,
   // each added to the points where first met.
-  std::size_t slots = 0;
+  // An edge in k tets has k faces round it, k + 1 on the plate's surface: at most slots + edges.
+  std::size_t faces = 0;
   for (std::size_t e = 0; e < m.edges.size(); ++e)
-    if (broken[e]) slots += static_cast<std::size_t>(m.edge_facet_begin[e + 1] - m.edge_facet_begin[e]);
+    if (broken[e]) faces += static_cast<std::size_t>(m.edge_facet_begin[e + 1] - m.edge_facet_begin[e]) + 1;
   std::vector<std::int64_t> tet_index(m.tets.size(), -1);
-  FaceIndex face_index(2 * slots);
+  FaceIndex face_index(faces);
   auto add_point = [&](const Vec3& p) {
     s.points.insert(s.points.end(), p.begin(), p.end());
     return static_cast<std::int64_t>(s.points.size() / 3 - 1);

@@ -81,7 +81,9 @@ void fit_local_normals(std::vector<Element>& el, const std::array<double, 3>& bo
   const double r2 = radius * radius, r2_below = r2 * (1 - 1e-12), r2_above = r2 * (1 + 1e-12);
   for (Element& e : el) {
     const Vec3& c = e.facet.centroid;
-    Eigen::Matrix3d moment = Eigen::Matrix3d::Zero();
+    // The moment's lower triangle, each entry (area p_i) p_j as the full outer product has it:
+    // the eigensolver reads no other.
+    double xx = 0, yx = 0, zx = 0, yy = 0, zy = 0, zz = 0;
     Eigen::Vector3d sum = Eigen::Vector3d::Zero();
     double weight = 0;
     int count = 0;
@@ -97,7 +99,8 @@ void fit_local_normals(std::vector<Element>& el, const std::array<double, 3>& bo
           const Eigen::Vector3d p(o.x - c[0], o.y - c[1], o.z - c[2]);
           const double p2 = p.squaredNorm();
           if (p2 > r2_above || (p2 >= r2_below && p.norm() > radius)) continue;
-          moment += o.area * p * p.transpose();
+          const double ax = o.area * p[0], ay = o.area * p[1], az = o.area * p[2];
+          xx += ax * p[0], yx += ay * p[0], zx += az * p[0], yy += ay * p[1], zy += az * p[1], zz += az * p[2];
           sum += o.area * p;
           weight += o.area;
           count += 1;
@@ -105,6 +108,8 @@ void fit_local_normals(std::vector<Element>& el, const std::array<double, 3>& bo
       }
     e.normal = e.facet.normal;
     if (count < 6 || weight <= 0) continue;
+    Eigen::Matrix3d moment;
+    moment << xx, yx, zx, yx, yy, zy, zx, zy, zz;
     const Eigen::Vector3d mean = sum / weight;
     const Eigen::Matrix3d cov = moment / weight - mean * mean.transpose();
     Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> solver(cov);

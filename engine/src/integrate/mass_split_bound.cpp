@@ -115,15 +115,19 @@ double largest_eigenvalue(const Mat6& g, double above) {
   return std::isnan(x) ? eigensolver_top(g) : x;
 }
 
-// G = C W^-1 C^T of tet t with the split `share` (4 a tet), at most 12 x 12 and off the heap; or,
-// with `trace_only`, its trace in *trace and an empty matrix.
-using Gram = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 12, 12>;
-Gram gram(const model::Model& m, std::int64_t t, const std::vector<std::uint8_t>* broken, const float* share,
-          const std::array<double, 36>& d_half, bool trace_only = false, double* trace = nullptr) {
-  // Rows of C: the element's six, then one per closure spring.
-  Eigen::Matrix<double, 12, 12> c = Eigen::Matrix<double, 12, 12>::Zero();
-  c.topRows<6>() = element_rows(m.grad[t], Eigen::Map<const Mat6>(d_half.data()));
+// C (the element's six rows, then one per closure spring) and W^-1 of tet t with the split `share`
+// (4 a tet): what G = C W^-1 C^T and its trace are made of, at most 12 x 12 and off the heap.
+struct ElementRows {
+  Eigen::Matrix<double, 12, 12> c;
   int rows = 6;
+  double inv_w[12];
+};
+
+ElementRows tet_rows(const model::Model& m, std::int64_t t, const std::vector<std::uint8_t>* broken, const float* share,
+                     const std::array<double, 36>& d_half) {
+  ElementRows r;
+  r.c.setZero();
+  r.c.topRows<6>() = element_rows(m.grad[t], Eigen::Map<const Mat6>(d_half.data()));
   if (broken) {
     const double lam = m.material.lambda, mu = m.material.mu, v = m.grad[t].volume;
     for (int e = 0; e < 6; ++e) {
@@ -133,25 +137,33 @@ Gram gram(const model::Model& m, std::int64_t t, const std::vector<std::uint8_t>
       const auto& s = m.facet_vector[6 * t + e];
       const double ns = n[0] * s[0] + n[1] * s[1] + n[2] * s[2];
       const double k = (lam * ns * ns + mu * (s[0] * s[0] + s[1] * s[1] + s[2] * s[2] + ns * ns)) / v;
-      const double r = std::sqrt(k);
+      const double root = std::sqrt(k);
       const int p = model::kTetEdges[e][0], q = model::kTetEdges[e][1];
-      for (int i = 0; i < 3; ++i) c(rows, 3 * q + i) = r * n[i], c(rows, 3 * p + i) = -r * n[i];
-      ++rows;
+      for (int i = 0; i < 3; ++i) r.c(r.rows, 3 * q + i) = root * n[i], r.c(r.rows, 3 * p + i) = -root * n[i];
+      ++r.rows;
     }
   }
-  double inv_w[12];
   for (int a = 0; a < 4; ++a)
-    for (int i = 0; i < 3; ++i) inv_w[3 * a + i] = 1.0 / static_cast<double>(share[4 * t + a]);
-  const auto cr = c.topRows(rows);
-  if (trace_only) {
-    // tr(C W^-1 C^T) = sum over the dofs of |column|^2 / w.
-    double sum = 0;
-    for (int j = 0; j < 12; ++j) sum += cr.col(j).squaredNorm() * inv_w[j];
-    *trace = sum;
-    return {};
-  }
-  return cr * Eigen::Map<const Eigen::Matrix<double, 12, 1>>(inv_w).asDiagonal() * cr.transpose();
+    for (int i = 0; i < 3; ++i) r.inv_w[3 * a + i] = 1.0 / static_cast<double>(share[4 * t + a]);
+  return r;
 }
+
+// tr(C W^-1 C^T) = sum over the dofs of |column|^2 / w.
+double gram_trace(const ElementRows& r) {
+  double sum = 0;
+  for (int j = 0; j < 12; ++j) sum += r.c.topRows(r.rows).col(j).squaredNorm() * r.inv_w[j];
+  return sum;
+}
+
+using Gram = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 12, 12>;
+Gram gram(const ElementRows& r) {
+  const auto cr = r.c.topRows(r.rows);
+  return cr * Eigen::Map<const Eigen::Matrix<double, 12, 1>>(r.inv_w).asDiagonal() * cr.transpose();
+}
+
+// A value the search below can order: NaN (a degenerate tet, a zero share) becomes +inf, so that
+// it sets the bound and fails the run rather than being passed over by every comparison.
+double orderable(double lambda) { return std::isnan(lambda) ? std::numeric_limits<double>::infinity() : lambda; }
 
 // A share stored as a float no larger than x (1e-12 below it first, so that the doubles' rounding in
 // the per-node sum cannot carry a node's split above its mass).
@@ -240,7 +252,7 @@ MassSplitBound::Largest MassSplitBound::largest(const model::Model& m, const std
   auto tet_at = [&](std::int64_t i) { return tets ? (*tets)[i] : i; };
   std::vector<double> trace(n), exact(n, -1.0);
 #pragma omp parallel for schedule(static)
-  for (std::int64_t i = 0; i < n; ++i) trace[i] = tet_eigenvalue(m, tet_at(i), broken, true);
+  for (std::int64_t i = 0; i < n; ++i) trace[i] = orderable(tet_eigenvalue(m, tet_at(i), broken, true));
   std::vector<std::int64_t> order(n);
   for (std::int64_t i = 0; i < n; ++i) order[i] = i;
   std::sort(order.begin(), order.end(), [&](std::int64_t a, std::int64_t b) {
@@ -250,7 +262,7 @@ MassSplitBound::Largest MassSplitBound::largest(const model::Model& m, const std
   const std::int64_t head = std::min(kHead, n);
   for (std::int64_t k = 0; k < head; ++k) {
     const std::int64_t i = order[k];
-    exact[i] = tet_eigenvalue(m, tet_at(i), broken);
+    exact[i] = orderable(tet_eigenvalue(m, tet_at(i), broken));
     first = std::max(first, exact[i]);
   }
   // The tets whose trace does not settle them: a prefix of the order.
@@ -260,7 +272,7 @@ MassSplitBound::Largest MassSplitBound::largest(const model::Model& m, const std
 #pragma omp parallel for schedule(dynamic, 1024)
   for (std::int64_t k = head; k < open; ++k) {
     const std::int64_t i = order[k], t = tet_at(i);
-    if (!tet_eigenvalue_below(m, t, broken, first)) exact[i] = tet_eigenvalue(m, t, broken);
+    if (!tet_eigenvalue_below(m, t, broken, first)) exact[i] = orderable(tet_eigenvalue(m, t, broken));
   }
   Largest out;
   for (std::int64_t k = 0; k < open; ++k) {
@@ -286,12 +298,9 @@ bool MassSplitBound::split_fits(const model::Model& m) const {
 
 double MassSplitBound::tet_eigenvalue(const model::Model& m, std::int64_t t, const std::vector<std::uint8_t>* broken,
                                       bool cheap) const {
-  if (cheap) {
-    double trace = 0;
-    gram(m, t, broken, share_.data(), d_half_, true, &trace);
-    return trace * (1 + kEigenPad);
-  }
-  const Gram g = gram(m, t, broken, share_.data(), d_half_);
+  const ElementRows r = tet_rows(m, t, broken, share_.data(), d_half_);
+  if (cheap) return gram_trace(r) * (1 + kEigenPad);
+  const Gram g = gram(r);
   return Eigen::SelfAdjointEigenSolver<Gram>(g, Eigen::EigenvaluesOnly).eigenvalues()(g.rows() - 1) * (1 + kEigenPad);
 }
 
@@ -304,7 +313,7 @@ double MassSplitBound::tet_eigenvalue(const model::Model& m, std::int64_t t, con
 bool MassSplitBound::tet_eigenvalue_below(const model::Model& m, std::int64_t t,
                                           const std::vector<std::uint8_t>* broken, double x) const {
   const double y = x / (1 + kEigenPad) * (1 - 1e-9);
-  Gram a = -gram(m, t, broken, share_.data(), d_half_);
+  Gram a = -gram(tet_rows(m, t, broken, share_.data(), d_half_));
   a.diagonal().array() += y;
   if (!a.allFinite()) return false;  // a NaN must reach the eigensolver, and fail the run there
   const Eigen::LLT<Gram> llt(a);

@@ -87,6 +87,10 @@ Status choose_dt(Simulation::Impl& s) {
   integrate::ElementFrequency freq = integrate::element_frequency(s.model);
   s.stability = mass_split(s);
   s.omega_max = s.stability.omega_max();
+  if (!(std::isfinite(s.omega_max) && s.omega_max > 0))
+    return Status::internal(
+        "the dt bound of this mesh is not a finite positive frequency (omega_max = " + std::to_string(s.omega_max) +
+        " rad/s, tet " + std::to_string(s.stability.tet()) + "): a degenerate tet or a node without mass");
   s.omega_uniform_split = freq.omega_max;
   s.omega_regular = freq.omega_regular;
   // A penalty contact adds up to contact_bound() to the operator's spectrum (penalty_rate): the
@@ -365,8 +369,7 @@ void Simulation::Impl::break_stage() {
 // can rise; with closed faces carrying, its broken edges' springs join its element. Every such tet
 // is checked against the limit dt was chosen for: its trace first, then a Cholesky certificate,
 // and an eigensolve only when neither settles it (the eigensolves alone took 2% of a heavily
-// cracking run). A tet past it ends the run with an error: dt is
-// never silently unstable.
+// cracking run). A tet past it ends the run with an error: dt is never silently unstable.
 void Simulation::Impl::check_stability(std::size_t first_break) {
   if (dt_override) return;  // the user chose a dt above the limit
   const double limit = element_limit();
@@ -375,8 +378,10 @@ void Simulation::Impl::check_stability(std::size_t first_break) {
   std::int64_t worst_tet = -1;
   for_each_tet_of_breaks(first_break, [&](std::int64_t t) {
     double lambda = stability.tet_eigenvalue(model, t, springs, true);
-    if (!(lambda <= limit) && stability.tet_eigenvalue_below(model, t, springs, limit)) return;  // below: not the worst
-    if (!(lambda <= limit)) lambda = stability.tet_eigenvalue(model, t, springs);
+    if (!(lambda <= limit)) {
+      if (stability.tet_eigenvalue_below(model, t, springs, limit)) return;  // below the limit: not the worst
+      lambda = stability.tet_eigenvalue(model, t, springs);
+    }
     if (!std::isfinite(lambda)) lambda = std::numeric_limits<double>::infinity();  // fail loudly on NaN
     if (lambda > worst) worst = lambda, worst_tet = t;
   });

@@ -204,52 +204,89 @@ TEST(MassSplitBound, BreaksCanRaiseATetsValueWithinTheDefaultMargin) {
   EXPECT_GT(largest_rise, 1.01);
 }
 
+// Two congruent tets apart, at dyadic coordinates so that their gradients, masses and values are
+// equal bit for bit, and a third, twice their size (so lower in frequency).
+model::Model twin_tets() {
+  const double u = std::ldexp(1.0, -20);  // about 0.95 um
+  Mesh mesh;
+  mesh.x = {0, u, 0, 0, 4 * u, 5 * u, 4 * u, 4 * u, 8 * u, 10 * u, 8 * u, 8 * u};
+  mesh.y = {0, 0, u, 0, 0, 0, u, 0, 0, 0, 2 * u, 0};
+  mesh.z = {0, 0, 0, u, 0, 0, 0, u, 0, 0, 0, 2 * u};
+  mesh.tets = {{0, 1, 2, 3}, {4, 5, 6, 7}, {8, 9, 10, 11}};
+  mesh.box = {10 * u, 2 * u, 2 * u};
+  Scene s;
+  s.plate.size = mesh.box;
+  return model::build_model(s, mesh);
+}
+
 // The bound's evaluation and the broken tets' largest value skip most eigensolves (a trace, then a
-// Cholesky certificate); they must give the value and the tet that eigensolving every tet in the
-// order of decreasing trace gives, bit for bit. A certificate that passed too easily, or a head
-// too short to seed it, would pick a smaller value; one that never passed would still agree
-// (and is the slow path this replaces), so the certificate is also checked to pass where it should.
+// Cholesky certificate); they must give the value and the tet that eigensolving every tet gives,
+// bit for bit: the largest value, and of the tets that reach it the first in the order of
+// decreasing trace, then of increasing id. A certificate that passed too easily would pick a
+// smaller value. The twin tets tie at the largest value and are listed as {1, 0, 2}: a tie-break by
+// position in the list instead of by id, or a >= in the search, picks tet 1. The jittered case's
+// list of tets is shuffled so that its positions are not its ids either.
 TEST(MassSplitBound, TheLargestValueIsWhatEigensolvingEveryTetGivesBitForBit) {
-  model::Model m = jittered_cube();
-  const auto bound = integrate::MassSplitBound::balanced(m);
-  const std::vector<std::uint8_t> broken = broken_pattern(m, 3);
-  model::Model b = m;
+  const model::Model jittered = jittered_cube(), twins = twin_tets();
+  const auto jittered_bound = integrate::MassSplitBound::balanced(jittered);
+  const auto twins_bound = integrate::MassSplitBound::balanced(twins);
+  const std::vector<std::uint8_t> broken = broken_pattern(jittered, 3);
+  model::Model b = jittered;
   physics::apply_broken_set(b, broken);
   std::vector<std::int64_t> some;
   for (std::int64_t t = 0; t < static_cast<std::int64_t>(b.tets.size()); t += 3) some.push_back(t);
+  std::uint64_t state = 7;
+  for (std::size_t i = some.size() - 1; i > 0; --i) {  // Fisher-Yates with a fixed generator
+    state = state * 6364136223846793005ull + 1442695040888963407ull;
+    std::swap(some[i], some[(state >> 33) % (i + 1)]);
+  }
+  const std::vector<std::int64_t> twins_listed = {1, 0, 2};
   struct Case {
+    const char* name;
     const model::Model* model;
+    const integrate::MassSplitBound* bound;  // balanced on the intact model
     const std::vector<std::int64_t>* tets;
     const std::vector<std::uint8_t>* springs;
   };
-  for (const Case c : {Case{&m, nullptr, nullptr}, Case{&b, &some, &broken}, Case{&b, nullptr, &broken}}) {
+  for (const Case c : {Case{"jittered, every tet", &jittered, &jittered_bound, nullptr, nullptr},
+                       Case{"jittered, broken, a shuffled third", &b, &jittered_bound, &some, &broken},
+                       Case{"jittered, broken, every tet", &b, &jittered_bound, nullptr, &broken},
+                       Case{"twin tets, listed 1, 0, 2", &twins, &twins_bound, &twins_listed, nullptr}}) {
+    const integrate::MassSplitBound& bound = *c.bound;
     const std::int64_t n =
-        c.tets ? static_cast<std::int64_t>(c.tets->size()) : static_cast<std::int64_t>(m.tets.size());
+        c.tets ? static_cast<std::int64_t>(c.tets->size()) : static_cast<std::int64_t>(c.model->tets.size());
     auto tet_at = [&](std::int64_t i) { return c.tets ? (*c.tets)[i] : i; };
     // Brute force: every tet eigensolved, the first in (trace down, id up) order that reaches the max.
     double best = 0, best_trace = 0;
     std::int64_t best_tet = -1;
-    int certified = 0, near = 0;
+    int certified = 0, at_best = 0;
     for (std::int64_t i = 0; i < n; ++i) {
       const std::int64_t t = tet_at(i);
       const double exact = bound.tet_eigenvalue(*c.model, t, c.springs);
       const double trace = bound.tet_eigenvalue(*c.model, t, c.springs, true);
+      EXPECT_LE(exact, trace) << "the search assumes the trace bounds the value, tet " << t;
       if (exact > best || (exact == best && (trace > best_trace || (trace == best_trace && t < best_tet))))
         best = exact, best_trace = trace, best_tet = t;
       // The certificate: never below the value, and passing just above it.
       EXPECT_FALSE(bound.tet_eigenvalue_below(*c.model, t, c.springs, exact)) << "tet " << t;
       certified += bound.tet_eigenvalue_below(*c.model, t, c.springs, exact * (1 + 1e-8));
-      ++near;
     }
+    for (std::int64_t i = 0; i < n; ++i) at_best += bound.tet_eigenvalue(*c.model, tet_at(i), c.springs) == best;
+    std::printf("%s: %lld tets, %d at the largest value, tet %lld first\n", c.name, static_cast<long long>(n), at_best,
+                static_cast<long long>(best_tet));
     const auto largest = bound.largest(*c.model, c.tets, c.springs);
-    EXPECT_EQ(largest.lambda, best);
-    EXPECT_EQ(largest.tet, best_tet);
-    EXPECT_EQ(certified, near) << "the certificate proves a value 1e-8 above the eigenvalue";
+    EXPECT_EQ(largest.lambda, best) << c.name;
+    EXPECT_EQ(largest.tet, best_tet) << c.name;
+    EXPECT_EQ(certified, n) << c.name << ": the certificate proves a value 1e-8 above the eigenvalue";
+    if (c.model == &twins) {
+      EXPECT_EQ(at_best, 2) << "the twins tie";
+      EXPECT_EQ(best_tet, 0);
+    }
     if (!c.springs) {
       integrate::MassSplitBound copy = bound;
-      EXPECT_EQ(copy.evaluated(*c.model), std::sqrt(best));
-      EXPECT_EQ(copy.tet(), best_tet);
-      EXPECT_EQ(bound.omega_max(), std::sqrt(best)) << "balanced ends on the same evaluation";
+      EXPECT_EQ(copy.evaluated(*c.model), std::sqrt(best)) << c.name;
+      EXPECT_EQ(copy.tet(), best_tet) << c.name;
+      EXPECT_EQ(bound.omega_max(), std::sqrt(best)) << c.name << ": balanced ends on the same evaluation";
     }
   }
 }

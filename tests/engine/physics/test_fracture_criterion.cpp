@@ -166,21 +166,31 @@ void bending_field(const model::Model& m, double k, std::vector<double>& u) {
   }
 }
 
-// The breaks of the bending field on a fresh copy of the model, at curvature(step) for steps
+// The breaks of a field on a fresh copy of the model, set by fill(copy, step, u) for steps
 // 1..steps; each step's outcome goes to `seen`.
-std::vector<std::int32_t> bending_breaks(const model::Model& m, const physics::FractureSettings& s, int steps,
-                                         const std::function<double(int)>& curvature,
-                                         const std::function<void(const physics::BreakOutcome&)>& seen) {
+std::vector<std::int32_t> field_breaks(const model::Model& m, const physics::FractureSettings& s, int steps,
+                                       const std::function<void(const model::Model&, int, std::vector<double>&)>& fill,
+                                       const std::function<void(const physics::BreakOutcome&)>& seen) {
   model::Model copy = m;
   physics::Fracture fracture(copy, s);
   std::vector<std::uint8_t> broken(copy.edges.size(), 0);
   std::vector<std::int32_t> order;
   std::vector<double> u(3 * copy.nodes);
   for (int step = 1; step <= steps; ++step) {
-    bending_field(copy, curvature(step), u);
+    fill(copy, step, u);
     seen(fracture.break_boundaries(u.data(), broken, step, order));
   }
   return order;
+}
+
+// The bending field at curvature(step).
+std::vector<std::int32_t> bending_breaks(const model::Model& m, const physics::FractureSettings& s, int steps,
+                                         const std::function<double(int)>& curvature,
+                                         const std::function<void(const physics::BreakOutcome&)>& seen) {
+  return field_breaks(
+      m, s, steps,
+      [&](const model::Model& copy, int step, std::vector<double>& u) { bending_field(copy, curvature(step), u); },
+      seen);
 }
 
 // The nucleation filter (tets whose stress bound is below the weakest strength of their boundaries
@@ -323,6 +333,79 @@ TEST(FractureCriterion, FrontHoldsEachIntactNeighbourOfABreakOnce) {
     EXPECT_TRUE(std::is_sorted(resumed.front().begin(),
                                resumed.front().begin() + static_cast<std::ptrdiff_t>(resumed.front_sorted_size())));
   }
+}
+
+// Every criterion the engine offers, not only the default: the step's shortcuts (the nucleation
+// filter, the opening's sign, the cheap terms and the release bound) give exactly the breaks of
+// evaluating every nucleating boundary's whole release, for each release mode, compression test,
+// strength (energy alone, one strength, Weibull strengths) and front reach, in two growing fields
+// held for three steps at their largest (so fronts grow into boundaries evaluated before): the
+// bending field, and a shear under strong compression (principal stresses 0.3 S, 0 and -3 S, S up
+// to 1 GPa), where boundaries open under compressive normal stress, so the two compression tests
+// break differently. The speed issue asks this of whatever criterion the fracture issue lands.
+TEST(FractureCriterion, EveryCriterionBreaksTheSameWithAndWithoutTheShortcuts) {
+  const model::Model m = jittered_cube(1e-6);
+  const Scene scene;
+  const Field compressed_shear = principal_field(kAxes, {1, 0, -3});
+  auto bending = [](const model::Model& copy, int step, std::vector<double>& u) {
+    bending_field(copy, 1.2e-2 * std::min(step, 5) / kSide, u);
+  };
+  auto squeezed = [&](const model::Model& copy, int step, std::vector<double>& u) {
+    const double scale = 0.36e9 * std::min(step, 5);
+    for (std::int64_t n = 0; n < copy.nodes; ++n) compressed_shear(&copy.position[3 * n], scale, &u[3 * n]);
+  };
+  int combinations = 0;
+  std::size_t total_breaks = 0;
+  std::vector<std::int32_t> by_opening, by_normal_stress;  // energy alone, principal, edge, squeezed
+  for (int field = 0; field < 2; ++field)
+    for (ReleaseMode release : {ReleaseMode::kPrincipal, ReleaseMode::kModeI, ReleaseMode::kTotal})
+      for (CompressionTest compression : {CompressionTest::kNormalStress, CompressionTest::kOpening})
+        for (double weibull : {-1.0, 0.0, 6.0})  // -1: energy alone (no strength)
+          for (FrontReach reach : {FrontReach::kEdge, FrontReach::kNodes}) {
+            std::vector<std::vector<std::int32_t>> orders;
+            std::int64_t flagged = 0, bounded = 0, closing = 0;
+            for (bool exhaustive : {false, true}) {
+              physics::FractureSettings s = default_settings();
+              s.release = release;
+              s.compression_test = compression;
+              s.tensile_strength = weibull < 0 ? 0 : scene.glass.tensile_strength;
+              s.weibull_modulus = std::max(weibull, 0.0);
+              s.front_reach = reach;
+              s.impact_point = {0.5 * kSide, 0.3 * kSide, 0.5 * kSide};
+              s.nucleation_radius = 0.35 * kSide;
+              s.unfiltered_nucleation = exhaustive;
+              s.unbounded_release = exhaustive;
+              orders.push_back(field_breaks(
+                  m, s, 8,
+                  field == 0 ? std::function<void(const model::Model&, int, std::vector<double>&)>(bending) : squeezed,
+                  [&](const physics::BreakOutcome& out) {
+                    if (!exhaustive) flagged += out.flagged_tets, bounded += out.bounded, closing += out.closing;
+                  }));
+            }
+            if (field == 1 && weibull < 0 && release == ReleaseMode::kPrincipal && reach == FrontReach::kEdge)
+              (compression == CompressionTest::kOpening ? by_opening : by_normal_stress) = orders[0];
+            char what[160];
+            std::snprintf(what, sizeof what, "%s: release %s, compression test %s, %s, front reach %s",
+                          field == 0 ? "bending" : "squeezed", release_mode_name(release),
+                          compression_test_name(compression),
+                          weibull < 0    ? "energy alone"
+                          : weibull == 0 ? "one strength"
+                                         : "Weibull strengths",
+                          front_reach_name(reach));
+            std::printf("%s: %zu breaks; %lld tets flagged, %lld candidates bounded, %lld closing\n", what,
+                        orders[0].size(), static_cast<long long>(flagged), static_cast<long long>(bounded),
+                        static_cast<long long>(closing));
+            // A comparison of nothing would prove nothing. One strength with the one-tet front nucleates
+            // only a few boundaries in the squeezed field (2 with the mode-I release).
+            EXPECT_GT(orders[0].size(), field == 0 ? 20u : 0u) << what;
+            total_breaks += orders[0].size();
+            EXPECT_EQ(orders[0], orders[1]) << what;
+            EXPECT_GT(bounded + closing, 0) << what << ": the shortcuts were not exercised";
+            ++combinations;
+          }
+  EXPECT_EQ(combinations, 72);
+  EXPECT_GT(total_breaks, 10000u);
+  EXPECT_NE(by_opening, by_normal_stress) << "the squeezed field should tell the compression tests apart";
 }
 
 }  // namespace
