@@ -51,6 +51,9 @@ mutants=(
   "damping: a resume zeroes the damping force of the last sweep|engine/src/io/checkpoint.cpp|    s.damping_force = read_dataset<double>(h, \"/state\", \"damping_force\", mesh.nodes, 3);|    s.damping_force.assign(3 * mesh.nodes, 0.0);|ADampedRun"
   "slurm: a job cancelled with scancel read as lost (requeued and run again)|service/src/executors/slurm_state.cpp|    o.end = RunEndKind::kCanceled;|    o.end = RunEndKind::kLost;|SlurmState"
   "slurm: a restarted daemon adopts nothing (its jobs are requeued and run twice)|service/src/executors/job_runner.cpp|    adopted = store_.adopt_stale(config_.owner, config_.lease_seconds, executor_.name());|    adopted = std::vector<AdoptedAttempt>{};|service.slurm_executor"
+  "criterion: the tension test applied under the opening test too|engine/src/physics/fracture.cpp|  if (settings_.compression_test == CompressionTest::kNormalStress && boundary_tension(m_, edge, stresses_) <= 0)|  if (boundary_tension(m_, edge, stresses_) <= 0)|EveryCriterion"
+  "dt bound: the search's last pass takes the last tet that reaches the largest value|engine/src/integrate/mass_split_bound.cpp|    if (exact[i] > out.lambda) out.lambda = exact[i], out.tet = tet_at(i);|    if (exact[i] >= out.lambda) out.lambda = exact[i], out.tet = tet_at(i);|MassSplitBound"
+  "dt bound: the certificate proves every tet below|engine/src/integrate/mass_split_bound.cpp|  return llt.info() == Eigen::Success && (llt.matrixLLT().diagonal().array() > 0).all();|  return true;|MassSplitBound"
 )
 
 replace_line() {  # file fragment replacement: exactly one occurrence, else exit 2
