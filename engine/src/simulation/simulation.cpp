@@ -68,7 +68,9 @@ integrate::MassSplitBound mass_split(Simulation::Impl& s) {
   }
   if (!rejected.empty()) event({{"event", "mass_split_rejected"}, {"path", path}, {"reason", rejected}});
   integrate::MassSplitBound bound = integrate::MassSplitBound::balanced(s.model);
-  if (!s.options.ranks || s.options.ranks->rank() == 0) {
+  // A bound that is not a finite frequency stops the set-up (choose_dt) and is not kept.
+  const bool usable = std::isfinite(bound.omega_max()) && bound.omega_max() > 0;
+  if (usable && (!s.options.ranks || s.options.ranks->rank() == 0)) {
     const Status st = io::store_mass_split(dir, key, bound);
     if (st)
       event({{"event", "mass_split_stored"}, {"path", path}});
@@ -87,10 +89,14 @@ Status choose_dt(Simulation::Impl& s) {
   integrate::ElementFrequency freq = integrate::element_frequency(s.model);
   s.stability = mass_split(s);
   s.omega_max = s.stability.omega_max();
-  if (!(std::isfinite(s.omega_max) && s.omega_max > 0))
-    return Status::internal(
-        "the dt bound of this mesh is not a finite positive frequency (omega_max = " + std::to_string(s.omega_max) +
-        " rad/s, tet " + std::to_string(s.stability.tet()) + "): a degenerate tet or a node without mass");
+  if (!(std::isfinite(s.omega_max) && s.omega_max > 0)) {
+    char msg[240];
+    std::snprintf(msg, sizeof msg,
+                  "the dt bound of this mesh is not a finite positive frequency (omega_max = %g rad/s, tet %lld): a "
+                  "degenerate tet or a node without mass",
+                  s.omega_max, static_cast<long long>(s.stability.tet()));
+    return Status::internal(msg);
+  }
   s.omega_uniform_split = freq.omega_max;
   s.omega_regular = freq.omega_regular;
   // A penalty contact adds up to contact_bound() to the operator's spectrum (penalty_rate): the

@@ -338,10 +338,10 @@ TEST(FractureCriterion, FrontHoldsEachIntactNeighbourOfABreakOnce) {
 // Every criterion the engine offers, not only the default: the step's shortcuts (the nucleation
 // filter, the opening's sign, the cheap terms and the release bound) give exactly the breaks of
 // evaluating every nucleating boundary's whole release, for each release mode, compression test,
-// strength (energy alone, one strength, Weibull strengths) and front reach, in two growing fields
-// held for three steps at their largest (so fronts grow into boundaries evaluated before): the
-// bending field, and a shear under strong compression (principal stresses 0.3 S, 0 and -3 S, S up
-// to 1 GPa), where boundaries open under compressive normal stress, so the two compression tests
+// strength (energy alone, one strength, Weibull strengths) and front reach, in two fields that grow
+// over five steps and hold for three more (so fronts grow into boundaries evaluated before): the
+// bending field, and a shear under strong compression (principal stresses S, 0 and -3 S, with S up
+// to 1.8 GPa), where boundaries open under compressive normal stress, so the two compression tests
 // break differently. The speed issue asks this of whatever criterion the fracture issue lands.
 TEST(FractureCriterion, EveryCriterionBreaksTheSameWithAndWithoutTheShortcuts) {
   const model::Model m = jittered_cube(1e-6);
