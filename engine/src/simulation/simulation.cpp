@@ -24,6 +24,10 @@ using Clock = std::chrono::steady_clock;
 
 double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
+// What dt can be taken from: a finite, positive omega_max (a degenerate tet or a massless node
+// gives neither).
+bool finite_frequency(double omega) { return std::isfinite(omega) && omega > 0; }
+
 // Under a penalty contact the glass's elements keep at least this much room (in lambda) above the
 // intact bound for the rises breaks cause, at most 4.5% as measured (docs/stability.md).
 constexpr double kBreakRoom = 1.1;
@@ -69,8 +73,7 @@ integrate::MassSplitBound mass_split(Simulation::Impl& s) {
   if (!rejected.empty()) event({{"event", "mass_split_rejected"}, {"path", path}, {"reason", rejected}});
   integrate::MassSplitBound bound = integrate::MassSplitBound::balanced(s.model);
   // A bound that is not a finite frequency stops the set-up (choose_dt) and is not kept.
-  const bool usable = std::isfinite(bound.omega_max()) && bound.omega_max() > 0;
-  if (usable && (!s.options.ranks || s.options.ranks->rank() == 0)) {
+  if (finite_frequency(bound.omega_max()) && (!s.options.ranks || s.options.ranks->rank() == 0)) {
     const Status st = io::store_mass_split(dir, key, bound);
     if (st)
       event({{"event", "mass_split_stored"}, {"path", path}});
@@ -89,7 +92,7 @@ Status choose_dt(Simulation::Impl& s) {
   integrate::ElementFrequency freq = integrate::element_frequency(s.model);
   s.stability = mass_split(s);
   s.omega_max = s.stability.omega_max();
-  if (!(std::isfinite(s.omega_max) && s.omega_max > 0)) {
+  if (!finite_frequency(s.omega_max)) {
     char msg[240];
     std::snprintf(msg, sizeof msg,
                   "the dt bound of this mesh is not a finite positive frequency (omega_max = %g rad/s, tet %lld): a "
@@ -382,15 +385,15 @@ void Simulation::Impl::check_stability(std::size_t first_break) {
   const std::vector<std::uint8_t>* springs = fracture->faces_carry() ? &state.broken : nullptr;
   double worst = 0;
   std::int64_t worst_tet = -1;
-  for_each_tet_of_breaks(first_break, [&](std::int64_t t) {
+  for (std::int64_t t : tets_of_breaks(first_break)) {
     double lambda = stability.tet_eigenvalue(model, t, springs, true);
     if (!(lambda <= limit)) {
-      if (stability.tet_eigenvalue_below(model, t, springs, limit)) return;  // below the limit: not the worst
+      if (stability.tet_eigenvalue_below(model, t, springs, limit)) continue;  // below the limit: not the worst
       lambda = stability.tet_eigenvalue(model, t, springs);
     }
     if (!std::isfinite(lambda)) lambda = std::numeric_limits<double>::infinity();  // fail loudly on NaN
     if (lambda > worst) worst = lambda, worst_tet = t;
-  });
+  }
   if (worst > limit && failure) {
     char msg[400];
     std::snprintf(msg, sizeof msg,
@@ -437,9 +440,7 @@ physics::PenaltyLaw Simulation::Impl::penalty_law() const {
 double Simulation::Impl::broken_tets_omega() const {
   if (!fracture) return 0;
   const std::vector<std::uint8_t>* springs = fracture->faces_carry() ? &state.broken : nullptr;
-  std::vector<std::int64_t> tets;
-  for_each_tet_of_breaks(0, [&](std::int64_t t) { tets.push_back(t); });
-  return std::sqrt(stability.largest(model, &tets, springs).lambda);
+  return std::sqrt(stability.largest(model, &tets_of_breaks(0), springs).lambda);
 }
 
 // Crack-face collisions (closed_faces "collide"), after the sphere contact.

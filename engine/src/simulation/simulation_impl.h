@@ -91,11 +91,11 @@ struct Simulation::Impl {
   physics::PenaltyLaw penalty_law() const;        // the contact's law for the chosen dt
   void check_stability(std::size_t first_break);  // the tets of breaks first_break.. still within dt's limit
   double broken_tets_omega() const;               // the bound over the tets that hold a broken edge now (0: none)
-  // Calls f(tet) once for each tet around the edges of breaks first.. (a tet shared by several of
-  // them once: its gradient depends on the broken set, not on which break came last).
-  template <typename F>
-  void for_each_tet_of_breaks(std::size_t first, F&& f) const {
-    std::vector<std::int64_t>& tets = break_tets_;  // kept between steps: a step allocates nothing
+  // The tets around the edges of breaks first.., each once and in id order (a tet shared by several
+  // of them once: its gradient depends on the broken set, not on which break came last). The list
+  // is kept between steps, so a step allocates nothing; it holds until the next call.
+  const std::vector<std::int64_t>& tets_of_breaks(std::size_t first) const {
+    std::vector<std::int64_t>& tets = break_tets_;
     tets.clear();
     for (std::size_t i = first; i < state.break_edge.size(); ++i) {
       const std::int32_t edge = state.break_edge[i];
@@ -104,9 +104,9 @@ struct Simulation::Impl {
     }
     std::sort(tets.begin(), tets.end());
     tets.erase(std::unique(tets.begin(), tets.end()), tets.end());
-    for (std::int64_t t : tets) f(t);
+    return tets;
   }
-  mutable std::vector<std::int64_t> break_tets_;  // scratch of for_each_tet_of_breaks
+  mutable std::vector<std::int64_t> break_tets_;  // tets_of_breaks' list
   void fracture_stage();                          // crack-face collisions
   void observe_stage();
   bool finished();

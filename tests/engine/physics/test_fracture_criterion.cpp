@@ -403,6 +403,7 @@ TEST(FractureCriterion, EveryCriterionBreaksTheSameWithAndWithoutTheShortcuts) {
             EXPECT_GT(bounded + closing, 0) << what << ": the shortcuts were not exercised";
             ++combinations;
           }
+  std::printf("%d comparisons, %zu breaks\n", combinations, total_breaks);
   EXPECT_EQ(combinations, 72);
   EXPECT_GT(total_breaks, 10000u);
   EXPECT_NE(by_opening, by_normal_stress) << "the squeezed field should tell the compression tests apart";
