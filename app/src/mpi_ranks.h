@@ -4,6 +4,8 @@
 
 #include <mpi.h>
 
+#include <vector>
+
 #include "pdsfem/ranks.h"
 
 namespace pdsfem::cli {
@@ -19,12 +21,15 @@ class MpiRanks final : public Ranks {
   int size() const override { return size_; }
   void exchange(const std::vector<int>& peers, const std::vector<std::vector<double>>& send,
                 std::vector<std::vector<double>>& recv) override;
-  std::vector<double> all_gather(const std::vector<double>& mine) override;
+  void all_gather(std::span<const double> mine, std::vector<double>& all) override;
   double all_max(double value) override;
 
  private:
   MPI_Comm comm_;
   int rank_ = 0, size_ = 1;
+  // Kept from call to call, so that the collectives of a step allocate nothing.
+  std::vector<int> counts_, offsets_;
+  std::vector<MPI_Request> requests_;
 };
 
 }  // namespace pdsfem::cli

@@ -153,35 +153,35 @@ void Decomposition::exchange_ghosts(double* u) {
 
 void Decomposition::gather(std::vector<double>& values, int per_node) {
   const auto t0 = Clock::now();
-  std::vector<double> mine(values.begin() + per_node * node_begin(), values.begin() + per_node * node_end());
+  const std::span<const double> mine(values.data() + per_node * node_begin(),
+                                     static_cast<std::size_t>(per_node * (node_end() - node_begin())));
   traffic_.gather_doubles_sent += static_cast<std::int64_t>(mine.size());
-  // The ranges are contiguous and in rank order, so the concatenation is the whole array. Copied
-  // into the array's own storage: callers hold pointers into it.
-  const std::vector<double> all = ranks_.all_gather(mine);
-  std::copy(all.begin(), all.end(), values.begin());
+  // The ranges are contiguous and in rank order, so the concatenation is the whole array. Gathered
+  // beside it (a gather's send and receive buffers may not overlap), then copied into the array's
+  // own storage: callers hold pointers into it.
+  ranks_.all_gather(mine, gathered_);
+  std::copy(gathered_.begin(), gathered_.end(), values.begin());
   ++traffic_.gathers;
   traffic_.gather_seconds += seconds_since(t0);
 }
 
-std::vector<double> Decomposition::fracture_gather(const std::vector<double>& mine) {
+void Decomposition::fracture_gather(std::span<const double> mine, std::vector<double>& all) {
   const auto t0 = Clock::now();
   traffic_.fracture_doubles_sent += static_cast<std::int64_t>(mine.size());
-  std::vector<double> all = ranks_.all_gather(mine);
+  ranks_.all_gather(mine, all);
   ++traffic_.fracture_exchanges;
   traffic_.fracture_seconds += seconds_since(t0);
-  return all;
 }
 
-std::vector<std::int32_t> Decomposition::share(const std::vector<std::int32_t>& mine, double* u, double* v,
-                                               Purpose purpose) {
+const std::vector<std::int32_t>& Decomposition::share(const std::vector<std::int32_t>& mine, double* u, double* v,
+                                                      Purpose purpose) {
   const auto t0 = Clock::now();
   const bool contact = purpose == Purpose::kContact;
-  const std::size_t per_node = contact ? 7 : 4;
   std::int64_t& calls = contact ? traffic_.shares : traffic_.fracture_exchanges;
   std::int64_t& sent = contact ? traffic_.share_doubles_sent : traffic_.fracture_doubles_sent;
   double& seconds = contact ? traffic_.share_seconds : traffic_.fracture_seconds;
-  std::vector<double> packed;
-  packed.reserve(per_node * mine.size());
+  std::vector<double>& packed = share_packed_;
+  packed.clear();
   for (std::int32_t n : mine) {
     packed.push_back(static_cast<double>(n));  // exact: ids are below 2^31
     for (int k = 0; k < 3; ++k) packed.push_back(u[3 * n + k]);
@@ -189,9 +189,10 @@ std::vector<std::int32_t> Decomposition::share(const std::vector<std::int32_t>& 
       for (int k = 0; k < 3; ++k) packed.push_back(v[3 * n + k]);
   }
   sent += static_cast<std::int64_t>(packed.size());
-  const std::vector<double> all = ranks_.all_gather(packed);
-  std::vector<std::int32_t> nodes;
-  nodes.reserve(all.size() / per_node);
+  std::vector<double>& all = gathered_;
+  ranks_.all_gather(packed, all);
+  std::vector<std::int32_t>& nodes = shared_;
+  nodes.clear();
   for (const double* in = all.data(); in < all.data() + all.size();) {
     const auto n = static_cast<std::int32_t>(*in++);
     for (int k = 0; k < 3; ++k) u[3 * n + k] = *in++;

@@ -12,6 +12,7 @@
 
 #include <array>
 #include <cstdint>
+#include <span>
 #include <vector>
 
 #include "model/model.h"
@@ -49,11 +50,12 @@ class Decomposition {
   // them in node order (the ranges are in rank order) and writes their u and v into the arrays.
   // Counted as the contact's traffic; the fracture stage's cascade needs u alone (v untouched).
   enum class Purpose { kContact, kFracture };
-  std::vector<std::int32_t> share(const std::vector<std::int32_t>& mine, double* u, double* v,
-                                  Purpose purpose = Purpose::kContact);
-  // Every rank's `mine`, concatenated in rank order (the fracture stage's passing boundaries and
-  // closed faces' gaps), counted as the fracture stage's traffic.
-  std::vector<double> fracture_gather(const std::vector<double>& mine);
+  // The list returned is this object's, valid until the next share.
+  const std::vector<std::int32_t>& share(const std::vector<std::int32_t>& mine, double* u, double* v,
+                                         Purpose purpose = Purpose::kContact);
+  // Every rank's `mine`, concatenated in rank order into `all` (the fracture stage's passing
+  // boundaries and closed faces' gaps), counted as the fracture stage's traffic.
+  void fracture_gather(std::span<const double> mine, std::vector<double>& all);
   // ordered_sum's total of a term a node (or a tet) that this rank can evaluate for its own nodes
   // (for the tets it sweeps), with the whole run's bits (distributed_sum.h).
   template <typename Term>
@@ -87,6 +89,9 @@ class Decomposition {
   std::vector<int> peers_;
   std::vector<std::vector<std::int32_t>> send_nodes_, recv_nodes_;  // per peer, sorted
   std::vector<std::vector<double>> send_buffer_, recv_buffer_;
+  // The gathers' and shares' scratch, kept so that a step allocates nothing.
+  std::vector<double> gathered_, share_packed_;
+  std::vector<std::int32_t> shared_;
   Traffic traffic_;
 };
 

@@ -22,16 +22,17 @@ class DistributedSum {
   DistributedSum(std::int64_t terms, int rank, int size, const Holders& holders);
 
   template <typename Term>
-  double sum(Ranks& ranks, const Term& term) const {
-    std::vector<double> mine;
-    mine.reserve(my_chunks_.size() + my_terms_.size());
+  double sum(Ranks& ranks, const Term& term) {
+    std::vector<double>& mine = send_;
+    mine.clear();
     for (std::int64_t c : my_chunks_) {
       double s = 0;
       for (std::int64_t i = c * kChunk, end = std::min(terms_, (c + 1) * kChunk); i < end; ++i) s += term(i);
       mine.push_back(s);
     }
     for (std::int64_t i : my_terms_) mine.push_back(term(i));
-    return total(ranks.all_gather(mine));
+    ranks.all_gather(mine, gathered_);
+    return total(gathered_);
   }
 
  private:
@@ -44,6 +45,7 @@ class DistributedSum {
   // chunk_at_[c] >= 0 for a chunk summed by one rank; for a shared one, -1 - (its first term's
   // index into term_at_), whose entries follow its terms in order.
   std::vector<std::int64_t> chunk_at_, term_at_;
+  std::vector<double> send_, gathered_;  // scratch, kept so that a sum allocates nothing
 };
 
 }  // namespace pdsfem::parallel

@@ -6,21 +6,13 @@
 #include <algorithm>
 #include <cmath>
 
+#include "pdsfem/scratch.h"
 #include "physics/griffith.h"
 #include "physics/momentum_exchange.h"
 
 namespace pdsfem::physics {
 
 namespace {
-
-// Resizes a scratch list to n, its capacity growing at least twofold when it must grow: a list
-// resized to a front that grows a little every step (and to a smaller size between) would
-// otherwise be reallocated at exactly the new size every step.
-template <typename Vector>
-void resize_scratch(Vector& v, std::size_t n) {
-  if (n > v.capacity()) v.reserve(std::max(n, 2 * v.capacity()));
-  v.resize(n);
-}
 
 // Below this many candidates a parallel loop costs more than it saves.
 constexpr std::int64_t kParallelCandidates = 2048;
@@ -393,11 +385,12 @@ int Fracture::owner(std::int32_t edge) const {
 }
 
 void Fracture::share_passing() {
-  std::vector<double> mine;
-  mine.reserve(4 * passing_.size());
+  std::vector<double>& mine = gather_send_;
+  mine.clear();
   for (const Pending& p : passing_)
     mine.insert(mine.end(), {p.ratio, p.released, static_cast<double>(p.edge), p.nucleating ? 1.0 : 0.0});
-  const std::vector<double> all = split_.all_gather(mine);  // edge ids are below 2^31: exact
+  std::vector<double>& all = gather_recv_;
+  split_.all_gather(mine, all);  // edge ids are below 2^31: exact
   passing_.clear();
   for (std::size_t i = 0; i + 4 <= all.size(); i += 4)
     passing_.push_back({all[i], all[i + 1], static_cast<std::int32_t>(all[i + 2]), all[i + 3] != 0});
@@ -533,16 +526,20 @@ double Fracture::closure_energy(const double* u, bool u_whole) const {
   }
   // Each rank's own faces' gaps in face order, gathered in rank order; then every rank reads each
   // face's gap from its owner's part and adds the terms in face order, as one rank would.
-  std::vector<double> mine;
-  std::vector<int> owners(faces_.size());
-  std::vector<std::size_t> at(static_cast<std::size_t>(split_.size) + 1, 0);
+  std::vector<double>& mine = gather_send_;
+  std::vector<int>& owners = face_owners_;
+  std::vector<std::size_t>& at = rank_starts_;
+  mine.clear();
+  owners.resize(faces_.size());
+  at.assign(static_cast<std::size_t>(split_.size) + 1, 0);
   for (std::size_t i = 0; i < faces_.size(); ++i) {
     owners[i] = owner(faces_[i].edge);
     at[static_cast<std::size_t>(owners[i]) + 1] += 1;
     if (owners[i] == split_.rank) mine.push_back(normal_gap(m_, faces_[i].edge, faces_[i].normal, u));
   }
   for (std::size_t r = 0; r < static_cast<std::size_t>(split_.size); ++r) at[r + 1] += at[r];
-  const std::vector<double> all = split_.all_gather(mine);
+  std::vector<double>& all = gather_recv_;
+  split_.all_gather(mine, all);
   for (std::size_t i = 0; i < faces_.size(); ++i) {
     const double gap = all[at[static_cast<std::size_t>(owners[i])]++];
     if (gap < 0) energy += 0.5 * m_.edge_normal_stiffness[faces_[i].edge] * gap * gap;

@@ -38,6 +38,7 @@
 #include <cstdint>
 #include <functional>
 #include <limits>
+#include <span>
 #include <vector>
 
 #include "model/model.h"
@@ -129,7 +130,7 @@ class Fracture {
   struct WorkSplit {
     int rank = 0, size = 1;
     std::vector<std::int64_t> node_range;  // rank r owns nodes [node_range[r], node_range[r + 1])
-    std::function<std::vector<double>(const std::vector<double>&)> all_gather;
+    std::function<void(std::span<const double>, std::vector<double>&)> all_gather;
     std::function<void(const std::vector<std::int32_t>&)> share_nodes;  // sorted nodes this rank owns
   };
   void split_work(WorkSplit split);
@@ -240,6 +241,11 @@ class Fracture {
   std::int64_t largest_batch_ = 0;
   WorkSplit split_;
   std::vector<std::int32_t> shared_nodes_;  // scratch (share_passing)
+  // Scratch of the gathers over ranks (share_passing, closure_energy), kept so that a step allocates
+  // nothing; mutable because a sample of the closed faces' energy gathers too.
+  mutable std::vector<double> gather_send_, gather_recv_;
+  mutable std::vector<int> face_owners_;
+  mutable std::vector<std::size_t> rank_starts_;
 };
 
 // The crack front seen from a point: at each sample time, the largest distance from `origin` of the

@@ -129,13 +129,12 @@ double offset(const model::Model& m, const double* u, const Sphere& s, std::int3
 
 }  // namespace
 
-std::vector<std::int32_t> SphereContact::inside(const double* u, const Sphere& s, std::int64_t begin,
-                                                std::int64_t end) const {
-  std::vector<std::int32_t> nodes;
+void SphereContact::inside(const double* u, const Sphere& s, std::int64_t begin, std::int64_t end,
+                           std::vector<std::int32_t>& nodes) const {
+  nodes.clear();
   double d[3];
   for (std::int32_t n : candidates_)
     if (n >= begin && n < end && offset(m_, u, s, n, d) < s.radius * s.radius) nodes.push_back(n);
-  return nodes;
 }
 
 double SphereContact::potential(const double* u, const Sphere& s) const {

@@ -48,10 +48,11 @@ class SphereContact {
   ContactOutcome apply(const double* u, double* v, Sphere& sphere, double dt);
 
   // A run over ranks: the prepared candidates among nodes [begin, end) that lie inside the sphere
-  // (apply()'s own test, on u alone), and the exchange over such a list, every rank's merged in
-  // node order. Candidates outside the sphere take no part in apply(), so apply_to on the inside
-  // ones gives apply()'s bits.
-  std::vector<std::int32_t> inside(const double* u, const Sphere& sphere, std::int64_t begin, std::int64_t end) const;
+  // (apply()'s own test, on u alone), into `nodes` (the caller's, kept from step to step), and the
+  // exchange over such a list, every rank's merged in node order. Candidates outside the sphere
+  // take no part in apply(), so apply_to on the inside ones gives apply()'s bits.
+  void inside(const double* u, const Sphere& sphere, std::int64_t begin, std::int64_t end,
+              std::vector<std::int32_t>& nodes) const;
   ContactOutcome apply_to(const std::vector<std::int32_t>& nodes, const double* u, double* v, Sphere& sphere);
 
   // A rank of a decomposed run: a rebuild's largest |u| and |v| are taken over the nodes it owns,

@@ -202,12 +202,13 @@ Result<std::unique_ptr<Simulation>> Simulation::create(const Scene& given, const
     impl->contact->own_nodes(parts->node_begin(), parts->node_end(), [parts](double x) { return parts->max(x); });
     if (impl->fracture) {
       Impl* self = impl.get();
-      impl->fracture->split_work({parts->rank(), parts->size(), parts->ranges(),
-                                  [parts](const std::vector<double>& mine) { return parts->fracture_gather(mine); },
-                                  [self, parts](const std::vector<std::int32_t>& nodes) {
-                                    parts->share(nodes, self->state.u.data(), self->state.v.data(),
-                                                 parallel::Decomposition::Purpose::kFracture);
-                                  }});
+      impl->fracture->split_work(
+          {parts->rank(), parts->size(), parts->ranges(),
+           [parts](std::span<const double> mine, std::vector<double>& all) { parts->fracture_gather(mine, all); },
+           [self, parts](const std::vector<std::int32_t>& nodes) {
+             parts->share(nodes, self->state.u.data(), self->state.v.data(),
+                          parallel::Decomposition::Purpose::kFracture);
+           }});
     }
   }
   impl->initialise_state();
@@ -303,8 +304,8 @@ void Simulation::Impl::integrate_stage() {
 physics::ContactOutcome Simulation::Impl::touch(physics::Sphere& s) {
   if (!parts) return contact->apply(state.u.data(), state.v.data(), s, dt);
   contact->prepare(state.u.data(), state.v.data(), s, dt);
-  const std::vector<std::int32_t> inside = parts->share(
-      contact->inside(state.u.data(), s, parts->node_begin(), parts->node_end()), state.u.data(), state.v.data());
+  contact->inside(state.u.data(), s, parts->node_begin(), parts->node_end(), my_inside);
+  const std::vector<std::int32_t>& inside = parts->share(my_inside, state.u.data(), state.v.data());
   return contact->apply_to(inside, state.u.data(), state.v.data(), s);
 }
 
@@ -475,7 +476,8 @@ void Simulation::Impl::report_decomposition() {
                                     t.share_seconds,
                                     t.gather_seconds,
                                     t.fracture_seconds};
-  const std::vector<double> all = options.ranks->all_gather(mine);
+  std::vector<double> all;
+  options.ranks->all_gather(mine, all);
   const char* names[] = {"owned_nodes",           "ghost_nodes",        "swept_tets",
                          "halo_doubles_sent",     "share_doubles_sent", "gather_doubles_sent",
                          "fracture_doubles_sent", "halo_seconds",       "share_seconds",

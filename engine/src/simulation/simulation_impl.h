@@ -80,6 +80,7 @@ struct Simulation::Impl {
   void damping_forces();  // state.damping_force from state.v (time.damping > 0)
   void integrate_stage();
   physics::ContactOutcome touch(physics::Sphere& s);  // the contact on the sphere's inside candidates
+  std::vector<std::int32_t> my_inside;                // touch's scratch: this rank's inside candidates
   void contact_start_stage();                         // a penalty's first half kick (see contact_stage)
   void contact_stage();
   void break_stage();            // called by the integrator at the end-of-step positions

@@ -12,3 +12,18 @@ if(PDSFEM_MPI)
   # not starve the timing-sensitive daemon tests beside it.
   set_tests_properties(engine.mpi_runs PROPERTIES TIMEOUT 900 PROCESSORS 2)
 endif()
+
+# MpiRanks itself under mpirun: every collective's values, and no allocation of its own once its
+# buffers reach their size (on 2 ranks, one peer; on 3, two).
+if(PDSFEM_MPI)
+  add_executable(test_mpi_ranks test_mpi_ranks.cpp ${PROJECT_SOURCE_DIR}/app/src/mpi_ranks.cpp)
+  target_include_directories(test_mpi_ranks PRIVATE ${PROJECT_SOURCE_DIR}/app/src)
+  target_link_libraries(test_mpi_ranks PRIVATE pdsfem_engine MPI::MPI_CXX pdsfem_warnings pdsfem_fp)
+  foreach(ranks 2 3)
+    add_test(NAME engine.mpi_ranks_${ranks}
+             COMMAND ${MPIEXEC_EXECUTABLE} ${MPIEXEC_NUMPROC_FLAG} ${ranks} --oversubscribe --bind-to none
+                     $<TARGET_FILE:test_mpi_ranks>)
+    set_tests_properties(engine.mpi_ranks_${ranks} PROPERTIES TIMEOUT 120 PROCESSORS 2
+                         ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1")
+  endforeach()
+endif()

@@ -19,7 +19,7 @@ class SilentRanks final : public Ranks {
                 std::vector<std::vector<double>>&) override {
     throw std::logic_error("a decomposition's set-up talked");
   }
-  std::vector<double> all_gather(const std::vector<double>&) override {
+  void all_gather(std::span<const double>, std::vector<double>&) override {
     throw std::logic_error("a decomposition's set-up talked");
   }
   double all_max(double) override { throw std::logic_error("a decomposition's set-up talked"); }

@@ -5,6 +5,9 @@
 // breaking steps may allocate (an allocation in every breaking step fails that), and fewer than half
 // of the steps that sample the energy and break nothing (an allocation in every sample fails that).
 // The engine before this test allocated in 209 of these 232 steps (1,184 allocations), now in 52 (111).
+// A decomposed run's ranks (threads of this process, each counting its own) allocated in all 232
+// (about 3,300 allocations a rank: each collective's vectors) before their buffers were kept, and
+// now in 62-67 (144-148): the threaded run's list growth and the collectives' buffers' own.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -12,16 +15,22 @@
 #include <cstdio>
 #include <cstdlib>
 #include <new>
+#include <string>
+#include <thread>
+#include <vector>
 
+#include "engine/parallel/thread_ranks.h"
 #include "engine/simulation/cracking_scene.h"
 #include "pdsfem/simulation.h"
 #include "simulation/simulation_impl.h"
 
 namespace {
-std::atomic<long long> g_allocations{0};
+std::atomic<long long> g_allocations{0};   // every thread's
+thread_local long long t_allocations = 0;  // this thread's
 
 void* counted(std::size_t size, std::size_t align = 0) {
   g_allocations.fetch_add(1, std::memory_order_relaxed);
+  ++t_allocations;
   void* p = align > alignof(std::max_align_t)
                 ? std::aligned_alloc(align, (std::max<std::size_t>(size, 1) + align - 1) / align * align)
                 : std::malloc(size ? size : 1);
@@ -46,52 +55,108 @@ void operator delete[](void* p, std::size_t, std::align_val_t) noexcept { std::f
 namespace pdsfem {
 namespace {
 
-void count_steps(int threads) {
-  SimulationOptions options;
-  options.threads = threads;
-  Result<std::unique_ptr<Simulation>> sim = Simulation::create(testing::cracking_scene(), options);
-  ASSERT_TRUE(sim.is_ok()) << sim.status().to_string();
-  auto& impl = (*sim)->internals();
-  const double end_time = impl.scene.time.end_time;
+// What one run's steps after its first breaks allocated.
+struct StepCounts {
   long long steps = 0, breaking_steps = 0, allocating_steps = 0, allocations = 0;
   long long quiet_samples = 0, allocating_quiet_samples = 0;  // steps that sample the energy and break nothing
+  std::string state_hash;
+};
+
+// Steps `sim` to its end time, counting what `allocations()` says each step allocated, then
+// finishes the run (for the state hash).
+template <typename Counter>
+StepCounts count_steps(Simulation& sim, const Counter& allocations_so_far) {
+  StepCounts c;
+  auto& impl = sim.internals();
+  const double end_time = impl.scene.time.end_time;
   std::int64_t broken_before = -1;
   while (impl.state.time < end_time) {
-    const long long before = g_allocations.load();
+    const long long before = allocations_so_far();
     const std::size_t samples_before = impl.state.energy_history.size();
-    (*sim)->step();
-    const long long made = g_allocations.load() - before;
+    sim.step();
+    const long long made = allocations_so_far() - before;
     const std::int64_t broken = static_cast<std::int64_t>(impl.state.break_edge.size());
     if (broken_before > 0) {  // from the step after the first breaks on
-      ++steps;
-      breaking_steps += broken > broken_before ? 1 : 0;
-      allocating_steps += made > 0 ? 1 : 0;
-      allocations += made;
+      ++c.steps;
+      c.breaking_steps += broken > broken_before ? 1 : 0;
+      c.allocating_steps += made > 0 ? 1 : 0;
+      c.allocations += made;
       if (broken == broken_before && impl.state.energy_history.size() > samples_before) {
-        ++quiet_samples;
-        allocating_quiet_samples += made > 0 ? 1 : 0;
+        ++c.quiet_samples;
+        c.allocating_quiet_samples += made > 0 ? 1 : 0;
       }
     }
     broken_before = broken;
   }
+  const Status finished = sim.run();
+  if (!finished) std::fprintf(stderr, "%s\n", finished.to_string().c_str());
+  c.state_hash = sim.state_hash();
+  return c;
+}
+
+void expect_few_allocating_steps(const StepCounts& c, const std::string& run) {
   std::printf(
-      "%d thread(s): %lld steps after the first breaks, %lld of them breaking; %lld allocated "
-      "(%lld allocations); %lld of the %lld steps that sampled the energy and broke nothing allocated\n",
-      threads, steps, breaking_steps, allocating_steps, allocations, allocating_quiet_samples, quiet_samples);
-  ASSERT_GT(steps, 100);
-  ASSERT_GT(breaking_steps, 20);
-  ASSERT_GT(quiet_samples, 5);
+      "%s: %lld steps after the first breaks, %lld of them breaking; %lld allocated (%lld allocations); "
+      "%lld of the %lld steps that sampled the energy and broke nothing allocated\n",
+      run.c_str(), c.steps, c.breaking_steps, c.allocating_steps, c.allocations, c.allocating_quiet_samples,
+      c.quiet_samples);
+  ASSERT_GT(c.steps, 100) << run;
+  ASSERT_GT(c.breaking_steps, 20) << run;
+  ASSERT_GT(c.quiet_samples, 5) << run;
   // An allocation in every step, or in every breaking step, allocates in all the breaking steps; a
   // list's growth allocates in far fewer.
-  EXPECT_LT(allocating_steps, breaking_steps / 2) << threads << " thread(s)";
+  EXPECT_LT(c.allocating_steps, c.breaking_steps / 2) << run;
   // A sample that breaks nothing allocates only where a list grows (the energy history, a candidate
   // list): an allocation in every sample fails this.
-  EXPECT_LT(allocating_quiet_samples, quiet_samples / 2) << threads << " thread(s)";
+  EXPECT_LT(c.allocating_quiet_samples, c.quiet_samples / 2) << run;
+}
+
+StepCounts threaded_run(int threads) {
+  SimulationOptions options;
+  options.threads = threads;
+  Result<std::unique_ptr<Simulation>> sim = Simulation::create(testing::cracking_scene(), options);
+  if (!sim.is_ok()) return {};
+  return count_steps(**sim, [] { return g_allocations.load(); });
 }
 
 TEST(StepAllocations, ACrackingStepAllocatesOnlyWhereAListOutgrowsItsCapacityOnOneAndTwoThreads) {
-  count_steps(1);
-  count_steps(2);
+  for (int threads : {1, 2}) {
+    const StepCounts c = threaded_run(threads);
+    ASSERT_FALSE(c.state_hash.empty()) << "the cracking scene did not build";
+    expect_few_allocating_steps(c, std::to_string(threads) + " thread(s)");
+  }
+}
+
+// The decomposed run's steps add the collectives: the halo exchange, the contact's and the fracture
+// stage's shares and gathers, the energies' distributed sums. Each rank is a thread of this process
+// (ThreadRanks) on one OpenMP thread, and counts what its own thread allocates. The run must end on
+// the threaded run's state hash: the ranks really ran the decomposed path, and ran it right.
+TEST(StepAllocations, ADecomposedCrackingStepAllocatesOnlyWhereAListOutgrowsItsCapacityOnTwoAndThreeRanks) {
+  const std::string threaded = threaded_run(1).state_hash;
+  ASSERT_FALSE(threaded.empty()) << "the cracking scene did not build";
+  for (int size : {2, 3}) {
+    testing::ThreadRanks group(size);
+    std::vector<StepCounts> counts(static_cast<std::size_t>(size));
+    std::vector<std::thread> ranks;
+    for (int r = 0; r < size; ++r)
+      ranks.emplace_back([&group, &counts, r] {
+        SimulationOptions options;
+        options.threads = 1;
+        options.ranks = group.rank(r);
+        Result<std::unique_ptr<Simulation>> sim = Simulation::create(testing::cracking_scene(), options);
+        if (!sim.is_ok()) {  // the other ranks would wait for this one forever
+          std::fprintf(stderr, "rank %d: %s\n", r, sim.status().to_string().c_str());
+          std::abort();
+        }
+        counts[static_cast<std::size_t>(r)] = count_steps(**sim, [] { return t_allocations; });
+      });
+    for (std::thread& t : ranks) t.join();
+    for (int r = 0; r < size; ++r) {
+      const StepCounts& c = counts[static_cast<std::size_t>(r)];
+      EXPECT_EQ(c.state_hash, threaded) << "rank " << r << " of " << size;
+      expect_few_allocating_steps(c, "rank " + std::to_string(r) + " of " + std::to_string(size));
+    }
+  }
 }
 
 }  // namespace

@@ -1,0 +1,118 @@
+// Test helper: the ranks of a decomposed run as threads of one process, so that its collectives run
+// (and its allocations can be counted) without MPI. In each collective a rank posts where its data
+// lie, meets the others, reads theirs, and meets them again before anyone's data may change: the
+// same values in the same order as MPI's collectives give. A rank that breaks the protocol (a
+// message of the wrong size, a peer that does not name it) aborts the process: the others would
+// otherwise wait for it forever.
+#pragma once
+
+#include <algorithm>
+#include <condition_variable>
+#include <cstdint>
+#include <cstdio>
+#include <cstdlib>
+#include <memory>
+#include <mutex>
+#include <span>
+#include <vector>
+
+#include "pdsfem/ranks.h"
+#include "pdsfem/scratch.h"
+
+namespace pdsfem::testing {
+
+class ThreadRanks {
+ public:
+  explicit ThreadRanks(int size) : size_(size), posts_(static_cast<std::size_t>(size)) {
+    for (int r = 0; r < size; ++r) ranks_.push_back(std::make_shared<Rank>(*this, r));
+  }
+  // Rank r, for SimulationOptions::ranks (the group must outlive it).
+  std::shared_ptr<Ranks> rank(int r) { return ranks_[static_cast<std::size_t>(r)]; }
+  int size() const { return size_; }
+
+ private:
+  struct Post {
+    const double* values = nullptr;
+    std::size_t count = 0;
+    const std::vector<int>* peers = nullptr;
+    const std::vector<std::vector<double>>* send = nullptr;
+    double value = 0;
+  };
+
+  class Rank final : public Ranks {
+   public:
+    Rank(ThreadRanks& group, int rank) : group_(group), rank_(rank) {}
+    int rank() const override { return rank_; }
+    int size() const override { return group_.size_; }
+
+    void exchange(const std::vector<int>& peers, const std::vector<std::vector<double>>& send,
+                  std::vector<std::vector<double>>& recv) override {
+      Post& mine = group_.posts_[static_cast<std::size_t>(rank_)];
+      mine.peers = &peers;
+      mine.send = &send;
+      group_.meet();
+      for (std::size_t i = 0; i < peers.size(); ++i) {
+        const Post& theirs = group_.posts_[static_cast<std::size_t>(peers[i])];
+        const auto at = std::find(theirs.peers->begin(), theirs.peers->end(), rank_);
+        if (at == theirs.peers->end()) fail("a peer that does not trade with this rank");
+        const std::vector<double>& message = (*theirs.send)[static_cast<std::size_t>(at - theirs.peers->begin())];
+        if (message.size() != recv[i].size()) fail("a message of the wrong size");
+        std::copy(message.begin(), message.end(), recv[i].begin());
+      }
+      group_.meet();
+    }
+
+    void all_gather(std::span<const double> values, std::vector<double>& all) override {
+      Post& mine = group_.posts_[static_cast<std::size_t>(rank_)];
+      mine.values = values.data();
+      mine.count = values.size();
+      group_.meet();
+      std::size_t total = 0;
+      for (const Post& p : group_.posts_) total += p.count;
+      resize_scratch(all, total);
+      double* out = all.data();
+      for (const Post& p : group_.posts_) out = std::copy(p.values, p.values + p.count, out);
+      group_.meet();
+    }
+
+    double all_max(double value) override {
+      group_.posts_[static_cast<std::size_t>(rank_)].value = value;
+      group_.meet();
+      double largest = value;
+      for (const Post& p : group_.posts_) largest = std::max(largest, p.value);
+      group_.meet();
+      return largest;
+    }
+
+   private:
+    [[noreturn]] void fail(const char* what) const {
+      std::fprintf(stderr, "ThreadRanks, rank %d: %s\n", rank_, what);
+      std::abort();
+    }
+    ThreadRanks& group_;
+    int rank_;
+  };
+
+  // A barrier (std::condition_variable's wait allocates nothing, so it counts nothing).
+  void meet() {
+    std::unique_lock<std::mutex> lock(mutex_);
+    const std::uint64_t generation = generation_;
+    if (++waiting_ == size_) {
+      waiting_ = 0;
+      ++generation_;
+      woken_.notify_all();
+      return;
+    }
+    woken_.wait(lock, [&] { return generation_ != generation; });
+  }
+
+  int size_;
+  std::vector<Post> posts_;
+  std::vector<std::shared_ptr<Rank>> ranks_;
+  std::mutex mutex_;
+  std::condition_variable woken_;
+  int waiting_ = 0;
+  std::uint64_t generation_ = 0;
+};
+
+}  // namespace pdsfem::testing
