@@ -5,6 +5,8 @@
 #include <map>
 #include <stdexcept>
 
+#include "model/node_ranges.h"
+
 namespace pdsfem::parallel {
 namespace {
 
@@ -123,9 +125,7 @@ Decomposition::Decomposition(const model::Model& m, Ranks& ranks)
   if (!own_added) add_node_run(lo, hi);
 }
 
-int Decomposition::owner(std::int64_t node) const {
-  return static_cast<int>(std::upper_bound(range_.begin(), range_.end(), node) - range_.begin()) - 1;
-}
+int Decomposition::owner(std::int64_t node) const { return model::owner_of(range_, node); }
 
 std::int64_t Decomposition::ghost_nodes() const {
   std::int64_t n = 0;

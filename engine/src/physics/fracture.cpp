@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "model/node_ranges.h"
 #include "pdsfem/scratch.h"
 #include "physics/griffith.h"
 #include "physics/momentum_exchange.h"
@@ -377,12 +378,7 @@ void Fracture::split_work(WorkSplit split) {
   build_nucleation_region();
 }
 
-int Fracture::owner(std::int32_t edge) const {
-  const auto& range = split_.node_range;
-  return static_cast<int>(std::upper_bound(range.begin(), range.end(), std::int64_t{m_.edges[edge][0]}) -
-                          range.begin()) -
-         1;
-}
+int Fracture::owner(std::int32_t edge) const { return model::owner_of(split_.node_range, m_.edges[edge][0]); }
 
 void Fracture::share_passing() {
   std::vector<double>& mine = gather_send_;
