@@ -21,9 +21,10 @@ class Ranks {
   // already (recv[i] is sized by the caller). Only the ranks named talk; peers may be empty.
   virtual void exchange(const std::vector<int>& peers, const std::vector<std::vector<double>>& send,
                         std::vector<std::vector<double>>& recv) = 0;
-  // Every rank's `mine`, concatenated in rank order, into `all` on every rank. `all` is the
-  // caller's, kept from call to call, so that a step's gathers allocate only where one outgrows it
-  // (an implementation sizes it with resize_scratch, pdsfem/scratch.h).
+  // Every rank's `mine`, concatenated in rank order, into `all` on every rank; `all` ends with the
+  // total's size. `all` is the caller's, kept from call to call, so that a step's gathers allocate
+  // only where one outgrows it (an implementation sizes it with resize_scratch, pdsfem/scratch.h).
+  // `mine` must not lie in `all`'s storage (MPI forbids overlapping send and receive buffers).
   virtual void all_gather(std::span<const double> mine, std::vector<double>& all) = 0;
   // The largest of every rank's value, on every rank (exact: a max does not round).
   virtual double all_max(double value) = 0;

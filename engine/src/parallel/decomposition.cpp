@@ -5,7 +5,7 @@
 #include <map>
 #include <stdexcept>
 
-#include "model/node_ranges.h"
+#include "model/node_owner.h"
 
 namespace pdsfem::parallel {
 namespace {

@@ -89,7 +89,9 @@ class Decomposition {
   std::vector<int> peers_;
   std::vector<std::vector<std::int32_t>> send_nodes_, recv_nodes_;  // per peer, sorted
   std::vector<std::vector<double>> send_buffer_, recv_buffer_;
-  // The gathers' and shares' scratch, kept so that a step allocates nothing.
+  // The gathers' and shares' scratch, kept so that a step allocates only where one outgrows it.
+  // gathered_ keeps the capacity of the largest gather, the whole u (3 doubles a node) once the
+  // state has been gathered for a checkpoint or the end.
   std::vector<double> gathered_, share_packed_;
   std::vector<std::int32_t> shared_;
   Traffic traffic_;

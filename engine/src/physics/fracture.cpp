@@ -6,7 +6,7 @@
 #include <algorithm>
 #include <cmath>
 
-#include "model/node_ranges.h"
+#include "model/node_owner.h"
 #include "pdsfem/scratch.h"
 #include "physics/griffith.h"
 #include "physics/momentum_exchange.h"
@@ -510,7 +510,7 @@ std::int64_t Fracture::add_closure_forces(const double* u, double* f) const {
   return closed;
 }
 
-double Fracture::closure_energy(const double* u, bool u_whole) const {
+double Fracture::closure_energy(const double* u, bool u_whole) {
   if (!faces_carry() || faces_.empty()) return 0;  // the same on every rank: the faces are kept whole
   double energy = 0;
   if (split_.size <= 1 || u_whole) {
@@ -526,7 +526,7 @@ double Fracture::closure_energy(const double* u, bool u_whole) const {
   std::vector<int>& owners = face_owners_;
   std::vector<std::size_t>& at = rank_starts_;
   mine.clear();
-  owners.resize(faces_.size());
+  resize_scratch(owners, faces_.size());
   at.assign(static_cast<std::size_t>(split_.size) + 1, 0);
   for (std::size_t i = 0; i < faces_.size(); ++i) {
     owners[i] = owner(faces_[i].edge);

@@ -116,7 +116,7 @@ class Fracture {
   // The closed faces' energy, sum of k_n g^2 / 2 (J): strain energy for the ledger. Over ranks,
   // unless u is whole on every rank, a collective: each face's gap comes from the owner of its
   // boundary, and every rank adds the same terms in face order.
-  double closure_energy(const double* u, bool u_whole = false) const;
+  double closure_energy(const double* u, bool u_whole = false);
   bool faces_carry() const { return settings_.closed_faces == ClosedFaces::kCarry; }
 
   // A run over ranks (docs/parallel.md, "Fracture"). A rank evaluates the boundaries it owns, those
@@ -242,10 +242,10 @@ class Fracture {
   WorkSplit split_;
   std::vector<std::int32_t> shared_nodes_;  // scratch (share_passing)
   // Scratch of the gathers over ranks (share_passing, closure_energy), kept so that a step allocates
-  // nothing; mutable because a sample of the closed faces' energy gathers too.
-  mutable std::vector<double> gather_send_, gather_recv_;
-  mutable std::vector<int> face_owners_;
-  mutable std::vector<std::size_t> rank_starts_;
+  // only where one outgrows it.
+  std::vector<double> gather_send_, gather_recv_;
+  std::vector<int> face_owners_;
+  std::vector<std::size_t> rank_starts_;
 };
 
 // The crack front seen from a point: at each sample time, the largest distance from `origin` of the

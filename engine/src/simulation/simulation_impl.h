@@ -80,7 +80,6 @@ struct Simulation::Impl {
   void damping_forces();  // state.damping_force from state.v (time.damping > 0)
   void integrate_stage();
   physics::ContactOutcome touch(physics::Sphere& s);  // the contact on the sphere's inside candidates
-  std::vector<std::int32_t> my_inside;                // touch's scratch: this rank's inside candidates
   void contact_start_stage();                         // a penalty's first half kick (see contact_stage)
   void contact_stage();
   void break_stage();            // called by the integrator at the end-of-step positions
@@ -108,6 +107,7 @@ struct Simulation::Impl {
     return tets;
   }
   mutable std::vector<std::int64_t> break_tets_;  // tets_of_breaks' list
+  std::vector<std::int32_t> my_inside;            // touch's list: this rank's candidates inside the sphere
   void fracture_stage();                          // crack-face collisions
   void observe_stage();
   bool finished();

@@ -14,7 +14,9 @@ if(PDSFEM_MPI)
 endif()
 
 # MpiRanks itself under mpirun: every collective's values, and no allocation of its own once its
-# buffers reach their size (on 2 ranks, one peer; on 3, two).
+# buffers reach their size (on 2 ranks, one peer; on 3, two). Open MPI's mpirun, as Debian's
+# openmpi-bin gives it and test_mpi_runs.py assumes: --oversubscribe and the run-as-root variables
+# are its own.
 if(PDSFEM_MPI)
   add_executable(test_mpi_ranks test_mpi_ranks.cpp ${PROJECT_SOURCE_DIR}/app/src/mpi_ranks.cpp)
   target_include_directories(test_mpi_ranks PRIVATE ${PROJECT_SOURCE_DIR}/app/src)

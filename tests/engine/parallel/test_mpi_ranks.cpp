@@ -1,9 +1,12 @@
-// MpiRanks, the engine's collectives on MPI, under `mpirun -np N` (2 to 4): each call's values
-// are what every rank sent, in rank order, and a repeated call allocates nothing of its own. Every
-// operator new of this program is counted; after a first round of calls (where the buffers the
-// caller and MpiRanks keep reach their size), later rounds of the same sizes must add none, and a
-// round whose gathers are smaller than before none either. MPI's own C allocations are not counted:
-// what this guards is the C++ side, whose vectors a step would otherwise build and drop each call.
+// MpiRanks, the engine's collectives on MPI, under `mpirun -np N` (ctest runs 2 and 3): each
+// call's values are what every rank sent, in rank order, and a repeated call allocates nothing of
+// its own. Every operator new of this program is counted; after a first round of calls (where the
+// buffers the caller and MpiRanks keep reach their size), later rounds of the same sizes must add
+// none, and rounds whose gathers are smaller than before none either. Then gathers a little larger
+// than any before, each after a small one (as a step's passing boundaries come and go), may grow
+// the buffer only geometrically: once in 20 such rounds (a resize to the exact size, from the small
+// gather's size, would reallocate in every one). MPI's own C allocations are not counted: what this
+// guards is the C++ side, whose vectors a step would otherwise build and drop each call.
 // Prints one line per rank; exits non-zero on any failure.
 #include <mpi.h>
 
@@ -74,7 +77,7 @@ void round_of_calls(pdsfem::Ranks& ranks, int round, int scale, std::vector<int>
 
 int main(int argc, char** argv) {
   MPI_Init(&argc, &argv);
-  long long first = 0, later = 0, smaller = 0;
+  long long first = 0, later = 0, smaller = 0, growing = 0;
   int rank = 0, size = 1;
   {
     pdsfem::cli::MpiRanks ranks(MPI_COMM_WORLD);
@@ -84,6 +87,7 @@ int main(int argc, char** argv) {
     if (size > 2) peers.push_back((rank + size - 1) % size);
     std::vector<std::vector<double>> send(peers.size(), std::vector<double>(300)), recv = send;
     std::vector<double> mine, all;
+    mine.reserve(static_cast<std::size_t>(120 * size));  // the test's own list never grows
     long long before = g_allocations.load();
     round_of_calls(ranks, 0, 100, peers, send, recv, mine, all);
     first = g_allocations.load() - before;
@@ -93,12 +97,21 @@ int main(int argc, char** argv) {
     before = g_allocations.load();
     for (int round = 21; round <= 25; ++round) round_of_calls(ranks, round, 7, peers, send, recv, mine, all);
     smaller = g_allocations.load() - before;
+    before = g_allocations.load();
+    for (int k = 1; k <= 20; ++k) {
+      round_of_calls(ranks, 25 + 2 * k - 1, 7, peers, send, recv, mine, all);
+      round_of_calls(ranks, 25 + 2 * k, 100 + k, peers, send, recv, mine, all);
+    }
+    growing = g_allocations.load() - before;
   }
   check(first > 0, rank, "the first round allocated nothing: the counter counts nothing");
   check(later == 0, rank, "rounds of the first round's sizes allocated");
   check(smaller == 0, rank, "rounds of smaller gathers allocated");
-  std::printf("rank %d of %d: %lld allocations in the first round, %lld in the 20 after, %lld in 5 smaller; %s\n", rank,
-              size, first, later, smaller, failures ? "FAILED" : "ok");
+  check(growing <= 1, rank, "gathers a little larger than any before, after small ones, grew the buffer each time");
+  std::printf(
+      "rank %d of %d: %lld allocations in the first round, %lld in the 20 after, %lld in 5 smaller, %lld in 20 "
+      "growing; %s\n",
+      rank, size, first, later, smaller, growing, failures ? "FAILED" : "ok");
   int failed = failures > 0, any = 0;
   MPI_Allreduce(&failed, &any, 1, MPI_INT, MPI_MAX, MPI_COMM_WORLD);
   MPI_Finalize();

@@ -1,9 +1,11 @@
 // Test helper: the ranks of a decomposed run as threads of one process, so that its collectives run
 // (and its allocations can be counted) without MPI. In each collective a rank posts where its data
 // lie, meets the others, reads theirs, and meets them again before anyone's data may change: the
-// same values in the same order as MPI's collectives give. A rank that breaks the protocol (a
-// message of the wrong size, a peer that does not name it) aborts the process: the others would
-// otherwise wait for it forever.
+// same values in the same order as MPI's collectives give. A rank that breaks the protocol
+// aborts the process (the others would otherwise wait for it forever, or read what a rank posted
+// for another call): ranks in different collectives, or at different counts of them; a message of
+// the wrong size; a peer that does not name it; a gather whose send buffer lies in its receive
+// buffer, which MPI forbids and threads would not notice.
 #pragma once
 
 #include <algorithm>
@@ -31,7 +33,10 @@ class ThreadRanks {
   int size() const { return size_; }
 
  private:
+  enum class Kind { kExchange, kGather, kMax };
   struct Post {
+    Kind kind = Kind::kMax;
+    std::uint64_t call = 0;  // how many collectives this rank has entered, this one included
     const double* values = nullptr;
     std::size_t count = 0;
     const std::vector<int>* peers = nullptr;
@@ -47,10 +52,10 @@ class ThreadRanks {
 
     void exchange(const std::vector<int>& peers, const std::vector<std::vector<double>>& send,
                   std::vector<std::vector<double>>& recv) override {
-      Post& mine = group_.posts_[static_cast<std::size_t>(rank_)];
+      Post& mine = enter(Kind::kExchange);
       mine.peers = &peers;
       mine.send = &send;
-      group_.meet();
+      met();
       for (std::size_t i = 0; i < peers.size(); ++i) {
         const Post& theirs = group_.posts_[static_cast<std::size_t>(peers[i])];
         const auto at = std::find(theirs.peers->begin(), theirs.peers->end(), rank_);
@@ -63,10 +68,12 @@ class ThreadRanks {
     }
 
     void all_gather(std::span<const double> values, std::vector<double>& all) override {
-      Post& mine = group_.posts_[static_cast<std::size_t>(rank_)];
+      if (!values.empty() && values.data() < all.data() + all.capacity() && all.data() < values.data() + values.size())
+        fail("a gather whose send buffer lies in its receive buffer");
+      Post& mine = enter(Kind::kGather);
       mine.values = values.data();
       mine.count = values.size();
-      group_.meet();
+      met();
       std::size_t total = 0;
       for (const Post& p : group_.posts_) total += p.count;
       resize_scratch(all, total);
@@ -76,8 +83,8 @@ class ThreadRanks {
     }
 
     double all_max(double value) override {
-      group_.posts_[static_cast<std::size_t>(rank_)].value = value;
-      group_.meet();
+      enter(Kind::kMax).value = value;
+      met();
       double largest = value;
       for (const Post& p : group_.posts_) largest = std::max(largest, p.value);
       group_.meet();
@@ -85,6 +92,19 @@ class ThreadRanks {
     }
 
    private:
+    Post& enter(Kind kind) {
+      Post& mine = group_.posts_[static_cast<std::size_t>(rank_)];
+      mine.kind = kind;
+      mine.call += 1;
+      return mine;
+    }
+    // After the first meeting: every rank posted for the same call.
+    void met() {
+      group_.meet();
+      const Post& mine = group_.posts_[static_cast<std::size_t>(rank_)];
+      for (const Post& p : group_.posts_)
+        if (p.kind != mine.kind || p.call != mine.call) fail("ranks in different collectives");
+    }
     [[noreturn]] void fail(const char* what) const {
       std::fprintf(stderr, "ThreadRanks, rank %d: %s\n", rank_, what);
       std::abort();

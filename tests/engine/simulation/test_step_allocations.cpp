@@ -7,7 +7,8 @@
 // The engine before this test allocated in 209 of these 232 steps (1,184 allocations), now in 52 (111).
 // A decomposed run's ranks (threads of this process, each counting its own) allocated in all 232
 // (about 3,300 allocations a rank: each collective's vectors) before their buffers were kept, and
-// now in 62-67 (144-148): the threaded run's list growth and the collectives' buffers' own.
+// now in 61-67 (144-148): the threaded run's list growth and the collectives' buffers' own. With
+// "collide" faces, whose steps gather the whole u and v, 80-81 of the 232 (222 of which break).
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -94,7 +95,9 @@ StepCounts count_steps(Simulation& sim, const Counter& allocations_so_far) {
   return c;
 }
 
-void expect_few_allocating_steps(const StepCounts& c, const std::string& run) {
+// `quiet`: whether the run has steps that sample the energy and break nothing (with "collide"
+// faces the small impact breaks in nearly every step, so it has none).
+void expect_few_allocating_steps(const StepCounts& c, const std::string& run, bool quiet = true) {
   std::printf(
       "%s: %lld steps after the first breaks, %lld of them breaking; %lld allocated (%lld allocations); "
       "%lld of the %lld steps that sampled the energy and broke nothing allocated\n",
@@ -102,19 +105,29 @@ void expect_few_allocating_steps(const StepCounts& c, const std::string& run) {
       c.quiet_samples);
   ASSERT_GT(c.steps, 100) << run;
   ASSERT_GT(c.breaking_steps, 20) << run;
-  ASSERT_GT(c.quiet_samples, 5) << run;
+  if (quiet) {
+    ASSERT_GT(c.quiet_samples, 5) << run;
+  }
   // An allocation in every step, or in every breaking step, allocates in all the breaking steps; a
   // list's growth allocates in far fewer.
   EXPECT_LT(c.allocating_steps, c.breaking_steps / 2) << run;
   // A sample that breaks nothing allocates only where a list grows (the energy history, a candidate
   // list): an allocation in every sample fails this.
-  EXPECT_LT(c.allocating_quiet_samples, c.quiet_samples / 2) << run;
+  if (quiet) {
+    EXPECT_LT(c.allocating_quiet_samples, c.quiet_samples / 2) << run;
+  }
 }
 
-StepCounts threaded_run(int threads) {
+Scene cracking_scene_with(ClosedFaces faces) {
+  Scene s = testing::cracking_scene();
+  s.fracture.closed_faces = faces;
+  return s;
+}
+
+StepCounts threaded_run(int threads, ClosedFaces faces = ClosedFaces::kCarry) {
   SimulationOptions options;
   options.threads = threads;
-  Result<std::unique_ptr<Simulation>> sim = Simulation::create(testing::cracking_scene(), options);
+  Result<std::unique_ptr<Simulation>> sim = Simulation::create(cracking_scene_with(faces), options);
   if (!sim.is_ok()) return {};
   return count_steps(**sim, [] { return g_allocations.load(); });
 }
@@ -128,22 +141,28 @@ TEST(StepAllocations, ACrackingStepAllocatesOnlyWhereAListOutgrowsItsCapacityOnO
 }
 
 // The decomposed run's steps add the collectives: the halo exchange, the contact's and the fracture
-// stage's shares and gathers, the energies' distributed sums. Each rank is a thread of this process
-// (ThreadRanks) on one OpenMP thread, and counts what its own thread allocates. The run must end on
-// the threaded run's state hash: the ranks really ran the decomposed path, and ran it right.
+// stage's shares and gathers, the energies' distributed sums, and with "collide" faces the whole
+// u's and v's gathers each step. Each rank is a thread of this process (ThreadRanks) on one OpenMP
+// thread, and counts what its own thread allocates. The run must end on the threaded run's state
+// hash: the ranks really ran the decomposed path, and ran it right.
 TEST(StepAllocations, ADecomposedCrackingStepAllocatesOnlyWhereAListOutgrowsItsCapacityOnTwoAndThreeRanks) {
-  const std::string threaded = threaded_run(1).state_hash;
-  ASSERT_FALSE(threaded.empty()) << "the cracking scene did not build";
-  for (int size : {2, 3}) {
-    testing::ThreadRanks group(size);
-    std::vector<StepCounts> counts(static_cast<std::size_t>(size));
+  struct Case {
+    int ranks;
+    ClosedFaces faces;
+  };
+  for (const Case& run : {Case{2, ClosedFaces::kCarry}, Case{3, ClosedFaces::kCarry}, Case{2, ClosedFaces::kCollide}}) {
+    const std::string faces = closed_faces_name(run.faces);
+    const std::string threaded = threaded_run(1, run.faces).state_hash;
+    ASSERT_FALSE(threaded.empty()) << "the cracking scene did not build";
+    testing::ThreadRanks group(run.ranks);
+    std::vector<StepCounts> counts(static_cast<std::size_t>(run.ranks));
     std::vector<std::thread> ranks;
-    for (int r = 0; r < size; ++r)
-      ranks.emplace_back([&group, &counts, r] {
+    for (int r = 0; r < run.ranks; ++r)
+      ranks.emplace_back([&group, &counts, &run, r] {
         SimulationOptions options;
         options.threads = 1;
         options.ranks = group.rank(r);
-        Result<std::unique_ptr<Simulation>> sim = Simulation::create(testing::cracking_scene(), options);
+        Result<std::unique_ptr<Simulation>> sim = Simulation::create(cracking_scene_with(run.faces), options);
         if (!sim.is_ok()) {  // the other ranks would wait for this one forever
           std::fprintf(stderr, "rank %d: %s\n", r, sim.status().to_string().c_str());
           std::abort();
@@ -151,10 +170,11 @@ TEST(StepAllocations, ADecomposedCrackingStepAllocatesOnlyWhereAListOutgrowsItsC
         counts[static_cast<std::size_t>(r)] = count_steps(**sim, [] { return t_allocations; });
       });
     for (std::thread& t : ranks) t.join();
-    for (int r = 0; r < size; ++r) {
+    for (int r = 0; r < run.ranks; ++r) {
+      const std::string name = "rank " + std::to_string(r) + " of " + std::to_string(run.ranks) + ", " + faces;
       const StepCounts& c = counts[static_cast<std::size_t>(r)];
-      EXPECT_EQ(c.state_hash, threaded) << "rank " << r << " of " << size;
-      expect_few_allocating_steps(c, "rank " + std::to_string(r) + " of " + std::to_string(size));
+      EXPECT_EQ(c.state_hash, threaded) << name;
+      expect_few_allocating_steps(c, name, run.faces == ClosedFaces::kCarry);
     }
   }
 }

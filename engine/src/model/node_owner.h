@@ -1,6 +1,8 @@
 // A run split over ranks cuts the nodes into contiguous ranges in rank order: rank r owns
-// [ranges[r], ranges[r + 1]) (parallel/decomposition.h). Here so that the layers below the
-// decomposition (the fracture stage's ownership of a boundary) ask the same question the same way.
+// [ranges[r], ranges[r + 1]) (parallel::node_ranges). Here so that the layers below the
+// decomposition (the fracture stage's ownership of a boundary) ask which rank owns a node the same
+// way. Where a rank asks only whether it owns a node, the hot loops test ranges[r] <= node <
+// ranges[r + 1] directly (Fracture::owns, Decomposition::node_begin/end): the same rule.
 #pragma once
 
 #include <algorithm>
