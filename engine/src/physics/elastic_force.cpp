@@ -241,6 +241,22 @@ void elastic_forces(const model::Model& m, const double* u, double* f, double* t
   }
 }
 
+void tet_nodal_forces(const model::Material& mat, const model::TetGradient& g, const double u[12], double f[12]) {
+  constexpr std::array<std::int32_t, 4> kLocal = {0, 1, 2, 3};
+  double h[9], s[9];
+  displacement_gradient(g, kLocal, u, h);
+  stress_of(mat, h, s);
+  for (int i = 0; i < 3; ++i) f[i] = 0;
+  for (int a = 0; a < 3; ++a) {
+    const double* ga = g.g + 3 * a;
+    for (int i = 0; i < 3; ++i) {
+      const double fi = -g.volume * (s[3 * i] * ga[0] + s[3 * i + 1] * ga[1] + s[3 * i + 2] * ga[2]);
+      f[3 * (a + 1) + i] = fi;
+      f[i] -= fi;
+    }
+  }
+}
+
 void tet_strain(const model::Model& m, std::int64_t t, const double* u, double eps[6]) {
   double h[9];
   displacement_gradient(m.grad[t], m.tets[t], u, h);

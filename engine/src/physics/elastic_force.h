@@ -33,6 +33,11 @@ bool set_force_sweep_lanes(int lanes);
 // sweep must match bit for bit.
 void elastic_forces_scalar(const model::Model& m, const double* u, double* f);
 
+// One tet's forces on its four nodes, f[3 a + i] on its local node a, from its nodes'
+// displacements u[3 a + i] and a gradient g (its own, or the one it had before a break): the
+// sweep's arithmetic, unscattered.
+void tet_nodal_forces(const model::Material& mat, const model::TetGradient& g, const double u[12], double f[12]);
+
 // Strain energy 1/2 sum_t V_t sigma_t : eps_t (J), summed in schedule order.
 double strain_energy(const model::Model& m, const double* u);
 // The same sum of per-tet energies that elastic_forces wrote (the same bits as strain_energy at

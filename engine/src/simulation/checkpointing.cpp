@@ -82,6 +82,9 @@ void restore(Simulation::Impl& s, io::Checkpoint&& c) {
   restore_wall(s, c.meta.wall);
   // Not stored: it follows from u and the sphere (a run resumed at its last step samples it).
   s.contact_stored = s.contact->potential(s.state.u.data(), s.sphere());
+  // Nor this: the last sweep's elastic forces, the same bits swept again from the same u and
+  // gradients (u is whole on every rank here).
+  if (s.damping_beta > 0) s.sweep_elastic_before();
 }
 
 std::string no_checkpoint_message(const std::string& dir) {

@@ -193,6 +193,7 @@ Result<std::unique_ptr<Simulation>> Simulation::create(const Scene& given, const
                                                            scene.contact.friction, impl->penalty_law());
   if (scene.fracture.enabled)
     impl->fracture = std::make_unique<physics::Fracture>(impl->model, fracture_settings(scene, *impl));
+  if (impl->fracture && impl->damping_beta > 0) impl->fracture->record_gradient_changes(&impl->gradient_changes);
   if (options.ranks && options.ranks->size() > 1) {
     if (options.ranks->size() > impl->model.nodes)
       return Status::invalid("ranks", "more ranks (" + std::to_string(options.ranks->size()) + ") than nodes (" +
@@ -223,7 +224,10 @@ void Simulation::Impl::initialise_state() {
   state.v.assign(n3, 0.0);
   state.f.assign(n3, 0.0);
   state.broken.assign(model.edges.size(), 0);
-  if (damping_beta > 0) state.damping_force.assign(n3, 0.0), state.damping_work.assign(n3, 0.0);
+  if (damping_beta > 0) {
+    state.damping_force.assign(n3, 0.0), state.damping_work.assign(n3, 0.0);
+    elastic_before.assign(n3, 0.0);  // -K u at u = 0
+  }
   // The sphere starts touching the top face at the impact point, moving into the plate (-y).
   state.sphere.position = {impact.impact_point[0], impact.impact_point[1] + impact.radius, impact.impact_point[2]};
   state.sphere.velocity = {0, -scene.impactor.velocity, 0};
@@ -257,26 +261,65 @@ void Simulation::Impl::compute_forces() {
     physics::elastic_forces(model, state.u.data(), state.f.data(), energy);
   }
   tet_energy_ready = energy != nullptr;
+  if (damping_beta > 0) damping_forces();  // from the elastic forces alone, before the springs join f
   if (fracture) fracture->add_closure_forces(state.u.data(), state.f.data());
-  if (damping_beta > 0) damping_forces();
   state.forces_valid = true;
   seconds.forces += seconds_since(t0);
 }
 
-// -beta K v at the half-step velocity, by the elastic sweep (the glass's stiffness only: closed
-// faces' springs and the contact are not damped). A decomposed rank sweeps its own tets, which
-// need the ghosts' v as well as their u.
+// -beta K w at the half-step velocity w = (u_{n+1} - u_n) / dt that the drift used (the glass's
+// stiffness only: closed faces' springs and the contact are not damped). K is linear, so
+// K w = (K u_{n+1} - K u_n) / dt: the change of the elastic forces since the last sweep, which
+// costs a pass over the dofs instead of a second sweep (of v, as engine 0.6 did). The last sweep's
+// forces hold K u_n with the K before this step's breaks; each tet a break changed first has its
+// share of them replaced by its new K on u_n = u_{n+1} - dt w (to round-off), in tet order, so
+// that the difference is the new K's. Deterministic for any thread or rank count: the changes are
+// the cascade's, the same on every rank, and the rest is per dof.
 void Simulation::Impl::damping_forces() {
-  double* fd = state.damping_force.data();
-  std::int64_t begin = 0, end = 3 * model.nodes;
-  if (parts) {
-    parts->exchange_ghosts(state.v.data());
-    physics::elastic_forces_of(model, parts->work(), state.v.data(), fd, nullptr);
-    begin = 3 * parts->node_begin(), end = 3 * parts->node_end();
-  } else {
-    physics::elastic_forces(model, state.v.data(), fd, nullptr);
+  double* before = elastic_before.data();
+  if (!gradient_changes.empty()) {
+    // A changed tet's ghost nodes need their w: every rank has the same changes, so all exchange.
+    if (parts) parts->exchange_ghosts(state.v.data());
+    // Each tet's first entry holds the gradient of the step before (a tet may change twice).
+    changed_tets.clear();
+    for (std::size_t k = 0; k < gradient_changes.size(); ++k) changed_tets.push_back(static_cast<std::int64_t>(k));
+    std::stable_sort(changed_tets.begin(), changed_tets.end(),
+                     [&](std::int64_t a, std::int64_t b) { return gradient_changes[a].tet < gradient_changes[b].tet; });
+    const double* u = state.u.data();
+    const double* v = state.v.data();
+    std::int64_t last = -1;
+    for (std::int64_t k : changed_tets) {
+      const physics::Fracture::GradientChange& c = gradient_changes[k];
+      if (c.tet == last) continue;
+      last = c.tet;
+      const auto& tet = model.tets[c.tet];
+      double u_before[12], f_old[12], f_new[12];
+      for (int a = 0; a < 4; ++a)
+        for (int i = 0; i < 3; ++i) u_before[3 * a + i] = u[3 * tet[a] + i] - dt * v[3 * tet[a] + i];
+      physics::tet_nodal_forces(model.material, c.before, u_before, f_old);
+      physics::tet_nodal_forces(model.material, model.grad[c.tet], u_before, f_new);
+      for (int a = 0; a < 4; ++a)
+        for (int i = 0; i < 3; ++i) before[3 * tet[a] + i] += f_new[3 * a + i] - f_old[3 * a + i];
+    }
+    gradient_changes.clear();
   }
-  for (std::int64_t i = begin; i < end; ++i) fd[i] *= damping_beta;
+  double* fd = state.damping_force.data();
+  const double* f = state.f.data();
+  const std::int64_t begin = parts ? 3 * parts->node_begin() : 0, end = parts ? 3 * parts->node_end() : 3 * model.nodes;
+  const double scale = damping_beta / dt;
+#pragma omp parallel for schedule(static) if (end - begin > 30000)
+  for (std::int64_t i = begin; i < end; ++i) {
+    fd[i] = scale * (f[i] - before[i]);
+    before[i] = f[i];
+  }
+}
+
+void Simulation::Impl::sweep_elastic_before() {
+  elastic_before.assign(3 * model.nodes, 0.0);
+  if (parts)
+    physics::elastic_forces_of(model, parts->work(), state.u.data(), elastic_before.data());
+  else
+    physics::elastic_forces(model, state.u.data(), elastic_before.data());
 }
 
 void Simulation::Impl::integrate_stage() {
@@ -361,6 +404,7 @@ void Simulation::Impl::break_stage() {
   // ones (docs/parallel.md, "Fracture"): the same breaks and gradients everywhere. The study's
   // colliding faces read every face's u and v, so they still need the whole u.
   if (parts && !fracture->faces_carry()) parts->gather(state.u, 3);
+  gradient_changes.clear();  // this step's, for damping_forces
   physics::BreakOutcome b = fracture->break_boundaries(state.u.data(), state.broken, step, state.break_edge);
   state.break_step.resize(state.break_edge.size(), step);
   if (b.breaks > 0) {

@@ -157,7 +157,7 @@ class MpiRuns(unittest.TestCase):
         self.assertGreaterEqual(len(owners), 2, d["share_doubles_sent"])
 
     def test_a_damped_run_over_ranks_ends_on_the_threaded_runs_bits(self):
-        # time.damping sweeps v over each rank's tets (the ghosts' v sent first) and books each
+        # time.damping takes K v from the change of each rank's swept K u and books each
         # dof's work on its owner; 3 ranks must end on the threaded run's bits, damping loss included.
         scene = dict(SCENE, name="mpi-damped", time={"end_time": 1e-8, "damping": 0.1})
         path, expected = self.threaded_reference(scene, "damped")

@@ -1,3 +1,4 @@
 pdsfem_add_test(test_simulation test_simulation.cpp)
 pdsfem_add_test(test_fracture_runs test_fracture_runs.cpp)
 pdsfem_add_test(test_step_allocations test_step_allocations.cpp)
+pdsfem_add_test(test_damping_force test_damping_force.cpp)
