@@ -54,6 +54,10 @@ mutants=(
   "criterion: the tension test applied under the opening test too|engine/src/physics/fracture.cpp|  if (settings_.compression_test == CompressionTest::kNormalStress && boundary_tension(m_, edge, stresses_) <= 0)|  if (boundary_tension(m_, edge, stresses_) <= 0)|EveryCriterion"
   "dt bound: the search's last pass takes the last tet that reaches the largest value|engine/src/integrate/mass_split_bound.cpp|    if (exact[i] > out.lambda) out.lambda = exact[i], out.tet = tet_at(i);|    if (exact[i] >= out.lambda) out.lambda = exact[i], out.tet = tet_at(i);|MassSplitBound"
   "dt bound: the certificate proves every tet below|engine/src/integrate/mass_split_bound.cpp|  return llt.info() == Eigen::Success && (llt.matrixLLT().diagonal().array() > 0).all();|  return true;|MassSplitBound"
+  "damping: a break's changed tets keep their old K in the kept forces|engine/src/simulation/simulation.cpp|      for (int i = 0; i < 3; ++i) before[3 * tet[a] + i] += f_new[3 * a + i] - f_old[3 * a + i];|      for (int i = 0; i < 3; ++i) before[3 * tet[a] + i] += 0 * (f_new[3 * a + i] - f_old[3 * a + i]);|DampingForce"
+  "damping: a tet two breaks changed is corrected from its last entry|engine/src/simulation/simulation.cpp|  std::sort(change_order.begin(), change_order.end());|  std::sort(change_order.begin(), change_order.end(), std::greater<>());|DampingForce"
+  "damping: the ghosts' w not exchanged before the breaks' correction|engine/src/simulation/simulation.cpp|  if (parts) parts->exchange_ghosts(state.v.data());|  if (false) parts->exchange_ghosts(state.v.data());|DampingForce"
+  "damping: a resume does not sweep its u for the kept forces|engine/src/simulation/checkpointing.cpp|  if (s.damping_beta > 0) s.sweep_elastic_before();|  if (false) s.sweep_elastic_before();|ADampedRun"
 )
 
 replace_line() {  # file fragment replacement: exactly one occurrence, else exit 2

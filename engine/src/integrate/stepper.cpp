@@ -4,9 +4,6 @@
 
 namespace pdsfem::integrate {
 
-// Below this many dofs a parallel loop costs more than it saves.
-constexpr std::int64_t kParallelDofs = 30000;
-
 void advance(const SchemeTable& scheme, double dt, const model::Model& m, Dofs d, const std::function<void()>& forces,
              double* seconds, const std::function<void()>& at_final_positions) {
   using Clock = std::chrono::steady_clock;

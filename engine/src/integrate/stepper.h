@@ -8,6 +8,9 @@
 
 namespace pdsfem::integrate {
 
+// Below this many dofs a parallel loop over them costs more than it saves.
+constexpr std::int64_t kParallelDofs = 30000;
+
 struct Dofs {
   double* u;
   double* v;

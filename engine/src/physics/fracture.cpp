@@ -201,7 +201,7 @@ void Fracture::apply_break(std::int32_t edge, std::vector<std::uint8_t>& broken,
   broken[edge] = 1;
   for (std::int64_t k = m_.edge_facet_begin[edge]; k < m_.edge_facet_begin[edge + 1]; ++k) {
     const std::int64_t t = m_.edge_facets[k] / 6;
-    if (gradient_log_) gradient_log_->push_back({t, m_.grad[t]});
+    if (recording_gradients_) gradient_log_.push_back({t, m_.grad[t]});
     set_broken_tet_gradient(m_, broken, t);
     stresses_.refresh(m_, u, t);  // a booked tet's stress follows its new gradient
   }

@@ -135,15 +135,17 @@ class Fracture {
   };
   void split_work(WorkSplit split);
 
-  // Where each break of the next break_boundaries calls records the gradient its tets had before it
-  // changed them, in the order the cascade changes them (a tet changed twice appears twice; its
-  // first entry holds the gradient of the step before). Null: nothing recorded. The damped run's
-  // K v from the change of K u needs the step's K on the step before's u (simulation.cpp).
+  // With recording on, every break appends the gradients its tets had before it changed them, in
+  // the order the cascade changes them (a tet changed twice appears twice; its first entry holds
+  // the gradient it had before the first), until the caller clears the log. The damped run's K v
+  // from the change of K u needs the new K on the previous sweep's u (simulation.cpp).
   struct GradientChange {
     std::int64_t tet;
     model::TetGradient before;
   };
-  void record_gradient_changes(std::vector<GradientChange>* log) { gradient_log_ = log; }
+  void record_gradient_changes(bool on) { recording_gradients_ = on; }
+  const std::vector<GradientChange>& gradient_changes() const { return gradient_log_; }
+  void clear_gradient_changes() { gradient_log_.clear(); }
 
   std::int64_t front_size() const { return static_cast<std::int64_t>(front_.size()); }
   // The crack front's boundaries in the order they are kept (for the tests of its bookkeeping).
@@ -251,7 +253,8 @@ class Fracture {
   std::int64_t largest_batch_ = 0;
   WorkSplit split_;
   std::vector<std::int32_t> shared_nodes_;  // scratch (share_passing)
-  std::vector<GradientChange>* gradient_log_ = nullptr;
+  bool recording_gradients_ = false;
+  std::vector<GradientChange> gradient_log_;
   // Scratch of the gathers over ranks (share_passing, closure_energy), kept so that a step allocates
   // only where one outgrows it.
   std::vector<double> gather_send_, gather_recv_;

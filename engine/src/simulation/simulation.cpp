@@ -193,7 +193,7 @@ Result<std::unique_ptr<Simulation>> Simulation::create(const Scene& given, const
                                                            scene.contact.friction, impl->penalty_law());
   if (scene.fracture.enabled)
     impl->fracture = std::make_unique<physics::Fracture>(impl->model, fracture_settings(scene, *impl));
-  if (impl->fracture && impl->damping_beta > 0) impl->fracture->record_gradient_changes(&impl->gradient_changes);
+  if (impl->fracture && impl->damping_beta > 0) impl->fracture->record_gradient_changes(true);
   if (options.ranks && options.ranks->size() > 1) {
     if (options.ranks->size() > impl->model.nodes)
       return Status::invalid("ranks", "more ranks (" + std::to_string(options.ranks->size()) + ") than nodes (" +
@@ -270,48 +270,51 @@ void Simulation::Impl::compute_forces() {
 // -beta K w at the half-step velocity w = (u_{n+1} - u_n) / dt that the drift used (the glass's
 // stiffness only: closed faces' springs and the contact are not damped). K is linear, so
 // K w = (K u_{n+1} - K u_n) / dt: the change of the elastic forces since the last sweep, which
-// costs a pass over the dofs instead of a second sweep (of v, as engine 0.6 did). The last sweep's
-// forces hold K u_n with the K before this step's breaks; each tet a break changed first has its
-// share of them replaced by its new K on u_n = u_{n+1} - dt w (to round-off), in tet order, so
-// that the difference is the new K's. Deterministic for any thread or rank count: the changes are
-// the cascade's, the same on every rank, and the rest is per dof.
+// costs a pass over the dofs instead of a second sweep (of v, as the engine did before 0.6.1).
+// Deterministic for any thread or rank count: the pass is per dof, and the breaks' corrections
+// are the cascade's, the same on every rank, applied in tet order.
 void Simulation::Impl::damping_forces() {
+  if (fracture && !fracture->gradient_changes().empty()) replace_changed_shares();
   double* before = elastic_before.data();
-  if (!gradient_changes.empty()) {
-    // A changed tet's ghost nodes need their w: every rank has the same changes, so all exchange.
-    if (parts) parts->exchange_ghosts(state.v.data());
-    // Each tet's first entry holds the gradient of the step before (a tet may change twice).
-    changed_tets.clear();
-    for (std::size_t k = 0; k < gradient_changes.size(); ++k) changed_tets.push_back(static_cast<std::int64_t>(k));
-    std::stable_sort(changed_tets.begin(), changed_tets.end(),
-                     [&](std::int64_t a, std::int64_t b) { return gradient_changes[a].tet < gradient_changes[b].tet; });
-    const double* u = state.u.data();
-    const double* v = state.v.data();
-    std::int64_t last = -1;
-    for (std::int64_t k : changed_tets) {
-      const physics::Fracture::GradientChange& c = gradient_changes[k];
-      if (c.tet == last) continue;
-      last = c.tet;
-      const auto& tet = model.tets[c.tet];
-      double u_before[12], f_old[12], f_new[12];
-      for (int a = 0; a < 4; ++a)
-        for (int i = 0; i < 3; ++i) u_before[3 * a + i] = u[3 * tet[a] + i] - dt * v[3 * tet[a] + i];
-      physics::tet_nodal_forces(model.material, c.before, u_before, f_old);
-      physics::tet_nodal_forces(model.material, model.grad[c.tet], u_before, f_new);
-      for (int a = 0; a < 4; ++a)
-        for (int i = 0; i < 3; ++i) before[3 * tet[a] + i] += f_new[3 * a + i] - f_old[3 * a + i];
-    }
-    gradient_changes.clear();
-  }
   double* fd = state.damping_force.data();
   const double* f = state.f.data();
   const std::int64_t begin = parts ? 3 * parts->node_begin() : 0, end = parts ? 3 * parts->node_end() : 3 * model.nodes;
   const double scale = damping_beta / dt;
-#pragma omp parallel for schedule(static) if (end - begin > 30000)
+#pragma omp parallel for schedule(static) if (end - begin > integrate::kParallelDofs)
   for (std::int64_t i = begin; i < end; ++i) {
     fd[i] = scale * (f[i] - before[i]);
     before[i] = f[i];
   }
+}
+
+// The kept forces hold K u_n with the K before this step's breaks. Each tet a break changed has its
+// share of them replaced by its new gradient's on u_n = u_{n+1} - dt w (to round-off), so that the
+// difference damping_forces takes is the new K's, as a sweep of w would give it.
+void Simulation::Impl::replace_changed_shares() {
+  const std::vector<physics::Fracture::GradientChange>& log = fracture->gradient_changes();
+  // A changed tet's ghost nodes need their w: every rank has the same changes, so all exchange.
+  if (parts) parts->exchange_ghosts(state.v.data());
+  // Each tet's first entry holds the gradient of the last sweep (a tet may change twice).
+  change_order.clear();
+  for (std::size_t k = 0; k < log.size(); ++k) change_order.emplace_back(log[k].tet, k);
+  std::sort(change_order.begin(), change_order.end());  // unique keys: the first entry first, and no scratch
+  double* before = elastic_before.data();
+  const double* u = state.u.data();
+  const double* v = state.v.data();
+  std::int64_t last = -1;
+  for (const auto& [t, k] : change_order) {
+    if (t == last) continue;
+    last = t;
+    const auto& tet = model.tets[t];
+    double u_before[12], f_old[12], f_new[12];
+    for (int a = 0; a < 4; ++a)
+      for (int i = 0; i < 3; ++i) u_before[3 * a + i] = u[3 * tet[a] + i] - dt * v[3 * tet[a] + i];
+    physics::tet_nodal_forces(model.material, log[k].before, u_before, f_old);
+    physics::tet_nodal_forces(model.material, model.grad[t], u_before, f_new);
+    for (int a = 0; a < 4; ++a)
+      for (int i = 0; i < 3; ++i) before[3 * tet[a] + i] += f_new[3 * a + i] - f_old[3 * a + i];
+  }
+  fracture->clear_gradient_changes();
 }
 
 void Simulation::Impl::sweep_elastic_before() {
@@ -404,7 +407,7 @@ void Simulation::Impl::break_stage() {
   // ones (docs/parallel.md, "Fracture"): the same breaks and gradients everywhere. The study's
   // colliding faces read every face's u and v, so they still need the whole u.
   if (parts && !fracture->faces_carry()) parts->gather(state.u, 3);
-  gradient_changes.clear();  // this step's, for damping_forces
+  if (damping_beta > 0) fracture->clear_gradient_changes();  // the log holds this step's breaks' alone
   physics::BreakOutcome b = fracture->break_boundaries(state.u.data(), state.broken, step, state.break_edge);
   state.break_step.resize(state.break_edge.size(), step);
   if (b.breaks > 0) {

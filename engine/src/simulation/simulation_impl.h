@@ -42,15 +42,14 @@ struct Simulation::Impl {
   double omega_uniform_split = 0;  // the element bound with rho V / 4 per node (engine 0.4's), for reference
   // time.damping's beta = 2 damping / omega_max (s): the damping force is -beta K v (0: none).
   double damping_beta = 0;
-  // A damped run's elastic forces -K u at the last sweep's u, with the K of the gradients now
-  // (damping_forces takes K v from their change; never part of the state: a resumed run sweeps its
-  // u once for them), and the gradients the step's breaks replaced (Fracture::GradientChange).
+  // A damped run's elastic forces -K u at the last sweep's u (damping_forces takes K w from their
+  // change; its K is the last sweep's until replace_changed_shares gives the tets the step's
+  // breaks changed their new K). Never part of the state: a resumed run sweeps its u for them.
   std::vector<double> elastic_before;
-  std::vector<physics::Fracture::GradientChange> gradient_changes;
-  std::vector<std::int64_t> changed_tets;  // damping_forces' scratch: the step's changed tets' first entries
-  integrate::MassSplitBound stability;     // omega_max's bound; checks every tet a break changes
-  Status failure = Status::ok();           // set by a stage that cannot go on; run() returns it
-  bool dt_override = false;                // a dt above the stability limit was allowed explicitly
+  std::vector<std::pair<std::int64_t, std::size_t>> change_order;  // (tet, its log entry), sorted
+  integrate::MassSplitBound stability;  // omega_max's bound; checks every tet a break changes
+  Status failure = Status::ok();        // set by a stage that cannot go on; run() returns it
+  bool dt_override = false;             // a dt above the stability limit was allowed explicitly
   ImpactGeometry impact;
   std::unique_ptr<physics::SphereContact> contact;
   std::unique_ptr<physics::Fracture> fracture;  // null when scene.fracture.enabled is false
@@ -83,8 +82,9 @@ struct Simulation::Impl {
   bool any_rank(bool flag) { return parts ? parts->max(flag ? 1.0 : 0.0) > 0 : flag; }
   void report_decomposition();
   void compute_forces();
-  void damping_forces();        // state.damping_force, -beta K v at the half-step v (time.damping > 0)
-  void sweep_elastic_before();  // elastic_before from u, with the gradients now (start, resume)
+  void damping_forces();          // state.damping_force, -beta K v at the half-step v (time.damping > 0)
+  void replace_changed_shares();  // in elastic_before, the new K's share of each tet a break changed
+  void sweep_elastic_before();    // elastic_before from u, with the gradients now (resume)
   void integrate_stage();
   physics::ContactOutcome touch(physics::Sphere& s);  // the contact on the sphere's inside candidates
   void contact_start_stage();                         // a penalty's first half kick (see contact_stage)

@@ -276,8 +276,9 @@ TEST(Determinism, SameResultBitForBitOnOneAndTwoThreadsWhereTheThreadsSplitTheWo
       << nlohmann::json::diff(testing::comparable_result(one), testing::comparable_result(two)).dump();
 }
 
-// The damping adds a second sweep (of v) and a kick that books each dof's work: on the mesh above
-// every serial cut-off, 1 and 2 threads must still agree on every bit, the damping loss included.
+// The damping adds a pass that takes K v from the change of the swept K u, and a kick that books
+// each dof's work: on the mesh above every serial cut-off, 1 and 2 threads must still agree on
+// every bit, the damping loss included.
 TEST(Determinism, ADampedRunIsTheSameBitForBitOnOneAndTwoThreads) {
   Scene s = testing::parallel_elastic_scene();
   s.time.damping = 0.1;
