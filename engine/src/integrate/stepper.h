@@ -1,6 +1,7 @@
 // One step of a splitting scheme on the glass's degrees of freedom. See scheme.h for the contract.
 #pragma once
 
+#include <cstdint>
 #include <functional>
 
 #include "integrate/scheme.h"

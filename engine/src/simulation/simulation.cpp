@@ -5,6 +5,7 @@
 // two). The sphere contact and the crack-face collisions follow the last kick.
 #include <omp.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -270,7 +271,7 @@ void Simulation::Impl::compute_forces() {
 // -beta K w at the half-step velocity w = (u_{n+1} - u_n) / dt that the drift used (the glass's
 // stiffness only: closed faces' springs and the contact are not damped). K is linear, so
 // K w = (K u_{n+1} - K u_n) / dt: the change of the elastic forces since the last sweep, which
-// costs a pass over the dofs instead of a second sweep (of v, as the engine did before 0.6.1).
+// costs a pass over the dofs instead of a second sweep (of v, as the engine did before 0.7.0).
 // Deterministic for any thread or rank count: the pass is per dof, and the breaks' corrections
 // are the cascade's, the same on every rank, applied in tet order.
 void Simulation::Impl::damping_forces() {

@@ -13,6 +13,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
+#include <functional>
 #include <memory>
 #include <mutex>
 #include <span>
@@ -68,7 +69,9 @@ class ThreadRanks {
     }
 
     void all_gather(std::span<const double> values, std::vector<double>& all) override {
-      if (!values.empty() && values.data() < all.data() + all.capacity() && all.data() < values.data() + values.size())
+      const std::less<const double*> before;  // a total order even on pointers into different arrays
+      if (!values.empty() && before(values.data(), all.data() + all.capacity()) &&
+          before(all.data(), values.data() + values.size()))
         fail("a gather whose send buffer lies in its receive buffer");
       Post& mine = enter(Kind::kGather);
       mine.values = values.data();

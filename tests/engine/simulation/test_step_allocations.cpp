@@ -97,7 +97,12 @@ StepCounts count_steps(Simulation& sim, const Counter& allocations_so_far) {
 
 // `quiet`: whether the run has steps that sample the energy and break nothing (with "collide"
 // faces the small impact breaks in nearly every step, so it has none).
-void expect_few_allocating_steps(const StepCounts& c, const std::string& run, bool quiet = true) {
+// `share`: the most of the breaking steps that may allocate. A damped run breaks in fewer steps
+// (111 of 254 against 142 of 232) and spreads the same lists' growth over them: 57 of its steps
+// allocate (113 allocations, each a list's growth, traced), so it is held to three quarters; a
+// stable sort's buffer in every breaking step, as the first form of its correction had, makes 132
+// of its steps allocate (224 allocations) and fails that too.
+void expect_few_allocating_steps(const StepCounts& c, const std::string& run, bool quiet = true, double share = 0.5) {
   std::printf(
       "%s: %lld steps after the first breaks, %lld of them breaking; %lld allocated (%lld allocations); "
       "%lld of the %lld steps that sampled the energy and broke nothing allocated\n",
@@ -110,7 +115,7 @@ void expect_few_allocating_steps(const StepCounts& c, const std::string& run, bo
   }
   // An allocation in every step, or in every breaking step, allocates in all the breaking steps; a
   // list's growth allocates in far fewer.
-  EXPECT_LT(c.allocating_steps, c.breaking_steps / 2) << run;
+  EXPECT_LT(static_cast<double>(c.allocating_steps), share * static_cast<double>(c.breaking_steps)) << run;
   // A sample that breaks nothing allocates only where a list grows (the energy history, a candidate
   // list): an allocation in every sample fails this.
   if (quiet) {
@@ -118,16 +123,19 @@ void expect_few_allocating_steps(const StepCounts& c, const std::string& run, bo
   }
 }
 
-Scene cracking_scene_with(ClosedFaces faces) {
+// `damping`: time.damping, whose steps add the breaks' record of the gradients they replace, its
+// sorted order, and over ranks an exchange of the ghosts' velocities.
+Scene cracking_scene_with(ClosedFaces faces, double damping = 0) {
   Scene s = testing::cracking_scene();
   s.fracture.closed_faces = faces;
+  s.time.damping = damping;
   return s;
 }
 
-StepCounts threaded_run(int threads, ClosedFaces faces = ClosedFaces::kCarry) {
+StepCounts threaded_run(int threads, ClosedFaces faces = ClosedFaces::kCarry, double damping = 0) {
   SimulationOptions options;
   options.threads = threads;
-  Result<std::unique_ptr<Simulation>> sim = Simulation::create(cracking_scene_with(faces), options);
+  Result<std::unique_ptr<Simulation>> sim = Simulation::create(cracking_scene_with(faces, damping), options);
   if (!sim.is_ok()) return {};
   return count_steps(**sim, [] { return g_allocations.load(); });
 }
@@ -138,6 +146,9 @@ TEST(StepAllocations, ACrackingStepAllocatesOnlyWhereAListOutgrowsItsCapacityOnO
     ASSERT_FALSE(c.state_hash.empty()) << "the cracking scene did not build";
     expect_few_allocating_steps(c, std::to_string(threads) + " thread(s)");
   }
+  const StepCounts damped = threaded_run(2, ClosedFaces::kCarry, 0.1);
+  ASSERT_FALSE(damped.state_hash.empty()) << "the damped cracking scene did not build";
+  expect_few_allocating_steps(damped, "2 threads, time.damping 0.1", true, 0.75);
 }
 
 // The decomposed run's steps add the collectives: the halo exchange, the contact's and the fracture
@@ -149,10 +160,12 @@ TEST(StepAllocations, ADecomposedCrackingStepAllocatesOnlyWhereAListOutgrowsItsC
   struct Case {
     int ranks;
     ClosedFaces faces;
+    double damping;
   };
-  for (const Case& run : {Case{2, ClosedFaces::kCarry}, Case{3, ClosedFaces::kCarry}, Case{2, ClosedFaces::kCollide}}) {
-    const std::string faces = closed_faces_name(run.faces);
-    const std::string threaded = threaded_run(1, run.faces).state_hash;
+  for (const Case& run : {Case{2, ClosedFaces::kCarry, 0}, Case{3, ClosedFaces::kCarry, 0},
+                          Case{2, ClosedFaces::kCollide, 0}, Case{2, ClosedFaces::kCarry, 0.1}}) {
+    const std::string faces = std::string(closed_faces_name(run.faces)) + (run.damping > 0 ? ", time.damping 0.1" : "");
+    const std::string threaded = threaded_run(1, run.faces, run.damping).state_hash;
     ASSERT_FALSE(threaded.empty()) << "the cracking scene did not build";
     testing::ThreadRanks group(run.ranks);
     std::vector<StepCounts> counts(static_cast<std::size_t>(run.ranks));
@@ -162,7 +175,8 @@ TEST(StepAllocations, ADecomposedCrackingStepAllocatesOnlyWhereAListOutgrowsItsC
         SimulationOptions options;
         options.threads = 1;
         options.ranks = group.rank(r);
-        Result<std::unique_ptr<Simulation>> sim = Simulation::create(cracking_scene_with(run.faces), options);
+        Result<std::unique_ptr<Simulation>> sim =
+            Simulation::create(cracking_scene_with(run.faces, run.damping), options);
         if (!sim.is_ok()) {  // the other ranks would wait for this one forever
           std::fprintf(stderr, "rank %d: %s\n", r, sim.status().to_string().c_str());
           std::abort();
@@ -174,7 +188,7 @@ TEST(StepAllocations, ADecomposedCrackingStepAllocatesOnlyWhereAListOutgrowsItsC
       const std::string name = "rank " + std::to_string(r) + " of " + std::to_string(run.ranks) + ", " + faces;
       const StepCounts& c = counts[static_cast<std::size_t>(r)];
       EXPECT_EQ(c.state_hash, threaded) << name;
-      expect_few_allocating_steps(c, name, run.faces == ClosedFaces::kCarry);
+      expect_few_allocating_steps(c, name, run.faces == ClosedFaces::kCarry, run.damping > 0 ? 0.75 : 0.5);
     }
   }
 }
