@@ -43,6 +43,20 @@ inline void stress_of(const model::Material& mat, const double h[9], double s[9]
   s[8] += mat.lambda * tr;
 }
 
+// f[3 a + i] on local node a from the stress s: f_a = -V s g_a for a = 1, 2, 3, and
+// f_0 = -(f_1 + f_2 + f_3), subtracted in that order.
+inline void forces_of_stress(const model::TetGradient& g, const double s[9], double f[12]) {
+  for (int i = 0; i < 3; ++i) f[i] = 0;
+  for (int a = 0; a < 3; ++a) {
+    const double* ga = g.g + 3 * a;
+    for (int i = 0; i < 3; ++i) {
+      const double fi = -g.volume * (s[3 * i] * ga[0] + s[3 * i + 1] * ga[1] + s[3 * i + 2] * ga[2]);
+      f[3 * (a + 1) + i] = fi;
+      f[i] -= fi;
+    }
+  }
+}
+
 __attribute__((always_inline)) inline void tet_forces(const model::Model& m, std::int64_t t, const double* u, double* f,
                                                       double* energy) {
   const auto& tet = m.tets[t];
@@ -55,18 +69,10 @@ __attribute__((always_inline)) inline void tet_forces(const model::Model& m, std
     for (int i = 0; i < 9; ++i) w += s[i] * h[i];
     energy[t] = 0.5 * g.volume * w;
   }
-  double f0[3] = {0, 0, 0};
-  for (int a = 0; a < 3; ++a) {
-    const double* ga = g.g + 3 * a;
-    double* fa = f + 3 * tet[a + 1];
-    for (int i = 0; i < 3; ++i) {
-      double fi = -g.volume * (s[3 * i] * ga[0] + s[3 * i + 1] * ga[1] + s[3 * i + 2] * ga[2]);
-      fa[i] += fi;
-      f0[i] -= fi;
-    }
-  }
-  double* fn0 = f + 3 * tet[0];
-  for (int i = 0; i < 3; ++i) fn0[i] += f0[i];
+  double fn[12];
+  forces_of_stress(g, s, fn);
+  for (int a = 0; a < 4; ++a)
+    for (int i = 0; i < 3; ++i) f[3 * tet[a] + i] += fn[3 * a + i];
 }
 
 // N tets at a time in vector lanes (GCC vector extensions): four in the AVX2 and default clones, eight where
@@ -246,15 +252,7 @@ void tet_nodal_forces(const model::Material& mat, const model::TetGradient& g, c
   double h[9], s[9];
   displacement_gradient(g, kLocal, u, h);
   stress_of(mat, h, s);
-  for (int i = 0; i < 3; ++i) f[i] = 0;
-  for (int a = 0; a < 3; ++a) {
-    const double* ga = g.g + 3 * a;
-    for (int i = 0; i < 3; ++i) {
-      const double fi = -g.volume * (s[3 * i] * ga[0] + s[3 * i + 1] * ga[1] + s[3 * i + 2] * ga[2]);
-      f[3 * (a + 1) + i] = fi;
-      f[i] -= fi;
-    }
-  }
+  forces_of_stress(g, s, f);
 }
 
 void tet_strain(const model::Model& m, std::int64_t t, const double* u, double eps[6]) {

@@ -17,10 +17,13 @@
 #include <memory>
 #include <mutex>
 #include <span>
+#include <thread>
 #include <vector>
 
 #include "pdsfem/ranks.h"
+#include "pdsfem/scene.h"
 #include "pdsfem/scratch.h"
+#include "pdsfem/simulation.h"
 
 namespace pdsfem::testing {
 
@@ -32,6 +35,27 @@ class ThreadRanks {
   // Rank r, for SimulationOptions::ranks (the group must outlive it).
   std::shared_ptr<Ranks> rank(int r) { return ranks_[static_cast<std::size_t>(r)]; }
   int size() const { return size_; }
+
+  // The decomposed run of `scene`: each rank's simulation built and handed to per_rank(r, sim) on a
+  // thread of its own, one OpenMP thread a rank, and all of them waited for. A rank whose set-up
+  // fails aborts the process (the others would wait for it forever).
+  template <typename PerRank>
+  void run_each(const Scene& scene, const PerRank& per_rank) {
+    std::vector<std::thread> threads;
+    for (int r = 0; r < size_; ++r)
+      threads.emplace_back([this, &scene, &per_rank, r] {
+        SimulationOptions options;
+        options.threads = 1;
+        options.ranks = rank(r);
+        Result<std::unique_ptr<Simulation>> sim = Simulation::create(scene, options);
+        if (!sim.is_ok()) {
+          std::fprintf(stderr, "ThreadRanks, rank %d: %s\n", r, sim.status().to_string().c_str());
+          std::abort();
+        }
+        per_rank(r, **sim);
+      });
+    for (std::thread& t : threads) t.join();
+  }
 
  private:
   enum class Kind { kExchange, kGather, kMax };

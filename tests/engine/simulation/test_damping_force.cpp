@@ -11,7 +11,6 @@
 #include <cstdlib>
 #include <memory>
 #include <string>
-#include <thread>
 #include <vector>
 
 #include "engine/parallel/thread_ranks.h"
@@ -104,20 +103,13 @@ TEST(DampingForce, ADampedCrackingRunOverRanksEndsOnTheThreadedRunsBits) {
   for (int size : {2, 3}) {
     testing::ThreadRanks group(size);
     std::vector<std::string> hashes(static_cast<std::size_t>(size));
-    std::vector<std::thread> ranks;
-    for (int r = 0; r < size; ++r)
-      ranks.emplace_back([&group, &hashes, r] {
-        SimulationOptions options;
-        options.threads = 1;
-        options.ranks = group.rank(r);
-        Result<std::unique_ptr<Simulation>> sim = Simulation::create(damped_cracking_scene(), options);
-        if (!sim.is_ok() || !(*sim)->run().is_ok()) {  // the other ranks would wait for this one forever
-          std::fprintf(stderr, "rank %d did not run\n", r);
-          std::abort();
-        }
-        hashes[static_cast<std::size_t>(r)] = (*sim)->state_hash();
-      });
-    for (std::thread& t : ranks) t.join();
+    group.run_each(damped_cracking_scene(), [&hashes](int r, Simulation& sim) {
+      if (!sim.run().is_ok()) {  // the other ranks would wait for this one forever
+        std::fprintf(stderr, "rank %d did not run\n", r);
+        std::abort();
+      }
+      hashes[static_cast<std::size_t>(r)] = sim.state_hash();
+    });
     for (int r = 0; r < size; ++r)
       EXPECT_EQ(hashes[static_cast<std::size_t>(r)], threaded) << "rank " << r << " of " << size;
   }

@@ -17,7 +17,6 @@
 #include <cstdlib>
 #include <new>
 #include <string>
-#include <thread>
 #include <vector>
 
 #include "engine/parallel/thread_ranks.h"
@@ -169,21 +168,9 @@ TEST(StepAllocations, ADecomposedCrackingStepAllocatesOnlyWhereAListOutgrowsItsC
     ASSERT_FALSE(threaded.empty()) << "the cracking scene did not build";
     testing::ThreadRanks group(run.ranks);
     std::vector<StepCounts> counts(static_cast<std::size_t>(run.ranks));
-    std::vector<std::thread> ranks;
-    for (int r = 0; r < run.ranks; ++r)
-      ranks.emplace_back([&group, &counts, &run, r] {
-        SimulationOptions options;
-        options.threads = 1;
-        options.ranks = group.rank(r);
-        Result<std::unique_ptr<Simulation>> sim =
-            Simulation::create(cracking_scene_with(run.faces, run.damping), options);
-        if (!sim.is_ok()) {  // the other ranks would wait for this one forever
-          std::fprintf(stderr, "rank %d: %s\n", r, sim.status().to_string().c_str());
-          std::abort();
-        }
-        counts[static_cast<std::size_t>(r)] = count_steps(**sim, [] { return t_allocations; });
-      });
-    for (std::thread& t : ranks) t.join();
+    group.run_each(cracking_scene_with(run.faces, run.damping), [&counts](int r, Simulation& sim) {
+      counts[static_cast<std::size_t>(r)] = count_steps(sim, [] { return t_allocations; });
+    });
     for (int r = 0; r < run.ranks; ++r) {
       const std::string name = "rank " + std::to_string(r) + " of " + std::to_string(run.ranks) + ", " + faces;
       const StepCounts& c = counts[static_cast<std::size_t>(r)];
