@@ -59,7 +59,8 @@ class Schemas(unittest.TestCase):
         cls.runs = {}  # name: (result, [progress lines])
         cls.run_scene("elastic", tiny_scene("elastic", 100.0, fracture={"enabled": False}))
         cls.run_scene("deferred", tiny_scene("deferred", 300.0, output={"pictures": True}), extra=["--defer-pictures"])
-        cls.run_interrupted("resumed", tiny_scene("resumed", 300.0, time={"end_time": 2e-8, "quiet_time": 1e-2},
+        # 500 m/s: time.damping "auto" (0.1 for a cracking leapfrog run) leaves this 4 um mesh unbroken at 300.
+        cls.run_interrupted("resumed", tiny_scene("resumed", 500.0, time={"end_time": 2e-8, "quiet_time": 1e-2},
                                                    output={"pictures": False}))
         # Runs of one mesh sharing a cache: stored, read, refused once damaged, not storable.
         cache = os.path.join(cls.tmp, "cache")
@@ -121,7 +122,11 @@ class Schemas(unittest.TestCase):
         for name, (result, _) in self.runs.items():
             self.assertEqual(self.errors(self.result_v, result), [], name)
         self.assertEqual(self.runs["deferred"][0]["pictures"]["status"], "pending")
-        self.assertGreater(self.runs["resumed"][0]["broken_facets"], 0)
+        resumed = self.runs["resumed"][0]
+        self.assertGreater(resumed["broken_facets"], 0)
+        self.assertEqual(resumed["damping"]["ratio"], 0.1)  # "auto", a cracking leapfrog run
+        self.assertGreater(resumed["energy"]["damping_loss"], 0)
+        self.assertEqual(self.runs["elastic"][0]["damping"]["ratio"], 0)  # "auto", fracture off
 
     def test_every_progress_line_is_valid_and_every_kind_occurs(self):
         kinds = set()

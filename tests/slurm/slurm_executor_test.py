@@ -322,7 +322,12 @@ class SlurmExecutorTest(unittest.TestCase):
         # and here eight resumes in a row were stopped within 9 s, before their 8 s set-up was over. The run (about 150 s on
         # one idle thread) outlasts the longest window, and each resume's set-up fits the shortest.
         d = self.daemon(extra=["--time-limit", "3", "--signal-lead", "90"])
-        cid = d.submit(long_campaign("limit", [300], spacing=0.8e-6, end_time=6.0e-7))["campaign"]["id"]
+        # Undamped (time.damping 0), as the run's length was measured: under engine 0.8.0's default
+        # damping this block breaks 16 boundaries instead of 20,573 and ends in about half the time,
+        # inside the shortest window.
+        campaign = long_campaign("limit", [300], spacing=0.8e-6, end_time=6.0e-7)
+        campaign["base"]["time"]["damping"] = 0
+        cid = d.submit(campaign)["campaign"]["id"]
 
         def submitted():
             job = d.jobs(cid)[0]

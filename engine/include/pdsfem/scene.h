@@ -119,7 +119,8 @@ struct TimeParams {
   // omega_max of the dt bound, so beta = 2 damping / omega_max and a mode of frequency omega is
   // damped at damping * omega / omega_max, which vanishes as the mesh is refined. Leapfrog only;
   // it shortens the stable step by sqrt(1 + damping^2) - damping (docs/stability.md).
-  double damping = 0;
+  // Empty (JSON "auto", the default): damping_ratio(scene) decides, from the rest of the scene.
+  std::optional<double> damping;
   double end_time = 100e-9;   // s
   double quiet_time = 10e-9;  // s without breaks after separation that ends a run
 };
@@ -171,6 +172,13 @@ const char* closed_faces_name(ClosedFaces faces);
 // (Eq. 16's delta_max, a = sqrt(R delta_max)), the reach of the cone crack of docs/fracture.md
 // (phi 25 um, 200 m/s: flank end 4.9 a from the impact point), and at least 4 fine spacings.
 double auto_fine_radius(const Scene& scene);
+// The damping ratio a run uses: time.damping where given; "auto" gives kAutoDamping under leapfrog
+// when fracture is on, else 0. The damping is there for the ringing a break leaves in the mesh's
+// highest modes, which frees single-cell debris round the crack sheets (docs/fracture.md sections
+// 23 and 35); a fracture-free run has none to take, and the fourth-order schemes cannot carry the
+// damping force.
+inline constexpr double kAutoDamping = 0.1;
+double damping_ratio(const Scene& scene);
 // Sets mesh.fine_radius from the rule when mesh.fine_radius_auto.
 void resolve_auto_fields(Scene& scene);
 

@@ -77,7 +77,10 @@ void read_time(io::JsonReader& r, TimeParams& t) {
   r.optional_number("dt", t.dt, 0, 1e-3);
   r.number("safety", t.safety, 0, 1, true);
   r.boolean("allow_unstable_dt", t.allow_unstable_dt);
-  r.number("damping", t.damping, 0, 0.5);
+  bool damping_auto = !t.damping;
+  double damping = t.damping.value_or(0);
+  r.number_or_word("damping", damping, 0, 0.5, "auto", damping_auto);
+  t.damping = damping_auto ? std::nullopt : std::optional<double>(damping);
   r.number("end_time", t.end_time, 0, 1e-2, true);
   r.number("quiet_time", t.quiet_time, 0, 1e-2);
 }
@@ -124,6 +127,11 @@ std::string fmt(double v) {
 }  // namespace
 
 Scene default_scene() { return Scene{}; }
+
+double damping_ratio(const Scene& scene) {
+  if (scene.time.damping) return *scene.time.damping;
+  return scene.fracture.enabled && scene.time.scheme == Scheme::kLeapfrog ? kAutoDamping : 0.0;
+}
 
 const char* scheme_name(Scheme scheme) {
   switch (scheme) {
@@ -234,7 +242,7 @@ Status validate_scene(const Scene& s) {
   }
   // The damping force is a leapfrog kick's; its stability limit (and the ledger's booking) is that
   // scheme's.
-  if (s.time.damping > 0 && s.time.scheme != Scheme::kLeapfrog) {
+  if (s.time.damping.value_or(0) > 0 && s.time.scheme != Scheme::kLeapfrog) {
     return Status::invalid("/time/damping", std::string("the damping of the mesh's highest modes is ") +
                                                 "integrated as a leapfrog kick; time.scheme must be \"leapfrog\" "
                                                 "when time.damping > 0, got \"" +
@@ -338,7 +346,7 @@ nlohmann::json scene_to_json(const Scene& s) {
         {"dt", dt},
         {"safety", s.time.safety},
         {"allow_unstable_dt", s.time.allow_unstable_dt},
-        {"damping", s.time.damping},
+        {"damping", s.time.damping ? json(*s.time.damping) : json("auto")},
         {"end_time", s.time.end_time},
         {"quiet_time", s.time.quiet_time}}},
       {"output",

@@ -101,7 +101,7 @@ nlohmann::json Simulation::result() const {
       {"dt_limit", s.dt_limit},
       {"dt_override", s.dt_override},
       {"omega_max", s.omega_max},
-      {"damping", {{"ratio", s.scene.time.damping}, {"beta", s.damping_beta}}},
+      {"damping", {{"ratio", damping_ratio(s.scene)}, {"beta", s.damping_beta}}},
       {"omega_uniform_split", s.omega_uniform_split},
       {"omega_broken_tets", s.broken_tets_omega()},
       {"simulated_time", s.state.time},

@@ -106,7 +106,7 @@ Status choose_dt(Simulation::Impl& s) {
   // A penalty contact adds up to contact_bound() to the operator's spectrum (penalty_rate): the
   // limit is that of the glass and the contact together.
   const double omega2 = s.omega_max * s.omega_max;
-  s.damping_beta = 2 * s.scene.time.damping / s.omega_max;
+  s.damping_beta = 2 * damping_ratio(s.scene) / s.omega_max;
   if (s.damping_beta > 0) {
     // Leapfrog only (validate_scene): its limit 2 is inside stable_step.
     s.dt_limit = stable_step(omega2, s.contact_bound(), s.damping_beta);

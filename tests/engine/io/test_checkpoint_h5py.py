@@ -87,7 +87,12 @@ def check_contents(path, step):
             check_crc(d)
         check_crc(f["scene"])
         assert f["state/energy_history"].shape[1] == 8
-        assert "damping_work" not in f["state"]  # an undamped scene keeps none
+        # time.damping "auto" damps a cracking leapfrog run (0.1), so its checkpoint keeps the damping
+        # force of the last sweep and each dof's booked work.
+        for name in ("state/damping_force", "state/damping_work"):
+            assert f[name].shape == (nodes, 3) and f[name].dtype == np.float64, (name, f[name].shape)
+            check_crc(f[name])
+        assert np.abs(f["state/damping_force"][()]).max() > 0
         assert f["model/patched_grad"].shape == (f["model/patched_tets"].shape[0], 10)
         assert f["state/u"].dtype == np.float64 and f["state/broken"].dtype == np.uint8
         for key in ("forces_valid", "step", "time", "broken_count", "broken_area", "last_break_time", "initial_energy",

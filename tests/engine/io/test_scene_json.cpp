@@ -191,6 +191,38 @@ TEST(SceneParser, FineRadiusAutoIsFiveHertzContactRadii) {
   }
 }
 
+// "time.damping": "auto" (the default) damps cracking leapfrog runs at 0.1 and nothing else: a
+// fracture-free run has no breaks to ring, and the fourth-order schemes cannot carry the force. It
+// stays "auto" in the canonical text, so the job key names the rule; a number, 0 included,
+// overrides it under any scheme that allows it.
+TEST(SceneParser, DampingAutoDampsCrackingLeapfrogRunsOnly) {
+  struct Case {
+    const char* text;
+    double ratio;
+    bool is_auto;
+  };
+  for (const Case& c :
+       {Case{"{}", 0.1, true}, Case{R"({"time": {"damping": "auto"}})", 0.1, true},
+        Case{R"({"fracture": {"enabled": false}})", 0, true}, Case{R"({"time": {"scheme": "bilateral"}})", 0, true},
+        Case{R"({"time": {"scheme": "pefrl", "damping": 0}})", 0, false}, Case{R"({"time": {"damping": 0}})", 0, false},
+        Case{R"({"time": {"damping": 0.25}, "fracture": {"enabled": false}})", 0.25, false}}) {
+    SCOPED_TRACE(c.text);
+    Result<Scene> s = scene_from_text(c.text);
+    ASSERT_TRUE(s.is_ok()) << s.status().to_string();
+    EXPECT_EQ(damping_ratio(*s), c.ratio);
+    EXPECT_EQ(!s->time.damping, c.is_auto);
+    const nlohmann::json written = scene_to_json(*s)["time"]["damping"];
+    if (c.is_auto)
+      EXPECT_EQ(written, "auto");
+    else
+      EXPECT_EQ(written.get<double>(), c.ratio);
+    Result<Scene> again = scene_from_text(canonical_scene_text(*s));
+    ASSERT_TRUE(again.is_ok());
+    EXPECT_EQ(again->time.damping, s->time.damping);
+  }
+  EXPECT_EQ(damping_ratio(Scene{}), kAutoDamping);  // a scene built in C++ is "auto" too
+}
+
 TEST(SceneParser, IntegralFloatsAreIntegers) {
   Result<Scene> s = scene_from_text(R"({"mesh": {"seed": 7.0}, "output": {"keep_checkpoints": 1e1}})");
   ASSERT_TRUE(s.is_ok()) << s.status().to_string();

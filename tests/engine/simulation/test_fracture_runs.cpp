@@ -11,6 +11,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <limits>
+#include <optional>
 
 #include "engine/simulation/cracking_scene.h"
 #include "engine/simulation/run_scene.h"
@@ -396,28 +397,37 @@ TEST(FractureRuns, ARunWhoseBrokenTetsPassTheLimitOfItsStepStopsSayingWhy) {
 // Under a stiff penalty (kappa 0.45, which sets the step) the check after breaks keeps the
 // penalty's share out of the limit: the intact bound passes at the chosen step and fails 5% above
 // it, where without the share it would still pass; and at the chosen step the glass keeps 10% room
-// in lambda above its intact bound for the breaks' rises (at most 4.5% measured).
+// in lambda above its intact bound for the breaks' rises (at most 4.5% measured). Undamped, and
+// under the default damping of a cracking leapfrog run (time.damping "auto": 0.1), whose limit
+// solves (lambda + contact) dt^2 / 4 + beta lambda dt / 2 = 1.
 TEST(FractureRuns, AStiffPenaltysStepKeepsRoomForTheContactAndTheBreaks) {
-  Scene scene = cracking_scene();
-  scene.impactor.contact_law = ContactLaw::kPenalty;
-  scene.impactor.penalty_stiffness = 0.45;
-  Result<std::unique_ptr<Simulation>> sim = Simulation::create(scene, {});
-  ASSERT_TRUE(sim.is_ok()) << sim.status().to_string();
-  Simulation::Impl& s = (*sim)->internals();
-  const double omega2 = s.omega_max * s.omega_max;
-  EXPECT_LT(s.dt, scene.time.safety * s.scheme->stability_limit / s.omega_max);  // the penalty sets it
-  const double room = (std::pow(s.scheme->stability_limit / s.dt, 2) - s.contact_bound()) / omega2;
-  EXPECT_NEAR(room, 1.1, 1e-9);
-  EXPECT_NEAR(s.contact_bound() / omega2, 1.05 * 0.45, 1e-12);
-  const std::int64_t worst = s.stability.tet();
-  s.state.break_edge.push_back(s.model.tet_edge[6 * worst]);
-  const double chosen = s.dt;
-  s.check_stability(0);
-  EXPECT_TRUE(s.failure.is_ok()) << s.failure.to_string();
-  s.dt = 1.05 * chosen;
-  s.check_stability(0);
-  EXPECT_FALSE(s.failure.is_ok()) << "the check left out the penalty's share";
-  EXPECT_NE(s.failure.message().find("penalty_stiffness"), std::string::npos) << s.failure.message();
+  for (const std::optional<double> damping : {std::optional<double>(0.0), std::optional<double>()}) {
+    SCOPED_TRACE(damping ? "time.damping 0" : "time.damping auto");
+    Scene scene = cracking_scene();
+    scene.impactor.contact_law = ContactLaw::kPenalty;
+    scene.impactor.penalty_stiffness = 0.45;
+    scene.time.damping = damping;
+    Result<std::unique_ptr<Simulation>> sim = Simulation::create(scene, {});
+    ASSERT_TRUE(sim.is_ok()) << sim.status().to_string();
+    Simulation::Impl& s = (*sim)->internals();
+    EXPECT_EQ(s.damping_beta > 0, !damping);
+    const double omega2 = s.omega_max * s.omega_max, dt = s.dt, beta = s.damping_beta;
+    // The glass's own limit: the positive root of omega^2 dt^2 / 4 + beta omega^2 dt / 2 = 1.
+    const double b = beta * omega2 / 2, glass_limit = 2 / (b + std::sqrt(b * b + omega2));
+    EXPECT_LT(dt, scene.time.safety * glass_limit);  // the penalty sets it
+    const double room = (1 - s.contact_bound() * dt * dt / 4) / (dt * dt / 4 + beta * dt / 2) / omega2;
+    EXPECT_NEAR(room, 1.1, 1e-9);
+    EXPECT_NEAR(s.contact_bound() / omega2, 1.05 * 0.45, 1e-12);
+    const std::int64_t worst = s.stability.tet();
+    s.state.break_edge.push_back(s.model.tet_edge[6 * worst]);
+    const double chosen = s.dt;
+    s.check_stability(0);
+    EXPECT_TRUE(s.failure.is_ok()) << s.failure.to_string();
+    s.dt = 1.05 * chosen;
+    s.check_stability(0);
+    EXPECT_FALSE(s.failure.is_ok()) << "the check left out the penalty's share";
+    EXPECT_NE(s.failure.message().find("penalty_stiffness"), std::string::npos) << s.failure.message();
+  }
 }
 
 // Breaks leave the cells beside them ringing at the mesh's top frequencies, and the ringing frees
@@ -441,6 +451,7 @@ TEST(FractureRuns, DampingTheMeshsTopModesLeavesLessDebrisAtTheSameStep) {
     s.mesh.seed = seed;
     Scene plain = s, damped = s;
     plain.time.safety = 0.9 * (std::sqrt(1.01) - 0.1);
+    plain.time.damping = 0;  // "auto" would damp it
     damped.time.damping = 0.1;
     const nlohmann::json a = run(plain), b = run(damped);
     EXPECT_NEAR(b["dt"].get<double>() / a["dt"].get<double>(), 1, 1e-9);
