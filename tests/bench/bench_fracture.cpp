@@ -83,6 +83,9 @@ int main(int argc, char** argv) {
   options.threads = threads;
   pdsfem::Scene cracking = table2_cell(fine, velocity), elastic = cracking;
   elastic.fracture.enabled = false;
+  // The same damping as the cracking run ("auto" damps only cracking leapfrog runs), so that the two
+  // differ by fracture alone: the same step and the same damping pass.
+  elastic.time.damping = pdsfem::damping_ratio(cracking);
   auto a = pdsfem::Simulation::create(cracking, options);
   auto b = pdsfem::Simulation::create(elastic, options);
   if (!a || !b) {
@@ -92,8 +95,9 @@ int main(int argc, char** argv) {
   const nlohmann::json r = (*a)->result();
   std::printf("machine: %u hardware threads; run threads %d\n", std::thread::hardware_concurrency(),
               r["threads"].get<int>());
-  std::printf("phi 25 um, d = 1 um, %.0f m/s, fine %.2f um: nodes %lld tets %lld dt %.3e s\n", velocity, fine * 1e6,
-              r["nodes"].get<long long>(), r["tets"].get<long long>(), r["dt"].get<double>());
+  std::printf("phi 25 um, d = 1 um, %.0f m/s, fine %.2f um: nodes %lld tets %lld dt %.3e s, time.damping %g\n",
+              velocity, fine * 1e6, r["nodes"].get<long long>(), r["tets"].get<long long>(), r["dt"].get<double>(),
+              r["damping"]["ratio"].get<double>());
   const Window crack = time_window(**a, -1, until);
   const Window calm = time_window(**b, crack.first_step, until);
   const double nodes = r["nodes"].get<double>();

@@ -71,10 +71,14 @@ class DaemonOverRanks(unittest.TestCase):
     def test_a_campaign_over_two_ranks_ends_on_the_threaded_bits(self):
         d = self.daemon()
         with open(os.path.join(SOURCE, "tests", "service", "e2e_tiny.json")) as f:
-            campaign = json.load(f)  # 100 and 300 m/s, fracture on: the 300 m/s run breaks
+            campaign = json.load(f)
+        # 100 and 500 m/s, fracture on: the 500 m/s run breaks (13 boundaries; under the default
+        # damping of a cracking run, time.damping "auto", e2e_tiny's 300 m/s breaks none).
+        campaign["groups"][0]["grid"]["impactor.velocity"] = [100, 500]
         out = d.submit(campaign)
         c = d.wait_campaign(out["campaign"]["id"], timeout=200)
         self.assertEqual(c["counts"]["COMPLETE"], 2, d.jobs(out["campaign"]["id"]))
+        broke = []
         for row in d.jobs(out["campaign"]["id"]):
             job = d.get(f"/api/v1/jobs/{row['id']}").json()
             result = json.loads(d.get(f"/api/v1/jobs/{row['id']}/artifacts/result.json").text)
@@ -88,6 +92,8 @@ class DaemonOverRanks(unittest.TestCase):
                 expected = json.load(f)
             self.assertEqual(result["state_hash"], expected["state_hash"], job["key"])
             self.assertEqual(result["broken_facets"], expected["broken_facets"])
+            broke.append(result["broken_facets"])
+        self.assertGreater(max(broke), 0, "no run over two ranks broke a boundary")
 
     def test_a_cancel_stops_both_ranks_at_a_checkpoint(self):
         d = self.daemon()

@@ -179,6 +179,8 @@ double auto_fine_radius(const Scene& scene);
 // damping force.
 inline constexpr double kAutoDamping = 0.1;
 double damping_ratio(const Scene& scene);
+// For messages: `time.damping 0.1 ("auto")`, or `time.damping 0.2` where the scene gives it.
+std::string damping_words(const Scene& scene);
 // Sets mesh.fine_radius from the rule when mesh.fine_radius_auto.
 void resolve_auto_fields(Scene& scene);
 

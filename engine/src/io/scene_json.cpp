@@ -133,6 +133,10 @@ double damping_ratio(const Scene& scene) {
   return scene.fracture.enabled && scene.time.scheme == Scheme::kLeapfrog ? kAutoDamping : 0.0;
 }
 
+std::string damping_words(const Scene& scene) {
+  return "time.damping " + fmt(damping_ratio(scene)) + (scene.time.damping ? "" : " (\"auto\")");
+}
+
 const char* scheme_name(Scheme scheme) {
   switch (scheme) {
     case Scheme::kLeapfrog:

@@ -172,9 +172,10 @@ Result<std::unique_ptr<Simulation>> Simulation::resume(const std::string& dir, c
     Status same = check_same_run(s, c->meta, path);
     if (!same) return same;
     if ((s.damping_beta > 0) != !c->state.damping_work.empty())
-      return Status::corrupt(path + (s.damping_beta > 0 ? ": its scene is damped (time.damping > 0) but it holds no "
-                                                          "/state/damping_work"
-                                                        : ": it holds /state/damping_work but its scene is undamped"));
+      return Status::corrupt(
+          path + (s.damping_beta > 0
+                      ? ": its run is damped (" + damping_words(s.scene) + ") but it holds no /state/damping_work"
+                      : ": it holds /state/damping_work but its run is undamped (" + damping_words(s.scene) + ")"));
     restore(s, std::move(c).value());
     s.last_checkpoint_step = step;
     s.last_checkpoint_path = path;

@@ -136,7 +136,7 @@ Status choose_dt(Simulation::Impl& s) {
           "limit omega*dt < %.4f); set time.allow_unstable_dt to run it anyway",
           s.dt, s.dt_limit, s.scheme->name, s.omega_max,
           s.contact_bound() > 0 ? ", with the penalty contact's share" : "",
-          s.damping_beta > 0 ? ", shortened by time.damping" : "",
+          s.damping_beta > 0 ? (", shortened by " + damping_words(s.scene)).c_str() : "",
           s.damping_beta > 0 ? s.omega_max * stable_step(omega2, 0, s.damping_beta) : s.scheme->stability_limit);
       return Status::invalid("/time/dt", msg);
     }
@@ -451,7 +451,7 @@ void Simulation::Impl::check_stability(std::size_t first_break) {
                   static_cast<long long>(state.step + 1), static_cast<long long>(worst_tet), std::sqrt(worst),
                   std::sqrt(limit), dt, scheme->name,
                   contact_bound() > 0 ? " or a smaller impactor.penalty_stiffness" : "",
-                  damping_beta > 0 ? " (or time.damping)" : "");
+                  damping_beta > 0 ? (" (or a smaller " + damping_words(scene) + ")").c_str() : "");
     // Not kInvalidInput: its exit status 2 is what a refused resume exits with, and the daemon would
     // start such a run afresh instead of recording its failure.
     failure = Status(ErrorCode::kUnsupported, msg, "/time/safety");

@@ -489,13 +489,19 @@ TEST(Resume, APenaltyContactRunStoppedDuringTheContactResumesBitForBit) {
   EXPECT_EQ(expect_stopped_run_resumes_bit_for_bit(scene, "penalty", 1)["contact_law"], "penalty");
 }
 
-// A damped run (time.damping) keeps the damping force of its last sweep and each dof's booked work
-// in its checkpoints: stopped halfway on 1 thread and resumed on 2, it must end with the
-// uninterrupted run's result, hash (which includes the work) and energy history.
+// A damped run (time.damping; "auto" damps this cracking scene at 0.1) keeps the damping force of
+// its last sweep and each dof's booked work in its checkpoints: stopped halfway on 1 thread and
+// resumed on 2, it must end with the uninterrupted run's result, hash (which includes the work) and
+// energy history. An undamped cracking run (time.damping 0) keeps neither, and resumes likewise.
 TEST(Resume, ADampedRunResumesBitForBitWithItsDampingForceAndWork) {
   Scene scene = small_scene();
-  scene.time.damping = 0.1;
-  EXPECT_GT(expect_stopped_run_resumes_bit_for_bit(scene, "damped", 2)["energy"]["damping_loss"].get<double>(), 0);
+  const json damped = expect_stopped_run_resumes_bit_for_bit(scene, "damped", 2);
+  EXPECT_EQ(damped["damping"]["ratio"].get<double>(), kAutoDamping);
+  EXPECT_GT(damped["energy"]["damping_loss"].get<double>(), 0);
+  scene.time.damping = 0;
+  const json undamped = expect_stopped_run_resumes_bit_for_bit(scene, "undamped", 2);
+  EXPECT_EQ(undamped["energy"]["damping_loss"].get<double>(), 0);
+  EXPECT_GT(undamped["broken_facets"].get<long long>(), 0);
 }
 
 TEST(Resume, FallsBackToThePreviousGoodCheckpointAndSaysWhy) {

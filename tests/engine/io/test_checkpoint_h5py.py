@@ -44,6 +44,16 @@ def main():
         assert dump.returncode == 0, dump.stderr
         for token in ('DATASET "u"', 'DATASET "scene"', 'GROUP "mesh"', 'ATTRIBUTE "format_version"'):
             assert token in dump.stdout, token
+        # An undamped run (time.damping 0) keeps no damping datasets.
+        undamped = dict(SCENE, time=dict(SCENE["time"], damping=0))
+        with open(scene, "w") as f:
+            json.dump(undamped, f)
+        run0 = os.path.join(tmp, "run0")
+        subprocess.run([binary, "run", scene, "--out", run0, "--progress", "none",
+                        "--checkpoint-every-steps", "10"], check=True, capture_output=True)
+        name0 = max((int(n[5:-3]), n) for n in os.listdir(run0) if n.startswith("ckpt-") and n.endswith(".h5"))[1]
+        with h5py.File(os.path.join(run0, name0), "r") as f:
+            assert "damping_force" not in f["state"] and "damping_work" not in f["state"], list(f["state"])
     print("ok")
 
 

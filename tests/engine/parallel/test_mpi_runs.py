@@ -1,7 +1,7 @@
 """pdsfem-mpi against the threaded engine: the same scene over 1 to 4 ranks (oversubscribed on this
 machine) ends on the threaded run's state hash, force history and energy history; a run resumed
 from a 2-rank checkpoint on 3 ranks ends there too; a cut runs through the sphere's contact zone,
-under momentum exchange and under the penalty contact; a damped run (time.damping) ends there too, also resumed from a 2-rank checkpoint on 3 ranks; and three cracking runs, whose cuts run through the crack, end on the threaded run's bits too, one
+under momentum exchange and under the penalty contact; a damped fracture-free run (time.damping 0.1) ends there too, also resumed from a 2-rank checkpoint on 3 ranks; and three cracking runs (one undamped, two under the default damping), whose cuts run through the crack, end on the threaded run's bits too, one
 of them also resumed from a 2-rank checkpoint on 3 ranks; and a cache of the dt bound's split
 written by a 2-rank run serves a 3-rank run, with the same bits.
 
@@ -201,7 +201,8 @@ class MpiRuns(unittest.TestCase):
         # And the default criterion (principal release, tensile strength, the nucleation filter and
         # its stress pass) to 10 ns. Each rank evaluates the boundaries it owns; only the passing
         # ones, their tets' nodes and the closed faces' gaps travel, except under "collide", whose
-        # collisions read the whole u and v every step.
+        # collisions read the whole u and v every step. "carry" runs undamped (time.damping 0), the
+        # other two under the default damping of a cracking run ("auto", 0.1).
         base = {
             "plate": {"size": [4e-5, 3e-5, 3e-5]},
             "impactor": {"velocity": 300, "edge_distance": 5e-6},
@@ -209,7 +210,7 @@ class MpiRuns(unittest.TestCase):
             "output": {"pictures": False},
         }
         variants = {
-            "carry": {"glass": {"tensile_strength": 0}, "time": {"end_time": 5e-9},
+            "carry": {"glass": {"tensile_strength": 0}, "time": {"end_time": 5e-9, "damping": 0},
                       "fracture": {"release": "total", "compression_test": "opening", "closed_faces": "carry"}},
             "collide": {"glass": {"tensile_strength": 0}, "time": {"end_time": 5e-9},
                         "fracture": {"release": "total", "compression_test": "opening", "closed_faces": "collide"}},

@@ -82,8 +82,9 @@ void expect_second_order_ledger(Scene scene, double default_error) {
 // initial kinetic energy. The ledger must close whichever boundaries may break, up to the time
 // scheme's own error, which is second order in dt: at half the default step it closes within 1%,
 // and halving the step cuts it at least 2.5 times (a term missing from the account would not
-// shrink with dt). At the default step (0.9 of the mass-split bound's limit, engine 0.5) it is
-// 1.1% on this impact, 0.42% under engine 0.4's smaller step (README, "accuracy of the step"). The energy
+// shrink with dt). At the default step (0.9 of the mass-split bound's limit, engine 0.5) it was
+// 1.1% on this impact, 0.42% under engine 0.4's smaller step (README, "accuracy of the step"); under
+// engine 0.8's default damping of cracking runs (its own damped step) it is 0.66%, 0.11% at half. The energy
 // condition alone breaks enough in 20 ns for the fracture account to exceed the 1% tolerance (the
 // default criterion books 0.04% there, too little for the check to see a missing term).
 TEST(FractureRuns, EnergyLedgerClosesToTheSchemesOrderInAnImpactThatFractures) {
