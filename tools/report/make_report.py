@@ -286,15 +286,17 @@ def section_stability(bench, out, db):
         md += campaign_note("crack-accuracy", camp) + "\n"
     else:
         md += ("From campaign `crack-accuracy` (a cracking impact), leapfrog at each safety factor. The ledger's "
-               "relative error is (initial - kinetic - strain - fracture - contact loss) / initial at the end; a "
-               "positive value means the steps added energy.\n\n")
+               "relative error is |kinetic + strain + fracture + contact loss + break loss + damping loss - initial| "
+               "/ initial at the end (result.json energy.relative_error); the damping loss is what "
+               "time.damping took (\"auto\" damps cracking leapfrog runs at 0.1 since engine 0.8.0).\n\n")
         md += md_table(["fine spacing (um)", "safety", "dt (ps)", "broken boundaries", "energy relative error",
-                        "initial (J)", "fracture (J)", "break loss (J)", "contact loss (J)"],
+                        "initial (J)", "fracture (J)", "break loss (J)", "contact loss (J)", "damping loss (J)"],
                        [[g(get(j["scene"], "mesh.fine_spacing") * UM), g(get(j["scene"], "time.safety")),
                          g(j["result"]["dt"] * 1e12, "%.4f"), j["result"].get("broken_facets"),
                          g(get(j["result"], "energy.relative_error"), "%.2e"), g(get(j["result"], "energy.initial"), "%.3e"),
                          g(get(j["result"], "energy.fracture"), "%.3e"), g(get(j["result"], "energy.break_loss"), "%.3e"),
-                         g(get(j["result"], "energy.contact_loss"), "%.3e")] for j in rows]) + "\n"
+                         g(get(j["result"], "energy.contact_loss"), "%.3e"),
+                         g(get(j["result"], "energy.damping_loss"), "%.3e")] for j in rows]) + "\n"
         hz = done(db.campaign("hertz-accuracy"))
         lf = [j for j in hz if get(j["scene"], "time.scheme") == "leapfrog"]
         if lf:
