@@ -1,10 +1,11 @@
 """Two campaigns of the same cases, cell by cell, from one daemon's data folder: class, breaks,
 fragments, debris, crack area, sheet measure, wall time and damping, and what they sum to.
 
-Usage: compare_campaigns.py DATA CAMPAIGN_A CAMPAIGN_B [--row PHI_UM D_UM] [--markdown]
+Usage: compare_campaigns.py DATA CAMPAIGN_A CAMPAIGN_B [--row PHI_UM D_UM]
 
-Cases are matched by sphere diameter, edge distance and velocity (the Table 2 grid). Ratios are
-B over A. docs/fracture.md section 35 compares table2-reduced (A, engine 0.8.0's default damping)
+Cases are matched by sphere diameter, edge distance and velocity (the Table 2 grid). Sums are
+printed with A/B; per-case ratios as said. Debris is the morphology's detached pieces below the chip
+size, all of it and the part in fine cells (volume less coarse_volume). docs/fracture.md section 35 compares table2-reduced (A, engine 0.8.0's default damping)
 with table2-reduced-undamped (B) this way.
 """
 import argparse
@@ -26,7 +27,9 @@ def read_runs(data, name):
         key = (round(i["diameter"] * 1e6, 2), round(i["edge_distance"] * 1e6, 2), round(i["velocity"]))
         runs[key] = {
             "class": m["class"], "breaks": r["broken_facets"], "fragments": m["fragments"]["count"],
-            "debris": m["debris"]["volume"] * 1e18, "area": r["crack_area"] * 1e12,
+            "debris": m["debris"]["volume"] * 1e18,
+            "fine_debris": (m["debris"]["volume"] - m["debris"]["coarse_volume"]) * 1e18,
+            "area": r["crack_area"] * 1e12, "quiet": r["stop_reason"] != "end_time",
             "sheet": m["sheet_dimension"], "wall": r["wall_time"], "steps": r["steps"],
             "ratio": r["damping"]["ratio"], "damped": r["energy"]["damping_loss"] / r["energy"]["initial"],
             "coarse": r["resolution"]["coarse_crack_share"],
@@ -50,9 +53,16 @@ def main():
     print(f"same class: {sum(a[k]['class'] == b[k]['class'] for k in keys)} of {len(keys)}")
     print("classes A", dict(collections.Counter(a[k]["class"] for k in keys)))
     print("classes B", dict(collections.Counter(b[k]["class"] for k in keys)))
-    for q in ("breaks", "fragments", "debris", "area", "steps", "wall"):
+    for q in ("breaks", "fragments", "debris", "fine_debris", "area", "steps", "wall"):
         sa, sb = sum(a[k][q] for k in keys), sum(b[k][q] for k in keys)
-        print(f"sum of {q}: A {sa:,.1f}, B {sb:,.1f}, B/A {sb / sa if sa else float('nan'):.2f}")
+        print(f"sum of {q}: A {sa:,.1f}, B {sb:,.1f}, A/B {sa / sb if sb else float('nan'):.3f}")
+    print(f"runs ended before end_time (quiet): A {sum(a[k]['quiet'] for k in keys)}, B {sum(b[k]['quiet'] for k in keys)}")
+    full = [k for k in keys if not a[k]["quiet"] and not b[k]["quiet"]]
+    if full:
+        r = [a[k]["steps"] / b[k]["steps"] for k in full]
+        print(f"steps A/B where both ran to end_time ({len(full)} cases): {min(r):.3f}-{max(r):.3f}")
+    more_debris = [k for k in keys if a[k]["debris"] > b[k]["debris"]]
+    print("cases where A leaves more debris than B:", more_debris)
     more = [(b[k]["fragments"] + 1) / (a[k]["fragments"] + 1) for k in keys]
     print(f"(fragments + 1), B/A per case: median {statistics.median(more):.2f}, range {min(more):.2f}-{max(more):.2f}")
     fewer = sum(a[k]["fragments"] < b[k]["fragments"] for k in keys)
@@ -71,12 +81,13 @@ def main():
     damped = [a[k]["damped"] for k in keys]
     print(f"energy damped in A: median {100 * statistics.median(damped):.2f}%, max {100 * max(damped):.2f}%")
     if args.row:
-        print(f"| V0 (m/s) | {args.b}: class / breaks / fragments / debris um^3 / sheet | {args.a}: the same |")
+        print(f"| V0 (m/s) | {args.b}: class / breaks / fragments / debris um^3 (in fine cells) / sheet | "
+              f"{args.a}: the same |")
         print("|---|---|---|")
         for k in keys:
             if k[0] == args.row[0] and k[1] == args.row[1]:
-                f = lambda x: (f"{x['class']} / {x['breaks']:,} / {x['fragments']:,} / {x['debris']:,.0f} / "
-                               f"{x['sheet'] or 0:.2f}")
+                f = lambda x: (f"{x['class']} / {x['breaks']:,} / {x['fragments']:,} / {x['debris']:,.0f} "
+                               f"({x['fine_debris']:,.0f}) / {x['sheet'] or 0:.2f}")
                 print(f"| {k[2]} | {f(b[k])} | {f(a[k])} |")
 
 
