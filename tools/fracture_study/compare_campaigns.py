@@ -25,6 +25,8 @@ def read_runs(data, name):
             continue
         i, m = r["scene"]["impactor"], r["morphology"]
         key = (round(i["diameter"] * 1e6, 2), round(i["edge_distance"] * 1e6, 2), round(i["velocity"]))
+        if key in runs:  # a rerun, or another engine's run of the campaign in the same folder
+            raise SystemExit(f"{name}: two runs of case {key} in {data} ({path}); compare one of each")
         runs[key] = {
             "class": m["class"], "breaks": r["broken_facets"], "fragments": m["fragments"]["count"],
             "debris": m["debris"]["volume"] * 1e18,
@@ -71,10 +73,10 @@ def main():
     both = [k for k in keys if b[k]["debris"] > 1]
     if both:
         d = [b[k]["debris"] / max(a[k]["debris"], 1e-3) for k in both]
-        print(f"debris B/A where B > 1 um^3 ({len(both)} cases): median {statistics.median(d):.1f}, "
-              f"range {min(d):.2f}-{max(d):.1f}")
+        print(f"debris B/A where B > 1 um^3 ({len(both)} cases; A's floored at 1e-3 um^3, so a case where A "
+              f"leaves none reads as B x 1000): median {statistics.median(d):.1f}, range {min(d):.2f}-{max(d):.1f}")
     sheets = [k for k in keys if a[k]["sheet"] and b[k]["sheet"]]
-    for tag, runs in (("A", a), ("B", b)):
+    for tag, runs in (("A", a), ("B", b)) if sheets else ():
         s = [runs[k]["sheet"] for k in sheets]
         print(f"sheet measure {tag}: median {statistics.median(s):.2f}, max {max(s):.2f}, "
               f"<= 2.3 in {sum(x <= 2.3 for x in s)} of {len(s)}")

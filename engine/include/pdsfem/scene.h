@@ -117,9 +117,10 @@ struct TimeParams {
   bool allow_unstable_dt = false;  // explicit override to study instability
   // Stiffness-proportional damping of the mesh's highest modes: the ratio of critical damping at
   // omega_max of the dt bound, so beta = 2 damping / omega_max and a mode of frequency omega is
-  // damped at damping * omega / omega_max, which vanishes as the mesh is refined. Leapfrog only;
-  // it shortens the stable step by sqrt(1 + damping^2) - damping (docs/stability.md).
-  // Empty (JSON "auto", the default): damping_ratio(scene) decides, from the rest of the scene.
+  // damped at damping * omega / omega_max, which vanishes as the mesh is refined. Leapfrog only when
+  // > 0; it shortens the stable step by sqrt(1 + damping^2) - damping (docs/stability.md).
+  // Empty (JSON "auto", the default): damping_ratio(scene) decides, from the rest of the scene; ask
+  // it, not this field, for the ratio a run uses.
   std::optional<double> damping;
   double end_time = 100e-9;   // s
   double quiet_time = 10e-9;  // s without breaks after separation that ends a run
@@ -179,8 +180,6 @@ double auto_fine_radius(const Scene& scene);
 // damping force.
 inline constexpr double kAutoDamping = 0.1;
 double damping_ratio(const Scene& scene);
-// For messages: `time.damping 0.1 ("auto")`, or `time.damping 0.2` where the scene gives it.
-std::string damping_words(const Scene& scene);
 // Sets mesh.fine_radius from the rule when mesh.fine_radius_auto.
 void resolve_auto_fields(Scene& scene);
 

@@ -226,7 +226,7 @@ void write_state(hid_t file, const sim::State& s) {
   write_vector(h, "force_history", s.force_history);
   write_dataset(h, "energy_history", reinterpret_cast<const double*>(s.energy_history.data()), s.energy_history.size(),
                 kEnergyCount);
-  if (!s.damping_work.empty()) {  // time.damping > 0
+  if (!s.damping_work.empty()) {  // a damped run (damping ratio > 0)
     write_dataset(h, "damping_force", s.damping_force.data(), s.damping_force.size() / 3, 3);
     write_dataset(h, "damping_work", s.damping_work.data(), s.damping_work.size() / 3, 3);
   }

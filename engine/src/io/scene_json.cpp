@@ -8,6 +8,7 @@
 #include <sstream>
 #include <string>
 
+#include "io/damping_words.h"
 #include "io/json_reader.h"
 #include "pdsfem/mesh.h"
 #include "pdsfem/scene.h"

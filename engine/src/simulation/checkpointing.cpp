@@ -9,6 +9,7 @@
 
 #include "io/atomic_file.h"
 #include "io/checkpoint.h"
+#include "io/damping_words.h"
 #include "pdsfem/version.h"
 #include "simulation/simulation_impl.h"
 

@@ -13,6 +13,7 @@
 
 #include "integrate/stable_dt.h"
 #include "integrate/stepper.h"
+#include "io/damping_words.h"
 #include "io/mass_split_cache.h"
 #include "physics/elastic_force.h"
 #include "physics/ordered_sum.h"

@@ -82,7 +82,7 @@ struct Simulation::Impl {
   bool any_rank(bool flag) { return parts ? parts->max(flag ? 1.0 : 0.0) > 0 : flag; }
   void report_decomposition();
   void compute_forces();
-  void damping_forces();          // state.damping_force, -beta K v at the half-step v (time.damping > 0)
+  void damping_forces();          // state.damping_force, -beta K v at the half-step v (damping ratio > 0)
   void replace_changed_shares();  // in elastic_before, the new K's share of each tet a break changed
   void sweep_elastic_before();    // elastic_before from u, with the gradients now (resume)
   void integrate_stage();

@@ -44,7 +44,7 @@ struct State {
   double fracture_energy = 0;  // G_c times broken area
   double contact_loss = 0;     // sphere and crack-face collisions
   double break_loss = 0;       // strain energy released by breaks beyond G_c A (physics/fracture.h)
-  // Damping of the mesh's highest modes (time.damping > 0; empty otherwise): the damping force
+  // Damping of the mesh's highest modes (damping ratio > 0, damping_ratio(scene); empty otherwise): the damping force
   // -beta K v of the last force sweep, which the kicks use until the next one (a checkpoint between
   // them holds it, as it holds f), and the work each dof's damping force has done so far (J; its
   // negated sum is the damping loss). Kept per dof so that every thread and rank count adds the

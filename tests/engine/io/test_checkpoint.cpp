@@ -498,6 +498,7 @@ TEST(Resume, ADampedRunResumesBitForBitWithItsDampingForceAndWork) {
   const json damped = expect_stopped_run_resumes_bit_for_bit(scene, "damped", 2);
   EXPECT_EQ(damped["damping"]["ratio"].get<double>(), kAutoDamping);
   EXPECT_GT(damped["energy"]["damping_loss"].get<double>(), 0);
+  EXPECT_GT(damped["broken_facets"].get<long long>(), 0);
   scene.time.damping = 0;
   const json undamped = expect_stopped_run_resumes_bit_for_bit(scene, "undamped", 2);
   EXPECT_EQ(undamped["energy"]["damping_loss"].get<double>(), 0);

@@ -78,7 +78,8 @@ void expect_second_order_ledger(Scene scene, double default_error) {
 }
 
 // The ledger: kinetic (glass, sphere) + strain + fracture (G_c A) + contact losses + break loss
-// (the frozen-displacement release beyond G_c A, booked at each break) against the sphere's
+// (the frozen-displacement release beyond G_c A, booked at each break) + damping loss (what
+// time.damping took; "auto" damps this cracking run at 0.1) against the sphere's
 // initial kinetic energy. The ledger must close whichever boundaries may break, up to the time
 // scheme's own error, which is second order in dt: at half the default step it closes within 1%,
 // and halving the step cuts it at least 2.5 times (a term missing from the account would not
@@ -231,8 +232,9 @@ FrontCausality front_causality(const Scene& scene, const sim::State& state, doub
 //   The farthest-break measure (result crack_front.max_speed, over 2 ns windows) is reported, not
 // asserted: it is not the limit. A boundary that has been ready for many steps and breaks late
 // moves the farthest distance by its whole link at once (up to a few um here), so the measure can
-// exceed c_R while every break obeys it: here the one-tet front reaches 3,187 m/s and the two-cell
-// front 2,916 m/s (2,898 and 3,366 m/s with engine 0.3's step order; docs/fracture.md section 11).
+// exceed c_R while every break obeys it: here the one-tet front reaches 2,726 m/s and the two-cell
+// front 2,870 m/s under engine 0.8's default damping (undamped 3,187 and 2,916 m/s; 2,898 and
+// 3,366 m/s with engine 0.3's step order; docs/fracture.md section 11).
 TEST(FractureRuns, CrackFrontNeverRunsFasterThanTheRayleighWave) {
   Scene s = energy_only(cracking_scene());
   s.fracture.nucleation_radius = 3e-6;
@@ -389,6 +391,8 @@ TEST(FractureRuns, ARunWhoseBrokenTetsPassTheLimitOfItsStepStopsSayingWhy) {
   EXPECT_EQ(s.failure.field(), "/time/safety");
   EXPECT_EQ(s.failure.exit_code(), 1);  // not 2: the daemon reads 2 from a resume as "no checkpoint"
   EXPECT_NE(s.failure.message().find("tet " + std::to_string(worst)), std::string::npos) << s.failure.message();
+  // The scene says nothing of damping; the message names what "auto" chose.
+  EXPECT_NE(s.failure.message().find("time.damping 0.1 (\"auto\")"), std::string::npos) << s.failure.message();
   std::printf("%s\n", s.failure.message().c_str());
   const Status run = (*sim)->run();
   EXPECT_EQ(run.field(), "/time/safety");
@@ -411,13 +415,14 @@ TEST(FractureRuns, AStiffPenaltysStepKeepsRoomForTheContactAndTheBreaks) {
     Result<std::unique_ptr<Simulation>> sim = Simulation::create(scene, {});
     ASSERT_TRUE(sim.is_ok()) << sim.status().to_string();
     Simulation::Impl& s = (*sim)->internals();
-    EXPECT_EQ(s.damping_beta > 0, !damping);
+    EXPECT_EQ(s.damping_beta, damping ? 0.0 : 2 * kAutoDamping / s.omega_max);
     const double omega2 = s.omega_max * s.omega_max, dt = s.dt, beta = s.damping_beta;
     // The glass's own limit: the positive root of omega^2 dt^2 / 4 + beta omega^2 dt / 2 = 1.
     const double b = beta * omega2 / 2, glass_limit = 2 / (b + std::sqrt(b * b + omega2));
     EXPECT_LT(dt, scene.time.safety * glass_limit);  // the penalty sets it
     const double room = (1 - s.contact_bound() * dt * dt / 4) / (dt * dt / 4 + beta * dt / 2) / omega2;
     EXPECT_NEAR(room, 1.1, 1e-9);
+    EXPECT_NEAR(s.element_limit() / omega2, 1.1, 1e-9);  // what the check after breaks holds tets to
     EXPECT_NEAR(s.contact_bound() / omega2, 1.05 * 0.45, 1e-12);
     const std::int64_t worst = s.stability.tet();
     s.state.break_edge.push_back(s.model.tet_edge[6 * worst]);
