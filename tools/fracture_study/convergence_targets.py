@@ -38,14 +38,16 @@ def read_runs(data, name):
         h = round(s["mesh"]["fine_spacing"] * 1e6, 3)
         if h in groups[key]:
             raise SystemExit(f"{name}: two runs of {key} at {h} um in {data} ({path}); read one of each")
-        chip_pieces = m["chip"]["pieces"] if m["chip"]["exists"] else 0
+        # fragments.count counts every detached piece; one of them may be the chip (others that
+        # qualify as chip pieces are still fragments besides it).
+        chip = 1 if m["chip"]["exists"] else 0
         groups[key][h] = {
             "nodes": r["nodes"], "class": m["class"], "breaks": r["broken_facets"],
             "area": r["crack_area"] * 1e12, "depth": m["max_depth"] * 1e6,
             "ring": m["ring"]["radius"] * 1e6 if m["ring"]["exists"] else None,
             "cone_angle": m["cone"]["angle_deg"] if m["cone"]["exists"] else None,
             "cone_depth": m["cone"]["depth"] * 1e6 if m["cone"]["exists"] else None,
-            "fragments": m["fragments"]["count"] - chip_pieces, "chip": m["chip"]["exists"],
+            "fragments": m["fragments"]["count"] - chip, "chip": m["chip"]["exists"],
             "debris": m["debris"]["volume"] * 1e18, "crushed": m["crushed_zone"]["volume"] * 1e18,
             "sheet": m["sheet_dimension"], "coarse": r["resolution"]["coarse_crack_share"],
             "front": r["crack_front"]["max_speed"], "wall": r["wall_time"],
@@ -63,7 +65,7 @@ def agree(a, b, tolerance):
         return "neither", True
     if a is None or b is None:
         return "one only", False
-    d = abs(a - b) / abs(b) if b else float("inf")
+    d = 0.0 if a == b else abs(a - b) / abs(b) if b else float("inf")
     return f"{d:.0%}", d <= tolerance
 
 

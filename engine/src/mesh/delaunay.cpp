@@ -14,7 +14,6 @@
 
 #include <algorithm>
 #include <iterator>
-#include <string>
 #include <utility>
 
 namespace pdsfem::mesh_detail {
@@ -119,13 +118,6 @@ void repair_slivers(Delaunay& dt, std::vector<double>& xyz, const SliverRepair& 
 
 }  // namespace
 
-Status check_tet_count(std::int64_t tets) {
-  if (tets <= kMaxTets) return Status::ok();
-  return Status::invalid("/mesh", "the mesh has " + std::to_string(tets) + " tets, more than the " +
-                                      std::to_string(kMaxTets) +
-                                      " the model's 32-bit boundary ids can number; use fewer nodes");
-}
-
 Result<Triangulation> delaunay_tets(std::vector<double>& xyz, const SliverRepair& repair) {
   const std::size_t n = xyz.size() / 3;
   if (n < 4) return Status::internal("delaunay: fewer than 4 points");
@@ -141,8 +133,6 @@ Result<Triangulation> delaunay_tets(std::vector<double>& xyz, const SliverRepair
 
   Triangulation out;
   repair_slivers(dt, xyz, repair, out);
-  Status fits = check_tet_count(static_cast<std::int64_t>(dt.number_of_finite_cells()));
-  if (!fits) return fits;
   out.tets.reserve(dt.number_of_finite_cells());
   for (auto c = dt.finite_cells_begin(); c != dt.finite_cells_end(); ++c) {
     Tet t = cell_tet(c);

@@ -2,7 +2,6 @@
 #pragma once
 
 #include <array>
-#include <climits>
 #include <cstdint>
 #include <functional>
 #include <vector>
@@ -26,13 +25,6 @@ struct Triangulation {
   std::int64_t moved = 0;  // points moved back by the repair
   int repair_rounds = 0;   // rounds that found bad tets
 };
-
-// The largest tet count a mesh may have: the model numbers each tet's six boundary slots
-// (6 * tet + local edge) and the boundaries themselves with 32-bit ids (model/model.h), and a mesh
-// has fewer boundaries than slots. 357,913,941 tets, a plate of about 60 M nodes.
-inline constexpr std::int64_t kMaxTets = INT32_MAX / 6;
-// ok, or an invalid-input status naming /mesh and the limit.
-Status check_tet_count(std::int64_t tets);
 
 // Delaunay triangulation of `xyz` (packed x, y, z; points the repair moves are updated in place).
 // Sequential and so deterministic: the same input gives the same tets in the same order.

@@ -92,7 +92,7 @@ void build_dual(Model& model) {
           {static_cast<std::int32_t>(keys[i].first >> 32), static_cast<std::int32_t>(keys[i].first & 0xffffffffu)});
       model.edge_area.push_back(0);
     }
-    model.edge_facets[i] = static_cast<std::int32_t>(keys[i].second);
+    model.edge_facets[i] = keys[i].second;
     model.tet_edge[keys[i].second] = static_cast<std::int32_t>(model.edges.size() - 1);
     model.edge_area.back() += model.facet_area[keys[i].second];
   }

@@ -67,8 +67,8 @@ struct Model {
   // Dual boundaries = mesh edges a < b; tets around each in CSR form (6 * tet + local edge).
   std::vector<std::array<std::int32_t, 2>> edges;
   std::vector<std::int64_t> edge_facet_begin;
-  std::vector<std::int32_t> edge_facets;  // 32-bit: mesh_detail::kMaxTets keeps 6 * tets below 2^31
-  std::vector<double> edge_area;          // m^2, total boundary area
+  std::vector<std::int64_t> edge_facets;
+  std::vector<double> edge_area;  // m^2, total boundary area
   // Per boundary, from the reference geometry alone (fixed for the run): the unit normal
   // n = S / |S| of the summed area vector S (from a to b), |S| (m^2), and the opening stiffness
   // k_n = sum_t [lambda (n.s_t)^2 + mu (|s_t|^2 + (n.s_t)^2)] / V_t (N/m), so that a normal jump

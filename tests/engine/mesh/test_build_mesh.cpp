@@ -9,7 +9,6 @@
 #include <random>
 
 #include "engine/mesh/mesh_test_scenes.h"
-#include "mesh/delaunay.h"
 #include "pdsfem/mesh.h"
 
 namespace pdsfem {
@@ -182,20 +181,6 @@ TEST(BuildMesh, BadSceneIsAnInvalidInputStatus) {
   ASSERT_FALSE(m);
   EXPECT_EQ(m.status().code(), ErrorCode::kInvalidInput);
   EXPECT_EQ(m.status().field(), "/mesh/coarse_spacing");
-}
-
-// The model numbers a tet's six boundary slots with 32-bit ids: a mesh with more tets than they can
-// number is refused, naming the limit, instead of wrapping round.
-TEST(BuildMesh, MoreTetsThanThirtyTwoBitSlotsCanNumberIsRefused) {
-  EXPECT_TRUE(mesh_detail::check_tet_count(mesh_detail::kMaxTets));
-  // The limit is tight: the last slot of the largest mesh fits, one tet more would not.
-  EXPECT_LE(6 * (mesh_detail::kMaxTets - 1) + 5, std::int64_t{INT32_MAX});
-  EXPECT_GT(6 * mesh_detail::kMaxTets + 5, std::int64_t{INT32_MAX});
-  const Status too_many = mesh_detail::check_tet_count(mesh_detail::kMaxTets + 1);
-  ASSERT_FALSE(too_many);
-  EXPECT_EQ(too_many.code(), ErrorCode::kInvalidInput);
-  EXPECT_EQ(too_many.field(), "/mesh");
-  EXPECT_NE(too_many.to_string().find("357913941"), std::string::npos) << too_many.to_string();
 }
 
 }  // namespace
