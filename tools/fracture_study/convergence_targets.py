@@ -6,8 +6,9 @@ The runs are grouped by velocity, fracture.front_reach and mesh.seed; each group
 several fine spacings. For each group it prints every spacing's measures and then the issue's
 targets between the two finest spacings:
   - the class is the same;
-  - ring radius, cone angle and cone depth agree within the tolerance (|coarser - finer| / finer,
-    where both runs have the feature; a feature one of them lacks is a failure);
+  - ring radius, cone angle, cone depth and crack area agree within the tolerance
+    (|coarser - finer| / finer, where both runs have the feature; a feature one of them lacks is a
+    failure, one both lack agrees);
   - at most 5 fragments besides the body and a chip, on every spacing;
   - the sheet measure (box-counting dimension of the crack facets) at most 2.3, on every spacing.
 The crack-front target (no faster than c_R) is the engine's fracture.max_crack_speed, which holds
