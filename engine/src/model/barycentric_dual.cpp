@@ -73,7 +73,7 @@ void build_dual(Model& model) {
   }
   std::sort(keys.begin(), keys.end());
   // Sized to the boundary count before they are filled: grown by doubling, the three per-boundary
-  // lists kept up to twice their size for the whole run (about 3% of a run's memory, measured).
+  // lists kept up to twice their size for the whole run (3% of a cracking run's heap peak, heaptrack).
   std::size_t boundaries = 0;
   for (std::size_t i = 0; i < keys.size(); ++i) boundaries += i == 0 || keys[i].first != keys[i - 1].first;
   model.tet_edge.resize(6 * tet_count);
