@@ -2,8 +2,9 @@
 
 Usage: convergence_targets.py DATA [--campaign d5-convergence] [--tolerance 0.15]
 
-The runs are grouped by velocity, fracture.front_reach and mesh.seed; each group is one impact on
-several fine spacings. For each group it prints every spacing's measures and then the issue's
+The runs are grouped by velocity, fracture.front_reach and mesh.seed (not by time.damping: keep
+damped and undamped runs in campaigns of their own names, as d5-convergence-undamped is); each
+group is one impact on several fine spacings. For each group it prints every spacing's measures and then the issue's
 targets between the two finest spacings:
   - the class is the same;
   - ring radius, cone angle, cone depth and crack area agree within the tolerance
@@ -15,7 +16,7 @@ The crack-front target (no faster than c_R) is the engine's fracture.max_crack_s
 break by break by construction and is tested in FractureRuns.CrackFrontNeverRunsFasterThanTheRayleighWave;
 the farthest-break speed printed here (crack_front.max_speed) is the measure that a late break or a
 new nucleation moves by a whole link at once, so it is shown, not judged.
-Then, at each spacing, how the mesh seeds compare: the classes and the spread of broken boundaries
+Then, at each spacing, how the mesh seeds of the one-tet front (front_reach "edge") compare: the classes and the spread of broken boundaries
 and crack area, so that a difference between spacings can be set against one between meshes.
 docs/fracture.md section 36 reads campaigns/d5-convergence.json this way.
 """

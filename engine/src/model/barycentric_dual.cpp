@@ -73,7 +73,8 @@ void build_dual(Model& model) {
   }
   std::sort(keys.begin(), keys.end());
   // Sized to the boundary count before they are filled: grown by doubling, the three per-boundary
-  // lists kept up to twice their size for the whole run (3% of a cracking run's heap peak, heaptrack).
+  // lists kept up to twice their size for the whole run (3% of the heap peak of a fracture-enabled
+  // 175,574-node plate, heaptrack; docs/parallel.md).
   std::size_t boundaries = 0;
   for (std::size_t i = 0; i < keys.size(); ++i) boundaries += i == 0 || keys[i].first != keys[i - 1].first;
   model.tet_edge.resize(6 * tet_count);
