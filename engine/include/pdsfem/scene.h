@@ -22,6 +22,11 @@ struct GlassParams {
   // from every crack breaks only when its normal stress, averaged over the tets round it, reaches
   // this as well as the energy condition. 0: energy condition alone (strength falls as h^-1/2).
   double tensile_strength = 1.2e9;
+  // J/m^2, G_IIc of the mixed-mode rule G_I / G_c + G_rest / G_IIc >= 1 under fracture.release
+  // "principal" or "mode_I": G_I is the opening-mode part of a boundary's release, G_rest the rest
+  // of it (the shear modes). Empty (default): the shear modes never count, so shear alone does not
+  // break glass. At least fracture_energy (docs/fracture.md section 37).
+  std::optional<double> shear_fracture_energy;
 };
 
 struct PlateParams {

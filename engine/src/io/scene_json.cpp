@@ -24,6 +24,7 @@ void read_glass(io::JsonReader& r, GlassParams& g) {
   r.number("density", g.density, 0, 1e5, true);
   r.number("fracture_energy", g.fracture_energy, 0, 1e6, true);
   r.number("tensile_strength", g.tensile_strength, 0, 1e12);
+  r.optional_number("shear_fracture_energy", g.shear_fracture_energy, 0, 1e6, true);
 }
 
 // Reads `key` as the name of one of `values` (named by `name`) into `out`; a bad value's error
@@ -245,6 +246,20 @@ Status validate_scene(const Scene& s) {
                                "integrated as a leapfrog kick; time.scheme must be \"leapfrog\", got \"" +
                                scheme_name(s.time.scheme) + "\"");
   }
+  if (s.glass.shear_fracture_energy) {
+    if (s.fracture.release == ReleaseMode::kTotal) {
+      return Status::invalid("/glass/shear_fracture_energy",
+                             std::string("splits the release into its opening and shear parts, which ") +
+                                 "fracture.release \"total\" does not: give \"principal\" or \"mode_I\", got " +
+                                 fmt(*s.glass.shear_fracture_energy) + " with \"total\"");
+    }
+    if (*s.glass.shear_fracture_energy < s.glass.fracture_energy) {
+      return Status::invalid("/glass/shear_fracture_energy",
+                             "must be at least glass.fracture_energy (" + fmt(s.glass.fracture_energy) +
+                                 " J/m^2): below it the shear modes would break more easily than the opening, got " +
+                                 fmt(*s.glass.shear_fracture_energy));
+    }
+  }
   // The damping force is a leapfrog kick's; its stability limit (and the ledger's booking) is that
   // scheme's.
   if (s.time.damping.value_or(0) > 0 && s.time.scheme != Scheme::kLeapfrog) {
@@ -315,7 +330,9 @@ nlohmann::json scene_to_json(const Scene& s) {
         {"poisson_ratio", s.glass.poisson_ratio},
         {"density", s.glass.density},
         {"fracture_energy", s.glass.fracture_energy},
-        {"tensile_strength", s.glass.tensile_strength}}},
+        {"tensile_strength", s.glass.tensile_strength},
+        {"shear_fracture_energy",
+         s.glass.shear_fracture_energy ? json(*s.glass.shear_fracture_energy) : json(nullptr)}}},
       {"plate", {{"size", s.plate.size}}},
       {"impactor",
        {{"diameter", s.impactor.diameter},

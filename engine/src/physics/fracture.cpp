@@ -122,7 +122,15 @@ Fracture::Pending Fracture::evaluate(const BoundaryRelease& r, std::int32_t edge
   } else {
     const double opening =
         settings_.release == ReleaseMode::kModeI ? mode_one_release(m_, r, edge) : principal_release(m_, r, edge, u);
-    p.ratio = std::min(opening / needed, total);
+    double ratio = opening / needed;
+    if (settings_.shear_fracture_energy > 0) {
+      // The mixed-mode rule G_I / G_c + G_rest / G_IIc: the opening part (none where the jump
+      // closes along the opening direction) and the rest of the release, the shear modes.
+      const double mode_one = std::max(opening, 0.0);
+      ratio = mode_one / needed + (r.released - mode_one) / (settings_.shear_fracture_energy * area);
+    }
+    // Never more than the whole release's ratio, so that no break releases less than G_c A.
+    p.ratio = std::min(ratio, total);
   }
   return p;
 }

@@ -6,7 +6,8 @@
 // jump's part along the largest principal direction m of the boundary's averaged stress,
 // ([u].m) m: glass opens against its largest tension and shear alone does not break it (or, with
 // ReleaseMode::kModeI, along the boundary's own normal); the whole release dW must reach it as
-// well, so that no break creates energy.
+// well, so that no break creates energy. With shear_fracture_energy G_IIc, the mixed-mode rule
+// dW_I / G_c + (dW - dW_I) / G_IIc must reach A instead (and dW still G_c A).
 //   Crack front: the intact boundaries that share a tet with a broken one. They grow by the
 //   energy condition once a crack running at max_crack_speed from a broken neighbour could have
 //   reached them (midpoint distance / speed after it broke; at least the next step).
@@ -19,8 +20,8 @@
 //   boundary, tested). The filter is the step's shared stress pass: it books every tet of the
 //   nucleation region in the stress cache, which the candidates then read.
 //
-// Order. The candidates that pass break one at a time, largest ratio first (dW_I / (G_c A), or
-// dW / (G_c A) for the total release; ties by boundary id). After each break the passing
+// Order. The candidates that pass break one at a time, largest ratio first (dW_I / (G_c A), the
+// mixed-mode rule's sum, or dW / (G_c A) for the total release; ties by boundary id). After each break the passing
 // candidates that share a tet with it are re-evaluated with the new gradients and re-ordered, or
 // dropped when they no longer pass. A boundary that passes only because of a break in this step
 // waits at least until the next step (it is on the front then). Evaluation is parallel and writes
@@ -49,6 +50,9 @@ namespace pdsfem::physics {
 
 struct FractureSettings {
   double fracture_energy = 7.8125;  // G_c, J/m^2 of broken boundary area
+  // G_IIc (J/m^2) of the mixed-mode rule G_I / G_c + (dW - G_I) / G_IIc >= 1, where G_I is the
+  // release's opening part (kPrincipal, kModeI); 0: the shear modes never count.
+  double shear_fracture_energy = 0;
   ReleaseMode release = ReleaseMode::kPrincipal;
   CompressionTest compression_test = CompressionTest::kNormalStress;
   double tensile_strength = 0;  // Pa, median strength of nucleating boundaries; 0: energy alone

@@ -150,6 +150,7 @@ Status choose_dt(Simulation::Impl& s) {
 physics::FractureSettings fracture_settings(const Scene& scene, const Simulation::Impl& s) {
   physics::FractureSettings f;
   f.fracture_energy = scene.glass.fracture_energy;
+  f.shear_fracture_energy = scene.glass.shear_fracture_energy.value_or(0);
   f.release = scene.fracture.release;
   f.compression_test = scene.fracture.compression_test;
   f.tensile_strength = scene.glass.tensile_strength;

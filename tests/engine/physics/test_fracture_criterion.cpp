@@ -14,6 +14,7 @@
 #include <cstdio>
 #include <functional>
 #include <limits>
+#include <utility>
 
 #include "model/model.h"
 #include "pdsfem/mesh.h"
@@ -133,6 +134,40 @@ TEST(FractureCriterion, PureShearBreaksPlanesNormalToTheLargestPrincipalStressAt
         EXPECT_LT(sh.scale / uni.scale, 0.9);
       }
     }
+  }
+}
+
+// The mixed-mode rule G_I / G_c + (dW - G_I) / G_IIc (glass.shear_fracture_energy) spans the two
+// releases it sits between: with G_IIc = G_c it is the whole release, and as G_IIc grows it
+// becomes the opening release alone. Pure shear, energy condition alone (what front boundaries
+// obey), where the two releases differ (the test above).
+TEST(FractureCriterion, MixedModeRuleRunsFromTheWholeReleaseToTheOpeningRelease) {
+  const model::Model m = jittered_cube(1e-6);
+  const Field shear = principal_field(kAxes, {1, -1, 0});
+  physics::FractureSettings s = default_settings();
+  s.tensile_strength = 0;
+  s.release = ReleaseMode::kTotal;
+  const FirstBreak total = first_break(m, shear, s);
+  s.release = ReleaseMode::kPrincipal;
+  const FirstBreak opening = first_break(m, shear, s);
+  ASSERT_LT(total.scale, 0.95 * opening.scale) << "the field does not tell the two releases apart";
+  double previous = 0;
+  for (double factor : {1.0, 1.5, 3.0, 1e6}) {
+    s.shear_fracture_energy = factor * s.fracture_energy;
+    const FirstBreak mixed = first_break(m, shear, s);
+    std::printf("G_IIc = %g G_c: pure shear first break at sigma_1 %.4f GPa (whole release %.4f, opening %.4f)\n",
+                factor, mixed.scale * 1e-9, total.scale * 1e-9, opening.scale * 1e-9);
+    if (factor == 1.0) {
+      EXPECT_NEAR(mixed.scale / total.scale, 1.0, 1e-4);
+      EXPECT_EQ(mixed.order, total.order);
+    }
+    if (factor == 1e6) {
+      EXPECT_NEAR(mixed.scale / opening.scale, 1.0, 1e-4);
+      EXPECT_EQ(mixed.order, opening.order);
+    }
+    EXPECT_GE(mixed.scale, previous * (1 - 1e-4)) << "a larger G_IIc must not break shear earlier";
+    EXPECT_LE(mixed.scale, opening.scale * (1 + 1e-4));
+    previous = mixed.scale;
   }
 }
 
@@ -358,7 +393,8 @@ TEST(FractureCriterion, EveryCriterionBreaksTheSameWithAndWithoutTheShortcuts) {
   std::size_t total_breaks = 0;
   std::vector<std::int32_t> by_opening, by_normal_stress;  // energy alone, principal, edge, squeezed
   for (int field = 0; field < 2; ++field)
-    for (ReleaseMode release : {ReleaseMode::kPrincipal, ReleaseMode::kModeI, ReleaseMode::kTotal})
+    for (auto [release, shear_factor] : {std::pair{ReleaseMode::kPrincipal, 0.0}, std::pair{ReleaseMode::kModeI, 0.0},
+                                         std::pair{ReleaseMode::kTotal, 0.0}, std::pair{ReleaseMode::kPrincipal, 2.0}})
       for (CompressionTest compression : {CompressionTest::kNormalStress, CompressionTest::kOpening})
         for (double weibull : {-1.0, 0.0, 6.0})  // -1: energy alone (no strength)
           for (FrontReach reach : {FrontReach::kEdge, FrontReach::kNodes}) {
@@ -367,6 +403,7 @@ TEST(FractureCriterion, EveryCriterionBreaksTheSameWithAndWithoutTheShortcuts) {
             for (bool exhaustive : {false, true}) {
               physics::FractureSettings s = default_settings();
               s.release = release;
+              s.shear_fracture_energy = shear_factor * s.fracture_energy;  // 0: the opening alone
               s.compression_test = compression;
               s.tensile_strength = weibull < 0 ? 0 : scene.glass.tensile_strength;
               s.weibull_modulus = std::max(weibull, 0.0);
@@ -382,12 +419,13 @@ TEST(FractureCriterion, EveryCriterionBreaksTheSameWithAndWithoutTheShortcuts) {
                     if (!exhaustive) flagged += out.flagged_tets, bounded += out.bounded, closing += out.closing;
                   }));
             }
-            if (field == 1 && weibull < 0 && release == ReleaseMode::kPrincipal && reach == FrontReach::kEdge)
+            if (field == 1 && weibull < 0 && release == ReleaseMode::kPrincipal && shear_factor == 0 &&
+                reach == FrontReach::kEdge)
               (compression == CompressionTest::kOpening ? by_opening : by_normal_stress) = orders[0];
-            char what[160];
-            std::snprintf(what, sizeof what, "%s: release %s, compression test %s, %s, front reach %s",
+            char what[200];
+            std::snprintf(what, sizeof what, "%s: release %s%s, compression test %s, %s, front reach %s",
                           field == 0 ? "bending" : "squeezed", release_mode_name(release),
-                          compression_test_name(compression),
+                          shear_factor > 0 ? " with G_IIc = 2 G_c" : "", compression_test_name(compression),
                           weibull < 0    ? "energy alone"
                           : weibull == 0 ? "one strength"
                                          : "Weibull strengths",
@@ -404,7 +442,7 @@ TEST(FractureCriterion, EveryCriterionBreaksTheSameWithAndWithoutTheShortcuts) {
             ++combinations;
           }
   std::printf("%d comparisons, %zu breaks\n", combinations, total_breaks);
-  EXPECT_EQ(combinations, 72);
+  EXPECT_EQ(combinations, 96);
   EXPECT_GT(total_breaks, 10000u);
   EXPECT_NE(by_opening, by_normal_stress) << "the squeezed field should tell the compression tests apart";
 }
