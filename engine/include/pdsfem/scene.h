@@ -23,9 +23,10 @@ struct GlassParams {
   // this as well as the energy condition. 0: energy condition alone (strength falls as h^-1/2).
   double tensile_strength = 1.2e9;
   // J/m^2, G_IIc of the mixed-mode rule G_I / G_c + G_rest / G_IIc >= 1 under fracture.release
-  // "principal" or "mode_I": G_I is the opening-mode part of a boundary's release, G_rest the rest
-  // of it (the shear modes). Empty (default): the shear modes never count, so shear alone does not
-  // break glass. At least fracture_energy (docs/fracture.md section 37).
+  // "principal" or "mode_I": G_I is the opening-mode part of a boundary's release, G_rest = dW - G_I
+  // the rest of it (mostly the shear modes, with a cross term). Empty (default): only the opening
+  // counts, so shear alone does not break glass. At least fracture_energy (docs/fracture.md
+  // section 37).
   std::optional<double> shear_fracture_energy;
 };
 

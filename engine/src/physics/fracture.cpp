@@ -125,11 +125,13 @@ Fracture::Pending Fracture::evaluate(const BoundaryRelease& r, std::int32_t edge
     double ratio = opening / needed;
     if (settings_.shear_fracture_energy > 0) {
       // The mixed-mode rule G_I / G_c + G_rest / G_IIc: the opening part (none where the jump
-      // closes along the opening direction) and the rest of the release, the shear modes.
+      // closes along the opening direction) and the rest of the release, G_rest = dW - G_I,
+      // mostly its shear modes (with a cross term, as the release is quadratic in the jump).
       const double mode_one = std::max(opening, 0.0);
       ratio = mode_one / needed + (r.released - mode_one) / (settings_.shear_fracture_energy * area);
     }
-    // Never more than the whole release's ratio, so that no break releases less than G_c A.
+    // Never above the whole release's ratio (which the branch above has put at 1 or more, so no
+    // break releases less than G_c A): where G_I > dW the rule would otherwise rank it higher.
     p.ratio = std::min(ratio, total);
   }
   return p;

@@ -171,6 +171,43 @@ TEST(FractureCriterion, MixedModeRuleRunsFromTheWholeReleaseToTheOpeningRelease)
   }
 }
 
+// Between the ends, the first break is the rule's own: every release term is quadratic in the
+// field's amplitude, so from each boundary's whole release dW and opening release G_I at 1 GPa the
+// amplitude at which G_I / G_c + (dW - G_I) / G_IIc (G_I at least 0) and dW / G_c both reach A
+// follows in closed form; the smallest over the boundaries must be where the stage first breaks.
+TEST(FractureCriterion, MixedModeRuleFirstBreaksWhereItsFormulaSays) {
+  const model::Model m = jittered_cube(1e-6);
+  const Field shear = principal_field(kAxes, {1, -1, 0});
+  physics::FractureSettings s = default_settings();
+  s.tensile_strength = 0;
+  const double reference = 1e9;
+  std::vector<double> u(3 * m.nodes);
+  for (std::int64_t n = 0; n < m.nodes; ++n) shear(&m.position[3 * n], reference, &u[3 * n]);
+  s.release = ReleaseMode::kTotal;
+  const double total = first_break(m, shear, s).scale;
+  s.release = ReleaseMode::kPrincipal;
+  const double opening = first_break(m, shear, s).scale;
+  for (double factor : {1.05, 1.2}) {
+    double predicted = std::numeric_limits<double>::infinity();
+    for (std::int32_t e = 0; e < static_cast<std::int32_t>(m.edges.size()); ++e) {
+      const physics::BoundaryRelease r = physics::boundary_release(m, u.data(), e);
+      if (r.opening <= 0 || r.tension <= 0) continue;  // the compression tests, signs fixed by the field
+      const double needed = s.fracture_energy * m.edge_area[e];
+      const double mode_one = std::max(physics::principal_release(m, r, e, u.data()), 0.0);
+      const double mixed = mode_one / needed + (r.released - mode_one) / (factor * needed);
+      if (mixed <= 0 || r.released <= 0) continue;
+      predicted = std::min(predicted, reference * std::sqrt(std::max(1 / mixed, needed / r.released)));
+    }
+    s.shear_fracture_energy = factor * s.fracture_energy;
+    const double measured = first_break(m, shear, s).scale;
+    std::printf("G_IIc = %g G_c: first break at %.5f GPa, the formula %.5f GPa (ends %.5f, %.5f)\n", factor,
+                measured * 1e-9, predicted * 1e-9, total * 1e-9, opening * 1e-9);
+    EXPECT_NEAR(measured / predicted, 1.0, 1e-4);
+    EXPECT_GT(measured, total * 1.001) << "not between the ends: the test would not tell the rule apart";
+    EXPECT_LT(measured, opening * 0.999) << "not between the ends: the test would not tell the rule apart";
+  }
+}
+
 // The first-break stress of a uniform uniaxial tension at four spacings: within 10% with the
 // coupled criterion; the energy condition alone scales as h^-1/2 (about 2x from 2 to 0.5 um).
 TEST(FractureCriterion, FirstBreakStressOfUniformTensionDoesNotDependOnTheMesh) {
