@@ -35,14 +35,14 @@ def load(run):
             f"{sc['fracture']['release']}" + (f", G_IIc {g2 / sc['glass']['fracture_energy']:g} G_c" if g2 else ""))
     summary = (f"{r['broken_facets']} breaks, {r['crack_area'] * 1e12:,.0f} um^2, "
                f"{r['morphology']['fragments']['count']} fragments, class {r['morphology']['class']}")
-    return {"name": name, "summary": summary, "x": centre[:, 0] - X / 2, "depth": Y - centre[:, 1],
+    gap = np.maximum(Z - corners[:, :, 2].max(axis=1), 0)
+    return {"name": name, "summary": summary, "x": centre[:, 0] - X / 2, "depth": Y - centre[:, 1], "gap": gap,
             # a triangle touches the wall when a corner lies on it (wall nodes sit at z = Z exactly)
-            "gap": np.maximum(Z - corners[:, :, 2].max(axis=1), 0), "h": r["scene"]["mesh"]["fine_spacing"] * 1e6}
+            "touch": gap < 1e-3, "h": sc["mesh"]["fine_spacing"] * 1e6}
 
 
 def describe(c):
-    touch = c["gap"] < 1e-3
-    below_top = touch & (c["depth"] > 2 * c["h"])
+    below_top = c["touch"] & (c["depth"] > 2 * c["h"])
     deepest = c["depth"][below_top].max() if below_top.any() else 0.0
     bands = []
     for lo in (10, 20, 30, 40):
@@ -81,9 +81,8 @@ def main():
         for ax in axes.flat[len(runs):]:
             ax.set_visible(False)
         for ax, (run, _, label), c in zip(axes.flat, runs, loaded):
-            touch = c["gap"] < 1e-3
             ax.scatter(c["x"], c["depth"], s=0.3, c="0.8", rasterized=True)
-            ax.scatter(c["x"][touch], c["depth"][touch], s=0.6, c="r", rasterized=True)
+            ax.scatter(c["x"][c["touch"]], c["depth"][c["touch"]], s=0.6, c="r", rasterized=True)
             ax.set_title(label or c["name"], fontsize=8)
             ax.set_xlabel("x - X/2 (um), seen from the wall")
             ax.set_ylabel("depth below the top face (um)")

@@ -21,9 +21,9 @@
 //   nucleation region in the stress cache, which the candidates then read.
 //
 // Order. The candidates that pass break one at a time, largest ratio first (dW_I / (G_c A), the
-// mixed-mode rule's sum, or dW / (G_c A) for the total release; ties by boundary id). After each break the passing
-// candidates that share a tet with it are re-evaluated with the new gradients and re-ordered, or
-// dropped when they no longer pass. A boundary that passes only because of a break in this step
+// mixed-mode rule's sum, or dW / (G_c A) for the total release; ties by boundary id). After each
+// break the passing candidates that share a tet with it are re-evaluated with the new gradients
+// and re-ordered, or dropped when they no longer pass. A boundary that passes only because of a break in this step
 // waits at least until the next step (it is on the front then). Evaluation is parallel and writes
 // one value per candidate; the decisions are serial: same inputs, same breaks, for any thread count.
 //
