@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""crack_texture.py [--png OUT.png] [--top OUT.png] [--title TEXT] [--cell K] RUN[=LABEL]...: whether a run's crack
+"""crack_texture.py [--png OUT.png] [--top OUT.png] [--title TEXT] [--cell K] [--lattice-turn DEG] RUN[=LABEL]...: whether a run's crack
 follows the point set's lattice (docs/fracture.md section 38). The mesh is a jittered BCC lattice
 whose axes are the plate's x, y and z, so a crack steered by the lattice would lie on its planes:
 {110} planes are inclined 45 degrees to the top face, facing along a lattice axis, and {111} planes
@@ -23,7 +23,11 @@ spread, so a staircase of facets counts by its mean plane, not by its steps. Pri
 With --png, draws per run (three a row, under TEXT) the area share of the sheets by angle from
 their normal to the nearest direction of each family, for the crack and for the crack turned.
 With --top, draws per run (five a row) the crack near the top face seen from above, with the
-lattice's vertical {110} planes through the impact point dashed."""
+lattice's vertical {110} planes through the impact point dashed.
+--lattice-turn DEG says that the runs named after it have their lattice turned by DEG about the
+vertical axis through the impact point (x towards z), as tools/fracture_study/prototypes/
+lattice_turn.patch makes it: their sheets are measured in that lattice's frame, and the view from
+above, drawn in the plate's frame, dashes the turned lattice's diagonals."""
 import json
 import os
 import sys
@@ -42,7 +46,7 @@ CAP_DEG = 10.0
 BANDS = ((0, 15), (15, 30), (30, 45.001))
 
 
-def load(run, cell):
+def load(run, cell, turn=0.0):
     if not os.path.exists(f"{run}/result.json"):
         run = f"{run}/out"
     r = json.load(open(f"{run}/result.json"))
@@ -54,12 +58,15 @@ def load(run, cell):
     centre = corners.mean(axis=1)
     area = 0.5 * np.linalg.norm(np.cross(corners[:, 1] - corners[:, 0], corners[:, 2] - corners[:, 0]), axis=1)
     impact = np.array([X / 2, Y, Z - sc["impactor"]["edge_distance"] * 1e6])
+    offset = centre - impact  # the plate's frame, for the view from above
+    if turn:  # measure in the turned lattice's frame, whose axes the families name
+        centre = impact + offset @ about_y(np.radians(turn))
     name = (f"{sc['impactor']['velocity']:g} m/s, d {sc['impactor']['edge_distance'] * 1e6:g} um, "
             f"{h:g} um, jitter {sc['mesh']['jitter']:g}, seed {sc['mesh']['seed']}")
     summary = (f"{r['broken_facets']} breaks, {r['crack_area'] * 1e12:,.0f} um^2, class {r['morphology']['class']}, "
                f"cone angle {r['morphology']['cone']['angle_deg']:.1f} deg")
     return {"name": name, "summary": summary, "sheets": sheets(centre, area, cell * h, impact), "h": h,
-            "area": area.sum(), "offset": centre - impact}
+            "area": area.sum(), "offset": offset, "turn": turn}
 
 
 def sheets(centre, area, size, impact):
@@ -93,13 +100,16 @@ def angle_to(normals, dirs):
     return np.degrees(np.arccos(np.clip(np.abs(normals @ u.T).max(axis=1), 0, 1)))
 
 
+def about_y(t):
+    """Right-multiplying row vectors by this turns them by -t about the vertical (y) axis, which is
+    the same as expressing them in a frame turned by +t (x towards z)."""
+    c, s = np.cos(t), np.sin(t)
+    return np.array([[c, 0, -s], [0, 1, 0], [s, 0, c]])
+
+
 def turns(normals):
     """The normals turned about the vertical (y) axis by 0, 1, ... 89 degrees."""
-    out = []
-    for t in np.radians(np.arange(90.0)):
-        c, s = np.cos(t), np.sin(t)
-        out.append(normals @ np.array([[c, 0, -s], [0, 1, 0], [s, 0, c]]))
-    return out
+    return [normals @ about_y(t) for t in np.radians(np.arange(90.0))]
 
 
 def near_share(normals, weights, dirs):
@@ -136,22 +146,29 @@ def weighted_median(x, w):
 
 def main():
     args = sys.argv[1:]
-    png, top, title, cell = None, None, "", 3.0
-    while args[:1] in (["--png"], ["--top"], ["--title"], ["--cell"]):
-        if args[0] == "--png":
-            png = args[1]
-        elif args[0] == "--top":
-            top = args[1]
-        elif args[0] == "--title":
-            title = args[1] + "\n"
-        else:
-            cell = float(args[1])
-        args = args[2:]
-    if not args:
+    png, top, title, cell, turn = None, None, "", 3.0, 0.0
+    runs = []  # (folder, label, the lattice turn in force where it was named)
+    while args:
+        if args[0] in ("--png", "--top", "--title", "--cell", "--lattice-turn") and len(args) > 1:
+            if args[0] == "--png":
+                png = args[1]
+            elif args[0] == "--top":
+                top = args[1]
+            elif args[0] == "--title":
+                title = args[1] + "\n"
+            elif args[0] == "--cell":
+                cell = float(args[1])
+            else:
+                turn = float(args[1])
+            args = args[2:]
+            continue
+        run, _, label = args[0].partition("=")
+        runs.append((run, label, turn))
+        args = args[1:]
+    if not runs:
         sys.exit(__doc__)
-    runs = [a.partition("=") for a in args]
-    loaded = [load(run, cell) for run, _, _ in runs]
-    for (_, _, label), c in zip(runs, loaded):
+    loaded = [load(run, cell, t) for run, _, t in runs]
+    for (_, label, _), c in zip(runs, loaded):
         s = c["sheets"]
         if not len(s["area"]):
             print(f"{label or c['name']}: {c['summary']}; no sheet cubes")
@@ -176,7 +193,7 @@ def main():
         for ax in axes.flat[len(runs):]:
             ax.axis("off")
         edges = np.arange(0.0, 36.0, 2.5)
-        for ax, (_, _, label), c in zip(axes.flat, runs, loaded):
+        for ax, (_, label, _), c in zip(axes.flat, runs, loaded):
             s = c["sheets"]
             for (fam, dirs), colour in zip(FAMILIES.items(), ("tab:green", "tab:blue", "tab:red")):
                 seen = np.histogram(angle_to(s["normal"], dirs), edges, weights=s["area"])[0] / s["area"].sum()
@@ -209,12 +226,14 @@ def draw_top(path, title, runs, loaded):
     fig, axes = plt.subplots(rows, columns, figsize=(3.3 * columns, 3.4 * rows + 0.6), squeeze=False)
     for ax in axes.flat[len(runs):]:
         ax.axis("off")
-    for ax, (_, _, label), c in zip(axes.flat, runs, loaded):
+    for ax, (_, label, _), c in zip(axes.flat, runs, loaded):
         o = c["offset"]
         near = -o[:, 1] < 3 * c["h"]
         reach = 1.1 * np.abs(o[near][:, [0, 2]]).max() if near.any() else 1.0
-        ax.plot([-reach, reach], [-reach, reach], "--", color="tab:blue", lw=0.8)
-        ax.plot([-reach, reach], [reach, -reach], "--", color="tab:blue", lw=0.8)
+        for diagonal in (45.0, 135.0):  # the lattice's diagonals, turned with it (x towards z)
+            t = np.radians(diagonal + c["turn"])
+            ax.plot([-2 * reach * np.cos(t), 2 * reach * np.cos(t)], [-2 * reach * np.sin(t), 2 * reach * np.sin(t)],
+                    "--", color="tab:blue", lw=0.8)
         ax.scatter(o[near, 0], o[near, 2], s=0.6, c="0.15", linewidths=0)
         ax.set_xlim(-reach, reach)
         ax.set_ylim(-reach, reach)
