@@ -1,10 +1,10 @@
 #!/usr/bin/env python3
 """crack_texture.py [--png OUT.png] [--top OUT.png] [--title TEXT] [--cell K] [--lattice-turn DEG] RUN[=LABEL]...: whether a run's crack
 follows the point set's lattice (docs/fracture.md section 38). The mesh is a jittered BCC lattice
-whose axes are the plate's x, y and z, so a crack steered by the lattice would lie on its planes:
-{110} planes are inclined 45 degrees to the top face, facing along a lattice axis, and {111} planes
-54.7 degrees, facing along a diagonal. An isotropic solid's cone has one flank angle at every
-azimuth; a lattice's would swing between these with a period of 90 degrees.
+whose axes are the plate's x, y and z, so a crack steered by the lattice would lie on its planes.
+Of the six {110} planes, two are vertical and face the horizontal diagonals (x = +/-z), and four
+are inclined 45 degrees to the top face, facing along x or z; the {111} planes are inclined 54.7
+degrees, facing along a diagonal.
 
 RUN is a run folder: result.json and cracks.h5 in it or in its out/ (a daemon job's attempt-N
 folder is one). The crack's triangles are gathered into cubes of K fine spacings (default 3); in
@@ -56,21 +56,29 @@ def load(run, cell, turn=0.0):
     with h5py.File(f"{run}/cracks.h5") as f:
         corners = f["points"][:][f["triangles"][:]] * 1e6  # (triangles, 3 corners, xyz), um
     centre = corners.mean(axis=1)
-    area = 0.5 * np.linalg.norm(np.cross(corners[:, 1] - corners[:, 0], corners[:, 2] - corners[:, 0]), axis=1)
+    cross = np.cross(corners[:, 1] - corners[:, 0], corners[:, 2] - corners[:, 0])
+    area = 0.5 * np.linalg.norm(cross, axis=1)
+    facing = cross / np.maximum(2 * area, 1e-300)[:, None]  # each triangle's unit normal (sign-free)
     impact = np.array([X / 2, Y, Z - sc["impactor"]["edge_distance"] * 1e6])
     offset = centre - impact  # the plate's frame, for the view from above
     if turn:  # measure in the turned lattice's frame, whose axes the families name
         centre = impact + offset @ about_y(np.radians(turn))
+        facing = facing @ about_y(np.radians(turn))
     name = (f"{sc['impactor']['velocity']:g} m/s, d {sc['impactor']['edge_distance'] * 1e6:g} um, "
             f"{h:g} um, jitter {sc['mesh']['jitter']:g}, seed {sc['mesh']['seed']}")
     summary = (f"{r['broken_facets']} breaks, {r['crack_area'] * 1e12:,.0f} um^2, class {r['morphology']['class']}, "
                f"cone angle {r['morphology']['cone']['angle_deg']:.1f} deg")
-    return {"name": name, "summary": summary, "sheets": sheets(centre, area, cell * h, impact), "h": h,
+    return {"name": name, "summary": summary, "sheets": sheets(centre, area, facing, cell * h, impact), "h": h,
             "area": area.sum(), "offset": offset, "turn": turn}
 
 
-def sheets(centre, area, size, impact):
-    """Per cube of edge `size` that holds a sheet: its normal, area, centroid's depth and azimuth."""
+def sheets(centre, area, facing, size, impact):
+    """Per cube of edge `size` that holds a sheet: its normal, area, centroid's depth and azimuth.
+    A cube holds a sheet when its triangles' centroids spread over a plane (the least spread under
+    a fifth of the middle one) and the triangles themselves face that plane's normal on average
+    within 60 degrees (mean |cos| at least 0.5). The second test keeps a staircase of facets,
+    whose steps face the plane's normal at about 45 degrees, and refuses a layer of short vertical
+    cracks just under the top face, whose centroids spread over a horizontal plane."""
     cube = np.floor((centre - impact) / size).astype(np.int64)
     _, owner = np.unique(cube, axis=0, return_inverse=True)
     owner = owner.ravel()
@@ -85,6 +93,8 @@ def sheets(centre, area, size, impact):
         d = centre[members] - mean
         spread, axes = np.linalg.eigh((w[:, None, None] * d[:, :, None] * d[:, None, :]).sum(axis=0) / w.sum())
         if spread[0] >= 0.2 * spread[1]:
+            continue
+        if (w * np.abs(facing[members] @ axes[:, 0])).sum() < 0.5 * w.sum():
             continue
         out["normal"].append(axes[:, 0])
         out["area"].append(w.sum())
@@ -195,6 +205,10 @@ def main():
         edges = np.arange(0.0, 36.0, 2.5)
         for ax, (_, label, _), c in zip(axes.flat, runs, loaded):
             s = c["sheets"]
+            ax.set_title(label or c["name"], fontsize=9)
+            if not len(s["area"]):
+                ax.text(0.5, 0.5, "no sheet cubes", transform=ax.transAxes, ha="center")
+                continue
             for (fam, dirs), colour in zip(FAMILIES.items(), ("tab:green", "tab:blue", "tab:red")):
                 seen = np.histogram(angle_to(s["normal"], dirs), edges, weights=s["area"])[0] / s["area"].sum()
                 turned = np.mean([np.histogram(angle_to(n, dirs), edges, weights=s["area"])[0] for n in turns(s["normal"])],
