@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""crack_texture.py [--png OUT.png] [--top OUT.png] [--title TEXT] [--cell K] [--lattice-turn DEG] RUN[=LABEL]...: whether a run's crack
+"""crack_texture.py [--png OUT.png] [--top OUT.png] [--title TEXT] [--cell K] [--fine-only] [--lattice-turn DEG] RUN[=LABEL]...: whether a run's crack
 follows the point set's lattice (docs/fracture.md section 38). The mesh is a jittered BCC lattice
 whose axes are the plate's x, y and z, so a crack steered by the lattice would lie on its planes.
 Of the six {110} planes, two are vertical and face the horizontal diagonals (x = +/-z), and four
@@ -8,15 +8,18 @@ degrees, facing along a diagonal.
 
 RUN is a run folder: result.json and cracks.h5 in it or in its out/ (a daemon job's attempt-N
 folder is one). The crack's triangles are gathered into cubes of K fine spacings (default 3); in
-each cube holding a sheet (at least 8 triangles, and the smallest spread of their area-weighted
-centroids under a fifth of the middle one) the sheet's normal is the direction of that smallest
-spread, so a staircase of facets counts by its mean plane, not by its steps. Prints, per run:
+each cube holding a sheet (at least 8 triangles; the smallest spread of their area-weighted
+centroids under a fifth of the middle one; and the triangles facing that direction within 60
+degrees on average) the sheet's normal is the direction of that smallest spread, so a staircase
+of facets counts by its mean plane, not by its steps. Prints, per run:
 - the sheet cubes' share of the crack area;
 - the area-weighted share of sheet normals within 10 degrees of a <100>, <110> and <111> lattice
   direction, beside the same share for the crack turned about the vertical axis (averaged over
   turns of 0-89 degrees): the turn keeps every sheet's tilt and forgets where it faces, so an
   excess over it means sheets that face the lattice's directions (an isotropic spread of normals
   would give 4.6%, 9.1% and 6.1%, but a cone's are not spread so);
+- the azimuth the near-vertical sheets face, as a circular mean with period 90 degrees in the
+  plate's frame (45 plus the lattice's turn for sheets on the lattice's vertical {110} planes);
 - for the flank (cubes deeper than 3 fine spacings, flank angle 20-80 degrees), the area-weighted
   median flank angle per band of azimuth folded onto the lattice's symmetry: 0 degrees faces a
   lattice axis (x or z), 45 a diagonal.
@@ -24,6 +27,9 @@ With --png, draws per run (three a row, under TEXT) the area share of the sheets
 their normal to the nearest direction of each family, for the crack and for the crack turned.
 With --top, draws per run (five a row) the crack near the top face seen from above, with the
 lattice's vertical {110} planes through the impact point dashed.
+--fine-only keeps only the triangles within the scene's fine radius of the impact point, where
+cubes of K fine spacings hold the triangles they are sized for (in graded cells they hold few and
+are skipped, so without it K changes which part of a crack is measured).
 --lattice-turn DEG says that the runs named after it have their lattice turned by DEG about the
 vertical axis through the impact point (x towards z), as tools/fracture_study/prototypes/
 lattice_turn.patch makes it: their sheets are measured in that lattice's frame, and the view from
@@ -46,7 +52,7 @@ CAP_DEG = 10.0
 BANDS = ((0, 15), (15, 30), (30, 45.001))
 
 
-def load(run, cell, turn=0.0):
+def load(run, cell, turn=0.0, fine_only=False):
     if not os.path.exists(f"{run}/result.json"):
         run = f"{run}/out"
     r = json.load(open(f"{run}/result.json"))
@@ -60,6 +66,11 @@ def load(run, cell, turn=0.0):
     area = 0.5 * np.linalg.norm(cross, axis=1)
     facing = cross / np.maximum(2 * area, 1e-300)[:, None]  # each triangle's unit normal (sign-free)
     impact = np.array([X / 2, Y, Z - sc["impactor"]["edge_distance"] * 1e6])
+    if fine_only:  # the triangles inside the fine region, whose cells the cubes are sized for
+        radius = sc["mesh"]["fine_radius"]
+        radius = r["mesh_fine_radius"] if radius == "auto" else radius
+        inside = np.linalg.norm(centre - impact, axis=1) <= radius * 1e6
+        centre, area, facing = centre[inside], area[inside], facing[inside]
     offset = centre - impact  # the plate's frame, for the view from above
     if turn:  # measure in the turned lattice's frame, whose axes the families name
         centre = impact + offset @ about_y(np.radians(turn))
@@ -146,6 +157,22 @@ def flank(s, h):
     return angle[keep], np.minimum(a, 90.0 - a), s["area"][keep]
 
 
+def facing_azimuth(s, turn):
+    """Near-vertical sheets (normal more than 60 degrees from y): the circular mean, with period 90
+    degrees, of the azimuth they face (x towards z), in the plate's frame, and its resultant length
+    (1 when all face one way, 0 when spread evenly). A lattice's diagonals lie at 45 + turn."""
+    if not len(s["area"]):
+        return float("nan"), 0.0
+    n = s["normal"]
+    vertical = np.degrees(np.arccos(np.clip(np.abs(n[:, 1]), 0, 1))) > 60
+    w = s["area"][vertical]
+    if not w.sum():
+        return float("nan"), 0.0
+    az = np.radians(4 * (np.degrees(np.arctan2(n[vertical, 2], n[vertical, 0])) + turn))
+    c, sn = (w * np.cos(az)).sum(), (w * np.sin(az)).sum()
+    return float(np.degrees(np.arctan2(sn, c)) / 4 % 90), float(np.hypot(c, sn) / w.sum())
+
+
 def weighted_median(x, w):
     if not len(x):
         return float("nan")
@@ -156,9 +183,12 @@ def weighted_median(x, w):
 
 def main():
     args = sys.argv[1:]
-    png, top, title, cell, turn = None, None, "", 3.0, 0.0
+    png, top, title, cell, turn, fine_only = None, None, "", 3.0, 0.0, False
     runs = []  # (folder, label, the lattice turn in force where it was named)
     while args:
+        if args[0] == "--fine-only":
+            fine_only, args = True, args[1:]
+            continue
         if args[0] in ("--png", "--top", "--title", "--cell", "--lattice-turn") and len(args) > 1:
             if args[0] == "--png":
                 png = args[1]
@@ -177,7 +207,7 @@ def main():
         args = args[1:]
     if not runs:
         sys.exit(__doc__)
-    loaded = [load(run, cell, t) for run, _, t in runs]
+    loaded = [load(run, cell, t, fine_only) for run, _, t in runs]
     for (_, label, _), c in zip(runs, loaded):
         s = c["sheets"]
         if not len(s["area"]):
@@ -190,6 +220,8 @@ def main():
         print(f"{label or c['name']}: {c['summary']}; sheet cubes {len(s['area'])}, "
               f"{100 * s['area'].sum() / c['area']:.0f}% of the area; normals within {CAP_DEG:g} deg of "
               + ", ".join(f"{f} {100 * o:.1f}% (turned {100 * e:.1f}%)" for f, (o, e) in shares.items())
+              + "; near-vertical sheets face %.1f deg mod 90 in the plate's frame (resultant %.2f)"
+              % facing_azimuth(s, c["turn"])
               + f"; flank {w.sum():,.0f} um^2, median angle by folded azimuth "
               + ", ".join(f"{lo:g}-{min(hi, 45):g} deg: {m:.1f}" for (lo, hi), m in zip(BANDS, bands)))
     if png:
