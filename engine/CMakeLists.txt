@@ -9,7 +9,7 @@ target_include_directories(pdsfem_engine
 target_link_libraries(pdsfem_engine
   PUBLIC nlohmann_json::nlohmann_json
   PRIVATE pdsfem_warnings pdsfem_fp Eigen3::Eigen OpenMP::OpenMP_CXX)
-target_link_libraries(pdsfem_engine PRIVATE CGAL::CGAL)  # used only by src/mesh/delaunay.cpp
+target_link_libraries(pdsfem_engine PRIVATE CGAL::CGAL)  # used only by src/mesh/delaunay.cpp and isotropic_mesh.cpp
 target_link_libraries(pdsfem_engine PRIVATE HDF5::HDF5)  # used only by src/io/
 target_compile_definitions(pdsfem_engine PRIVATE PDSFEM_VERSION="${PROJECT_VERSION}")
 

@@ -50,15 +50,22 @@ struct ImpactorParams {
   double penalty_stiffness = 0.1;  // dimensionless, (0, 1]
 };
 
+// How the plate is meshed: kLattice, a graded body-centred-cubic lattice, jittered, and its
+// Delaunay tets (fast, near-congruent tets, but the lattice's planes steer cracks, docs/fracture.md
+// section 38); kIsotropic, CGAL Mesh_3's Delaunay refinement with the box's faces and edges
+// meshed with the volume, smoothed and exuded (no preferred planes; tens of times slower to mesh).
+enum class MeshGenerator { kLattice, kIsotropic };
+
 struct MeshParams {
   double fine_spacing = 0.6e-6;    // m, (volume per node)^(1/3) near the impact point
   double coarse_spacing = 9.6e-6;  // m, the same far from it
   double fine_radius = 15e-6;      // m, radius around the impact point kept at fine spacing
   // JSON "auto": fine_radius = auto_fine_radius(scene), set by the parser and Simulation::create.
   bool fine_radius_auto = false;
-  double grading = 0.3;     // spacing growth per unit distance past fine_radius (m/m)
-  std::uint64_t seed = 1;   // jitter of the point set
-  double jitter = 0.15;     // jitter amplitude as a fraction of the local lattice cell
+  double grading = 0.3;  // spacing growth per unit distance past fine_radius (m/m)
+  MeshGenerator generator = MeshGenerator::kLattice;
+  std::uint64_t seed = 1;   // the lattice's jitter, or the isotropic mesher's random stream
+  double jitter = 0.15;     // the lattice's jitter amplitude as a fraction of the local lattice cell
   double max_nodes = 30e6;  // refuse scenes whose estimated node count is larger
 };
 
@@ -170,6 +177,7 @@ Status validate_scene(const Scene& scene);
 const char* scheme_name(Scheme scheme);
 const char* contact_model_name(ContactModel model);
 const char* contact_law_name(ContactLaw law);
+const char* mesh_generator_name(MeshGenerator generator);
 const char* compression_test_name(CompressionTest test);
 const char* release_mode_name(ReleaseMode mode);
 const char* front_reach_name(FrontReach reach);

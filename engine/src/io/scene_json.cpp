@@ -59,6 +59,7 @@ void read_mesh(io::JsonReader& r, MeshParams& m) {
   r.number("coarse_spacing", m.coarse_spacing, 0, 1, true);
   r.number_or_word("fine_radius", m.fine_radius, 0, 1, "auto", m.fine_radius_auto);
   r.number("grading", m.grading, 0, 10, true);
+  choose_one(r, "generator", {MeshGenerator::kLattice, MeshGenerator::kIsotropic}, mesh_generator_name, m.generator);
   std::int64_t seed = static_cast<std::int64_t>(m.seed);
   r.integer("seed", seed, 0, std::numeric_limits<std::int64_t>::max());
   m.seed = static_cast<std::uint64_t>(seed);
@@ -167,6 +168,10 @@ const char* contact_model_name(ContactModel model) {
 
 const char* contact_law_name(ContactLaw law) { return law == ContactLaw::kPenalty ? "penalty" : "exchange"; }
 
+const char* mesh_generator_name(MeshGenerator generator) {
+  return generator == MeshGenerator::kIsotropic ? "isotropic" : "lattice";
+}
+
 const char* front_reach_name(FrontReach reach) { return reach == FrontReach::kEdge ? "edge" : "nodes"; }
 
 const char* closed_faces_name(ClosedFaces faces) { return faces == ClosedFaces::kCollide ? "collide" : "carry"; }
@@ -268,6 +273,12 @@ Status validate_scene(const Scene& s) {
                                                 "when time.damping > 0, got \"" +
                                                 scheme_name(s.time.scheme) + "\"");
   }
+  if (s.mesh.generator == MeshGenerator::kIsotropic && s.mesh.jitter != MeshParams{}.jitter) {
+    return Status::invalid("/mesh/jitter",
+                           "moves the lattice's points (mesh.generator \"lattice\") only; the "
+                           "isotropic mesher has no lattice, so leave mesh.jitter at its default " +
+                               fmt(MeshParams{}.jitter) + ", got " + fmt(s.mesh.jitter));
+  }
   double min_side = std::min({box[0], box[1], box[2]});
   if (!(s.mesh.fine_spacing * 4 <= min_side)) {
     return Status::invalid("/mesh/fine_spacing", "must be at most a quarter of the smallest plate side (" +
@@ -347,6 +358,7 @@ nlohmann::json scene_to_json(const Scene& s) {
         {"coarse_spacing", s.mesh.coarse_spacing},
         {"fine_radius", s.mesh.fine_radius_auto ? json("auto") : json(s.mesh.fine_radius)},
         {"grading", s.mesh.grading},
+        {"generator", mesh_generator_name(s.mesh.generator)},
         {"seed", s.mesh.seed},
         {"jitter", s.mesh.jitter},
         {"max_nodes", s.mesh.max_nodes}}},

@@ -1,11 +1,13 @@
 // build_mesh: the mesh layer's pipeline as a sequence of named, timed stages: points, Delaunay,
-// hull repair, renumbering, quality check. Each stage is a function of its input only, so the same
-// scene gives the same mesh, bit for bit.
+// hull repair, renumbering, quality check (the lattice generator), or the isotropic mesher in place
+// of the first two. Each stage is a function of its input only, so the same scene gives the same
+// mesh, bit for bit.
 #include <chrono>
 #include <cstdio>
 #include <string>
 
 #include "mesh/delaunay.h"
+#include "mesh/isotropic_mesh.h"
 #include "mesh/point_set.h"
 #include "mesh/quality.h"
 #include "mesh/renumber.h"
@@ -49,26 +51,19 @@ Mesh unpack_mesh(const Scene& scene, const std::vector<double>& xyz, std::vector
   return mesh;
 }
 
-Status check_time_step_cost(const MeshQuality& q) {
+Status check_time_step_cost(const Scene& scene, const MeshQuality& q) {
   if (q.max_frequency_factor <= kMaxFrequencyFactor) return Status::ok();
-  char text[200];
-  std::snprintf(text, sizeof text,
-                "the worst tet cuts the stable time step by %.3g, more than the limit %.3g; lower mesh.jitter",
-                q.max_frequency_factor, kMaxFrequencyFactor);
-  return Status::invalid("/mesh/jitter", text);
+  const bool lattice = scene.mesh.generator == MeshGenerator::kLattice;
+  char text[240];
+  std::snprintf(
+      text, sizeof text, "the worst tet cuts the stable time step by %.3g, more than the limit %.3g; %s",
+      q.max_frequency_factor, kMaxFrequencyFactor,
+      lattice ? "lower mesh.jitter" : "the isotropic mesher could not shape it; try mesh.generator \"lattice\"");
+  return Status::invalid(lattice ? "/mesh/jitter" : "/mesh/generator", text);
 }
 
-}  // namespace
-
-Result<Mesh> build_mesh(const Scene& scene, MeshStats* stats) {
-  Status valid = validate_scene(scene);
-  if (!valid) return valid;
-  MeshStats local;
-  MeshStats& st = stats ? *stats : local;
-  st = MeshStats{};
-  st.estimated_nodes = estimate_node_count(scene);
-  Stopwatch clock;
-
+// The lattice generator's points and their Delaunay tets, slivers sent back to the lattice.
+Result<Mesh> lattice_mesh(const Scene& scene, MeshStats& st, Stopwatch& clock) {
   Result<mesh_detail::PointSet> points = mesh_detail::generate_points(scene);
   if (!points) return points.status();
   st.octree_levels = points->levels;
@@ -87,6 +82,34 @@ Result<Mesh> build_mesh(const Scene& scene, MeshStats* stats) {
   st.frozen_nodes = points->frozen;
   Mesh mesh = unpack_mesh(scene, points->xyz, std::move(dt->tets));
   st.seconds_delaunay = clock.lap();
+  return mesh;
+}
+
+// The isotropic mesher's nodes and tets at once; its time counts as the Delaunay stage's.
+Result<Mesh> isotropic_mesh(const Scene& scene, MeshStats& st, Stopwatch& clock) {
+  st.seconds_points = clock.lap();
+  auto made = mesh_detail::isotropic_mesh(scene);
+  if (!made) return made.status();
+  Mesh mesh = unpack_mesh(scene, made->xyz, std::move(made->tets));
+  st.seconds_delaunay = clock.lap();
+  return mesh;
+}
+
+}  // namespace
+
+Result<Mesh> build_mesh(const Scene& scene, MeshStats* stats) {
+  Status valid = validate_scene(scene);
+  if (!valid) return valid;
+  MeshStats local;
+  MeshStats& st = stats ? *stats : local;
+  st = MeshStats{};
+  st.estimated_nodes = estimate_node_count(scene);
+  Stopwatch clock;
+
+  Result<Mesh> made = scene.mesh.generator == MeshGenerator::kLattice ? lattice_mesh(scene, st, clock)
+                                                                      : isotropic_mesh(scene, st, clock);
+  if (!made) return made.status();
+  Mesh mesh = std::move(*made);
 
   st.flat_hull_tets_removed = mesh_detail::remove_flat_hull_tets(mesh);
   mesh_detail::renumber_for_locality(mesh);
@@ -96,7 +119,7 @@ Result<Mesh> build_mesh(const Scene& scene, MeshStats* stats) {
   st.seconds_quality = clock.lap();
   st.nodes = mesh.node_count();
   st.tets = mesh.tet_count();
-  Status cost = check_time_step_cost(st.quality);
+  Status cost = check_time_step_cost(scene, st.quality);
   if (!cost) return cost;
   return mesh;
 }

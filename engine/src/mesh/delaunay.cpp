@@ -1,4 +1,5 @@
-// The one translation unit that includes CGAL (DESIGN.md "Dependencies stay in their rooms"). CGAL's
+// One of the two translation units that include CGAL (DESIGN.md "Dependencies stay in their rooms";
+// the other is isotropic_mesh.cpp). CGAL's
 // Delaunay_triangulation_3 with exact predicates and inexact constructions: the predicates decide
 // the combinatorics exactly, so the triangulation is valid even where the jittered lattice is nearly
 // degenerate. The range insert spatially sorts the points (with a fixed-seed shuffle) before
@@ -16,6 +17,8 @@
 #include <iterator>
 #include <utility>
 
+#include "mesh/quality.h"
+
 namespace pdsfem::mesh_detail {
 namespace {
 
@@ -25,19 +28,6 @@ using DataStructure = CGAL::Triangulation_data_structure_3<VertexBase, CGAL::Del
                                                            CGAL::Sequential_tag>;
 using Delaunay = CGAL::Delaunay_triangulation_3<Kernel, DataStructure>;
 using Point = Kernel::Point_3;
-
-// Signed volume times 6, in doubles: CGAL's cells are positive by exact orientation, this guards the
-// contract of Mesh.tets in the arithmetic that later layers use.
-double det6(const std::vector<double>& p, const std::array<std::int32_t, 4>& t) {
-  const double* a = &p[3 * t[0]];
-  double u[3], v[3], w[3];
-  for (int d = 0; d < 3; ++d) {
-    u[d] = p[3 * t[1] + d] - a[d];
-    v[d] = p[3 * t[2] + d] - a[d];
-    w[d] = p[3 * t[3] + d] - a[d];
-  }
-  return u[0] * (v[1] * w[2] - v[2] * w[1]) - u[1] * (v[0] * w[2] - v[2] * w[0]) + u[2] * (v[0] * w[1] - v[1] * w[0]);
-}
 
 Tet cell_tet(const Delaunay::Cell_handle& c) {
   return {c->vertex(0)->info(), c->vertex(1)->info(), c->vertex(2)->info(), c->vertex(3)->info()};
@@ -136,7 +126,7 @@ Result<Triangulation> delaunay_tets(std::vector<double>& xyz, const SliverRepair
   out.tets.reserve(dt.number_of_finite_cells());
   for (auto c = dt.finite_cells_begin(); c != dt.finite_cells_end(); ++c) {
     Tet t = cell_tet(c);
-    if (det6(xyz, t) < 0) std::swap(t[2], t[3]);
+    if (signed_volume6(xyz, t) < 0) std::swap(t[2], t[3]);
     out.tets.push_back(t);
   }
   return out;

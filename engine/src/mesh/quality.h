@@ -21,6 +21,10 @@ struct TetShape {
 TetShape tet_shape(const std::array<std::array<double, 3>, 4>& nodes);
 TetShape tet_shape(const Mesh& mesh, const std::array<std::int32_t, 4>& tet);
 
+// Six times the signed volume of a tet of packed coordinates, in doubles: positive for the
+// orientation Mesh.tets promises (the generators check it in the arithmetic later layers use).
+double signed_volume6(const std::vector<double>& xyz, const std::array<std::int32_t, 4>& tet);
+
 // Frequency factor of a tet of packed coordinates (the sliver repair's test).
 double frequency_factor(const std::vector<double>& xyz, const std::array<std::int32_t, 4>& tet);
 

@@ -8,6 +8,7 @@
 #include <numeric>
 #include <random>
 
+#include "engine/mesh/mesh_checks.h"
 #include "engine/mesh/mesh_test_scenes.h"
 #include "pdsfem/mesh.h"
 
@@ -26,24 +27,12 @@ const Mesh& small_mesh(MeshStats* stats_out = nullptr) {
   return mesh;
 }
 
-double signed_volume(const Mesh& m, const std::array<std::int32_t, 4>& t) {
-  double u[3] = {m.x[t[1]] - m.x[t[0]], m.y[t[1]] - m.y[t[0]], m.z[t[1]] - m.z[t[0]]};
-  double v[3] = {m.x[t[2]] - m.x[t[0]], m.y[t[2]] - m.y[t[0]], m.z[t[2]] - m.z[t[0]]};
-  double w[3] = {m.x[t[3]] - m.x[t[0]], m.y[t[3]] - m.y[t[0]], m.z[t[3]] - m.z[t[0]]};
-  return (u[0] * (v[1] * w[2] - v[2] * w[1]) - u[1] * (v[0] * w[2] - v[2] * w[0]) +
-          u[2] * (v[0] * w[1] - v[1] * w[0])) /
-         6;
-}
-
-bool same_bits(const std::vector<double>& a, const std::vector<double>& b) {
-  return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(double)) == 0;
-}
-
 TEST(BuildMesh, SameSceneAndSeedGiveIdenticalBits) {
   Result<Mesh> again = build_mesh(testing::small_mesh_scene());
   ASSERT_TRUE(again) << again.status().to_string();
   const Mesh& m = small_mesh();
-  EXPECT_TRUE(same_bits(m.x, again->x) && same_bits(m.y, again->y) && same_bits(m.z, again->z));
+  EXPECT_TRUE(testing::same_bits(m.x, again->x) && testing::same_bits(m.y, again->y) &&
+              testing::same_bits(m.z, again->z));
   EXPECT_TRUE(m.tets == again->tets);
 }
 
@@ -52,37 +41,17 @@ TEST(BuildMesh, DifferentSeedGivesDifferentPoints) {
   s.mesh.seed = 2;
   Result<Mesh> other = build_mesh(s);
   ASSERT_TRUE(other) << other.status().to_string();
-  EXPECT_FALSE(same_bits(small_mesh().x, other->x));
+  EXPECT_FALSE(testing::same_bits(small_mesh().x, other->x));
 }
 
-TEST(BuildMesh, HullIsExactlyTheBox) {
-  const Mesh& m = small_mesh();
-  const std::vector<double>* c[3] = {&m.x, &m.y, &m.z};
-  for (int corner = 0; corner < 8; ++corner) {
-    bool found = false;
-    for (std::size_t i = 0; i < m.x.size() && !found; ++i) {
-      found = true;
-      for (int d = 0; d < 3; ++d) found = found && (*c[d])[i] == ((corner >> d) & 1 ? m.box[d] : 0.0);
-    }
-    EXPECT_TRUE(found) << "box corner " << corner << " is not a node";
-  }
-  for (int d = 0; d < 3; ++d) {
-    auto [lo, hi] = std::minmax_element(c[d]->begin(), c[d]->end());
-    EXPECT_EQ(*lo, 0.0);
-    EXPECT_EQ(*hi, m.box[d]);
-    for (double side : {0.0, m.box[d]}) EXPECT_GT(std::count(c[d]->begin(), c[d]->end(), side), 50);
-  }
-  double volume = 0;
-  for (const auto& t : m.tets) volume += signed_volume(m, t);
-  EXPECT_NEAR(volume / (m.box[0] * m.box[1] * m.box[2]), 1.0, 1e-12);
-}
+TEST(BuildMesh, HullIsExactlyTheBox) { testing::expect_hull_is_the_box(small_mesh()); }
 
 TEST(BuildMesh, AllTetsArePositivelyOrientedAndSortedByLowestNode) {
   const Mesh& m = small_mesh();
   ASSERT_GT(m.tet_count(), 0);
   for (std::size_t i = 0; i < m.tets.size(); ++i) {
     const auto& t = m.tets[i];
-    ASSERT_GT(signed_volume(m, t), 0) << "tet " << i;
+    ASSERT_GT(testing::signed_volume(m, t), 0) << "tet " << i;
     ASSERT_EQ(t[0], *std::min_element(t.begin(), t.end())) << "tet " << i;
     if (i > 0) {
       ASSERT_LE(m.tets[i - 1][0], t[0]) << "tet " << i;
