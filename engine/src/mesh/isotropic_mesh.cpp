@@ -6,7 +6,8 @@
 // - Sizes: Mesh_3 bounds edge, facet and cell sizes (a cell's size is its circumradius); all three
 //   follow the scene's spacing field h(x), times kSizeBoundPerSpacing, set so that the node count
 //   lands near the lattice's and estimate_node_count (see its comment).
-// - Shape: radius-edge ratio 2 and facet angle 25 degrees, then ODT smoothing (to convergence),
+// - Shape: radius-edge ratio 2 and facet angle 25 degrees, then ODT smoothing (to convergence, or
+//   CGAL's cap of 1000 iterations),
 //   sliver perturbation and exudation of every tet below kSliverBoundDegrees. The raw refinement
 //   leaves slivers whose frequency factor reaches hundreds (section 38); so treated its worst tets
 //   are better shaped than the jittered lattice's.
@@ -34,11 +35,19 @@
 #include <CGAL/refine_mesh_3.h>
 #pragma GCC diagnostic pop
 
+// C3t3_initializer (make_mesh_3's first step, used here to put the seeded points between it and the
+// refinement) is CGAL-internal; this file was written against CGAL 5.5.
+static_assert(
+    CGAL_VERSION_NR >= CGAL_VERSION_NUMBER(5, 5, 0) && CGAL_VERSION_NR < CGAL_VERSION_NUMBER(6, 0, 0),
+    "isotropic_mesh.cpp uses Mesh_3's internal C3t3_initializer as CGAL 5.5 has it; check it on this version");
+
 #include <algorithm>
 #include <cmath>
 #include <map>
 #include <random>
 #include <string>
+#include <unordered_map>
+#include <utility>
 
 #include "mesh/quality.h"
 #include "pdsfem/mesh.h"
@@ -58,11 +67,12 @@ using Criteria = CGAL::Mesh_criteria_3<Triangulation>;
 constexpr double kMetresPerUnit = 1e-6;
 
 // Mesh_3's size bounds (edge length on the box's edges, surface Delaunay ball radius on its faces,
-// circumradius in the volume) per node spacing h. How far inside its bounds the refinement stops
-// depends on the grading: on the graded row scene (0.75 um within 20 um, graded by 0.3 to 8 um)
-// bounds of 1.22, 1.0, 0.9 and 0.8 h gave 12,198, 21,697, 29,585 and 41,748 nodes against the
-// lattice's 40,891, a count going as the bound to the power -6.6, not -3. test_isotropic_mesh.cpp
-// holds the count near estimate_node_count.
+// circumradius in the volume) per node spacing h. Refinement stops well inside its bounds: on the
+// graded row scene (0.75 um within 20 um, graded by 0.3 to 8 um) bounds of 1.22, 1.0, 0.9 and
+// 0.8 h gave 12,198, 21,697, 29,585 and 41,748 nodes (the count going as the bound to the power
+// -2.9, as a volume mesh's should) against the lattice's 40,891, which is itself 1.43 times
+// estimate_node_count there. 0.8 h spends the lattice's nodes; test_isotropic_mesh.cpp holds the
+// count within 30% of the lattice's.
 constexpr double kSizeBoundPerSpacing = 0.80;
 
 // The perturber and the exuder work on every tet whose smallest dihedral angle is below this. At
@@ -133,6 +143,46 @@ std::vector<std::array<double, 3>> seed_points(const Scene& scene) {
   return kept;
 }
 
+struct FaceHash {
+  std::size_t operator()(const std::array<std::int32_t, 3>& f) const {
+    return static_cast<std::size_t>((static_cast<std::uint64_t>(f[0]) * 0x9E3779B97F4A7C15ull) ^
+                                    (static_cast<std::uint64_t>(f[1]) * 0xC2B2AE3D27D4EB4Full) ^
+                                    (static_cast<std::uint64_t>(f[2]) * 0x165667B19E3779F9ull));
+  }
+};
+
+// Every face that only one tet has must lie on a box face, all three nodes exactly on it: the
+// supports and the morphology find the box's faces by their coordinates, and CGAL can leave a
+// surface node off its face where its projection fails.
+Status check_hull_is_the_box(const IsotropicMesh& mesh, const std::array<double, 3>& box) {
+  std::unordered_map<std::array<std::int32_t, 3>, int, FaceHash> faces;  // sorted node ids -> tets
+  faces.reserve(2 * mesh.tets.size() + 16);
+  for (const auto& t : mesh.tets)
+    for (int skip = 0; skip < 4; ++skip) {
+      std::array<std::int32_t, 3> f;
+      for (int k = 0, n = 0; k < 4; ++k)
+        if (k != skip) f[n++] = t[k];
+      std::sort(f.begin(), f.end());
+      ++faces[f];
+    }
+  for (const auto& [f, tets] : faces) {
+    if (tets == 2) continue;
+    bool on_a_face = false;
+    for (int d = 0; d < 3 && !on_a_face; ++d)
+      for (double side : {0.0, box[d]}) {
+        bool all = true;
+        for (std::int32_t n : f) all = all && mesh.xyz[3 * static_cast<std::size_t>(n) + d] == side;
+        on_a_face = on_a_face || all;
+      }
+    if (tets != 1 || !on_a_face) {
+      return Status::invalid("/mesh/generator",
+                             tets != 1 ? "the isotropic mesher produced a face shared by more than two tets"
+                                       : "the isotropic mesher left a boundary face off the box's faces");
+    }
+  }
+  return Status::ok();
+}
+
 }  // namespace
 
 Result<IsotropicMesh> isotropic_mesh(const Scene& scene) {
@@ -158,7 +208,9 @@ Result<IsotropicMesh> isotropic_mesh(const Scene& scene) {
   const auto volume_index = domain.index_from_subdomain_index(*inside);
   for (const auto& p : seed_points(scene)) {
     auto v = complex.triangulation().insert(Triangulation::Point(Point(p[0], p[1], p[2])));
-    if (v == Triangulation::Vertex_handle()) continue;  // hidden by a protecting ball: not kept
+    // A point inside a protecting ball of the box's edges is hidden (its power distance to the
+    // ball's centre is negative) and not inserted; the refinement's own points obey the same rule.
+    if (v == Triangulation::Vertex_handle()) continue;
     complex.set_dimension(v, 3);
     complex.set_index(v, volume_index);
   }
@@ -182,6 +234,8 @@ Result<IsotropicMesh> isotropic_mesh(const Scene& scene) {
         const Point& p = v->point().point();
         const double unit[3] = {p.x(), p.y(), p.z()};
         for (int d = 0; d < 3; ++d) {
+          if (!std::isfinite(unit[d]))
+            return Status::invalid("/mesh/generator", "the isotropic mesher made a NaN node");
           const double side = box[d] / kMetresPerUnit;
           double x = unit[d] * kMetresPerUnit;
           if (std::abs(unit[d]) <= snap) x = 0;
@@ -191,17 +245,18 @@ Result<IsotropicMesh> isotropic_mesh(const Scene& scene) {
       }
       tet[k] = it->second;
     }
-    if (signed_volume6(out.xyz, tet) < 0) std::swap(tet[2], tet[3]);
+    // CGAL's cells are positive by exact orientation; snapping moves nodes by a millionth of a
+    // spacing, which cannot turn a tet of 25 degrees' smallest angle. A tet it does turn is refused.
     if (!(signed_volume6(out.xyz, tet) > 0)) {
       return Status::invalid("/mesh/generator",
-                             "the isotropic mesher produced a tet of zero volume after the "
-                             "nodes on the box faces were snapped onto them");
+                             "the isotropic mesher produced a tet of zero or negative volume once the nodes "
+                             "on the box faces were snapped onto them");
     }
     out.tets.push_back(tet);
   }
   if (out.tets.empty()) return Status::invalid("/mesh/generator", "the isotropic mesher produced no tets");
-  for (double v : out.xyz)
-    if (!std::isfinite(v)) return Status::invalid("/mesh/generator", "the isotropic mesher produced a node at NaN");
+  Status hull = check_hull_is_the_box(out, box);
+  if (!hull) return hull;
   return out;
 }
 

@@ -89,13 +89,26 @@ TEST(IsotropicMesh, SameSceneAndSeedGiveIdenticalBits) {
   EXPECT_TRUE(m.tets == again->tets);
 }
 
-TEST(IsotropicMesh, DifferentSeedGivesADifferentMesh) {
+// Not one bit somewhere: the seeded starting points change the refinement everywhere, so most
+// interior nodes of one seed's mesh are nowhere in the other's (the box's edges, protected by a
+// deterministic walk, may keep theirs).
+TEST(IsotropicMesh, DifferentSeedGivesADifferentMeshThroughout) {
   Scene s = isotropic_scene();
   s.mesh.seed = 2;
   Result<Mesh> other = build_mesh(s);
   ASSERT_TRUE(other) << other.status().to_string();
   const Mesh& m = isotropic();
-  EXPECT_FALSE(testing::same_bits(m.x, other->x) && m.tets == other->tets);
+  std::set<std::array<double, 3>> theirs;
+  for (std::int64_t i = 0; i < other->node_count(); ++i) theirs.insert({other->x[i], other->y[i], other->z[i]});
+  std::int64_t interior = 0, shared = 0;
+  for (std::int64_t i = 0; i < m.node_count(); ++i) {
+    if (m.x[i] == 0 || m.x[i] == m.box[0] || m.y[i] == 0 || m.y[i] == m.box[1] || m.z[i] == 0 || m.z[i] == m.box[2])
+      continue;
+    ++interior;
+    shared += theirs.count({m.x[i], m.y[i], m.z[i]});
+  }
+  ASSERT_GT(interior, 1000);
+  EXPECT_LT(static_cast<double>(shared) / static_cast<double>(interior), 0.05) << shared << " of " << interior;
 }
 
 TEST(IsotropicMesh, HullIsExactlyTheBox) {
@@ -105,10 +118,11 @@ TEST(IsotropicMesh, HullIsExactlyTheBox) {
   for (const auto& t : m.tets) EXPECT_GT(testing::signed_volume(m, t), 0);
 }
 
-// The perturber and exuder lift every tet to a smallest dihedral angle of 25 degrees, which puts
-// the worst frequency factor below the jittered lattice's (2.49 on the study's row scene, where the
-// isotropic mesh gives 2.13; docs/fracture.md section 39), on about as many nodes as the lattice.
-TEST(IsotropicMesh, ShapesAtLeastAsGoodAsTheLatticeOnAboutAsManyNodes) {
+// The perturber and exuder aim every tet at a smallest dihedral angle of 25 degrees, which puts the
+// worst frequency factor under the lattice's sliver-repair threshold of 2.5 (the jittered lattice's
+// worst on the study's row scene is 2.49, the isotropic mesh's 2.1; docs/fracture.md section 39),
+// on about as many nodes as the lattice spends on the same spacing.
+TEST(IsotropicMesh, ShapesUnderTheLatticesRepairThresholdOnAboutAsManyNodes) {
   MeshStats stats, lattice_stats;
   const Mesh& m = isotropic(&stats);
   lattice(&lattice_stats);
