@@ -63,7 +63,7 @@ Status check_time_step_cost(const Scene& scene, const MeshQuality& q) {
 }
 
 // The lattice generator's points and their Delaunay tets, slivers sent back to the lattice.
-Result<Mesh> lattice_mesh(const Scene& scene, MeshStats& st, Stopwatch& clock) {
+Result<Mesh> mesh_on_the_lattice(const Scene& scene, MeshStats& st, Stopwatch& clock) {
   Result<mesh_detail::PointSet> points = mesh_detail::generate_points(scene);
   if (!points) return points.status();
   st.octree_levels = points->levels;
@@ -86,7 +86,7 @@ Result<Mesh> lattice_mesh(const Scene& scene, MeshStats& st, Stopwatch& clock) {
 }
 
 // The isotropic mesher's nodes and tets at once; its time counts as the Delaunay stage's.
-Result<Mesh> isotropic_mesh(const Scene& scene, MeshStats& st, Stopwatch& clock) {
+Result<Mesh> mesh_isotropically(const Scene& scene, MeshStats& st, Stopwatch& clock) {
   st.seconds_points = clock.lap();
   auto made = mesh_detail::isotropic_mesh(scene);
   if (!made) return made.status();
@@ -106,8 +106,8 @@ Result<Mesh> build_mesh(const Scene& scene, MeshStats* stats) {
   st.estimated_nodes = estimate_node_count(scene);
   Stopwatch clock;
 
-  Result<Mesh> made = scene.mesh.generator == MeshGenerator::kLattice ? lattice_mesh(scene, st, clock)
-                                                                      : isotropic_mesh(scene, st, clock);
+  Result<Mesh> made = scene.mesh.generator == MeshGenerator::kLattice ? mesh_on_the_lattice(scene, st, clock)
+                                                                      : mesh_isotropically(scene, st, clock);
   if (!made) return made.status();
   Mesh mesh = std::move(*made);
 

@@ -69,15 +69,10 @@ TetShape tet_shape(const Mesh& mesh, const std::array<std::int32_t, 4>& tet) {
   return tet_shape({node(mesh, tet[0]), node(mesh, tet[1]), node(mesh, tet[2]), node(mesh, tet[3])});
 }
 
-double signed_volume6(const std::vector<double>& p, const std::array<std::int32_t, 4>& t) {
-  const double* a = &p[3 * t[0]];
-  double u[3], v[3], w[3];
-  for (int d = 0; d < 3; ++d) {
-    u[d] = p[3 * t[1] + d] - a[d];
-    v[d] = p[3 * t[2] + d] - a[d];
-    w[d] = p[3 * t[3] + d] - a[d];
-  }
-  return u[0] * (v[1] * w[2] - v[2] * w[1]) - u[1] * (v[0] * w[2] - v[2] * w[0]) + u[2] * (v[0] * w[1] - v[1] * w[0]);
+double signed_volume6(const std::vector<double>& xyz, const std::array<std::int32_t, 4>& tet) {
+  std::array<Vec, 4> p;
+  for (int a = 0; a < 4; ++a) p[a] = {xyz[3 * tet[a]], xyz[3 * tet[a] + 1], xyz[3 * tet[a] + 2]};
+  return dot(sub(p[1], p[0]), cross(sub(p[2], p[0]), sub(p[3], p[0])));
 }
 
 // The repair tests every tet, so this is tet_shape's frequency factor without the angles and radii.

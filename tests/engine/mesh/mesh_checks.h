@@ -17,6 +17,11 @@ inline bool same_bits(const std::vector<double>& a, const std::vector<double>& b
   return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(double)) == 0;
 }
 
+// The two meshes' node coordinates are the same, bit for bit.
+inline bool same_coordinates(const Mesh& a, const Mesh& b) {
+  return same_bits(a.x, b.x) && same_bits(a.y, b.y) && same_bits(a.z, b.z);
+}
+
 inline double signed_volume(const Mesh& m, const std::array<std::int32_t, 4>& t) {
   double u[3] = {m.x[t[1]] - m.x[t[0]], m.y[t[1]] - m.y[t[0]], m.z[t[1]] - m.z[t[0]]};
   double v[3] = {m.x[t[2]] - m.x[t[0]], m.y[t[2]] - m.y[t[0]], m.z[t[2]] - m.z[t[0]]};

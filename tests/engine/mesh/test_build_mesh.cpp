@@ -31,8 +31,7 @@ TEST(BuildMesh, SameSceneAndSeedGiveIdenticalBits) {
   Result<Mesh> again = build_mesh(testing::small_mesh_scene());
   ASSERT_TRUE(again) << again.status().to_string();
   const Mesh& m = small_mesh();
-  EXPECT_TRUE(testing::same_bits(m.x, again->x) && testing::same_bits(m.y, again->y) &&
-              testing::same_bits(m.z, again->z));
+  EXPECT_TRUE(testing::same_coordinates(m, *again));
   EXPECT_TRUE(m.tets == again->tets);
 }
 
