@@ -1,4 +1,4 @@
-# The `pdsfem` command: the engine's commands (run, render, validate, mesh) on the public engine
+# The `pdsfem` command: the engine's commands (run, render, describe, validate, mesh) on the public engine
 # API, and the daemon's and its clients' from the service. Neither library depends on this folder.
 include(GNUInstallDirs)
 add_executable(pdsfem
@@ -6,6 +6,7 @@ add_executable(pdsfem
   src/mesh_command.cpp
   src/progress_printer.cpp
   src/render_command.cpp
+  src/describe_command.cpp
   src/run_command.cpp
   src/validate_command.cpp)
 target_include_directories(pdsfem PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)

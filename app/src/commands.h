@@ -24,5 +24,6 @@ int run_command(int argc, char** argv, std::shared_ptr<Ranks> ranks = nullptr);
 // comes before the run has started. run_command installs them; pdsfem-mpi does it before MPI starts.
 void install_stop_signals(bool over_ranks);
 int render_command(int argc, char** argv);
+int describe_command(int argc, char** argv);
 
 }  // namespace pdsfem::cli

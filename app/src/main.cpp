@@ -1,4 +1,4 @@
-// `pdsfem COMMAND ...`: the engine commands (run, render, validate, mesh) and the service commands (serve
+// `pdsfem COMMAND ...`: the engine commands (run, render, describe, validate, mesh) and the service commands (serve
 // and its HTTP clients). Commands parse their own options.
 #include <cstdio>
 #include <cstring>
@@ -16,6 +16,7 @@ void usage(std::FILE* out) {
       "  run SCENE.json --out DIR [--threads N] [--progress bar|json|none]\n"
       "  run --resume DIR [--threads N] [--progress bar|json|none]\n"
       "  render DIR                         draw the pictures a run left pending (--defer-pictures)\n"
+      "  describe DIR                       describe a finished run's cracks under this engine's rules\n"
       "  validate FILE.json [--expand]      check a scene or a campaign\n"
       "  mesh SCENE.json                    build the mesh and print its statistics\n"
       "  serve [--data DIR] [--bind ADDR] [--port N] [--jobs N] [--threads-per-job N]\n"
@@ -37,6 +38,7 @@ int main(int argc, char** argv) {
   char** sub_argv = argv + 1;
   if (command == "run") return pdsfem::cli::run_command(sub_argc, sub_argv);
   if (command == "render") return pdsfem::cli::render_command(sub_argc, sub_argv);
+  if (command == "describe") return pdsfem::cli::describe_command(sub_argc, sub_argv);
   if (command == "validate") return pdsfem::cli::validate_command(sub_argc, sub_argv);
   if (command == "mesh") return pdsfem::cli::mesh_command(sub_argc, sub_argv);
   if (command == "--version") {

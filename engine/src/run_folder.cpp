@@ -1,6 +1,7 @@
 // The public face of a run's folder (pdsfem/run_folder.h) over the io and analysis layers.
 #include "pdsfem/run_folder.h"
 
+#include "analysis/describe_run.h"
 #include "analysis/run_artifacts.h"
 #include "io/atomic_file.h"
 
@@ -13,5 +14,7 @@ Status write_run_scene(const std::string& dir, const Scene& scene) {
 }
 
 Result<nlohmann::json> draw_pending_pictures(const std::string& dir) { return analysis::draw_pending_pictures(dir); }
+
+Result<nlohmann::json> describe_run(const std::string& dir) { return analysis::describe_run(dir); }
 
 }  // namespace pdsfem

@@ -19,4 +19,10 @@ Status write_run_scene(const std::string& dir, const Scene& scene);
 // in any other state are left as they are: they are never drawn twice.
 Result<nlohmann::json> draw_pending_pictures(const std::string& dir);
 
+// Describes a finished run's cracks again under this engine's morphology rules: rebuilds the
+// scene's model from dir/scene.json and reads the broken set back from dir/cracks.h5. Returns
+// {"run", "engine_version", "recorded_engine_version", "morphology"}; result.json is not touched.
+// A cracks.h5 that does not belong to the scene's mesh is refused as corrupt.
+Result<nlohmann::json> describe_run(const std::string& dir);
+
 }  // namespace pdsfem

@@ -10,6 +10,7 @@
 #include <numbers>
 #include <numeric>
 #include <optional>
+#include <tuple>
 
 #include "analysis/resolution_guard.h"
 
@@ -26,6 +27,7 @@ struct Element {
   bool wall = false;     // both nodes on the chipping wall z = Z
   double r = 0, theta = 0, depth = 0;
   Vec3 normal{};          // local crack normal (unit)
+  bool fitted = false;    // normal from a plane fit of the neighbours, not the facet's own
   double tangential = 0;  // |normal . theta-hat|: 1 for a plane through the load axis
 };
 
@@ -116,6 +118,7 @@ void fit_local_normals(std::vector<Element>& el, const std::array<double, 3>& bo
     const Eigen::Vector3d ev = solver.eigenvalues();
     if (!(ev[0] <= planarity * ev[1])) continue;
     for (int i = 0; i < 3; ++i) e.normal[i] = solver.eigenvectors()(i, 0);
+    e.fitted = true;
   }
 }
 
@@ -174,11 +177,26 @@ RingCrack find_ring(const std::vector<Element>& el, const ImpactFrame& f, const 
     return std::clamp(static_cast<int>(std::lround(2 * kPi * r / (t.ring_bin_arc_h * h))), 8, 36);
   };
   const double r_max = std::max(t.ring_max_radius_contact * f.contact_radius, t.ring_max_radius_h * h);
-  double best_r = 0, best_arc = -1;
+  // Among the bands that cover a ring's arc, the ring is the one holding the most crack per unit of
+  // band width; without such a band, the band of the widest arc (which makes no ring). The widest
+  // arc alone chose circles of a few facets round the impact point: near the axis 8 bins of an arc
+  // each are few to fill, and next to the chipping wall small circles have the most arc inside the
+  // plate (docs/fracture.md section 40).
+  const auto band_area = [&](double r) {
+    double area = 0;
+    for (const Element* e : surface)
+      if (std::abs(e->r - r) <= half_band(r)) area += e->facet.area;
+    return area;
+  };
+  double best_r = 0, best_arc = -1, ring_r = 0, ring_density = -1;
   for (double r = h; r <= r_max; r += 0.5 * h) {
     const ArcCoverage a = arc_coverage(surface, r, half_band(r), bins(r), f, box);
     if (a.covered_deg > best_arc + 1e-9) best_arc = a.covered_deg, best_r = r;
+    if (a.covered_deg < t.ring_min_arc_deg) continue;
+    const double density = band_area(r) / (2 * half_band(r));
+    if (density > ring_density * (1 + 1e-12)) ring_density = density, ring_r = r;
   }
+  if (ring_density >= 0) best_r = ring_r;
   double weighted = 0, area = 0;
   for (const Element* e : surface)
     if (std::abs(e->r - best_r) <= half_band(best_r)) weighted += e->facet.area * e->r, area += e->facet.area;
@@ -285,46 +303,77 @@ ConeCrack find_cone(const std::vector<Element>& el, const RingCrack& ring, const
   return main;
 }
 
+// Groups of the candidates joined, pairwise, by centroid distances of at most `link`, on the top face
+// (x, z). Each group is listed in candidate order and the groups in the order of their first
+// member, so the result depends on the candidates alone, not on how the pairs were found.
+std::vector<std::vector<const Element*>> linked_groups(const std::vector<const Element*>& cand, double link) {
+  std::vector<std::int32_t> parent(cand.size());
+  std::iota(parent.begin(), parent.end(), 0);
+  const auto root = [&](std::int32_t i) {
+    while (parent[i] != i) i = parent[i] = parent[parent[i]];
+    return i;
+  };
+  // A sorted grid of cells `link` wide: a partner lies in the same or a neighbouring cell.
+  const auto cell = [&](const Element* e, int axis) {
+    return static_cast<std::int64_t>(std::floor(e->facet.centroid[axis] / link));
+  };
+  std::vector<std::tuple<std::int64_t, std::int64_t, std::int32_t>> sorted(cand.size());
+  for (std::size_t i = 0; i < cand.size(); ++i)
+    sorted[i] = {cell(cand[i], 0), cell(cand[i], 2), static_cast<std::int32_t>(i)};
+  std::sort(sorted.begin(), sorted.end());
+  const double link2 = link * link;
+  for (const auto& [cx, cz, i] : sorted)
+    for (std::int64_t nx = cx - 1; nx <= cx + 1; ++nx) {
+      auto k = std::lower_bound(sorted.begin(), sorted.end(), std::make_tuple(nx, cz - 1, std::int32_t{-1}));
+      for (; k != sorted.end() && std::get<0>(*k) == nx && std::get<1>(*k) <= cz + 1; ++k) {
+        const std::int32_t j = std::get<2>(*k);
+        const auto& a = cand[i]->facet.centroid;
+        const auto& b = cand[j]->facet.centroid;
+        const double dx = a[0] - b[0], dz = a[2] - b[2];
+        if (j > i && dx * dx + dz * dz <= link2) {
+          const std::int32_t ri = root(i), rj = root(j);
+          parent[std::max(ri, rj)] = std::min(ri, rj);  // the smaller index stays the root
+        }
+      }
+    }
+  std::vector<std::vector<const Element*>> groups;
+  std::vector<std::int32_t> group_of(cand.size(), -1);
+  for (std::size_t i = 0; i < cand.size(); ++i) {
+    std::int32_t& g = group_of[static_cast<std::size_t>(root(static_cast<std::int32_t>(i)))];
+    if (g < 0) g = static_cast<std::int32_t>(groups.size()), groups.emplace_back();
+    groups[static_cast<std::size_t>(g)].push_back(cand[i]);
+  }
+  return groups;
+}
+
 RadialCracks find_radials(const std::vector<Element>& el, const RingCrack& ring, const ImpactFrame& f, double h,
                           const MorphologyThresholds& t) {
   const double r_ref = ring.exists ? ring.radius : std::max(f.contact_radius, 2 * h);
   const double r_out =
       ring.exists ? ring.radius + 0.5 * std::max(t.ring_band_h * h, t.ring_band_fraction * ring.radius) : r_ref;
+  // A radial crack's plane holds the load axis: its local normal is tangential, as the ring's and
+  // the cone's are not. Without that test, surface cracks at every azimuth (broken rings, debris)
+  // merge with the radial ones into one group too wide to be a crack. A facet whose neighbours fit
+  // no plane has no crack direction to test: its own normal zig-zags with the mesh, and a random
+  // direction passes 0.7 three times in ten (docs/fracture.md section 40).
   std::vector<const Element*> cand;
   for (const Element& e : el)
-    if (e.surface && e.r > r_out) cand.push_back(&e);
+    if (e.surface && e.fitted && e.r > r_out && e.tangential >= t.axial_plane_min_tangential) cand.push_back(&e);
   RadialCracks out;
-  if (cand.empty()) return out;
-  std::stable_sort(cand.begin(), cand.end(), [](const Element* a, const Element* b) { return a->theta < b->theta; });
-  const double gap = t.radial_gap_deg / kDeg;
-  // Start the sweep after the widest gap so that a crack across theta = +-pi stays in one piece.
-  std::size_t first = 0;
-  double widest = cand.front()->theta + 2 * kPi - cand.back()->theta;
-  for (std::size_t i = 1; i < cand.size(); ++i)
-    if (cand[i]->theta - cand[i - 1]->theta > widest) widest = cand[i]->theta - cand[i - 1]->theta, first = i;
-  std::rotate(cand.begin(), cand.begin() + static_cast<std::ptrdiff_t>(first), cand.end());
-  auto unwrapped = [&](std::size_t i) {
-    return cand[i]->theta + (i > 0 && cand[i]->theta < cand[0]->theta ? 2 * kPi : 0);
-  };
   const double min_length = std::max(t.radial_min_length_h * h, t.radial_min_length_ring * r_ref);
-  std::size_t start = 0;
-  for (std::size_t i = 1; i <= cand.size(); ++i) {
-    if (i < cand.size() && unwrapped(i) - unwrapped(i - 1) <= gap) continue;
+  for (const std::vector<const Element*>& group : linked_groups(cand, t.radial_link_h * h)) {
     double sx = 0, sz = 0;
-    for (std::size_t k = start; k < i; ++k)
-      sx += cand[k]->facet.area * std::cos(cand[k]->theta), sz += cand[k]->facet.area * std::sin(cand[k]->theta);
+    for (const Element* e : group) sx += e->facet.area * std::cos(e->theta), sz += e->facet.area * std::sin(e->theta);
     const double mean = std::atan2(sz, sx);
     double lo = INFINITY, hi = -INFINITY, wlo = INFINITY, whi = -INFINITY;
-    for (std::size_t k = start; k < i; ++k) {
-      const double along = cand[k]->r * std::cos(cand[k]->theta - mean),
-                   across = cand[k]->r * std::sin(cand[k]->theta - mean);
+    for (const Element* e : group) {
+      const double along = e->r * std::cos(e->theta - mean), across = e->r * std::sin(e->theta - mean);
       lo = std::min(lo, along), hi = std::max(hi, along), wlo = std::min(wlo, across), whi = std::max(whi, across);
     }
-    if (hi - lo >= min_length && whi - wlo <= t.radial_max_width_ratio * (hi - lo)) {
-      out.azimuth_deg.push_back(mean * kDeg);
-      out.length.push_back(hi - lo);
-    }
-    start = i;
+    if (hi - lo < min_length || whi - wlo > t.radial_max_width_ratio * (hi - lo)) continue;
+    out.azimuth_deg.push_back(mean * kDeg);
+    out.length.push_back(hi - lo);
+    out.inner_radius.push_back(lo);
   }
   out.count = static_cast<int>(out.azimuth_deg.size());
   return out;
@@ -534,7 +583,11 @@ nlohmann::json morphology_to_json(const Morphology& m) {
         {"arc_deg", m.cone.arc_deg},
         {"fit_rms", m.cone.fit_rms},
         {"area", m.cone.area}}},
-      {"radial", {{"count", m.radials.count}, {"azimuth_deg", m.radials.azimuth_deg}, {"length", m.radials.length}}},
+      {"radial",
+       {{"count", m.radials.count},
+        {"azimuth_deg", m.radials.azimuth_deg},
+        {"length", m.radials.length},
+        {"inner_radius", m.radials.inner_radius}}},
       {"penny",
        {{"exists", m.penny_crack.exists},
         {"normal_azimuth_deg", m.penny_crack.normal_azimuth_deg},

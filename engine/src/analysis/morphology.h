@@ -50,9 +50,9 @@ struct MorphologyThresholds {
   double cone_min_arc_deg = 60.0;
   double cone_cluster_gap_h = 1.5;      // separate cones: offsets across the flank differ by this
   double cone_min_cluster_share = 0.2;  // a second cone holds at least this share of the largest
-  // Radial cracks: near-surface facets outside the ring, clustered by azimuth.
-  double radial_max_depth_h = 3.0;
-  double radial_gap_deg = 10.0;
+  // Radial cracks: surface facets outside the ring whose fitted local plane holds the load axis
+  // (tangential at least axial_plane_min_tangential), joined into cracks by centroid distances.
+  double radial_link_h = 1.5;        // facets this close (h) belong to one crack
   double radial_min_length_h = 3.0;  // radial extent at least max(this h, this share of r_ring)
   double radial_min_length_ring = 0.5;
   double radial_max_width_ratio = 0.5;  // lateral width at most this share of the radial extent
@@ -90,8 +90,9 @@ struct ConeCrack {
 
 struct RadialCracks {
   int count = 0;
-  std::vector<double> azimuth_deg;  // angle from +x towards +z around the impact point
-  std::vector<double> length;       // m, radial extent
+  std::vector<double> azimuth_deg;   // angle from +x towards +z around the impact point
+  std::vector<double> length;        // m, radial extent
+  std::vector<double> inner_radius;  // m, where it starts: its nearest facet's distance along it
 };
 
 struct PennyCrack {

@@ -4,6 +4,7 @@ target_sources(pdsfem_engine PRIVATE
 # writer of the analysis' surface; HDF5 stays inside io/).
 target_sources(pdsfem_engine PRIVATE
   src/analysis/crack_facets.cpp
+  src/analysis/describe_run.cpp
   src/analysis/fragments.cpp
   src/analysis/morphology.cpp
   src/analysis/resolution_guard.cpp

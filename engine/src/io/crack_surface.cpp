@@ -4,7 +4,9 @@
 #include "io/crack_surface.h"
 
 #include <hdf5.h>
+#include <sys/stat.h>
 
+#include <algorithm>
 #include <sstream>
 
 #include "io/atomic_file.h"
@@ -107,7 +109,47 @@ std::string xdmf_text(const CrackSurface& s) {
   return x.str();
 }
 
+// Reads attribute `name` of `count` values of `type` on the file's root; false when it is missing or
+// of another size.
+bool read_attribute(hid_t file, const char* name, hid_t type, void* data, hssize_t count) {
+  if (H5Aexists(file, name) <= 0) return false;
+  Handle attr(H5Aopen(file, name, H5P_DEFAULT), H5Aclose);
+  if (!attr.ok()) return false;
+  Handle space(H5Aget_space(attr.get()), H5Sclose);
+  return space.ok() && H5Sget_simple_extent_npoints(space.get()) == count && H5Aread(attr.get(), type, data) >= 0;
+}
+
 }  // namespace
+
+Result<CrackSurfaceRecord> read_crack_surface_record(const std::string& path) {
+  struct stat st {};
+  if (::stat(path.c_str(), &st) != 0 || !S_ISREG(st.st_mode))
+    return Status::invalid("RUN_DIR", path + " cannot be read: not a finished run's folder");
+  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);  // errors are reported as Status, not printed
+  Handle file(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose);
+  if (!file.ok()) return Status::corrupt(path + " is not an HDF5 file");
+  int version = 0;
+  if (!read_attribute(file.get(), "format_version", H5T_NATIVE_INT, &version, 1) ||
+      version != kCrackSurfaceFormatVersion)
+    return Status::corrupt(path + ": format_version is not " + std::to_string(kCrackSurfaceFormatVersion));
+  CrackSurfaceRecord out;
+  if (!read_attribute(file.get(), "box", H5T_NATIVE_DOUBLE, out.box.data(), 3) ||
+      !read_attribute(file.get(), "broken_boundaries", H5T_NATIVE_INT64, &out.broken_boundaries, 1) ||
+      !read_attribute(file.get(), "broken_area", H5T_NATIVE_DOUBLE, &out.broken_area, 1))
+    return Status::corrupt(path + ": the attributes box [3], broken_boundaries and broken_area are required");
+  if (H5Lexists(file.get(), "/edge", H5P_DEFAULT) <= 0) return Status::corrupt(path + ": no dataset /edge");
+  Handle set(H5Dopen2(file.get(), "/edge", H5P_DEFAULT), H5Dclose);
+  Handle space(set.ok() ? H5Dget_space(set.get()) : -1, H5Sclose);
+  if (!space.ok() || H5Sget_simple_extent_ndims(space.get()) != 1) return Status::corrupt(path + ": /edge is not 1-D");
+  hsize_t rows = 0;
+  H5Sget_simple_extent_dims(space.get(), &rows, nullptr);
+  out.edges.resize(rows);
+  if (rows > 0 && H5Dread(set.get(), H5T_NATIVE_INT64, H5S_ALL, H5S_ALL, H5P_DEFAULT, out.edges.data()) < 0)
+    return Status::corrupt(path + ": /edge cannot be read");
+  std::sort(out.edges.begin(), out.edges.end());
+  out.edges.erase(std::unique(out.edges.begin(), out.edges.end()), out.edges.end());
+  return out;
+}
 
 Status write_crack_surface(const std::string& dir, const CrackSurface& surface) {
   if (surface.points.size() % 3 != 0 || surface.depth.size() != surface.triangles.size() ||

@@ -39,4 +39,18 @@ struct CrackSurface {
 // Writes DIR/cracks.h5 and DIR/cracks.xdmf, each atomically (temporary file, fsync, rename).
 Status write_crack_surface(const std::string& dir, const CrackSurface& surface);
 
+// What a finished run's cracks.h5 says about its broken set: the distinct /edge ids (ascending) and
+// the attributes that tie the file to the model it was cut from. Enough to rebuild the broken set
+// on the scene's model and describe it again (analysis/describe_run.h).
+struct CrackSurfaceRecord {
+  std::vector<std::int64_t> edges;
+  std::array<double, 3> box{};
+  std::int64_t broken_boundaries = 0;
+  double broken_area = 0;  // m^2
+};
+
+// A missing or unreadable file is bad input naming `path`; a file that is not this format (wrong
+// version, missing datasets or attributes, wrong shapes) is corrupt, with the reason.
+Result<CrackSurfaceRecord> read_crack_surface_record(const std::string& path);
+
 }  // namespace pdsfem::io

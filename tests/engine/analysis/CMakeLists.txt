@@ -24,3 +24,9 @@ add_test(NAME render_faces_match_matplotlibs_collections
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_render_faces.py
                  ${PROJECT_SOURCE_DIR}/engine/scripts/render_run.py)
 set_tests_properties(render_faces_match_matplotlibs_collections PROPERTIES TIMEOUT 120)
+
+# `pdsfem describe` gives a real cracking run's recorded morphology from its scene and cracks.h5
+# alone, and refuses folders that are not a finished run's or whose scene is not the run's mesh's.
+add_test(NAME describe_cli_redescribes_a_run_and_refuses_bad_folders
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_describe_cli.py $<TARGET_FILE:pdsfem>)
+set_tests_properties(describe_cli_redescribes_a_run_and_refuses_bad_folders PROPERTIES TIMEOUT 600)

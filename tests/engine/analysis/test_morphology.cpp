@@ -3,9 +3,11 @@
 // of every boundary broken.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <numbers>
 
 #include "analysis/morphology.h"
 #include "synthetic_cracks.h"
@@ -66,6 +68,21 @@ TEST(Morphology, RingCutByTheChippingWallIsAnOpenArc) {
   EXPECT_TRUE(m.side);  // the ring meets the chipping wall
 }
 
+// Beside the chipping wall a small circle round the impact point has the most arc inside the plate,
+// and few bins to fill: a few broken boundaries there once made "the ring" (0.8-3.6 um in the row's
+// 200-500 m/s runs, inside the contact). The ring is the band holding the most crack.
+TEST(Morphology, AFewFacetsRoundTheImpactPointAreNotTheRing) {
+  Plate p = synthetic_plate(2 * um);
+  break_crossing(
+      p, [](const Polar& q) { return q.r - 8; }, [](const Polar& q) { return q.depth <= 1.0; });
+  break_crossing(
+      p, [](const Polar& q) { return q.r - 1.5; }, [](const Polar& q) { return q.depth <= 0.5; });
+  const analysis::Morphology m = analyse(p);
+  EXPECT_TRUE(m.ring.exists);
+  EXPECT_NEAR(m.ring.radius, 8 * um, 0.6 * um);
+  EXPECT_TRUE(m.ring.cut_by_wall);
+}
+
 TEST(Morphology, ConeCrackGivesItsFlankAngleDepthAndSurfaceRing) {
   Plate p = synthetic_plate(20 * um);
   break_cone(p, 5, 30, 8);
@@ -101,6 +118,15 @@ TEST(Morphology, TwoNestedConesSetMultipleCones) {
   EXPECT_NEAR(m.cone.angle_deg, 35, 6);
 }
 
+// The radial cracks found lie at these azimuths (deg, ascending in [0, 360)), within 5 degrees.
+void expect_radials_at(const analysis::Morphology& m, const std::vector<double>& expected) {
+  ASSERT_EQ(m.radials.count, static_cast<int>(expected.size()));
+  std::vector<double> az = m.radials.azimuth_deg;
+  for (double& a : az) a = std::fmod(a + 360, 360);
+  std::sort(az.begin(), az.end());
+  for (std::size_t i = 0; i < az.size(); ++i) EXPECT_NEAR(az[i], expected[i], 5) << "radial crack " << i;
+}
+
 TEST(Morphology, RadialCracksFromTheRingAreCountedByAzimuth) {
   Plate p = synthetic_plate(20 * um);
   break_crossing(
@@ -109,13 +135,60 @@ TEST(Morphology, RadialCracksFromTheRingAreCountedByAzimuth) {
   const analysis::Morphology m = analyse(p);
   EXPECT_EQ(m.crack_class, "ring");
   EXPECT_TRUE(m.radial);
-  ASSERT_EQ(m.radials.count, 3);
-  std::vector<double> az = m.radials.azimuth_deg;
-  for (double& a : az) a = std::fmod(a + 360, 360);
-  std::sort(az.begin(), az.end());
-  EXPECT_NEAR(az[0], 10, 5);
-  EXPECT_NEAR(az[1], 130, 5);
-  EXPECT_NEAR(az[2], 250, 5);
+  expect_radials_at(m, {10, 130, 250});
+}
+
+// Surface cracks at every azimuth outside the ring (concentric rings, as the row's 400-500 m/s runs
+// leave) once merged the radial cracks with them into one group too wide to be a crack; the radial
+// rule now joins only facets whose fitted plane holds the load axis (docs/fracture.md section 40).
+// The radials start 3 um (more than the normal fit's 2.5 h) outside the last ring: nearer, a facet's
+// neighbours would span both cracks and fit no plane.
+TEST(Morphology, RadialCracksBeyondConcentricRingsAreFound) {
+  Plate p = synthetic_plate(20 * um);
+  for (double r : {4.0, 6.0, 8.0})
+    break_crossing(
+        p, [r](const Polar& q) { return q.r - r; }, [](const Polar& q) { return q.depth <= 1.0; });
+  for (double theta : {10.0, 130.0, 250.0}) break_radial(p, theta, 11, 19, 4);
+  const analysis::Morphology m = analyse(p);
+  EXPECT_TRUE(m.ring.exists);
+  expect_radials_at(m, {10, 130, 250});
+  ASSERT_EQ(m.radials.length.size(), 3u);
+  // Centroid to centroid: the facets at the crack's two ends lie inside it.
+  for (double length : m.radials.length) EXPECT_NEAR(length, 7 * um, 1 * um);
+}
+
+TEST(Morphology, ConcentricRingsAloneHaveNoRadialCrack) {
+  Plate p = synthetic_plate(20 * um);
+  for (double r : {4.0, 7.0, 9.0, 12.0})
+    break_crossing(
+        p, [r](const Polar& q) { return q.r - r; }, [](const Polar& q) { return q.depth <= 1.0; });
+  const analysis::Morphology m = analyse(p);
+  EXPECT_TRUE(m.ring.exists);
+  EXPECT_FALSE(m.radial);
+  EXPECT_EQ(m.radials.count, 0);
+}
+
+// A strip of broken cells (debris, every boundary in it broken) reaching out from the ring is a
+// volume, not a crack plane: its facets fit no plane, so it is no radial crack, though it is as long
+// and as narrow as one.
+TEST(Morphology, ARadialStripOfDebrisIsNoRadialCrack) {
+  Plate p = synthetic_plate(20 * um);
+  break_crossing(
+      p, [](const Polar& q) { return q.r - 4; }, [](const Polar& q) { return q.depth <= 1.0; });
+  const double th = 250 * std::numbers::pi / 180;
+  const auto in_strip = [th](const Polar& q) {
+    const double along = q.dx * std::cos(th) + q.dz * std::sin(th), across = -q.dx * std::sin(th) + q.dz * std::cos(th);
+    return along >= 6 && along <= 16 && std::abs(across) <= 1.6 && q.depth <= 1.6;
+  };
+  const auto& m0 = p.model;
+  for (std::size_t e = 0; e < m0.edges.size(); ++e) {
+    const double* a = &m0.position[3 * m0.edges[e][0]];
+    const double* b = &m0.position[3 * m0.edges[e][1]];
+    if (in_strip(testing::polar(p, a)) || in_strip(testing::polar(p, b))) p.broken[e] = 1;
+  }
+  const analysis::Morphology m = analyse(p);
+  EXPECT_FALSE(m.radial);
+  EXPECT_EQ(m.radials.count, 0);
 }
 
 TEST(Morphology, PlanarPennyThroughTheLoadAxisIsFound) {
