@@ -3,8 +3,7 @@
 cracks the morphology found (docs/fracture.md section 40). RUN is a run folder (result.json,
 scene.json and cracks.h5 in it); DESCRIBED.json is what `pdsfem describe RUN` printed for it, the
 run described under another engine's rules. Each panel shows the crack triangles that reach the top
-face, seen from above, coloured by how nearly their own plane holds the load axis (|n . theta-hat|
-of the triangle's normal: 1 for a radial plane, 0 for a ring), the impact point, the ring the run
+face (grey), seen from above, the impact point, the ring the run
 recorded (dashed) and the ring the description found (solid), and a green bar over each radial
 crack the description found, at its azimuth from its inner end over its length. Five panels a row."""
 import json
@@ -32,13 +31,7 @@ def panel(ax, run, described):
     h = r["morphology"]["spacing"] * 1e6
     top = depth < 0.5 * h
     c = corners[top]
-    n = np.cross(c[:, 1] - c[:, 0], c[:, 2] - c[:, 0])
-    n /= np.linalg.norm(n, axis=1)[:, None]
-    centre = c.mean(axis=1)
-    theta = np.arctan2(centre[:, 2] - pz, centre[:, 0] - px)
-    tangential = np.abs(-np.sin(theta) * n[:, 0] + np.cos(theta) * n[:, 2])
-    ax.add_collection(PolyCollection(c[:, :, [0, 2]], array=tangential, cmap="coolwarm", clim=(0, 1),
-                                     edgecolors="none"))
+    ax.add_collection(PolyCollection(c[:, :, [0, 2]], facecolors="0.45", edgecolors="0.45", linewidths=0.4))
     ring_old = r["morphology"]["ring"]["radius"] * 1e6
     ring_new = d["ring"]["radius"] * 1e6
     t = np.linspace(0, 2 * math.pi, 400)
@@ -66,16 +59,16 @@ def main():
     out, pairs = sys.argv[1], sys.argv[2:]
     cols = min(5, len(pairs))
     rows = math.ceil(len(pairs) / cols)
-    fig, axs = plt.subplots(rows, cols, figsize=(3.3 * cols, 3.3 * rows), squeeze=False)
+    fig, axs = plt.subplots(rows, cols, figsize=(3.4 * cols, 2.5 * rows), squeeze=False)
     for ax, pair in zip(axs.flat, pairs):
         run, described = pair.split("=", 1)
         panel(ax, run, described)
     for ax in axs.flat[len(pairs):]:
         ax.axis("off")
     for ax in axs[:, 0]:
-        ax.set_ylabel("z (um); the chipping wall is the black line")
-    sm = plt.cm.ScalarMappable(cmap="coolwarm", norm=plt.Normalize(0, 1))
-    fig.colorbar(sm, ax=axs, shrink=0.6, label="|n . theta-hat| of the triangle (1: radial plane)")
+        ax.set_ylabel("z (um)")
+    fig.suptitle("The top face seen from above (cracks grey); the chipping wall is the black line at the top; "
+                 "green: the radial cracks found", fontsize=10)
     fig.savefig(out, dpi=110, bbox_inches="tight")
 
 
