@@ -2,8 +2,9 @@
 // rules, without rerunning it, and prints {"run", "engine_version", "recorded_engine_version",
 // "morphology"} as one JSON object. It rebuilds the scene's mesh (minutes for the largest meshes)
 // and reads the broken set from cracks.h5; result.json is not touched, so a rule changed since the
-// run can be compared with what the run recorded. Exit status: 0, 2 not a finished run's folder or
-// a bad scene, 1 a cracks.h5 that is not the scene's mesh's.
+// run can be compared with what the run recorded. Exit status: 0; 2 not a finished run's folder (no
+// scene.json or cracks.h5) or a bad scene; 1 a cracks.h5 that is not HDF5, not this format, or not
+// the scene's mesh's.
 #include <CLI/CLI.hpp>
 #include <cstdio>
 
@@ -19,7 +20,8 @@ int describe_command(int argc, char** argv) {
   CLI11_PARSE(app, argc, argv);
   Result<nlohmann::json> description = describe_run(dir);
   if (!description) return report_error(description.status());
-  std::printf("%s\n", description->dump(2).c_str());
+  // A folder name need not be UTF-8; JSON must be, so such bytes print as U+FFFD.
+  std::printf("%s\n", description->dump(2, ' ', false, nlohmann::json::error_handler_t::replace).c_str());
   return 0;
 }
 

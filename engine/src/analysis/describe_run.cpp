@@ -1,6 +1,7 @@
 #include "analysis/describe_run.h"
 
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 
 #include "analysis/crack_facets.h"
@@ -18,8 +19,12 @@ Result<nlohmann::json> describe_run(const std::string& dir) {
   // The crack file first: it is what a folder without a finished run lacks, and it is cheap.
   Result<io::CrackSurfaceRecord> record = io::read_crack_surface_record(cracks_path);
   if (!record) return record.status();
-  Result<Scene> scene = scene_from_file(dir + "/scene.json");
-  if (!scene) return scene.status();
+  const std::string scene_path = dir + "/scene.json";
+  if (!std::filesystem::is_regular_file(scene_path))
+    return Status::invalid("RUN_DIR", scene_path + " cannot be read: not a finished run's folder");
+  Result<Scene> scene = scene_from_file(scene_path);
+  if (!scene)
+    return Status(scene.status().code(), scene_path + ": " + scene.status().message(), scene.status().field());
   Result<Mesh> mesh = build_mesh(*scene);
   if (!mesh) return mesh.status();
   const model::Model model = model::build_model(*scene, *mesh);

@@ -165,6 +165,24 @@ ArcCoverage arc_coverage(const std::vector<const Element*>& els, double r, doubl
   return a;
 }
 
+// The area-weighted mean radius of the surface facets within h/2 of the fullest h/2-wide bin of
+// the band |r_facet - r| <= half: a band can hold two rings, and its own mean lies between them.
+double ring_radius_in_band(const std::vector<const Element*>& surface, double r, double half, double h) {
+  const double bin = 0.5 * h;
+  const int bins = std::max(1, static_cast<int>(std::ceil(2 * half / bin)));
+  std::vector<double> area(static_cast<std::size_t>(bins), 0.0);
+  for (const Element* e : surface)
+    if (std::abs(e->r - r) <= half)
+      area[static_cast<std::size_t>(std::clamp(static_cast<int>((e->r - (r - half)) / bin), 0, bins - 1))] +=
+          e->facet.area;
+  const auto fullest = std::max_element(area.begin(), area.end()) - area.begin();  // the first of equals
+  const double centre = r - half + (static_cast<double>(fullest) + 0.5) * bin;
+  double weighted = 0, total = 0;
+  for (const Element* e : surface)
+    if (std::abs(e->r - centre) <= bin) weighted += e->facet.area * e->r, total += e->facet.area;
+  return total > 0 ? weighted / total : centre;
+}
+
 RingCrack find_ring(const std::vector<Element>& el, const ImpactFrame& f, const std::array<double, 3>& box, double h,
                     const MorphologyThresholds& t) {
   std::vector<const Element*> surface;
@@ -176,35 +194,33 @@ RingCrack find_ring(const std::vector<Element>& el, const ImpactFrame& f, const 
   auto bins = [&](double r) {
     return std::clamp(static_cast<int>(std::lround(2 * kPi * r / (t.ring_bin_arc_h * h))), 8, 36);
   };
-  const double r_max = std::max(t.ring_max_radius_contact * f.contact_radius, t.ring_max_radius_h * h);
-  // Among the bands that cover a ring's arc, the ring is the one holding the most crack per unit of
-  // band width; without such a band, the band of the widest arc (which makes no ring). The widest
-  // arc alone chose circles of a few facets round the impact point: near the axis 8 bins of an arc
-  // each are few to fill, and next to the chipping wall small circles have the most arc inside the
-  // plate (docs/fracture.md section 40).
   const auto band_area = [&](double r) {
     double area = 0;
     for (const Element* e : surface)
       if (std::abs(e->r - r) <= half_band(r)) area += e->facet.area;
     return area;
   };
-  double best_r = 0, best_arc = -1, ring_r = 0, ring_density = -1;
+  // Among the bands that cover a ring's arc, the ring's is the one holding the most crack per unit
+  // of band width; without such a band, the band of the widest arc (which makes no ring). The widest
+  // arc alone chose circles of a few facets round the impact point: near the axis 8 bins of an arc
+  // each are few to fill, and next to the chipping wall small circles have the most arc inside the
+  // plate (docs/fracture.md section 40).
+  const double r_max = std::max(t.ring_max_radius_contact * f.contact_radius, t.ring_max_radius_h * h);
+  double widest_r = 0, densest_r = 0, density = -1;
+  ArcCoverage widest{-1, 0}, densest;
   for (double r = h; r <= r_max; r += 0.5 * h) {
     const ArcCoverage a = arc_coverage(surface, r, half_band(r), bins(r), f, box);
-    if (a.covered_deg > best_arc + 1e-9) best_arc = a.covered_deg, best_r = r;
+    if (a.covered_deg > widest.covered_deg + 1e-9) widest = a, widest_r = r;
     if (a.covered_deg < t.ring_min_arc_deg) continue;
-    const double density = band_area(r) / (2 * half_band(r));
-    if (density > ring_density * (1 + 1e-12)) ring_density = density, ring_r = r;
+    const double d = band_area(r) / (2 * half_band(r));
+    if (d > density * (1 + 1e-12)) density = d, densest = a, densest_r = r;
   }
-  if (ring_density >= 0) best_r = ring_r;
-  double weighted = 0, area = 0;
-  for (const Element* e : surface)
-    if (std::abs(e->r - best_r) <= half_band(best_r)) weighted += e->facet.area * e->r, area += e->facet.area;
-  ring.radius = area > 0 ? weighted / area : best_r;
-  const ArcCoverage a = arc_coverage(surface, ring.radius, half_band(ring.radius), bins(ring.radius), f, box);
-  ring.arc_deg = a.covered_deg;
-  ring.available_arc_deg = a.available_deg;
-  ring.exists = ring.arc_deg >= t.ring_min_arc_deg;
+  ring.exists = density >= 0;
+  const double band_r = ring.exists ? densest_r : widest_r;
+  const ArcCoverage band = ring.exists ? densest : widest;
+  ring.radius = ring_radius_in_band(surface, band_r, half_band(band_r), h);
+  ring.arc_deg = band.covered_deg;
+  ring.available_arc_deg = band.available_deg;
   ring.closed = ring.exists && ring.arc_deg >= t.ring_closed_fraction * ring.available_arc_deg;
   ring.cut_by_wall = ring.radius > f.edge_distance;
   return ring;
@@ -360,6 +376,7 @@ RadialCracks find_radials(const std::vector<Element>& el, const RingCrack& ring,
   for (const Element& e : el)
     if (e.surface && e.fitted && e.r > r_out && e.tangential >= t.axial_plane_min_tangential) cand.push_back(&e);
   RadialCracks out;
+  if (cand.empty() || !(h > 0)) return out;
   const double min_length = std::max(t.radial_min_length_h * h, t.radial_min_length_ring * r_ref);
   for (const std::vector<const Element*>& group : linked_groups(cand, t.radial_link_h * h)) {
     double sx = 0, sz = 0;

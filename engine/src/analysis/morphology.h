@@ -92,7 +92,7 @@ struct RadialCracks {
   int count = 0;
   std::vector<double> azimuth_deg;   // angle from +x towards +z around the impact point
   std::vector<double> length;        // m, radial extent
-  std::vector<double> inner_radius;  // m, where it starts: its nearest facet's distance along it
+  std::vector<double> inner_radius;  // m, its nearest candidate facet's distance along it
 };
 
 struct PennyCrack {

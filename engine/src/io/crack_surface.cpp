@@ -119,33 +119,71 @@ bool read_attribute(hid_t file, const char* name, hid_t type, void* data, hssize
   return space.ok() && H5Sget_simple_extent_npoints(space.get()) == count && H5Aread(attr.get(), type, data) >= 0;
 }
 
+// Turns HDF5's printing of its error stack off for its lifetime and restores what was there.
+class QuietHdf5 {
+ public:
+  QuietHdf5() {
+    H5Eget_auto2(H5E_DEFAULT, &function_, &data_);
+    H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+  }
+  ~QuietHdf5() { H5Eset_auto2(H5E_DEFAULT, function_, data_); }
+  QuietHdf5(const QuietHdf5&) = delete;
+  QuietHdf5& operator=(const QuietHdf5&) = delete;
+
+ private:
+  H5E_auto2_t function_ = nullptr;
+  void* data_ = nullptr;
+};
+
+// The /edge dataset: one-dimensional, of a signed integer type of at most 64 bits, and not claiming
+// far more rows than it stores (refused before the allocation would be tried).
+Result<std::vector<std::int64_t>> read_edge_ids(hid_t file, const std::string& path) {
+  if (H5Lexists(file, "/edge", H5P_DEFAULT) <= 0) return Status::corrupt(path + ": no dataset /edge");
+  Handle set(H5Dopen2(file, "/edge", H5P_DEFAULT), H5Dclose);
+  if (!set.ok()) return Status::corrupt(path + ": /edge is not a dataset");
+  Handle type(H5Dget_type(set.get()), H5Tclose);
+  if (!type.ok() || H5Tget_class(type.get()) != H5T_INTEGER || H5Tget_sign(type.get()) != H5T_SGN_2 ||
+      H5Tget_size(type.get()) > sizeof(std::int64_t))
+    return Status::corrupt(path + ": /edge is not of a signed integer type");
+  Handle space(H5Dget_space(set.get()), H5Sclose);
+  if (!space.ok() || H5Sget_simple_extent_ndims(space.get()) != 1) return Status::corrupt(path + ": /edge is not 1-D");
+  hsize_t rows = 0;
+  H5Sget_simple_extent_dims(space.get(), &rows, nullptr);
+  // The engine writes /edge uncompressed; a compressed copy may store far fewer bytes than it
+  // holds, but not 64 times fewer once it is large.
+  const hsize_t stored = H5Dget_storage_size(set.get());
+  if (rows * sizeof(std::int64_t) > (hsize_t{64} << 20) && rows / 64 > stored / H5Tget_size(type.get()))
+    return Status::corrupt(path + ": /edge claims " + std::to_string(rows) + " rows but stores " +
+                           std::to_string(stored) + " bytes");
+  std::vector<std::int64_t> edges(rows);
+  if (rows > 0 && H5Dread(set.get(), H5T_NATIVE_INT64, H5S_ALL, H5S_ALL, H5P_DEFAULT, edges.data()) < 0)
+    return Status::corrupt(path + ": /edge cannot be read");
+  return edges;
+}
+
 }  // namespace
 
 Result<CrackSurfaceRecord> read_crack_surface_record(const std::string& path) {
   struct stat st {};
   if (::stat(path.c_str(), &st) != 0 || !S_ISREG(st.st_mode))
     return Status::invalid("RUN_DIR", path + " cannot be read: not a finished run's folder");
-  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);  // errors are reported as Status, not printed
+  const QuietHdf5 quiet;  // errors are reported as Status, not printed
   Handle file(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose);
-  if (!file.ok()) return Status::corrupt(path + " is not an HDF5 file");
+  if (!file.ok()) return Status::corrupt(path + " cannot be opened as an HDF5 file");
   int version = 0;
-  if (!read_attribute(file.get(), "format_version", H5T_NATIVE_INT, &version, 1) ||
-      version != kCrackSurfaceFormatVersion)
-    return Status::corrupt(path + ": format_version is not " + std::to_string(kCrackSurfaceFormatVersion));
+  if (!read_attribute(file.get(), "format_version", H5T_NATIVE_INT, &version, 1))
+    return Status::corrupt(path + ": no integer attribute format_version");
+  if (version != kCrackSurfaceFormatVersion)
+    return Status::corrupt(path + ": format_version is " + std::to_string(version) + ", this engine reads " +
+                           std::to_string(kCrackSurfaceFormatVersion));
   CrackSurfaceRecord out;
   if (!read_attribute(file.get(), "box", H5T_NATIVE_DOUBLE, out.box.data(), 3) ||
       !read_attribute(file.get(), "broken_boundaries", H5T_NATIVE_INT64, &out.broken_boundaries, 1) ||
       !read_attribute(file.get(), "broken_area", H5T_NATIVE_DOUBLE, &out.broken_area, 1))
     return Status::corrupt(path + ": the attributes box [3], broken_boundaries and broken_area are required");
-  if (H5Lexists(file.get(), "/edge", H5P_DEFAULT) <= 0) return Status::corrupt(path + ": no dataset /edge");
-  Handle set(H5Dopen2(file.get(), "/edge", H5P_DEFAULT), H5Dclose);
-  Handle space(set.ok() ? H5Dget_space(set.get()) : -1, H5Sclose);
-  if (!space.ok() || H5Sget_simple_extent_ndims(space.get()) != 1) return Status::corrupt(path + ": /edge is not 1-D");
-  hsize_t rows = 0;
-  H5Sget_simple_extent_dims(space.get(), &rows, nullptr);
-  out.edges.resize(rows);
-  if (rows > 0 && H5Dread(set.get(), H5T_NATIVE_INT64, H5S_ALL, H5S_ALL, H5P_DEFAULT, out.edges.data()) < 0)
-    return Status::corrupt(path + ": /edge cannot be read");
+  Result<std::vector<std::int64_t>> edges = read_edge_ids(file.get(), path);
+  if (!edges) return edges.status();
+  out.edges = std::move(*edges);
   std::sort(out.edges.begin(), out.edges.end());
   out.edges.erase(std::unique(out.edges.begin(), out.edges.end()), out.edges.end());
   return out;

@@ -49,8 +49,9 @@ struct CrackSurfaceRecord {
   double broken_area = 0;  // m^2
 };
 
-// A missing or unreadable file is bad input naming `path`; a file that is not this format (wrong
-// version, missing datasets or attributes, wrong shapes) is corrupt, with the reason.
+// A missing file is bad input naming `path`; a file that is not this format (not HDF5, another
+// version, missing datasets or attributes, /edge not a 1-D signed integer dataset, or claiming far
+// more rows than it stores) is corrupt, with the reason.
 Result<CrackSurfaceRecord> read_crack_surface_record(const std::string& path);
 
 }  // namespace pdsfem::io

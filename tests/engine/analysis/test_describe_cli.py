@@ -7,10 +7,14 @@
    run by `pdsfem run`: describe rebuilds the scene's model, reads the broken set from cracks.h5 and
    gives exactly the morphology the run recorded, with this engine's version; result.json is not
    touched.
-2. Refused, with exit status and a reason naming the file: a folder without cracks.h5 (2), a
-   cracks.h5 that is not HDF5 (1), a scene.json whose mesh is not the run's (another mesh seed: the
-   broken area differs; another plate: the box differs) (1), and a scene.json that is not a valid
-   scene (2, naming the field).
+   Without result.json the recorded version is null; a folder name that is not UTF-8 prints.
+2. Refused, with exit status and a reason naming the file, nothing on stdout and no HDF5 error
+   stack: a folder without cracks.h5 or without scene.json (2); a cracks.h5 that is not HDF5, whose
+   /edge is 2-D, of floats, a group, or claims 2^40 rows it does not store, or that lacks an
+   attribute (1); one whose edge ids or count do not match (an id outside the mesh, a
+   broken_boundaries other than its ids' count) (1); a scene.json whose mesh is not the run's
+   (another mesh seed: the broken area differs; another plate: the box differs) (1); and a
+   scene.json that is not a valid scene (2, naming the file and the field).
 """
 import json
 import os
@@ -19,6 +23,9 @@ import subprocess
 import sys
 import tempfile
 import unittest
+
+import h5py
+import numpy as np
 
 PDSFEM = sys.argv.pop(1)
 
@@ -94,7 +101,7 @@ class Describe(unittest.TestCase):
         folder = self.copy_of_run("garbage")
         with open(os.path.join(folder, "cracks.h5"), "wb") as f:
             f.write(b"not an HDF5 file at all\n" * 100)
-        self.assert_refused(folder, 1, "cracks.h5", "not an HDF5 file")
+        self.assert_refused(folder, 1, "cracks.h5", "as an HDF5 file")
 
     def edited_scene(self, name, edit):
         folder = self.copy_of_run(name)
@@ -115,10 +122,80 @@ class Describe(unittest.TestCase):
             s["plate"]["size"][0] = 4.4e-5
         self.assert_refused(self.edited_scene("wider", widen), 1, "cracks.h5", "does not belong")
 
-    def test_a_bad_scene_is_refused_naming_its_field(self):
+    def test_a_bad_scene_is_refused_naming_its_file_and_field(self):
         def bad(s):
             s["impactor"]["velocity"] = -1
-        self.assert_refused(self.edited_scene("bad-scene", bad), 2, "/impactor/velocity")
+        self.assert_refused(self.edited_scene("bad-scene", bad), 2, "scene.json", "/impactor/velocity")
+        folder = self.copy_of_run("no-scene")
+        os.remove(os.path.join(folder, "scene.json"))
+        self.assert_refused(folder, 2, "scene.json", "not a finished run")
+
+    def edited_cracks(self, name, edit):
+        folder = self.copy_of_run(name)
+        with h5py.File(os.path.join(folder, "cracks.h5"), "r+") as f:
+            edit(f)
+        return folder
+
+    def test_a_cracks_file_not_of_this_format_is_corrupt(self):
+        def replace_edge(data):
+            def edit(f):
+                del f["edge"]
+                f["edge"] = data
+            return edit
+        edge = self.edges()
+        cases = {
+            "two-d": (replace_edge(np.stack([edge, edge], axis=1)), "not 1-D"),
+            "floats": (replace_edge(edge.astype(np.float64) + 0.25), "signed integer"),
+            "unsigned": (replace_edge(edge.astype(np.uint64)), "signed integer"),
+            "no-attribute": (lambda f: f.attrs.__delitem__("broken_area"), "broken_area"),
+        }
+
+        def group(f):
+            del f["edge"]
+            f.create_group("edge")
+        cases["group"] = (group, "not a dataset")
+
+        def huge(f):
+            del f["edge"]
+            f.create_dataset("edge", shape=(2**40,), dtype=np.int64, chunks=(1024,))
+        cases["huge"] = (huge, "claims")
+        for name, (edit, words) in cases.items():
+            with self.subTest(name=name):
+                self.assert_refused(self.edited_cracks(name, edit), 1, "cracks.h5", words)
+
+    def edges(self):
+        with h5py.File(os.path.join(self.run_dir, "cracks.h5"), "r") as f:
+            return np.array(f["edge"])
+
+    def test_edge_ids_that_are_not_the_meshs_are_refused(self):
+        edge = self.edges()
+
+        def outside(f):
+            data = edge.copy()
+            data[data == data[0]] = 10**9  # every triangle of one boundary: the count stays
+            del f["edge"]
+            f["edge"] = data
+        self.assert_refused(self.edited_cracks("outside", outside), 1, "does not belong", "outside the mesh")
+
+        def miscounted(f):
+            f.attrs["broken_boundaries"] = np.int64(len(np.unique(edge)) + 1)
+        self.assert_refused(self.edited_cracks("miscounted", miscounted), 1, "does not belong", "broken_boundaries")
+
+    def test_without_result_json_the_recorded_version_is_null_and_odd_names_print(self):
+        folder = self.copy_of_run("no-result")
+        os.remove(os.path.join(folder, "result.json"))
+        p = describe(folder)
+        self.assertEqual(p.returncode, 0, p.stderr)
+        d = json.loads(p.stdout)
+        self.assertIsNone(d["recorded_engine_version"])
+        self.assertEqual(d["morphology"], self.result["morphology"])
+        odd = os.fsencode(self.tmp) + b"/odd-\xff-name"
+        shutil.copytree(os.fsencode(self.run_dir), odd)
+        p = subprocess.run([os.fsencode(PDSFEM), b"describe", odd], capture_output=True, timeout=300)
+        self.assertEqual(p.returncode, 0, p.stderr)
+        d = json.loads(p.stdout.decode("utf-8"))
+        self.assertIn("\ufffd", d["run"])
+        self.assertEqual(d["morphology"], self.result["morphology"])
 
 
 if __name__ == "__main__":

@@ -157,20 +157,27 @@ TEST(Morphology, RadialCracksBeyondConcentricRingsAreFound) {
   for (double length : m.radials.length) EXPECT_NEAR(length, 7 * um, 1 * um);
 }
 
-TEST(Morphology, ConcentricRingsAloneHaveNoRadialCrack) {
+// Concentric rings: a band can hold two of them, and the ring's radius must still lie on one (its
+// band's own mean would lie between them); and rings are no radial cracks.
+TEST(Morphology, ConcentricRingsGiveARadiusOnOneOfThemAndNoRadialCrack) {
   Plate p = synthetic_plate(20 * um);
-  for (double r : {4.0, 7.0, 9.0, 12.0})
+  const std::vector<double> radii = {4.0, 7.0, 9.0, 12.0};
+  for (double r : radii)
     break_crossing(
         p, [r](const Polar& q) { return q.r - r; }, [](const Polar& q) { return q.depth <= 1.0; });
   const analysis::Morphology m = analyse(p);
   EXPECT_TRUE(m.ring.exists);
+  double nearest = INFINITY;
+  for (double r : radii) nearest = std::min(nearest, std::abs(m.ring.radius / um - r));
+  EXPECT_LT(nearest, 0.5) << "ring radius " << m.ring.radius / um << " um lies between the rings";
   EXPECT_FALSE(m.radial);
   EXPECT_EQ(m.radials.count, 0);
 }
 
 // A strip of broken cells (debris, every boundary in it broken) reaching out from the ring is a
-// volume, not a crack plane: its facets fit no plane, so it is no radial crack, though it is as long
-// and as narrow as one.
+// volume, not a crack plane, though it is as long and as narrow as a radial crack: of its surface
+// facets, those whose normal is tangential fit no plane, and those that fit one (its floor and
+// walls' corners) are not tangential.
 TEST(Morphology, ARadialStripOfDebrisIsNoRadialCrack) {
   Plate p = synthetic_plate(20 * um);
   break_crossing(
