@@ -362,8 +362,8 @@ std::vector<std::vector<const Element*>> linked_groups(const std::vector<const E
   return groups;
 }
 
-RadialCracks find_radials(const std::vector<Element>& el, const RingCrack& ring, const ImpactFrame& f, double h,
-                          const MorphologyThresholds& t) {
+RadialCracks find_radials(const std::vector<Element>& el, const RingCrack& ring, const ImpactFrame& f,
+                          const std::array<double, 3>& box, double h, const MorphologyThresholds& t) {
   const double r_ref = ring.exists ? ring.radius : std::max(f.contact_radius, 2 * h);
   const double r_out =
       ring.exists ? ring.radius + 0.5 * std::max(t.ring_band_h * h, t.ring_band_fraction * ring.radius) : r_ref;
@@ -382,12 +382,22 @@ RadialCracks find_radials(const std::vector<Element>& el, const RingCrack& ring,
     double sx = 0, sz = 0;
     for (const Element* e : group) sx += e->facet.area * std::cos(e->theta), sz += e->facet.area * std::sin(e->theta);
     const double mean = std::atan2(sz, sx);
-    double lo = INFINITY, hi = -INFINITY, wlo = INFINITY, whi = -INFINITY;
+    double lo = INFINITY, hi = -INFINITY, wlo = INFINITY, whi = -INFINITY, wall_gap = INFINITY;
     for (const Element* e : group) {
       const double along = e->r * std::cos(e->theta - mean), across = e->r * std::sin(e->theta - mean);
       lo = std::min(lo, along), hi = std::max(hi, along), wlo = std::min(wlo, across), whi = std::max(whi, across);
+      wall_gap = std::min(wall_gap, box[2] - e->facet.centroid[2]);
     }
     if (hi - lo < min_length || whi - wlo > t.radial_max_width_ratio * (hi - lo)) continue;
+    // The plane through the axis at azimuth theta has the normal theta-hat, whose z part is
+    // cos(theta): near the chipping wall z = Z such a crack runs along the wall, as the ends of a
+    // ring cut by the wall do when they run off beside it, and is not the study's radial crack,
+    // which runs perpendicular to the wall. It is counted apart when the wall is nearer than the
+    // crack is long (docs/fracture.md section 40).
+    if (std::abs(std::cos(mean)) >= t.radial_wall_parallel_min_cos && wall_gap < hi - lo) {
+      out.wall_parallel += 1;
+      continue;
+    }
     out.azimuth_deg.push_back(mean * kDeg);
     out.length.push_back(hi - lo);
     out.inner_radius.push_back(lo);
@@ -544,7 +554,7 @@ Morphology analyse_morphology(const model::Model& model, const std::vector<std::
     out.ring = find_ring(el, frame, model.box, out.spacing, t);
     out.cone = find_cone(el, out.ring, frame, out.spacing, t);
     out.multiple_cones = out.cone.count >= 2;
-    out.radials = find_radials(el, out.ring, frame, out.spacing, t);
+    out.radials = find_radials(el, out.ring, frame, model.box, out.spacing, t);
     out.radial = out.radials.count > 0;
     out.penny_crack = find_penny(el, frame, out.spacing, t);
     out.penny = out.penny_crack.exists;
@@ -604,7 +614,8 @@ nlohmann::json morphology_to_json(const Morphology& m) {
        {{"count", m.radials.count},
         {"azimuth_deg", m.radials.azimuth_deg},
         {"length", m.radials.length},
-        {"inner_radius", m.radials.inner_radius}}},
+        {"inner_radius", m.radials.inner_radius},
+        {"wall_parallel", m.radials.wall_parallel}}},
       {"penny",
        {{"exists", m.penny_crack.exists},
         {"normal_azimuth_deg", m.penny_crack.normal_azimuth_deg},

@@ -56,6 +56,9 @@ struct MorphologyThresholds {
   double radial_min_length_h = 3.0;  // radial extent at least max(this h, this share of r_ring)
   double radial_min_length_ring = 0.5;
   double radial_max_width_ratio = 0.5;  // lateral width at most this share of the radial extent
+  // A crack that passes those rules but runs along the chipping wall (|cos azimuth| at least this,
+  // within 45 degrees of the wall's direction) nearer the wall than it is long is wall-parallel.
+  double radial_wall_parallel_min_cos = 0.7;
   // Penny (median) crack: a plane through the load axis.
   double penny_plane_distance_h = 1.0;
   double penny_min_alignment = 0.7;  // |n . plane normal|
@@ -93,6 +96,7 @@ struct RadialCracks {
   std::vector<double> azimuth_deg;   // angle from +x towards +z around the impact point
   std::vector<double> length;        // m, radial extent
   std::vector<double> inner_radius;  // m, its nearest candidate facet's distance along it
+  int wall_parallel = 0;             // cracks that passed the rules but run along the chipping wall
 };
 
 struct PennyCrack {

@@ -159,6 +159,20 @@ TEST(Morphology, RadialCracksBeyondConcentricRingsAreFound) {
 
 // Concentric rings: a band can hold two of them, and the ring's radius must still lie on one (its
 // band's own mean would lie between them); and rings are no radial cracks.
+// Beside the chipping wall a ring's end that runs off along the wall passes the radial rules; it
+// is counted as wall-parallel, not radial (the study's radial cracks run perpendicular to the
+// wall). A radial crack perpendicular to the wall, beside it, is still one.
+TEST(Morphology, ACrackAlongTheChippingWallIsWallParallelNotRadial) {
+  Plate p = synthetic_plate(2 * um);
+  break_crossing(
+      p, [](const Polar& q) { return q.r - 4; }, [](const Polar& q) { return q.depth <= 1.0; });
+  break_radial(p, -10, 7, 17, 4);  // 3.2-5.0 um from the wall, 10 um long
+  break_radial(p, -90, 7, 17, 4);
+  const analysis::Morphology m = analyse(p);
+  expect_radials_at(m, {270});
+  EXPECT_EQ(m.radials.wall_parallel, 1);
+}
+
 TEST(Morphology, ConcentricRingsGiveARadiusOnOneOfThemAndNoRadialCrack) {
   Plate p = synthetic_plate(20 * um);
   const std::vector<double> radii = {4.0, 7.0, 9.0, 12.0};
