@@ -143,18 +143,21 @@ std::vector<Element> describe(const model::Model& m, const std::vector<CrackFace
 }
 
 // Arc (deg) of the circle of radius r around the impact point that lies inside the plate, and the
-// arc of it that the facets within the band cover, in `bins` equal bins.
+// arc of it that the facets within the band cover, in `bins` equal bins, and those facets' area.
 struct ArcCoverage {
   double covered_deg = 0, available_deg = 0;
+  double area = 0;  // m^2
 };
 
 ArcCoverage arc_coverage(const std::vector<const Element*>& els, double r, double half_band, int bins,
                          const ImpactFrame& f, const std::array<double, 3>& box) {
   std::vector<char> covered(static_cast<std::size_t>(bins), 0);
-  for (const Element* e : els)
-    if (std::abs(e->r - r) <= half_band)
-      covered[static_cast<std::size_t>(std::floor((e->theta + kPi) / (2 * kPi) * bins)) % bins] = 1;
   ArcCoverage a;
+  for (const Element* e : els)
+    if (std::abs(e->r - r) <= half_band) {
+      covered[static_cast<std::size_t>(std::floor((e->theta + kPi) / (2 * kPi) * bins)) % bins] = 1;
+      a.area += e->facet.area;
+    }
   for (int j = 0; j < bins; ++j) {
     const double th = -kPi + (j + 0.5) * 2 * kPi / bins;
     const double x = f.point[0] + r * std::cos(th), z = f.point[2] + r * std::sin(th);
@@ -194,12 +197,6 @@ RingCrack find_ring(const std::vector<Element>& el, const ImpactFrame& f, const 
   auto bins = [&](double r) {
     return std::clamp(static_cast<int>(std::lround(2 * kPi * r / (t.ring_bin_arc_h * h))), 8, 36);
   };
-  const auto band_area = [&](double r) {
-    double area = 0;
-    for (const Element* e : surface)
-      if (std::abs(e->r - r) <= half_band(r)) area += e->facet.area;
-    return area;
-  };
   // Among the bands that cover a ring's arc, the ring's is the one holding the most crack per unit
   // of band width; without such a band, the band of the widest arc (which makes no ring). The widest
   // arc alone chose circles of a few facets round the impact point: near the axis 8 bins of an arc
@@ -207,12 +204,12 @@ RingCrack find_ring(const std::vector<Element>& el, const ImpactFrame& f, const 
   // plate (docs/fracture.md section 40).
   const double r_max = std::max(t.ring_max_radius_contact * f.contact_radius, t.ring_max_radius_h * h);
   double widest_r = 0, densest_r = 0, density = -1;
-  ArcCoverage widest{-1, 0}, densest;
+  ArcCoverage widest{-1, 0, 0}, densest;
   for (double r = h; r <= r_max; r += 0.5 * h) {
     const ArcCoverage a = arc_coverage(surface, r, half_band(r), bins(r), f, box);
     if (a.covered_deg > widest.covered_deg + 1e-9) widest = a, widest_r = r;
     if (a.covered_deg < t.ring_min_arc_deg) continue;
-    const double d = band_area(r) / (2 * half_band(r));
+    const double d = a.area / (2 * half_band(r));
     if (d > density * (1 + 1e-12)) density = d, densest = a, densest_r = r;
   }
   ring.exists = density >= 0;
