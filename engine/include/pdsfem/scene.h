@@ -22,6 +22,11 @@ struct GlassParams {
   // from every crack breaks only when its normal stress, averaged over the tets round it, reaches
   // this as well as the energy condition. 0: energy condition alone (strength falls as h^-1/2).
   double tensile_strength = 1.2e9;
+  // Pa, the strength of the boundaries whose dual facet does not reach a free face (the top face
+  // or the chipping wall): glass's strength is that of its surface flaws, and the bulk holds fewer
+  // (docs/fracture.md section 41). Front boundaries grow by the energy condition wherever they
+  // are. Empty (default): tensile_strength everywhere. At least tensile_strength when given.
+  std::optional<double> interior_strength;
   // J/m^2, G_IIc of the mixed-mode rule G_I / G_c + G_rest / G_IIc >= 1 under fracture.release
   // "principal" or "mode_I": G_I is the opening-mode part of a boundary's release, G_rest = dW - G_I
   // the rest of it (mostly the shear modes, with a cross term). Empty (default): only the opening

@@ -24,6 +24,7 @@ void read_glass(io::JsonReader& r, GlassParams& g) {
   r.number("density", g.density, 0, 1e5, true);
   r.number("fracture_energy", g.fracture_energy, 0, 1e6, true);
   r.number("tensile_strength", g.tensile_strength, 0, 1e12);
+  r.optional_number("interior_strength", g.interior_strength, 0, 1e12, true);
   r.optional_number("shear_fracture_energy", g.shear_fracture_energy, 0, 1e6, true);
 }
 
@@ -251,6 +252,19 @@ Status validate_scene(const Scene& s) {
                                "integrated as a leapfrog kick; time.scheme must be \"leapfrog\", got \"" +
                                scheme_name(s.time.scheme) + "\"");
   }
+  if (s.glass.interior_strength) {
+    if (s.glass.tensile_strength == 0) {
+      return Status::invalid("/glass/interior_strength",
+                             "is the interior's part of the coupled criterion, which glass.tensile_strength 0 (the " +
+                                 std::string("energy condition alone) turns off: give a tensile_strength, got ") +
+                                 fmt(*s.glass.interior_strength));
+    }
+    if (*s.glass.interior_strength < s.glass.tensile_strength) {
+      return Status::invalid("/glass/interior_strength",
+                             "must be at least glass.tensile_strength (" + fmt(s.glass.tensile_strength) +
+                                 " Pa): the surface's flaws are the weakest, got " + fmt(*s.glass.interior_strength));
+    }
+  }
   if (s.glass.shear_fracture_energy) {
     if (s.fracture.release == ReleaseMode::kTotal) {
       return Status::invalid("/glass/shear_fracture_energy",
@@ -342,6 +356,7 @@ nlohmann::json scene_to_json(const Scene& s) {
         {"density", s.glass.density},
         {"fracture_energy", s.glass.fracture_energy},
         {"tensile_strength", s.glass.tensile_strength},
+        {"interior_strength", s.glass.interior_strength ? json(*s.glass.interior_strength) : json(nullptr)},
         {"shear_fracture_energy",
          s.glass.shear_fracture_energy ? json(*s.glass.shear_fracture_energy) : json(nullptr)}}},
       {"plate", {{"size", s.plate.size}}},

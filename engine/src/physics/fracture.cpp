@@ -36,6 +36,19 @@ std::array<double, 3> midpoint(const model::Model& m, std::int32_t edge) {
   return mid;
 }
 
+// Whether boundary `edge`'s dual facet reaches a free face, where glass keeps its flaws: both its
+// nodes on the top face y = Y, or both on the chipping wall z = Z. A segment between two points of
+// a face of the box lies in that face, so the edge is a face edge and its facet meets the face.
+bool reaches_free_face(const model::Model& m, std::int32_t edge) {
+  const double* a = &m.position[3 * m.edges[edge][0]];
+  const double* b = &m.position[3 * m.edges[edge][1]];
+  for (int axis : {1, 2}) {
+    const double tol = 1e-9 * m.box[axis];
+    if (std::abs(a[axis] - m.box[axis]) <= tol && std::abs(b[axis] - m.box[axis]) <= tol) return true;
+  }
+  return false;
+}
+
 }  // namespace
 
 Fracture::Fracture(model::Model& m, const FractureSettings& settings) : m_(m), settings_(settings) {
@@ -44,16 +57,25 @@ Fracture::Fracture(model::Model& m, const FractureSettings& settings) : m_(m), s
   ready_step_.assign(edges, kNever);
   pending_slot_.assign(edges, -1);
   version_.assign(edges, 0);
-  if (settings_.weibull_modulus > 0 && settings_.tensile_strength > 0) {
-    // Strength of boundary (a, b) from a hash of the seed and its node ids: the same draw for the
-    // same mesh, whatever the order of evaluation. Median tensile_strength.
+  const bool weibull = settings_.weibull_modulus > 0 && settings_.tensile_strength > 0;
+  const bool stronger_inside = settings_.interior_strength > 0 && settings_.tensile_strength > 0 &&
+                               settings_.interior_strength != settings_.tensile_strength;
+  if (weibull || stronger_inside) {
     strength_.resize(edges);
     for (std::size_t e = 0; e < edges; ++e) {
+      const std::int32_t id = static_cast<std::int32_t>(e);
+      const double median =
+          stronger_inside && !reaches_free_face(m, id) ? settings_.interior_strength : settings_.tensile_strength;
+      if (!weibull) {
+        strength_[e] = median;
+        continue;
+      }
+      // Strength of boundary (a, b) from a hash of the seed and its node ids: the same draw for the
+      // same mesh, whatever the order of evaluation.
       const std::uint64_t key = static_cast<std::uint64_t>(static_cast<std::uint32_t>(m.edges[e][0])) << 32 |
                                 static_cast<std::uint32_t>(m.edges[e][1]);
       const double q = (static_cast<double>(splitmix64(settings_.seed ^ splitmix64(key)) >> 11) + 0.5) * 0x1p-53;
-      strength_[e] =
-          settings_.tensile_strength * std::pow(-std::log1p(-q) / std::log(2.0), 1 / settings_.weibull_modulus);
+      strength_[e] = median * std::pow(-std::log1p(-q) / std::log(2.0), 1 / settings_.weibull_modulus);
     }
   }
   build_nucleation_region();

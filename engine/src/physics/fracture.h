@@ -13,7 +13,9 @@
 //   reached them (midpoint distance / speed after it broke; at least the next step).
 //   Nucleation: any other intact boundary within nucleation_radius of the impact point breaks only
 //   when its normal stress averaged over the tets round it, sum_t a_t n.sigma_t.n / A, reaches its
-//   tensile strength as well (the coupled criterion of finite fracture mechanics). It is checked
+//   tensile strength as well (the coupled criterion of finite fracture mechanics): tensile_strength,
+//   or interior_strength where its facet reaches neither free face (glass's flaws are on its
+//   surface), each optionally spread by the Weibull draw. It is checked
 //   every step: a tet whose bound on the largest principal stress is below the weakest strength
 //   of its boundaries cannot start a crack (tensile_stress_may_reach), so only the boundaries of
 //   the other tets are evaluated; the filter is exact (the same breaks as evaluating every
@@ -57,6 +59,9 @@ struct FractureSettings {
   CompressionTest compression_test = CompressionTest::kNormalStress;
   double tensile_strength = 0;  // Pa, median strength of nucleating boundaries; 0: energy alone
   double weibull_modulus = 0;   // 0: every boundary has tensile_strength
+  // Pa, the median strength of nucleating boundaries whose facet reaches no free face (both nodes
+  // on the top y = Y or both on the chipping wall z = Z); 0: tensile_strength there too.
+  double interior_strength = 0;
   FrontReach front_reach = FrontReach::kEdge;
   ClosedFaces closed_faces = ClosedFaces::kCarry;
   std::uint64_t seed = 1;      // of the Weibull strengths

@@ -155,6 +155,7 @@ physics::FractureSettings fracture_settings(const Scene& scene, const Simulation
   f.compression_test = scene.fracture.compression_test;
   f.tensile_strength = scene.glass.tensile_strength;
   f.weibull_modulus = scene.fracture.weibull_modulus;
+  f.interior_strength = scene.glass.interior_strength.value_or(0);
   f.front_reach = scene.fracture.front_reach;
   f.closed_faces = scene.fracture.closed_faces;
   f.seed = scene.mesh.seed;

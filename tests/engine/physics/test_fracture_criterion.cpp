@@ -484,5 +484,76 @@ TEST(FractureCriterion, EveryCriterionBreaksTheSameWithAndWithoutTheShortcuts) {
   EXPECT_NE(by_opening, by_normal_stress) << "the squeezed field should tell the compression tests apart";
 }
 
+// Whether boundary `edge` reaches a free face of the cube: both nodes on the top y = side or both
+// on the chipping wall z = side (the engine's rule, restated here so that the test checks it).
+bool on_free_face(const model::Model& m, std::int32_t edge) {
+  for (int axis : {1, 2}) {
+    bool both = true;
+    for (std::int32_t n : m.edges[edge]) both = both && std::abs(m.position[3 * n + axis] - kSide) <= 1e-9 * kSide;
+    if (both) return true;
+  }
+  return false;
+}
+
+// glass.interior_strength: under a uniform tension the first cracks start at the free faces, at
+// about the one-strength stress and below the interior's strength; with one strength they also
+// start inside (so the test tells the rule apart).
+TEST(FractureCriterion, AStrongerInteriorStartsCracksAtTheFreeFaces) {
+  const model::Model m = jittered_cube(1e-6);
+  const Field tension = principal_field({{{1, 0, 0}, {0, 1, 0}, {0, 0, 1}}}, {1, 0, 0});
+  physics::FractureSettings s = default_settings();
+  const FirstBreak one = first_break(m, tension, s);
+  s.interior_strength = 3 * s.tensile_strength;
+  const FirstBreak flawed = first_break(m, tension, s);
+  auto inside = [&](const std::vector<std::int32_t>& order) {
+    return std::count_if(order.begin(), order.end(), [&](std::int32_t e) { return !on_free_face(m, e); });
+  };
+  std::printf(
+      "one strength: first break at %.4f GPa, %zu boundaries just above it (%td inside); stronger "
+      "interior: %.4f GPa, %zu (%td inside)\n",
+      one.scale * 1e-9, one.order.size(), inside(one.order), flawed.scale * 1e-9, flawed.order.size(),
+      inside(flawed.order));
+  ASSERT_FALSE(flawed.order.empty());
+  EXPECT_GT(inside(one.order), 0) << "with one strength cracks should start inside too";
+  EXPECT_EQ(inside(flawed.order), 0) << "a crack started inside below the interior strength";
+  EXPECT_LT(flawed.scale, 1.25 * one.scale);
+  EXPECT_LT(flawed.scale, 0.5 * s.interior_strength);
+}
+
+// Away from the free faces (nucleation confined to the cube's middle) a crack starts at the
+// interior strength: twice the strength, twice the first-break stress, while the energy condition
+// does not bind. Under Weibull strengths the interior's draws are the same draws, scaled, and the
+// free faces' are untouched.
+TEST(FractureCriterion, InsideACrackStartsAtTheInteriorStrength) {
+  const model::Model m = jittered_cube(1e-6);
+  const Field tension = principal_field({{{1, 0, 0}, {0, 1, 0}, {0, 0, 1}}}, {1, 0, 0});
+  physics::FractureSettings s = default_settings();
+  s.impact_point = {0.5 * kSide, 0.5 * kSide, 0.5 * kSide};
+  s.nucleation_radius = 0.25 * kSide;
+  const double one = first_break(m, tension, s).scale;
+  s.interior_strength = 2 * s.tensile_strength;
+  const FirstBreak inner = first_break(m, tension, s);
+  std::printf("first break inside at %.5f GPa, %.5f GPa with twice the strength\n", one * 1e-9, inner.scale * 1e-9);
+  EXPECT_NEAR(inner.scale / one, 2.0, 1e-3);
+  ASSERT_FALSE(inner.order.empty());
+  for (std::int32_t e : inner.order) EXPECT_FALSE(on_free_face(m, e));
+
+  s.weibull_modulus = 6;
+  model::Model a = m, b = m;
+  const physics::Fracture stronger(a, s);
+  s.interior_strength = 0;
+  const physics::Fracture uniform(b, s);
+  std::int64_t faces = 0, differ = 0;
+  for (std::int32_t e = 0; e < static_cast<std::int32_t>(m.edges.size()); ++e) {
+    const double expected = (on_free_face(m, e) ? 1 : 2) * uniform.strength(e);
+    faces += on_free_face(m, e);
+    differ += stronger.strength(e) != expected;
+  }
+  std::printf("Weibull strengths: %lld of %zu boundaries on a free face, %lld not as expected\n",
+              static_cast<long long>(faces), m.edges.size(), static_cast<long long>(differ));
+  EXPECT_GT(faces, 100);
+  EXPECT_EQ(differ, 0);
+}
+
 }  // namespace
 }  // namespace pdsfem
