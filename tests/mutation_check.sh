@@ -59,6 +59,8 @@ mutants=(
   "damping: a tet two breaks changed is corrected from its last entry|engine/src/simulation/simulation.cpp|  std::sort(change_order.begin(), change_order.end());|  std::sort(change_order.begin(), change_order.end(), std::greater<>());|DampingForce"
   "damping: the ghosts' w not exchanged before the breaks' correction|engine/src/simulation/simulation.cpp|  if (parts) parts->exchange_ghosts(state.v.data());|  if (false) parts->exchange_ghosts(state.v.data());|DampingForce"
   "damping: a resume does not sweep its u for the kept forces|engine/src/simulation/checkpointing.cpp|  if (s.damping_beta > 0) s.sweep_elastic_before();|  if (false) s.sweep_elastic_before();|ADampedRun"
+  "interior strength: ignored (one strength everywhere)|engine/src/physics/fracture.cpp|          stronger_inside && !reaches_free_face(m, id) ?|          false && !reaches_free_face(m, id) ?|StrongerInterior|InteriorStrength"
+  "interior strength: a boundary with one node on a free face counts as reaching it|engine/src/physics/fracture.cpp|    if (std::abs(a[axis] - m.box[axis]) <= tol && std::abs(b[axis] - m.box[axis]) <= tol) return true;|    if (std::abs(a[axis] - m.box[axis]) <= tol || std::abs(b[axis] - m.box[axis]) <= tol) return true;|StrongerInterior|InteriorStrength"
 )
 
 replace_line() {  # file fragment replacement: exactly one occurrence, else exit 2

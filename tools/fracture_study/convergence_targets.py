@@ -2,7 +2,7 @@
 
 Usage: convergence_targets.py DATA [--campaign d5-convergence] [--tolerance 0.15]
 
-The runs are grouped by velocity, fracture.front_reach and mesh.seed (not by time.damping: keep
+The runs are grouped by velocity, fracture.front_reach, mesh.seed and glass.interior_strength (not by time.damping: keep
 damped and undamped runs in campaigns of their own names, as d5-convergence-undamped is); each
 group is one impact on several fine spacings. For each group it prints every spacing's measures and then the issue's
 targets between the two finest spacings:
@@ -36,7 +36,9 @@ def read_runs(data, name):
         if s["name"] != name:
             continue
         m = r["morphology"]
-        key = (round(s["impactor"]["velocity"]), s["fracture"]["front_reach"], s["mesh"]["seed"])
+        inside = s["glass"].get("interior_strength")  # absent before engine 0.10.0: one strength
+        key = (round(s["impactor"]["velocity"]), s["fracture"]["front_reach"], s["mesh"]["seed"],
+               "one strength" if inside is None else f"interior strength {inside:g} Pa")
         h = round(s["mesh"]["fine_spacing"] * 1e6, 3)
         if h in groups[key]:
             raise SystemExit(f"{name}: two runs of {key} at {h} um in {data} ({path}); read one of each")
@@ -83,8 +85,8 @@ def main():
     met = collections.Counter()
     for key in sorted(groups):
         runs = groups[key]
-        v, reach, seed = key
-        print(f"\n{v} m/s, front_reach {reach}, seed {seed}")
+        v, reach, seed, strength = key
+        print(f"\n{v} m/s, front_reach {reach}, seed {seed}, {strength}")
         print("  h um   nodes   class    breaks  area um2  depth um  ring um  cone deg  cone um  frag  chip  "
               "debris um3  crushed um3  sheet  coarse  front m/s  wall s")
         for h in sorted(runs, reverse=True):
@@ -110,10 +112,10 @@ def main():
         for name, ok, text in checks:
             print(f"    {name:<15} {'met' if ok else 'NOT met':<8} {text}")
             met[(name, ok)] += 1
-    print("\nacross mesh seeds, front_reach edge:")
+    print("\nacross mesh seeds, front_reach edge, one strength:")
     by_h = collections.defaultdict(list)
-    for (v, reach, seed), runs in groups.items():
-        if reach == "edge":
+    for (v, reach, seed, strength), runs in groups.items():
+        if reach == "edge" and strength == "one strength":
             for h, r in runs.items():
                 by_h[(v, h)].append((seed, r))
     for (v, h) in sorted(by_h):

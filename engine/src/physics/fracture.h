@@ -167,7 +167,8 @@ class Fracture {
   std::int64_t largest_wanted_batch() const { return stresses_.largest_wanted_batch(); }
   // Tets of the nucleation region: the step's shared stress pass covers them all.
   std::int64_t nucleation_tet_count() const { return static_cast<std::int64_t>(nucleation_tets_.size()); }
-  // Tensile strength of a boundary (Pa): the Weibull draw, or the uniform strength.
+  // Tensile strength of a boundary (Pa): tensile_strength, or interior_strength where its facet
+  // reaches no free face, times its Weibull draw where there is one.
   double strength(std::int32_t edge) const { return strength_.empty() ? settings_.tensile_strength : strength_[edge]; }
 
  private:

@@ -155,6 +155,9 @@ TEST(Morphology, RadialCracksBeyondConcentricRingsAreFound) {
   ASSERT_EQ(m.radials.length.size(), 3u);
   // Centroid to centroid: the facets at the crack's two ends lie inside it.
   for (double length : m.radials.length) EXPECT_NEAR(length, 7 * um, 1 * um);
+  // Where each starts: its innermost facet's distance along it, half a cell past r = 11 um.
+  ASSERT_EQ(m.radials.inner_radius.size(), 3u);
+  for (double r : m.radials.inner_radius) EXPECT_NEAR(r, 11.5 * um, 0.75 * um);
 }
 
 // Concentric rings: a band can hold two of them, and the ring's radius must still lie on one (its
