@@ -21,6 +21,7 @@
 #include <regex>
 
 #include "io/atomic_file.h"
+#include "io/quiet_hdf5.h"
 
 namespace pdsfem::io {
 
@@ -98,8 +99,6 @@ std::string hdf5_error() {
   }
   return desc.empty() ? "HDF5 error" : desc;
 }
-
-void quiet_hdf5() { H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr); }
 
 struct WriteError {
   std::string what;
@@ -338,7 +337,7 @@ std::size_t expected_image_bytes(const CheckpointMeta& c, const sim::State& s) {
 // than a failed H5Fclose, which leaves the file open inside the library (its exit handler then
 // crashes flushing it again, and the unlinked .tmp keeps its blocks while the process lives).
 Result<std::string> hdf5_image(const CheckpointMeta& c, const sim::State& state, const std::string& path) {
-  quiet_hdf5();
+  const QuietHdf5 quiet;  // errors become a Status; the caller's handler comes back after
   try {
     H5Id fapl(check_id(H5Pcreate(H5P_FILE_ACCESS), "file access list"), H5Pclose);
     check(H5Pset_fapl_core(fapl.get(), expected_image_bytes(c, state), 0), "in-memory file");
@@ -662,7 +661,7 @@ Status write_checkpoint_file(const std::string& path, const CheckpointMeta& meta
 Result<Checkpoint> read_checkpoint_file(const std::string& path) {
   Status trailer = verify_trailer(path);
   if (!trailer) return trailer;
-  quiet_hdf5();
+  const QuietHdf5 quiet;  // errors become a Status; the caller's handler comes back after
   Checkpoint c;
   try {
     H5Id file(need(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), "not an HDF5 file"), H5Fclose);
@@ -705,7 +704,7 @@ Status prune_checkpoints(const std::string& dir, int keep) {
 namespace pdsfem::io {
 
 Result<std::int64_t> checkpoint_dataset_offset(const std::string& path, const std::string& dataset) {
-  quiet_hdf5();
+  const QuietHdf5 quiet;  // errors become a Status; the caller's handler comes back after
   H5Id file(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose);
   if (!file.ok()) return Status::io("cannot open " + path + ": " + hdf5_error());
   H5Id set(H5Dopen2(file.get(), dataset.c_str(), H5P_DEFAULT), H5Dclose);

@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "io/atomic_file.h"
+#include "io/quiet_hdf5.h"
 
 namespace pdsfem::io {
 namespace {
@@ -118,22 +119,6 @@ bool read_attribute(hid_t file, const char* name, hid_t type, void* data, hssize
   Handle space(H5Aget_space(attr.get()), H5Sclose);
   return space.ok() && H5Sget_simple_extent_npoints(space.get()) == count && H5Aread(attr.get(), type, data) >= 0;
 }
-
-// Turns HDF5's printing of its error stack off for its lifetime and restores what was there.
-class QuietHdf5 {
- public:
-  QuietHdf5() {
-    H5Eget_auto2(H5E_DEFAULT, &function_, &data_);
-    H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
-  }
-  ~QuietHdf5() { H5Eset_auto2(H5E_DEFAULT, function_, data_); }
-  QuietHdf5(const QuietHdf5&) = delete;
-  QuietHdf5& operator=(const QuietHdf5&) = delete;
-
- private:
-  H5E_auto2_t function_ = nullptr;
-  void* data_ = nullptr;
-};
 
 // The /edge dataset: one-dimensional, of a signed integer type of at most 64 bits, and not claiming
 // far more rows than it stores (refused before the allocation would be tried).
