@@ -61,6 +61,7 @@ mutants=(
   "damping: a resume does not sweep its u for the kept forces|engine/src/simulation/checkpointing.cpp|  if (s.damping_beta > 0) s.sweep_elastic_before();|  if (false) s.sweep_elastic_before();|ADampedRun"
   "interior strength: ignored (one strength everywhere)|engine/src/physics/fracture.cpp|          stronger_inside && !reaches_free_face(m, id) ?|          false && !reaches_free_face(m, id) ?|StrongerInterior|InteriorStrength"
   "interior strength: a boundary with one node on a free face counts as reaching it|engine/src/physics/fracture.cpp|    if (std::abs(a[axis] - m.box[axis]) <= tol && std::abs(b[axis] - m.box[axis]) <= tol) return true;|    if (std::abs(a[axis] - m.box[axis]) <= tol || std::abs(b[axis] - m.box[axis]) <= tol) return true;|StrongerInterior|InteriorStrength"
+  "interior strength: the run's fracture stage never gets it|engine/src/simulation/simulation.cpp|  f.interior_strength = scene.glass.interior_strength.value_or(0);|  f.interior_strength = 0 * scene.glass.interior_strength.value_or(0);|StrongerInterior"
 )
 
 replace_line() {  # file fragment replacement: exactly one occurrence, else exit 2

@@ -372,6 +372,48 @@ TEST(FractureRuns, CracksStartOnlyWithinTheNucleationRadius) {
   EXPECT_GT(r["broken_facets"].get<long long>(), 0);
 }
 
+// glass.interior_strength reaches the fracture stage of a run: with the interior out of reach
+// (1e12 Pa) every crack the impact starts (a break with no earlier break sharing a tet with it:
+// count_nucleations' rule) lies on the top face or the chipping wall, both of its nodes on one of
+// them; with one strength the impact starts cracks inside the plate as well.
+TEST(FractureRuns, AStrongerInteriorStartsTheImpactsCracksOnlyAtTheFreeFaces) {
+  for (bool flawed : {false, true}) {
+    Scene s = cracking_scene();
+    s.time.end_time = 16e-9;
+    if (flawed) s.glass.interior_strength = 1e12;
+    Result<std::unique_ptr<Simulation>> sim = Simulation::create(s, {});
+    ASSERT_TRUE(sim.is_ok()) << sim.status().to_string();
+    ASSERT_TRUE((*sim)->run().is_ok());
+    const Simulation::Impl& in = (*sim)->internals();
+    const model::Model& m = in.model;
+    auto on_free_face = [&](std::int32_t edge) {
+      for (int axis : {1, 2}) {
+        bool both = true;
+        for (std::int32_t n : m.edges[edge])
+          both = both && std::abs(m.position[3 * n + axis] - m.box[axis]) <= 1e-9 * m.box[axis];
+        if (both) return true;
+      }
+      return false;
+    };
+    std::vector<std::uint8_t> broken(m.edges.size(), 0);
+    std::int64_t started = 0, inside = 0;
+    for (std::int32_t edge : in.state.break_edge) {
+      bool beside = false;
+      for (std::int64_t k = m.edge_facet_begin[edge]; k < m.edge_facet_begin[edge + 1] && !beside; ++k)
+        for (int e = 0; e < 6; ++e) beside = beside || broken[m.tet_edge[6 * (m.edge_facets[k] / 6) + e]];
+      if (!beside) started += 1, inside += on_free_face(edge) ? 0 : 1;
+      broken[edge] = 1;
+    }
+    std::printf("%s: %zu breaks, %lld cracks started, %lld of them inside\n", flawed ? "surface flaws" : "one strength",
+                in.state.break_edge.size(), static_cast<long long>(started), static_cast<long long>(inside));
+    EXPECT_GT(started, 0);
+    if (flawed)
+      EXPECT_EQ(inside, 0);
+    else
+      EXPECT_GT(inside, 0) << "one strength should start cracks inside too, or the test tells nothing";
+  }
+}
+
 // The check after breaks (Simulation::Impl::check_stability) stops a run whose broken tets pass
 // the limit of its dt, naming the field to change; it is silent while they stay below. Here the
 // step is made 1.2 times the chosen one by hand, so that the tet that sets the bound is past the
