@@ -255,9 +255,9 @@ Status validate_scene(const Scene& s) {
   if (s.glass.interior_strength) {
     if (s.glass.tensile_strength == 0) {
       return Status::invalid("/glass/interior_strength",
-                             "is the interior's part of the coupled criterion, which glass.tensile_strength 0 (the " +
-                                 std::string("energy condition alone) turns off: give a tensile_strength, got ") +
-                                 fmt(*s.glass.interior_strength));
+                             std::string("is the interior's part of the coupled criterion, which ") +
+                                 "glass.tensile_strength 0 (the energy condition alone) turns off: give a " +
+                                 "tensile_strength, got " + fmt(*s.glass.interior_strength));
     }
     if (*s.glass.interior_strength < s.glass.tensile_strength) {
       return Status::invalid("/glass/interior_strength",

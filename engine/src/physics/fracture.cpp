@@ -63,19 +63,19 @@ Fracture::Fracture(model::Model& m, const FractureSettings& settings) : m_(m), s
   if (weibull || stronger_inside) {
     strength_.resize(edges);
     for (std::size_t e = 0; e < edges; ++e) {
-      const std::int32_t id = static_cast<std::int32_t>(e);
-      const double median =
-          stronger_inside && !reaches_free_face(m, id) ? settings_.interior_strength : settings_.tensile_strength;
-      if (!weibull) {
-        strength_[e] = median;
-        continue;
+      const double median = stronger_inside && !reaches_free_face(m, static_cast<std::int32_t>(e))
+                                ? settings_.interior_strength
+                                : settings_.tensile_strength;
+      // The Weibull factor of boundary (a, b) from a hash of the seed and its node ids: the same
+      // draw for the same mesh, whatever the order of evaluation (1 without a spread: exact).
+      double factor = 1;
+      if (weibull) {
+        const std::uint64_t key = static_cast<std::uint64_t>(static_cast<std::uint32_t>(m.edges[e][0])) << 32 |
+                                  static_cast<std::uint32_t>(m.edges[e][1]);
+        const double q = (static_cast<double>(splitmix64(settings_.seed ^ splitmix64(key)) >> 11) + 0.5) * 0x1p-53;
+        factor = std::pow(-std::log1p(-q) / std::log(2.0), 1 / settings_.weibull_modulus);
       }
-      // Strength of boundary (a, b) from a hash of the seed and its node ids: the same draw for the
-      // same mesh, whatever the order of evaluation.
-      const std::uint64_t key = static_cast<std::uint64_t>(static_cast<std::uint32_t>(m.edges[e][0])) << 32 |
-                                static_cast<std::uint32_t>(m.edges[e][1]);
-      const double q = (static_cast<double>(splitmix64(settings_.seed ^ splitmix64(key)) >> 11) + 0.5) * 0x1p-53;
-      strength_[e] = median * std::pow(-std::log1p(-q) / std::log(2.0), 1 / settings_.weibull_modulus);
+      strength_[e] = median * factor;
     }
   }
   build_nucleation_region();
@@ -615,19 +615,23 @@ CollisionOutcome Fracture::collide(const double* u, double* v) const {
   return out;
 }
 
-std::int64_t count_nucleations(const model::Model& m, const std::vector<std::int32_t>& break_edge) {
+std::vector<std::int32_t> nucleated_edges(const model::Model& m, const std::vector<std::int32_t>& break_edge) {
   std::vector<std::uint8_t> broken(m.edges.size(), 0);
-  std::int64_t started = 0;
+  std::vector<std::int32_t> started;
   for (std::int32_t edge : break_edge) {
     bool beside = false;
     for (std::int64_t k = m.edge_facet_begin[edge]; k < m.edge_facet_begin[edge + 1] && !beside; ++k) {
       const std::int64_t t = m.edge_facets[k] / 6;
       for (int e = 0; e < 6; ++e) beside = beside || broken[m.tet_edge[6 * t + e]];
     }
-    started += beside ? 0 : 1;
+    if (!beside) started.push_back(edge);
     broken[edge] = 1;
   }
   return started;
+}
+
+std::int64_t count_nucleations(const model::Model& m, const std::vector<std::int32_t>& break_edge) {
+  return static_cast<std::int64_t>(nucleated_edges(m, break_edge).size());
 }
 
 CrackFront crack_front(const model::Model& m, const std::vector<std::int64_t>& break_step,

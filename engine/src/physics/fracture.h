@@ -280,7 +280,8 @@ struct CrackFront {
   double window = 0;                   // s
 };
 // Breaks of the log that had no broken neighbour (a boundary sharing a tet) when they happened: the
-// cracks that started rather than grew.
+// cracks that started rather than grew, in the log's order, and how many there were.
+std::vector<std::int32_t> nucleated_edges(const model::Model& m, const std::vector<std::int32_t>& break_edge);
 std::int64_t count_nucleations(const model::Model& m, const std::vector<std::int32_t>& break_edge);
 
 CrackFront crack_front(const model::Model& m, const std::vector<std::int64_t>& break_step,

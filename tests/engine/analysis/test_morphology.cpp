@@ -160,8 +160,6 @@ TEST(Morphology, RadialCracksBeyondConcentricRingsAreFound) {
   for (double r : m.radials.inner_radius) EXPECT_NEAR(r, 11.5 * um, 0.75 * um);
 }
 
-// Concentric rings: a band can hold two of them, and the ring's radius must still lie on one (its
-// band's own mean would lie between them); and rings are no radial cracks.
 // Beside the chipping wall a ring's end that runs off along the wall passes the radial rules; it
 // is counted as wall-parallel, not radial (the study's radial cracks run perpendicular to the
 // wall). A radial crack perpendicular to the wall, beside it, is still one.
@@ -176,6 +174,8 @@ TEST(Morphology, ACrackAlongTheChippingWallIsWallParallelNotRadial) {
   EXPECT_EQ(m.radials.wall_parallel, 1);
 }
 
+// Concentric rings: a band can hold two of them, and the ring's radius must still lie on one (its
+// band's own mean would lie between them); and rings are no radial cracks.
 TEST(Morphology, ConcentricRingsGiveARadiusOnOneOfThemAndNoRadialCrack) {
   Plate p = synthetic_plate(20 * um);
   const std::vector<double> radii = {4.0, 7.0, 9.0, 12.0};

@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -374,8 +375,8 @@ TEST(FractureRuns, CracksStartOnlyWithinTheNucleationRadius) {
 
 // glass.interior_strength reaches the fracture stage of a run: with the interior out of reach
 // (1e12 Pa) every crack the impact starts (a break with no earlier break sharing a tet with it:
-// count_nucleations' rule) lies on the top face or the chipping wall, both of its nodes on one of
-// them; with one strength the impact starts cracks inside the plate as well.
+// nucleated_edges, the result's crack_front.nucleations) lies on the top face or the chipping wall, both of its nodes
+// on one of them; with one strength the impact starts cracks inside the plate as well.
 TEST(FractureRuns, AStrongerInteriorStartsTheImpactsCracksOnlyAtTheFreeFaces) {
   for (bool flawed : {false, true}) {
     Scene s = cracking_scene();
@@ -395,15 +396,10 @@ TEST(FractureRuns, AStrongerInteriorStartsTheImpactsCracksOnlyAtTheFreeFaces) {
       }
       return false;
     };
-    std::vector<std::uint8_t> broken(m.edges.size(), 0);
-    std::int64_t started = 0, inside = 0;
-    for (std::int32_t edge : in.state.break_edge) {
-      bool beside = false;
-      for (std::int64_t k = m.edge_facet_begin[edge]; k < m.edge_facet_begin[edge + 1] && !beside; ++k)
-        for (int e = 0; e < 6; ++e) beside = beside || broken[m.tet_edge[6 * (m.edge_facets[k] / 6) + e]];
-      if (!beside) started += 1, inside += on_free_face(edge) ? 0 : 1;
-      broken[edge] = 1;
-    }
+    const std::vector<std::int32_t> started_at = physics::nucleated_edges(m, in.state.break_edge);
+    const std::int64_t started = static_cast<std::int64_t>(started_at.size());
+    const std::int64_t inside =
+        std::count_if(started_at.begin(), started_at.end(), [&](std::int32_t e) { return !on_free_face(e); });
     std::printf("%s: %zu breaks, %lld cracks started, %lld of them inside\n", flawed ? "surface flaws" : "one strength",
                 in.state.break_edge.size(), static_cast<long long>(started), static_cast<long long>(inside));
     EXPECT_GT(started, 0);
