@@ -1,7 +1,7 @@
 # PDS-FEM for impact fracture of glass: the engine library (engine/), the job daemon and its clients
 # (service/), the `pdsfem` command over both (app/), the tests and the benchmarks.
 cmake_minimum_required(VERSION 3.25)
-project(pdsfem VERSION 0.10.0 LANGUAGES C CXX)
+project(pdsfem VERSION 0.11.0 LANGUAGES C CXX)
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)

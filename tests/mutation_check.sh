@@ -62,6 +62,11 @@ mutants=(
   "interior strength: ignored (one strength everywhere)|engine/src/physics/fracture.cpp|      const double median = stronger_inside && !reaches_free_face(m, static_cast<std::int32_t>(e))|      const double median = false && !reaches_free_face(m, static_cast<std::int32_t>(e))|StrongerInterior|InteriorStrength"
   "interior strength: a boundary with one node on a free face counts as reaching it|engine/src/physics/fracture.cpp|    if (std::abs(a[axis] - m.box[axis]) <= tol && std::abs(b[axis] - m.box[axis]) <= tol) return true;|    if (std::abs(a[axis] - m.box[axis]) <= tol || std::abs(b[axis] - m.box[axis]) <= tol) return true;|StrongerInterior|InteriorStrength"
   "interior strength: the run's fracture stage never gets it|engine/src/simulation/simulation.cpp|  f.interior_strength = scene.glass.interior_strength.value_or(0);|  f.interior_strength = 0 * scene.glass.interior_strength.value_or(0);|StrongerInterior"
+  "branching: no break refused|engine/src/physics/fracture.cpp|    if (chosen.ratio < settings_.branch_ratio && branches_in_a_cell(edge, broken)) continue;|    if (false && chosen.ratio < settings_.branch_ratio && branches_in_a_cell(edge, broken)) continue;|BranchingRules"
+  "branching: a tet with five broken boundaries counts as shattered|engine/src/physics/fracture.cpp|      if (others == 5) return true;|      if (others >= 4) return true;|BranchingRules"
+  "branching: only the first of the edge's two faces in a tet is checked|engine/src/physics/fracture.cpp|      if (c != i && c != j && broken[ids[kEdgeOf[i][c]]] && broken[ids[kEdgeOf[j][c]]]) return true;|      if (c != i && c != j && broken[ids[kEdgeOf[i][c]]] && broken[ids[kEdgeOf[j][c]]]) return true; else if (c != i && c != j) break;|BranchingRules"
+  "branching: the branch ratio ignored (refused at any ratio)|engine/src/physics/fracture.cpp|    if (chosen.ratio < settings_.branch_ratio && branches_in_a_cell(edge, broken)) continue;|    if (branches_in_a_cell(edge, broken)) continue;|BranchingRules"
+  "branching: the run's fracture stage never gets it|engine/src/simulation/simulation.cpp|  f.branching = scene.fracture.branching;|  f.branching = Branching::kFree;|BranchingRulesHold"
 )
 
 replace_line() {  # file fragment replacement: exactly one occurrence, else exit 2

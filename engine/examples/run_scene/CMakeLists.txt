@@ -3,6 +3,6 @@
 cmake_minimum_required(VERSION 3.25)
 project(run_scene LANGUAGES CXX)
 set(CMAKE_CXX_STANDARD 20)
-find_package(pdsfem 0.10 REQUIRED)
+find_package(pdsfem 0.11 REQUIRED)
 add_executable(run_scene main.cpp)
 target_link_libraries(run_scene PRIVATE pdsfem::engine)

@@ -96,6 +96,13 @@ enum class FrontReach { kEdge, kNodes };
 // without it the contact zone crushes into debris (docs/fracture.md section 13). kCollide (the
 // study's): the particles exchange momentum when they meet (contact.model, glass_restitution).
 enum class ClosedFaces { kCollide, kCarry };
+// Which breaks would branch a crack within one cell, and are refused (docs/fracture.md section 42).
+// kFree (default): none. kNoShatteredTets: a break that would leave a tet with all six of its
+// boundaries broken, its four particles cut apart within it. kNoJunctions: a break that would leave
+// a face of one of its tets with all three edges broken, three crack facets meeting along one line;
+// a cut between two sets of particles never does (a face holds at most two edges that cross it),
+// so cracks stay sheets, but a front that turns then cannot leave the one-cell stub it would.
+enum class Branching { kFree, kNoShatteredTets, kNoJunctions };
 
 struct ContactParams {
   ContactModel model = ContactModel::kFrictionless;
@@ -124,6 +131,10 @@ struct FractureParams {
   // neighbour could have reached it (midpoint distance / speed after that neighbour broke).
   // Empty: the glass's Rayleigh speed. 0: no limit (only the one-ring-per-step rule).
   std::optional<double> max_crack_speed;
+  Branching branching = Branching::kFree;
+  // With branching other than kFree: a refused break passes anyway once its criterion ratio
+  // (opening release / (G_c A), or the mixed-mode rule's sum) reaches this. Empty: never.
+  std::optional<double> branch_ratio;
 };
 
 enum class Scheme { kLeapfrog, kForestRuth, kPefrl, kBilateral };
@@ -187,6 +198,7 @@ const char* compression_test_name(CompressionTest test);
 const char* release_mode_name(ReleaseMode mode);
 const char* front_reach_name(FrontReach reach);
 const char* closed_faces_name(ClosedFaces faces);
+const char* branching_name(Branching branching);
 
 // The fine region that "mesh.fine_radius": "auto" gives (m): 5 Hertz contact radii at the peak
 // (Eq. 16's delta_max, a = sqrt(R delta_max)), the reach of the cone crack of docs/fracture.md

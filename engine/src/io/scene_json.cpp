@@ -116,6 +116,9 @@ void read_scene(io::JsonReader& r, Scene& s) {
     choose_one(c, "closed_faces", {ClosedFaces::kCollide, ClosedFaces::kCarry}, closed_faces_name,
                s.fracture.closed_faces);
     c.optional_number("max_crack_speed", s.fracture.max_crack_speed, 0, 1e5, false);
+    choose_one(c, "branching", {Branching::kFree, Branching::kNoShatteredTets, Branching::kNoJunctions}, branching_name,
+               s.fracture.branching);
+    c.optional_number("branch_ratio", s.fracture.branch_ratio, 1, 1e12, false);
   });
   r.object("time", [&](io::JsonReader& c) { read_time(c, s.time); });
   r.object("output", [&](io::JsonReader& c) { read_output(c, s.output); });
@@ -176,6 +179,18 @@ const char* mesh_generator_name(MeshGenerator generator) {
 const char* front_reach_name(FrontReach reach) { return reach == FrontReach::kEdge ? "edge" : "nodes"; }
 
 const char* closed_faces_name(ClosedFaces faces) { return faces == ClosedFaces::kCollide ? "collide" : "carry"; }
+
+const char* branching_name(Branching branching) {
+  switch (branching) {
+    case Branching::kFree:
+      return "free";
+    case Branching::kNoShatteredTets:
+      return "no_shattered_tets";
+    case Branching::kNoJunctions:
+      return "no_junctions";
+  }
+  return "?";
+}
 
 const char* release_mode_name(ReleaseMode mode) {
   switch (mode) {
@@ -251,6 +266,13 @@ Status validate_scene(const Scene& s) {
                            std::string("the penalty contact (impactor.contact_law \"penalty\") is ") +
                                "integrated as a leapfrog kick; time.scheme must be \"leapfrog\", got \"" +
                                scheme_name(s.time.scheme) + "\"");
+  }
+  if (s.fracture.branch_ratio && s.fracture.branching == Branching::kFree) {
+    return Status::invalid(
+        "/fracture/branch_ratio",
+        std::string("is the ratio at which a break that fracture.branching refuses passes anyway, ") +
+            "and fracture.branching \"free\" refuses none: give fracture.branching, got " +
+            fmt(*s.fracture.branch_ratio));
   }
   if (s.glass.interior_strength) {
     if (s.glass.tensile_strength == 0) {
@@ -389,7 +411,9 @@ nlohmann::json scene_to_json(const Scene& s) {
         {"weibull_modulus", s.fracture.weibull_modulus},
         {"front_reach", front_reach_name(s.fracture.front_reach)},
         {"closed_faces", closed_faces_name(s.fracture.closed_faces)},
-        {"max_crack_speed", s.fracture.max_crack_speed ? json(*s.fracture.max_crack_speed) : json(nullptr)}}},
+        {"max_crack_speed", s.fracture.max_crack_speed ? json(*s.fracture.max_crack_speed) : json(nullptr)},
+        {"branching", branching_name(s.fracture.branching)},
+        {"branch_ratio", s.fracture.branch_ratio ? json(*s.fracture.branch_ratio) : json(nullptr)}}},
       {"time",
        {{"scheme", scheme_name(s.time.scheme)},
         {"dt", dt},

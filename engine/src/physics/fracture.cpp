@@ -229,6 +229,28 @@ void Fracture::add_neighbours_to_front(std::int32_t edge, const std::vector<std:
   }
 }
 
+bool Fracture::branches_in_a_cell(std::int32_t edge, const std::vector<std::uint8_t>& broken) const {
+  // The tet-local edge joining local nodes i != j (the inverse of model::kTetEdges).
+  static constexpr int kEdgeOf[4][4] = {{-1, 0, 1, 2}, {0, -1, 3, 4}, {1, 3, -1, 5}, {2, 4, 5, -1}};
+  if (settings_.branching == Branching::kFree) return false;
+  for (std::int64_t k = m_.edge_facet_begin[edge]; k < m_.edge_facet_begin[edge + 1]; ++k) {
+    const std::int64_t slot = m_.edge_facets[k];
+    const std::int32_t* ids = &m_.tet_edge[6 * (slot / 6)];
+    if (settings_.branching == Branching::kNoShatteredTets) {
+      // The boundary is intact, so five broken ones make it the sixth.
+      int others = 0;
+      for (int e = 0; e < 6; ++e) others += broken[ids[e]] != 0;
+      if (others == 5) return true;
+      continue;
+    }
+    // The two faces of this tet that hold the edge (i, j): (i, j, c) for each other corner c.
+    const int i = model::kTetEdges[slot % 6][0], j = model::kTetEdges[slot % 6][1];
+    for (int c = 0; c < 4; ++c)
+      if (c != i && c != j && broken[ids[kEdgeOf[i][c]]] && broken[ids[kEdgeOf[j][c]]]) return true;
+  }
+  return false;
+}
+
 void Fracture::apply_break(std::int32_t edge, std::vector<std::uint8_t>& broken, std::int64_t step, const double* u) {
   broken[edge] = 1;
   for (std::int64_t k = m_.edge_facet_begin[edge]; k < m_.edge_facet_begin[edge + 1]; ++k) {
@@ -472,6 +494,9 @@ BreakOutcome Fracture::break_boundaries(const double* u, std::vector<std::uint8_
     if (pending_slot_[edge] < 0 || version_[edge] != top.version) continue;  // stale
     const Pending chosen = pending_[pending_slot_[edge]];
     pending_slot_[edge] = -1;
+    // Decided here, on the broken set of this point of the cascade: the breaks before it in this
+    // step may have made it a branch. A refused boundary stays on the front for the next step.
+    if (chosen.ratio < settings_.branch_ratio && branches_in_a_cell(edge, broken)) continue;
     const double area = m_.edge_area[edge];
     apply_break(edge, broken, step, u);
     order.push_back(edge);

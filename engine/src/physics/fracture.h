@@ -63,6 +63,10 @@ struct FractureSettings {
   // on the top y = Y or both on the chipping wall z = Z); 0: tensile_strength there too.
   double interior_strength = 0;
   FrontReach front_reach = FrontReach::kEdge;
+  // Breaks refused for branching a crack within a cell (scene.h Branching), unless their criterion
+  // ratio reaches branch_ratio.
+  Branching branching = Branching::kFree;
+  double branch_ratio = std::numeric_limits<double>::infinity();
   ClosedFaces closed_faces = ClosedFaces::kCarry;
   std::uint64_t seed = 1;      // of the Weibull strengths
   double max_crack_speed = 0;  // m/s; 0: no limit beyond one ring of boundaries per step
@@ -204,6 +208,9 @@ class Fracture {
   // Over ranks: every rank's passing boundaries into passing_, and the displacements of their
   // tets' nodes from their owners, for the cascade's re-evaluations.
   void share_passing();
+  // Whether breaking `edge` would branch a crack within one of its tets, as settings_.branching
+  // defines it (false under Branching::kFree).
+  bool branches_in_a_cell(std::int32_t edge, const std::vector<std::uint8_t>& broken) const;
   bool filters_nucleation() const { return settings_.tensile_strength > 0 && !settings_.unfiltered_nucleation; }
   // Books the stress of every tet of the nucleation region and sets its tet_flag_.
   void flag_nucleation_tets(const double* u);

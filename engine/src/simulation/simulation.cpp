@@ -157,6 +157,8 @@ physics::FractureSettings fracture_settings(const Scene& scene, const Simulation
   f.weibull_modulus = scene.fracture.weibull_modulus;
   f.interior_strength = scene.glass.interior_strength.value_or(0);
   f.front_reach = scene.fracture.front_reach;
+  f.branching = scene.fracture.branching;
+  f.branch_ratio = scene.fracture.branch_ratio.value_or(std::numeric_limits<double>::infinity());
   f.closed_faces = scene.fracture.closed_faces;
   f.seed = scene.mesh.seed;
   f.max_crack_speed = scene.fracture.max_crack_speed.value_or(rayleigh_speed(scene.glass));

@@ -16,6 +16,7 @@
 #include <limits>
 #include <utility>
 
+#include "engine/cell_splits.h"
 #include "model/model.h"
 #include "pdsfem/mesh.h"
 #include "physics/fracture.h"
@@ -563,6 +564,47 @@ TEST(FractureCriterion, InsideACrackStartsAtTheInteriorStrength) {
               static_cast<long long>(faces), m.edges.size(), static_cast<long long>(differ));
   EXPECT_GT(faces, 100);
   EXPECT_EQ(differ, 0);
+}
+
+// fracture.branching: a bending field grown past the first cracks shatters cells when any break may
+// pass (faces with three broken edges, tets with six), none of either under "no_junctions", and no
+// shattered tet under "no_shattered_tets", which still lets faces close (so the two rules differ);
+// a branch ratio of 1 refuses nothing (every break that passes has a ratio of at least 1).
+TEST(FractureCriterion, BranchingRulesKeepTheCellsTheyPromise) {
+  const model::Model m = jittered_cube(1e-6);
+  auto run = [&](Branching rule, double ratio) {
+    physics::FractureSettings s = default_settings();
+    s.branching = rule;
+    s.branch_ratio = ratio;
+    return bending_breaks(
+        m, s, 8, [](int step) { return 3e-2 * step / kSide; }, [](const physics::BreakOutcome&) {});
+  };
+  const double never = std::numeric_limits<double>::infinity();
+  const std::vector<std::int32_t> free = run(Branching::kFree, never);
+  const std::vector<std::int32_t> sheets = run(Branching::kNoJunctions, never);
+  const std::vector<std::int32_t> whole = run(Branching::kNoShatteredTets, never);
+  auto splits = [&](const std::vector<std::int32_t>& order) {
+    std::vector<std::uint8_t> broken(m.edges.size(), 0);
+    for (std::int32_t e : order) broken[e] = 1;
+    return testing::cell_splits(m, broken);
+  };
+  const testing::CellSplits f = splits(free), j = splits(sheets), w = splits(whole);
+  std::printf(
+      "free: %zu breaks, %lld closed faces, %lld shattered tets; no_junctions: %zu, %lld, %lld; "
+      "no_shattered_tets: %zu, %lld, %lld\n",
+      free.size(), static_cast<long long>(f.closed_faces), static_cast<long long>(f.shattered_tets), sheets.size(),
+      static_cast<long long>(j.closed_faces), static_cast<long long>(j.shattered_tets), whole.size(),
+      static_cast<long long>(w.closed_faces), static_cast<long long>(w.shattered_tets));
+  EXPECT_GT(f.closed_faces, 0) << "the field should branch cracks without a rule, or the test tells nothing";
+  EXPECT_GT(f.shattered_tets, 0) << "the field should shatter tets without a rule, or the test tells nothing";
+  EXPECT_GT(sheets.size(), 20u);
+  EXPECT_EQ(j.closed_faces, 0);
+  EXPECT_EQ(j.shattered_tets, 0);
+  EXPECT_GT(whole.size(), sheets.size());
+  EXPECT_EQ(w.shattered_tets, 0);
+  EXPECT_GT(w.closed_faces, 0);
+  EXPECT_EQ(run(Branching::kNoJunctions, 1.0), free);
+  EXPECT_EQ(run(Branching::kNoShatteredTets, 1.0), free);
 }
 
 }  // namespace

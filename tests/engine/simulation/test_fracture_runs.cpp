@@ -14,6 +14,7 @@
 #include <limits>
 #include <optional>
 
+#include "engine/cell_splits.h"
 #include "engine/simulation/cracking_scene.h"
 #include "engine/simulation/run_scene.h"
 #include "model/material.h"
@@ -407,6 +408,40 @@ TEST(FractureRuns, AStrongerInteriorStartsTheImpactsCracksOnlyAtTheFreeFaces) {
       EXPECT_EQ(inside, 0);
     else
       EXPECT_GT(inside, 0) << "one strength should start cracks inside too, or the test tells nothing";
+  }
+}
+
+// fracture.branching reaches the fracture stage of a run: the small impact at 500 m/s, 2 um from
+// the wall, shatters cells under the default (faces with three broken edges, tets with six) leaves none of either under
+// "no_junctions" and no shattered tet under "no_shattered_tets", from its own broken set counted
+// from the tets' corners. A refused boundary stays on the front, so the run still cracks.
+TEST(FractureRuns, BranchingRulesHoldThroughAnImpact) {
+  for (Branching rule : {Branching::kFree, Branching::kNoShatteredTets, Branching::kNoJunctions}) {
+    Scene s = cracking_scene();
+    s.impactor.velocity = 500;  // at 300 m/s, 5 um from the wall, the default shatters no tet by 16 ns
+    s.impactor.edge_distance = 2e-6;
+    s.time.end_time = 16e-9;
+    s.fracture.branching = rule;
+    Result<std::unique_ptr<Simulation>> sim = Simulation::create(s, {});
+    ASSERT_TRUE(sim.is_ok()) << sim.status().to_string();
+    ASSERT_TRUE((*sim)->run().is_ok());
+    const Simulation::Impl& in = (*sim)->internals();
+    const testing::CellSplits split = testing::cell_splits(in.model, in.state.broken);
+    std::printf("%s: %zu breaks, %lld closed faces, %lld shattered tets\n", branching_name(rule),
+                in.state.break_edge.size(), static_cast<long long>(split.closed_faces),
+                static_cast<long long>(split.shattered_tets));
+    EXPECT_GT(in.state.break_edge.size(), 20u);
+    if (rule == Branching::kFree) {
+      EXPECT_GT(split.shattered_tets, 0) << "the impact should shatter cells without a rule, or the test tells nothing";
+    } else {
+      EXPECT_EQ(split.shattered_tets, 0);
+    }
+    if (rule == Branching::kNoJunctions) {
+      EXPECT_EQ(split.closed_faces, 0);
+    }
+    if (rule == Branching::kNoShatteredTets) {
+      EXPECT_GT(split.closed_faces, 0);
+    }
   }
 }
 
