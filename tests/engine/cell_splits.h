@@ -17,6 +17,7 @@ namespace pdsfem::testing {
 struct CellSplits {
   std::int64_t closed_faces = 0;    // faces with all three edges broken: three crack facets meet along a line
   std::int64_t shattered_tets = 0;  // tets with all six edges broken: four particles cut apart within one
+  std::int64_t tets_one_short = 0;  // tets with five of their six edges broken
 };
 
 inline CellSplits cell_splits(const model::Model& m, const std::vector<std::uint8_t>& broken) {
@@ -31,6 +32,7 @@ inline CellSplits cell_splits(const model::Model& m, const std::vector<std::uint
     for (int a = 0; a < 4; ++a)
       for (int b = a + 1; b < 4; ++b) pairs += is_cut(tet[a], tet[b]);
     out.shattered_tets += pairs == 6;
+    out.tets_one_short += pairs == 5;
     for (int skip = 0; skip < 4; ++skip) {  // the face opposite corner `skip`
       std::array<std::int32_t, 3> f{};
       for (int c = 0, k = 0; c < 4; ++c)

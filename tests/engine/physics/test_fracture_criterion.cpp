@@ -591,10 +591,11 @@ TEST(FractureCriterion, BranchingRulesKeepTheCellsTheyPromise) {
   const testing::CellSplits f = splits(free), j = splits(sheets), w = splits(whole);
   std::printf(
       "free: %zu breaks, %lld closed faces, %lld shattered tets; no_junctions: %zu, %lld, %lld; "
-      "no_shattered_tets: %zu, %lld, %lld\n",
+      "no_shattered_tets: %zu, %lld, %lld, and %lld tets with five broken boundaries\n",
       free.size(), static_cast<long long>(f.closed_faces), static_cast<long long>(f.shattered_tets), sheets.size(),
       static_cast<long long>(j.closed_faces), static_cast<long long>(j.shattered_tets), whole.size(),
-      static_cast<long long>(w.closed_faces), static_cast<long long>(w.shattered_tets));
+      static_cast<long long>(w.closed_faces), static_cast<long long>(w.shattered_tets),
+      static_cast<long long>(w.tets_one_short));
   EXPECT_GT(f.closed_faces, 0) << "the field should branch cracks without a rule, or the test tells nothing";
   EXPECT_GT(f.shattered_tets, 0) << "the field should shatter tets without a rule, or the test tells nothing";
   EXPECT_GT(sheets.size(), 20u);
@@ -602,6 +603,7 @@ TEST(FractureCriterion, BranchingRulesKeepTheCellsTheyPromise) {
   EXPECT_EQ(j.shattered_tets, 0);
   EXPECT_GT(whole.size(), sheets.size());
   EXPECT_EQ(w.shattered_tets, 0);
+  EXPECT_GT(w.tets_one_short, 0) << "no_shattered_tets refuses only a tet's sixth boundary, not its fifth";
   EXPECT_GT(w.closed_faces, 0);
   EXPECT_EQ(run(Branching::kNoJunctions, 1.0), free);
   EXPECT_EQ(run(Branching::kNoShatteredTets, 1.0), free);
