@@ -2,7 +2,8 @@
 
 Usage: convergence_targets.py DATA [--campaign d5-convergence] [--tolerance 0.15]
 
-The runs are grouped by velocity, fracture.front_reach, mesh.seed and glass.interior_strength (not by time.damping: keep
+The runs are grouped by velocity, fracture.front_reach, mesh.seed, glass.interior_strength and fracture.branching
+with fracture.branch_ratio (not by time.damping: keep
 damped and undamped runs in campaigns of their own names, as d5-convergence-undamped is); each
 group is one impact on several fine spacings. For each group it prints every spacing's measures and then the issue's
 targets between the two finest spacings:
@@ -37,8 +38,12 @@ def read_runs(data, name):
             continue
         m = r["morphology"]
         inside = s["glass"].get("interior_strength")  # absent before engine 0.10.0: one strength
-        key = (round(s["impactor"]["velocity"]), s["fracture"]["front_reach"], s["mesh"]["seed"],
-               "one strength" if inside is None else f"interior strength {inside:g} Pa")
+        rule = "one strength" if inside is None else f"interior strength {inside:g} Pa"
+        branching = s["fracture"].get("branching", "free")  # absent before engine 0.11.0: free
+        if branching != "free":
+            ratio = s["fracture"].get("branch_ratio")
+            rule += f", branching {branching}" + ("" if ratio is None else f" below a ratio of {ratio:g}")
+        key = (round(s["impactor"]["velocity"]), s["fracture"]["front_reach"], s["mesh"]["seed"], rule)
         h = round(s["mesh"]["fine_spacing"] * 1e6, 3)
         if h in groups[key]:
             raise SystemExit(f"{name}: two runs of {key} at {h} um in {data} ({path}); read one of each")
