@@ -568,8 +568,9 @@ TEST(FractureCriterion, InsideACrackStartsAtTheInteriorStrength) {
 
 // fracture.branching: a bending field grown past the first cracks shatters cells when any break may
 // pass (faces with three broken edges, tets with six), none of either under "no_junctions", and no
-// shattered tet under "no_shattered_tets", which still lets faces close (so the two rules differ);
-// a branch ratio of 1 refuses nothing (every break that passes has a ratio of at least 1).
+// shattered tet under "no_shattered_tets", which still lets faces close (so the two rules differ)
+// and refuses only a tet's sixth boundary (tets with five broken remain); a branch ratio of 1
+// refuses nothing (every break that passes has a ratio of at least 1).
 TEST(FractureCriterion, BranchingRulesKeepTheCellsTheyPromise) {
   const model::Model m = jittered_cube(1e-6);
   auto run = [&](Branching rule, double ratio) {
