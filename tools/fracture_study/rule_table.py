@@ -4,7 +4,8 @@
 Usage: rule_table.py DATA CAMPAIGN [--rules RULE,RULE,...] [--lines]
 
 A rule is fracture.branching's value, with " r<ratio>" appended under fracture.branch_ratio
-(for example "no_junctions r4"). Prints a Markdown table, one row per edge distance, velocity,
+(for example "no_junctions r4") and " inside<Pa>" under glass.interior_strength (for example
+"no_shattered_tets inside1e+12"). Prints a Markdown table, one row per edge distance, velocity,
 mesh seed and fine spacing, each cell "a / b / c" over the rules given (default: every rule the
 campaign ran, sorted): class (with the morphology's flags), breaks, crack area, fragments, debris
 volume, crushed zone volume, deepest break and sheet measure; then, for the d = 1 um row, how
@@ -26,7 +27,9 @@ STUDY_ROW = {100: {"surface", "ring"}, 200: {"cone"}, 300: {"chip"}, 400: {"chip
 
 def rule_of(scene):
     f = scene["fracture"]
-    return f["branching"] + ("" if f["branch_ratio"] is None else " r%g" % f["branch_ratio"])
+    inside = scene["glass"].get("interior_strength")
+    return (f["branching"] + ("" if f["branch_ratio"] is None else " r%g" % f["branch_ratio"]) +
+            ("" if inside is None else " inside%g" % inside))
 
 
 def growth_times(folder, end):
