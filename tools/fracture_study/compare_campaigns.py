@@ -10,19 +10,14 @@ with table2-reduced-undamped (B) this way.
 """
 import argparse
 import collections
-import glob
-import json
-import os
+
+from campaign_runs import campaign_results
 import statistics
 
 
 def read_runs(data, name):
     runs = {}
-    for path in glob.glob(os.path.join(data, "jobs", "*", "attempt-*", "result.json")):
-        with open(path) as f:
-            r = json.load(f)
-        if r["scene"]["name"] != name:
-            continue
+    for path, r in campaign_results(data, name):
         i, m = r["scene"]["impactor"], r["morphology"]
         key = (round(i["diameter"] * 1e6, 2), round(i["edge_distance"] * 1e6, 2), round(i["velocity"]))
         if key in runs:  # a rerun, or another engine's run of the campaign in the same folder

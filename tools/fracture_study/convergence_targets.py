@@ -23,19 +23,14 @@ docs/fracture.md section 36 reads campaigns/d5-convergence.json this way.
 """
 import argparse
 import collections
-import glob
-import json
-import os
+
+from campaign_runs import campaign_results
 
 
 def read_runs(data, name):
     groups = collections.defaultdict(dict)
-    for path in glob.glob(os.path.join(data, "jobs", "*", "attempt-*", "result.json")):
-        with open(path) as f:
-            r = json.load(f)
+    for path, r in campaign_results(data, name):
         s = r["scene"]
-        if s["name"] != name:
-            continue
         m = r["morphology"]
         inside = s["glass"].get("interior_strength")  # absent before engine 0.10.0: one strength
         rule = "one strength" if inside is None else f"interior strength {inside:g} Pa"

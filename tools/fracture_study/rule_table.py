@@ -16,9 +16,10 @@ its end (from its progress lines). docs/fracture.md section 42 quotes both.
 """
 import argparse
 import collections
-import glob
 import json
 import os
+
+from campaign_runs import campaign_results
 
 # The study's phi 25 um, d = 1 um row in the analysis' classes (make_report.py); 400-500 m/s also
 # need a radial crack.
@@ -40,12 +41,8 @@ def growth_times(folder, end):
 
 def read_runs(data, name):
     runs = collections.defaultdict(dict)
-    for path in glob.glob(os.path.join(data, "jobs", "*", "attempt-*", "result.json")):
-        with open(path) as f:
-            r = json.load(f)
+    for path, r in campaign_results(data, name):
         s = r["scene"]
-        if s["name"] != name:
-            continue
         m, i = r["morphology"], s["impactor"]
         key = (round(i["edge_distance"] * 1e6, 2), round(i["velocity"]), s["mesh"]["seed"],
                round(s["mesh"]["fine_spacing"] * 1e6, 2))
